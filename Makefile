@@ -1,0 +1,33 @@
+# ffstwin: `make demo` runs the Part A reproduction, `make test` the tests, `make bench` the benchmarks.
+# Each target creates .venv if missing and installs the package with its dependencies; run as
+# root on Debian, it also installs the system libraries headless (EGL) rendering needs.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.ffstwin-installed
+OUT    ?= out
+
+.PHONY: demo test test-fast bench setup clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@bash tools/install-system-deps.sh
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	@touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/ffstwin part-a --out $(OUT)/part-a --rerun $(OUT)/part-a/part_a.rrd --video $(OUT)/part-a/part_a.mp4
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -m "not slow"
+
+bench: $(STAMP)
+	$(BIN)/python bench/bench_rig.py --json $(OUT)/bench/rig.json
+
+clean:
+	rm -rf $(OUT) .pytest_cache

@@ -1,0 +1,105 @@
+"""The ``ffstwin`` command."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ffstwin.errors import FfstwinError
+
+__all__ = ["main"]
+
+
+def _part_a(args: argparse.Namespace) -> int:
+    from ffstwin.sim.scenarios.part_a import EXPERIMENTS
+    from ffstwin.visualization.part_a_report import reproduce_part_a
+
+    names = args.experiments.split(",") if args.experiments else None
+    for n in names or ():
+        if n not in EXPERIMENTS:
+            raise FfstwinError(f"--experiments: unknown experiment {n!r}; known: {', '.join(EXPERIMENTS)}")
+    result = reproduce_part_a(args.out, names, rerun_path=args.rerun, video_path=args.video,
+                              video_experiment=args.video_experiment, video_slowdown=args.video_slowdown)
+    m = result["metrics"]
+    print(f"Part A reproduction -> {Path(args.out).resolve()}")
+    print(f"{'experiment':24s} {'rise [ms]':>9s} {'settle [ms]':>11s} {'overshoot':>9s} {'lag [deg]':>9s} "
+          f"{'spool peak [ms]':>15s}")
+    for name, v in m.items():
+        def ms(key):
+            x = v.get(key)
+            return f"{x * 1e3:9.2f}" if isinstance(x, float) else f"{'-':>9s}"
+        ov = v.get("overshoot_percent")
+        lag = v.get("phase_lag_deg")
+        print(f"{name:24s} {ms('rise_time')} {ms('settling_time'):>11s} "
+              f"{(f'{ov:8.2f}%' if ov is not None else '-'):>9s} {(f'{lag:9.2f}' if lag is not None else '-'):>9s} "
+              f"{v['spool_time_to_peak'] * 1e3:15.2f}")
+    files = result["files"]
+    print(f"plots:   {Path(args.out).resolve()}/*.png")
+    print(f"csv:     {Path(args.out).resolve()}/<experiment>.csv, metrics.json, logs/*.npz")
+    if "rrd" in files:
+        print(f"rerun:   {Path(files['rrd']).resolve()}  (view: rerun {files['rrd']})")
+    if "mp4" in files:
+        print(f"video:   {Path(files['mp4']).resolve()}")
+    return 0
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from ffstwin.sim.recording import load_log
+
+    log = load_log(args.log)
+    if args.rerun is None and args.video is None:
+        raise FfstwinError("replay: give --rerun FILE.rrd and/or --video FILE.mp4")
+    name = log.meta.get("experiment", Path(args.log).stem)
+    if args.rerun is not None:
+        from ffstwin.visualization.rerun_stream import write_rrd
+
+        signals = {}
+        if log.meta.get("ehv_params") is not None and name:
+            from ffstwin.sim.scenarios.part_a import experiment_table
+
+            signals = experiment_table(log)
+        print(f"rerun: {write_rrd(args.rerun, {name: (log, signals)}).resolve()}")
+    if args.video is not None:
+        from ffstwin.visualization.video import render_mp4
+
+        camera = args.camera or log.model.cam(0).name
+        print(f"video: {render_mp4(log, args.video, camera=camera, slowdown=args.video_slowdown).resolve()}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="ffstwin", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+    a = sub.add_parser("part-a", help="reproduce thesis Part A (EHV + position servo, Figs 12-16)")
+    a.add_argument("--out", required=True, help="output directory")
+    a.add_argument("--experiments", help="comma-separated subset (default: all)")
+    a.add_argument("--rerun", help="write a rerun recording (.rrd)")
+    a.add_argument("--video", help="write a headless MP4 replay")
+    a.add_argument("--video-experiment", default="position_step_pid")
+    a.add_argument("--video-slowdown", type=float, default=10.0, help="video seconds per simulated second")
+    a.set_defaults(func=_part_a)
+    r = sub.add_parser("replay", help="replay a state log (.npz) to rerun and/or MP4 without re-simulating")
+    r.add_argument("log")
+    r.add_argument("--rerun")
+    r.add_argument("--video")
+    r.add_argument("--camera")
+    r.add_argument("--video-slowdown", type=float, default=10.0)
+    r.set_defaults(func=_replay)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except FfstwinError as err:
+        print(f"ffstwin: error: {err}", file=sys.stderr)
+        rec = getattr(err, "recording", None)
+        if rec:
+            print(f"ffstwin: the state log up to the failure is in {rec}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,270 @@
+"""Compiled EHV + cylinder kernel: thesis Eq (1)-(10), advanced over one physics step.
+
+State of one actuator (6 numbers, SI), the layout MuJoCo keeps in ``mjData.act``:
+
+====  ==================  ======  =========================================
+ idx  name                unit    equation
+====  ==================  ======  =========================================
+  0   coil_current        A       Eq 1 (voltage drive) or the command itself
+  1   spool_position      m       Eq 2, limited to +/- X_lim
+  2   spool_velocity      m/s     Eq 2
+  3   pressure_a          Pa      Eq 8
+  4   pressure_b          Pa      Eq 9
+  5   piston_force        N       Eq 10, A_p (p_A - p_B), the force MuJoCo applies
+====  ==================  ======  =========================================
+
+Within a step the piston moves with the step's initial velocity (the MuJoCo state); the
+step is split into ``substeps``: the coil (Eq 1) and the spool (Eq 2, underdamped) are
+propagated exactly for a constant input, the chamber pressures (Eq 4-9) by one linearly
+implicit (Rosenbrock-Euler) step of the 2x2 pressure system, which is L-stable however
+stiff the orifices get. The orifice law is regularised near zero pressure drop,
+q = C_d A sqrt(2/rho) dp / (dp^2 + p_cr^2)^(1/4) (laminar below p_cr, Eq 3 above).
+
+The kernels know nothing of MuJoCo: they take arrays and return codes (see ``STATUS``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ffstwin.sim.hydraulics.params import PARAM
+
+__all__ = ["STATE", "N_STATE", "STATUS", "advance_actuator", "advance", "valve_flows",
+           "status_message"]
+
+STATE = {name: i for i, name in enumerate(
+    ("coil_current", "spool_position", "spool_velocity", "pressure_a", "pressure_b", "piston_force"))}
+N_STATE = len(STATE)
+
+STATUS = {
+    0: "ok",
+    1: "non-finite input (command, piston position or velocity)",
+    2: "chamber volume collapsed (piston beyond its oil column)",
+    3: "chamber pressure below the lower limit (cavitation is not modelled)",
+    4: "chamber pressure above the upper limit (relief is not modelled)",
+    5: "non-finite hydraulic state",
+}
+
+_PS = PARAM["supply_pressure"]
+_PR = PARAM["return_pressure"]
+_BETA = PARAM["bulk_modulus"]
+_KQ = PARAM["flow_coefficient"]
+_PCR = PARAM["transition_pressure"]
+_W = PARAM["port_width"]
+_C = PARAM["radial_clearance"]
+_XLIM = PARAM["spool_travel_limit"]
+_KX = PARAM["spool_gain"]
+_AP = PARAM["piston_area"]
+_VC = PARAM["chamber_volume"]
+_GI = PARAM["internal_conductance"]
+_GE = PARAM["external_conductance"]
+_L = PARAM["coil_inductance"]
+_R = PARAM["coil_resistance"]
+_VDRIVE = PARAM["voltage_drive"]
+_WN = PARAM["spool_natural_frequency"]
+_ZETA = PARAM["spool_damping_ratio"]
+_NSUB = PARAM["substeps"]
+_PLO = PARAM["pressure_low"]
+_PHI = PARAM["pressure_high"]
+
+
+def status_message(code: int) -> str:
+    """Text of a kernel status code."""
+    return STATUS.get(int(code), f"unknown status {code}")
+
+
+@njit(cache=True, inline="always")
+def _orifice(k_area, dp, p_cr):
+    """Regularised orifice flow and its derivative d q / d dp (units of k_area * Pa^0.5)."""
+    r = dp * dp + p_cr * p_cr
+    r4 = math.sqrt(math.sqrt(r))
+    q = k_area * dp / r4
+    dq = k_area * (dp * dp + 2.0 * p_cr * p_cr) / (2.0 * r * r4)
+    return q, dq
+
+
+@njit(cache=True)
+def advance_actuator(state, out, command, position, velocity, p, dt):
+    """Advance one actuator's hydraulic state over ``dt``.
+
+    Args:
+        state: shape (6,), the state at the step start (see module doc).
+        out: shape (6,), receives the state at the step end (also on failure: the
+            offending state, for the report).
+        command: coil current [A] (current drive) or coil voltage [V] (voltage drive).
+        position: piston displacement from mid-stroke X_p [m] (extends chamber A).
+        velocity: piston velocity dX_p/dt [m/s], held over the step.
+        p: packed parameters, shape (N_PARAM,), see ``EhvActuatorParams.packed``.
+        dt: step [s].
+
+    Returns:
+        status code, 0 when the step is valid (``STATUS``).
+    """
+    for j in range(6):
+        out[j] = state[j]
+    if not (math.isfinite(command) and math.isfinite(position) and math.isfinite(velocity)):
+        return 1
+    ps = p[_PS]
+    pr = p[_PR]
+    beta = p[_BETA]
+    kq = p[_KQ]
+    pcr = p[_PCR]
+    w = p[_W]
+    c = p[_C]
+    xlim = p[_XLIM]
+    kx = p[_KX]
+    ap = p[_AP]
+    vc = p[_VC]
+    gi = p[_GI]
+    ge = p[_GE]
+    n = int(p[_NSUB])
+    h = dt / n
+
+    current = state[0]
+    xv = state[1]
+    vv = state[2]
+    pa = state[3]
+    pb = state[4]
+
+    voltage_drive = p[_VDRIVE] != 0.0
+    if voltage_drive:
+        i_inf = command / p[_R]
+        decay = math.exp(-p[_R] * h / p[_L])
+    else:
+        i_inf = command
+        decay = 0.0
+        current = command
+
+    wn = p[_WN]
+    sigma = p[_ZETA] * wn
+    wd = wn * math.sqrt(1.0 - p[_ZETA] * p[_ZETA])
+    ex = math.exp(-sigma * h)
+    cs = math.cos(wd * h)
+    sn = math.sin(wd * h)
+    closed = w * c
+    status = 0
+    for k in range(n):
+        # Eq 1: coil current, exact for a constant voltage over the sub-step.
+        if voltage_drive:
+            current_new = i_inf + (current - i_inf) * decay
+            i_mid = 0.5 * (current + current_new)
+        else:
+            current_new = current
+            i_mid = current
+        # Eq 2: spool, exact for a constant input X_lim * I / I_sat over the sub-step.
+        u = kx * i_mid
+        e0 = xv - u
+        xv_new = u + ex * (e0 * cs + (vv + sigma * e0) / wd * sn)
+        vv_new = ex * (vv * cs - (wn * wn * e0 + sigma * vv) / wd * sn)
+        if xv_new > xlim:
+            xv_new = xlim
+            if vv_new > 0.0:
+                vv_new = 0.0
+        elif xv_new < -xlim:
+            xv_new = -xlim
+            if vv_new < 0.0:
+                vv_new = 0.0
+        xs = 0.5 * (xv + xv_new)
+        # Eq 8-9 volumes at the sub-step midpoint.
+        xp = position + velocity * (k + 0.5) * h
+        va = vc + ap * xp
+        vb = vc - ap * xp
+        if va <= 0.0 or vb <= 0.0:
+            status = 2
+            break
+        # Eq 6-7 metering areas (clearance c keeps the closed edges leaking).
+        opened = w * math.sqrt(xs * xs + c * c)
+        if xs >= 0.0:
+            a_a = opened
+            a_b = closed
+        else:
+            a_a = closed
+            a_b = opened
+        # Eq 4: P->A, A->T, B->T, P->B (a_c = a_a, a_d = a_b).
+        qa, dqa = _orifice(kq * a_a, ps - pa, pcr)
+        qb, dqb = _orifice(kq * a_b, pa - pr, pcr)
+        qc, dqc = _orifice(kq * a_a, pb - pr, pcr)
+        qd, dqd = _orifice(kq * a_b, ps - pb, pcr)
+        qli = gi * (pa - pb)
+        # Eq 5, 8, 9: QA = Qa - Qb into A, QB = Qc - Qd out of B.
+        ka = beta / va
+        kb = beta / vb
+        fa = ka * (qa - qb - ap * velocity - qli - ge * pa)
+        fb = kb * (-(qc - qd) + ap * velocity + qli - ge * pb)
+        jaa = ka * (-dqa - dqb - gi - ge)
+        jab = ka * gi
+        jba = kb * gi
+        jbb = kb * (-dqc - dqd - gi - ge)
+        m11 = 1.0 - h * jaa
+        m12 = -h * jab
+        m21 = -h * jba
+        m22 = 1.0 - h * jbb
+        det = m11 * m22 - m12 * m21
+        pa += h * (fa * m22 - m12 * fb) / det
+        pb += h * (m11 * fb - m21 * fa) / det
+        current = current_new
+        xv = xv_new
+        vv = vv_new
+
+    out[0] = current
+    out[1] = xv
+    out[2] = vv
+    out[3] = pa
+    out[4] = pb
+    out[5] = ap * (pa - pb)
+    if status != 0:
+        return status
+    if not (math.isfinite(pa) and math.isfinite(pb) and math.isfinite(xv) and math.isfinite(vv)
+            and math.isfinite(current)):
+        return 5
+    if pa < p[_PLO] or pb < p[_PLO]:
+        return 3
+    if pa > p[_PHI] or pb > p[_PHI]:
+        return 4
+    return 0
+
+
+@njit(cache=True)
+def advance(states, out, commands, positions, velocities, params, dt, codes):
+    """Vectorised :func:`advance_actuator` over N actuators.
+
+    Args:
+        states, out: shape (N, 6). commands, positions, velocities: shape (N,).
+        params: shape (N, N_PARAM). dt: step [s]. codes: shape (N,) int, receives status.
+
+    Returns:
+        index of the first failing actuator, or -1.
+    """
+    first = -1
+    for i in range(states.shape[0]):
+        codes[i] = advance_actuator(states[i], out[i], commands[i], positions[i], velocities[i],
+                                    params[i], dt)
+        if codes[i] != 0 and first < 0:
+            first = i
+    return first
+
+
+def valve_flows(spool_position, pressure_a, pressure_b, params_row):
+    """Valve port flows QA (into chamber A) and QB (out of chamber B), Eq 4-7 [m^3/s].
+
+    Pure numpy, broadcasting over arrays; used to post-process recorded states.
+    """
+    p = params_row
+    xs = np.asarray(spool_position, dtype=float)
+    pa = np.asarray(pressure_a, dtype=float)
+    pb = np.asarray(pressure_b, dtype=float)
+    kq, pcr = p[_KQ], p[_PCR]
+    opened = p[_W] * np.sqrt(xs * xs + p[_C] ** 2)
+    closed = p[_W] * p[_C]
+    a_a = np.where(xs >= 0.0, opened, closed)
+    a_b = np.where(xs >= 0.0, closed, opened)
+
+    def q(area, dp):
+        return kq * area * dp / (dp * dp + pcr * pcr) ** 0.25
+
+    flow_a = q(a_a, p[_PS] - pa) - q(a_b, pa - p[_PR])
+    flow_b = q(a_a, pb - p[_PR]) - q(a_b, p[_PS] - pb)
+    return flow_a, flow_b

@@ -1,0 +1,132 @@
+"""Lossless state log of a MuJoCo run, saved as ``.npz``, replayable without re-simulating.
+
+Each sample is the full ``mjSTATE_INTEGRATION`` state (time, qpos, qvel, act - which
+holds the hydraulic states - ctrl, warm-start, applied forces, ...), so a sample can be
+restored with ``mj_setState`` and stepped on bit for bit. The file also carries the model
+XML and the EHV parameter rows, so ``ffstwin replay`` needs nothing else.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from ffstwin.errors import ScenarioError
+
+__all__ = ["StateLog", "LoadedLog", "load_log", "STATE_SPEC"]
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+class StateLog:
+    """Collects states of one (model, data) pair.
+
+    Args:
+        model: compiled model. model_xml: its XML (``spec.to_xml()``), stored for replay.
+        meta: JSON-serialisable run description (experiment, EHV actuator names, ...).
+    """
+
+    def __init__(self, model: mujoco.MjModel, model_xml: str, meta: dict | None = None):
+        self.model = model
+        self.model_xml = model_xml
+        self.meta = dict(meta or {})
+        self.size = mujoco.mj_stateSize(model, STATE_SPEC)
+        self._rows = np.empty((1024, self.size))
+        self.count = 0
+
+    def append(self, data: mujoco.MjData) -> None:
+        if self.count == self._rows.shape[0]:
+            self._rows = np.concatenate([self._rows, np.empty_like(self._rows)])
+        mujoco.mj_getState(self.model, data, self._rows[self.count], STATE_SPEC)
+        self.count += 1
+
+    @property
+    def states(self) -> np.ndarray:
+        """shape (count, state size), a view."""
+        return self._rows[: self.count]
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(path, states=self.states, state_spec=int(STATE_SPEC),
+                            model_xml=np.array(self.model_xml), meta=np.array(json.dumps(self.meta)))
+        return path
+
+
+@dataclass
+class LoadedLog:
+    """A log read back: model, states and named views of them."""
+
+    model: mujoco.MjModel
+    model_xml: str
+    states: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    def _slice(self, element: int) -> slice:
+        start = 0
+        for bit in range(mujoco.mjtState.mjNSTATE.value):
+            e = 1 << bit
+            if not (STATE_SPEC & e):
+                continue
+            n = mujoco.mj_stateSize(self.model, e)
+            if e == element:
+                return slice(start, start + n)
+            start += n
+        raise KeyError(element)
+
+    def column(self, element: mujoco.mjtState) -> np.ndarray:
+        """The part of every state for one ``mjtState`` element, shape (count, n)."""
+        return self.states[:, self._slice(int(element))]
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.column(mujoco.mjtState.mjSTATE_TIME)[:, 0]
+
+    @property
+    def qpos(self) -> np.ndarray:
+        return self.column(mujoco.mjtState.mjSTATE_QPOS)
+
+    @property
+    def qvel(self) -> np.ndarray:
+        return self.column(mujoco.mjtState.mjSTATE_QVEL)
+
+    @property
+    def act(self) -> np.ndarray:
+        return self.column(mujoco.mjtState.mjSTATE_ACT)
+
+    @property
+    def ctrl(self) -> np.ndarray:
+        return self.column(mujoco.mjtState.mjSTATE_CTRL)
+
+    def restore(self, data: mujoco.MjData, index: int) -> None:
+        """Write sample ``index`` into ``data`` (no forward computation)."""
+        mujoco.mj_setState(self.model, data, self.states[index], STATE_SPEC)
+
+
+def load_log(path: str | Path) -> LoadedLog:
+    """Read a ``.npz`` written by :meth:`StateLog.save`.
+
+    Raises:
+        ScenarioError: the file is missing, not a state log, or its states do not fit its model.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"state log {str(path)!r} does not exist")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            states = z["states"]
+            spec = int(z["state_spec"])
+            xml = str(z["model_xml"])
+            meta = json.loads(str(z["meta"]))
+    except (KeyError, ValueError, OSError) as exc:
+        raise ScenarioError(f"{str(path)!r} is not an ffstwin state log: {exc}") from exc
+    if spec != int(STATE_SPEC):
+        raise ScenarioError(f"{str(path)!r}: state spec {spec} is not {int(STATE_SPEC)}")
+    model = mujoco.MjModel.from_xml_string(xml)
+    if states.ndim != 2 or states.shape[1] != mujoco.mj_stateSize(model, STATE_SPEC):
+        raise ScenarioError(f"{str(path)!r}: states of shape {states.shape} do not fit the stored model")
+    return LoadedLog(model=model, model_xml=xml, states=states, meta=meta)

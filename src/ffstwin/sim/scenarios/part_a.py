@@ -1,0 +1,194 @@
+"""Part A reproduction: the EHV open-loop steps and the position servos (thesis Figs 12-16).
+
+Open loop (current-source drive, current stepped at t=0, 0.05 s, 0.1 ms sampling, from rest:
+spool at null, p_A = p_B = P_S/2, piston at mid-stroke): ``step_10mA``, ``step_200mA``,
+``step_minus_50mA``. Closed loop (the servo of section 2.3 at 10 kHz, one sample per physics
+step): ``position_step_simple``/``position_step_pid`` (Fig 14, 10 mm step),
+``pulse_simple``/``pulse_pid`` (Fig 15, 10 mm for 100 ms), ``sine_simple``/``sine_pid``
+(Fig 16, 5 mm at 5 Hz).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ffstwin.controllers.pid import SIMPLE_FEEDBACK, TUNED_PID, PidController, PidGains
+from ffstwin.errors import SimulationError
+from ffstwin.mjcf.rig import ACTUATOR, RigParams, build_rig_spec
+from ffstwin.sim.coupling import make_ehv_actuator
+from ffstwin.sim.hydraulics import STATE, EhvActuatorParams, valve_flows
+from ffstwin.sim.recording import LoadedLog, StateLog
+from ffstwin.sim.response_metrics import sine_fit, step_metrics, time_to_peak
+from ffstwin.sim.simulation import Simulation
+
+__all__ = ["Experiment", "EXPERIMENTS", "CSV_COLUMNS", "build_rig_model", "run_experiment",
+           "experiment_table", "experiment_metrics"]
+
+CSV_COLUMNS = ("t", "current", "spool_position", "flow_a", "flow_b", "pressure_a", "pressure_b",
+               "piston_position", "piston_velocity")
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One Part A run.
+
+    Attributes:
+        name: identifier (file stem).
+        duration: simulated time [s].
+        current: open-loop coil current from t=0 [A] (None for closed loop).
+        reference: closed-loop piston position reference r(t) [m] (None for open loop).
+        gains: closed-loop servo gains.
+        kind: "step", "pulse" or "sine" (which metrics apply).
+        amplitude: reference amplitude [m]; frequency: sine frequency [Hz].
+        figure: the thesis figure it reproduces.
+    """
+
+    name: str
+    duration: float
+    current: float | None = None
+    reference: Callable[[float], float] | None = None
+    gains: PidGains | None = None
+    kind: str = "step"
+    amplitude: float = 0.0
+    frequency: float = 0.0
+    pulse_width: float = 0.0
+    figure: str = ""
+    meta: dict = field(default_factory=dict)
+
+
+STEP_AMPLITUDE = 0.010  # m, 25 % of the half stroke
+PULSE_WIDTH = 0.100  # s
+SINE_AMPLITUDE = 0.005  # m
+SINE_FREQUENCY = 5.0  # Hz
+
+
+def _step(t: float) -> float:
+    return STEP_AMPLITUDE if t >= 0.0 else 0.0
+
+
+def _pulse(t: float) -> float:
+    return STEP_AMPLITUDE if 0.0 <= t < PULSE_WIDTH else 0.0
+
+
+def _sine(t: float) -> float:
+    return SINE_AMPLITUDE * math.sin(2.0 * math.pi * SINE_FREQUENCY * t)
+
+
+def _closed(name, ref, gains, kind, duration, figure, **kw):
+    return Experiment(name=name, duration=duration, reference=ref, gains=gains, kind=kind,
+                      figure=figure, **kw)
+
+
+EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
+    Experiment("step_10mA", 0.05, current=10e-3, kind="open_loop", figure="Figs 12-13"),
+    Experiment("step_200mA", 0.05, current=200e-3, kind="open_loop", figure="Figs 12-13"),
+    Experiment("step_minus_50mA", 0.05, current=-50e-3, kind="open_loop", figure="Figs 12-13"),
+    _closed("position_step_simple", _step, SIMPLE_FEEDBACK, "step", 0.3, "Fig 14", amplitude=STEP_AMPLITUDE),
+    _closed("position_step_pid", _step, TUNED_PID, "step", 0.3, "Figs 12-14", amplitude=STEP_AMPLITUDE),
+    _closed("pulse_simple", _pulse, SIMPLE_FEEDBACK, "pulse", 0.3, "Fig 15", amplitude=STEP_AMPLITUDE,
+            pulse_width=PULSE_WIDTH),
+    _closed("pulse_pid", _pulse, TUNED_PID, "pulse", 0.3, "Fig 15", amplitude=STEP_AMPLITUDE,
+            pulse_width=PULSE_WIDTH),
+    _closed("sine_simple", _sine, SIMPLE_FEEDBACK, "sine", 1.0, "Fig 16", amplitude=SINE_AMPLITUDE,
+            frequency=SINE_FREQUENCY),
+    _closed("sine_pid", _sine, TUNED_PID, "sine", 1.0, "Fig 16", amplitude=SINE_AMPLITUDE,
+            frequency=SINE_FREQUENCY),
+)}
+
+
+def build_rig_model(rig: RigParams | None = None):
+    """The Part A rig with its cylinder made an EHV actuator: (spec, model)."""
+    spec = build_rig_spec(rig)
+    make_ehv_actuator(spec.actuator(ACTUATOR))
+    return spec, spec.compile()
+
+
+def run_experiment(exp: Experiment, ehv: EhvActuatorParams | None = None, rig: RigParams | None = None,
+                   log_path: str | Path | None = None) -> LoadedLog:
+    """Run one experiment; every physics step is logged (lossless).
+
+    Raises:
+        SimulationError: if the run leaves the model's domain; the log up to the failure is
+            saved to ``log_path`` first (``error.recording``).
+    """
+    ehv = ehv or EhvActuatorParams()
+    rig = rig or RigParams()
+    spec, model = build_rig_model(rig)
+    xml = spec.to_xml()
+    meta = {"experiment": exp.name, "ehv_actuators": [ACTUATOR], "ehv_params": ehv.packed().tolist(),
+            "figure": exp.figure}
+    log = StateLog(model, xml, meta)
+    n_steps = int(round(exp.duration / model.opt.timestep))
+    try:
+        with Simulation(model, {ACTUATOR: ehv}, keyframe="mid_stroke") as sim:
+            d = sim.data
+            servo = PidController(exp.gains, model.opt.timestep) if exp.gains else None
+            if exp.current is not None:
+                d.ctrl[0] = exp.current
+            log.append(d)
+            for _ in range(n_steps):
+                if servo is not None:
+                    d.ctrl[0] = servo.update(exp.reference(d.time), d.qpos[0])
+                sim.step()
+                log.append(d)
+    except SimulationError as err:
+        if log_path is not None:
+            err.recording = str(log.save(log_path))
+        raise
+    if log_path is not None:
+        log.save(log_path)
+    return LoadedLog(model=model, model_xml=xml, states=log.states.copy(), meta=meta)
+
+
+def experiment_table(log: LoadedLog) -> dict[str, np.ndarray]:
+    """The CSV columns (``CSV_COLUMNS``, SI) of a Part A log."""
+    act = log.act
+    params = np.asarray(log.meta["ehv_params"])
+    flow_a, flow_b = valve_flows(act[:, STATE["spool_position"]], act[:, STATE["pressure_a"]],
+                                 act[:, STATE["pressure_b"]], params)
+    return {
+        "t": log.time,
+        "current": act[:, STATE["coil_current"]],
+        "spool_position": act[:, STATE["spool_position"]],
+        "flow_a": flow_a,
+        "flow_b": flow_b,
+        "pressure_a": act[:, STATE["pressure_a"]],
+        "pressure_b": act[:, STATE["pressure_b"]],
+        "piston_position": log.qpos[:, 0],
+        "piston_velocity": log.qvel[:, 0],
+    }
+
+
+def experiment_metrics(exp: Experiment, table: dict[str, np.ndarray]) -> dict:
+    """Figures of merit of one experiment (SI; times in s, phase in deg)."""
+    t, x = table["t"], table["piston_position"]
+    spool = table["spool_position"]
+    out = {"figure": exp.figure, "spool_time_to_peak": time_to_peak(t, spool),
+           "spool_peak": float(spool[np.argmax(np.abs(spool))]),
+           "peak_pressure_a": float(table["pressure_a"].max()), "min_pressure_a": float(table["pressure_a"].min()),
+           "peak_pressure_b": float(table["pressure_b"].max()), "min_pressure_b": float(table["pressure_b"].min())}
+    if exp.kind == "open_loop":
+        out.update(current=exp.current, final_piston_position=float(x[-1]),
+                   final_piston_velocity=float(table["piston_velocity"][-1]),
+                   peak_flow_a=float(table["flow_a"][np.argmax(np.abs(table["flow_a"]))]))
+    elif exp.kind == "step":
+        out.update(step_metrics(t, x, exp.amplitude))
+    elif exp.kind == "pulse":
+        out.update({f"rise_{k}": v for k, v in step_metrics(t, x, exp.amplitude).items()
+                    if k in ("rise_time", "overshoot_percent", "peak_time")})
+        fall = step_metrics(t, x, 0.0, start=exp.amplitude, t_step=exp.pulse_width)
+        out.update({f"fall_{k}": v for k, v in fall.items() if k in ("rise_time", "settling_time")})
+    elif exp.kind == "sine":
+        t_fit = 2.0 / exp.frequency
+        amp_ref, ph_ref = sine_fit(t, np.array([exp.reference(s) for s in t]), exp.frequency, t_fit)
+        amp, ph = sine_fit(t, x, exp.frequency, t_fit)
+        lag = math.degrees((ph_ref - ph + math.pi) % (2 * math.pi) - math.pi)
+        out.update(frequency=exp.frequency, amplitude_ratio=amp / amp_ref,
+                   gain_db=20 * math.log10(amp / amp_ref), phase_lag_deg=lag,
+                   time_delay=lag / 360.0 / exp.frequency)
+    return out

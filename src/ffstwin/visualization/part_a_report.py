@@ -1,0 +1,99 @@
+"""The Part A reproduction report: CSV per experiment, metrics.json, PNG plots, .rrd, .mp4."""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ffstwin.sim.recording import LoadedLog
+from ffstwin.sim.scenarios.part_a import (
+    CSV_COLUMNS, EXPERIMENTS, experiment_metrics, experiment_table, run_experiment,
+)
+from ffstwin.visualization import plots
+
+__all__ = ["reproduce_part_a", "write_csv", "SERIES_GROUPS"]
+
+SERIES_GROUPS = {
+    "pressures [Pa]": ("pressure_a", "pressure_b"),
+    "flows [m^3/s]": ("flow_a", "flow_b"),
+    "spool [m]": ("spool_position",),
+    "current [A]": ("current",),
+    "piston [m, m/s]": ("piston_position", "piston_velocity", "reference"),
+}
+
+
+def write_csv(path: Path, table: dict[str, np.ndarray], columns: Sequence[str] = CSV_COLUMNS) -> Path:
+    """Write ``columns`` of ``table`` with a header, full float precision."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = np.column_stack([table[c] for c in columns])
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(columns)
+        w.writerows([[repr(float(v)) for v in row] for row in data])
+    return path
+
+
+def reproduce_part_a(out: str | Path, names: Sequence[str] | None = None, rerun_path: str | Path | None = None,
+                     video_path: str | Path | None = None, video_experiment: str = "position_step_pid",
+                     video_slowdown: float = 10.0) -> dict:
+    """Run the Part A experiments and write everything into ``out``.
+
+    Returns:
+        {"metrics": per-experiment metrics, "files": written paths}.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(names or EXPERIMENTS)
+    logs: dict[str, LoadedLog] = {}
+    tables: dict[str, dict[str, np.ndarray]] = {}
+    metrics: dict[str, dict] = {}
+    files: dict[str, str] = {}
+    for name in names:
+        exp = EXPERIMENTS[name]
+        log = run_experiment(exp, log_path=out / "logs" / f"{name}.npz")
+        logs[name] = log
+        tab = experiment_table(log)
+        tables[name] = tab
+        metrics[name] = experiment_metrics(exp, tab)
+        files[f"{name}.csv"] = str(write_csv(out / f"{name}.csv", tab))
+        files[f"logs/{name}.npz"] = str(out / "logs" / f"{name}.npz")
+        if exp.kind == "open_loop":
+            files[f"{name}.png"] = str(plots.plot_open_loop(name, tab, out / f"{name}.png"))
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
+    files["metrics.json"] = str(out / "metrics.json")
+    figures = (
+        ("fig14_position_step.png", "Cylinder position step, 10 mm (Fig 14)", ("position_step_simple", "position_step_pid")),
+        ("fig15_pulse.png", "Pulse response, 10 mm for 100 ms (Fig 15)", ("pulse_simple", "pulse_pid")),
+        ("fig16_sine.png", "Sinusoidal response, 5 mm at 5 Hz (Fig 16)", ("sine_simple", "sine_pid")),
+    )
+    for fname, title, pair in figures:
+        have = [n for n in pair if n in tables]
+        if have:
+            exp = EXPERIMENTS[have[0]]
+            t = tables[have[0]]["t"]
+            ref = (t, np.array([exp.reference(s) for s in t]))
+            files[fname] = str(plots.plot_comparison(title, {n: tables[n] for n in have}, out / fname, ref))
+    steps = [n for n in ("position_step_simple", "position_step_pid") if n in tables]
+    if steps:
+        files["fig12_13_ehv_step.png"] = str(plots.plot_ehv_step_response(
+            {n: tables[n] for n in steps}, out / "fig12_13_ehv_step.png"))
+    if rerun_path is not None:
+        from ffstwin.visualization.rerun_stream import write_rrd
+
+        runs = {}
+        for n in names:
+            sig = dict(tables[n])
+            if EXPERIMENTS[n].reference is not None:
+                sig["reference"] = np.array([EXPERIMENTS[n].reference(s) for s in sig["t"]])
+            runs[n] = (logs[n], sig)
+        files["rrd"] = str(write_rrd(rerun_path, runs, series_groups=SERIES_GROUPS))
+    if video_path is not None:
+        from ffstwin.visualization.video import render_mp4
+
+        chosen = video_experiment if video_experiment in logs else names[0]
+        files["mp4"] = str(render_mp4(logs[chosen], video_path, camera="side", slowdown=video_slowdown))
+    return {"metrics": metrics, "files": files}
