@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import mujoco
-import numpy as np
 
 from ffstwin.errors import SimulationError
 from ffstwin.sim.coupling import HydraulicCoupling
@@ -39,6 +38,8 @@ class Simulation:
         self.data = mujoco.MjData(model)
         self.keyframe = keyframe
         self.coupling = HydraulicCoupling(model, self.data, ehv) if ehv else None
+        self._warning_counts = self.data.warning.number  # a live view
+        self._fatal = tuple(int(w) for w in _FATAL_WARNINGS)
 
     def __enter__(self) -> Simulation:
         if self.coupling is not None:
@@ -81,13 +82,14 @@ class Simulation:
         self.check()
 
     def check(self) -> None:
-        if self.coupling is not None:
+        """Raise :class:`SimulationError` if the hydraulics or MuJoCo reported divergence."""
+        if self.coupling is not None and self.coupling.failed:
             self.coupling.check()
-        for w in _FATAL_WARNINGS:
-            info = self.data.warning[w]
-            if info.number > 0:
+        counts = self._warning_counts
+        for w in self._fatal:
+            if counts[w]:
+                name = mujoco.mjtWarning(w).name
+                index = self.data.warning[w].lastinfo
                 raise SimulationError(
-                    f"MuJoCo {w.name} at t={self.time:.6f} s (index {info.lastinfo}): the mechanical "
-                    f"state diverged", time=self.time)
-        if not np.isfinite(self.data.qpos).all():
-            raise SimulationError(f"non-finite qpos at t={self.time:.6f} s", time=self.time)
+                    f"MuJoCo {name} at t={self.time:.6f} s (DOF {index}): the mechanical state "
+                    f"diverged (NaN, Inf or huge value)", time=self.time)

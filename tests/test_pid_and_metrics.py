@@ -1,0 +1,57 @@
+"""PID saturation/anti-windup, response metrics on analytic signals, closed-loop Part A."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ffstwin.controllers.pid import SIMPLE_FEEDBACK, TUNED_PID, PidController, PidGains
+from ffstwin.sim.response_metrics import sine_fit, step_metrics, time_to_peak
+
+
+def test_output_saturates_at_isat_and_integrator_does_not_wind_up():
+    pid = PidController(PidGains(kp=100.0, ki=1000.0), period=1e-4)
+    for _ in range(10000):  # 1 s of a 10 mm error that the output cannot follow
+        out = pid.update(0.01, 0.0)
+    assert out == pytest.approx(0.1332) and pid.saturated
+    assert pid.integral < 1e-3  # held while saturated: kp*e alone saturates
+    # error reverses: the output leaves saturation at once (no wound-up integral to unwind)
+    assert pid.update(0.0, 0.001) < 0.0
+
+
+def test_pid_is_linear_inside_limits():
+    pid = PidController(PidGains(kp=10.0, ki=100.0), period=1e-3)
+    assert pid.update(1e-3, 0.0) == pytest.approx(10.0 * 1e-3 + 100.0 * 1e-6)
+
+
+def test_step_metrics_of_first_order_lag():
+    tau = 0.01
+    t = np.arange(0, 0.2, 1e-5)
+    y = 1 - np.exp(-t / tau)
+    m = step_metrics(t, y, 1.0)
+    assert m["rise_time"] == pytest.approx(tau * math.log(9), rel=1e-3)
+    assert m["settling_time"] == pytest.approx(tau * math.log(50), rel=1e-3)
+    assert m["overshoot_percent"] == 0.0
+
+
+def test_step_metrics_overshoot_of_second_order():
+    z, wn = 0.5, 100.0
+    wd = wn * math.sqrt(1 - z * z)
+    t = np.arange(0, 0.3, 1e-5)
+    y = 1 - np.exp(-z * wn * t) * (np.cos(wd * t) + z / math.sqrt(1 - z * z) * np.sin(wd * t))
+    m = step_metrics(t, y, 1.0)
+    assert m["overshoot_percent"] == pytest.approx(100 * math.exp(-z * math.pi / math.sqrt(1 - z * z)), rel=1e-3)
+    assert m["peak_time"] == pytest.approx(math.pi / wd, rel=1e-3)
+
+
+def test_sine_fit_and_time_to_peak():
+    t = np.arange(0, 1, 1e-4)
+    amp, ph = sine_fit(t, 0.3 * np.sin(2 * np.pi * 5 * t - 0.4) + 0.1, 5.0, 0.2)
+    assert amp == pytest.approx(0.3, rel=1e-9) and ph == pytest.approx(-0.4, abs=1e-9)
+    # first time within 0.1 % of the peak: 0.25 - acos(0.999) / (2 pi)
+    assert time_to_peak(t, np.sin(2 * np.pi * t)) == pytest.approx(0.25 - math.acos(0.999) / (2 * math.pi), abs=2e-4)
+
+
+def test_presets_match_documented_design():
+    assert SIMPLE_FEEDBACK.kp == 20.0 and SIMPLE_FEEDBACK.ki == 0.0
+    assert TUNED_PID.kd == 0.0  # thesis: zero derivative gain
