@@ -147,7 +147,7 @@ def field_offset(struct_address: int, read_value, write_value, limit: int = 1 <<
             write_value(sentinel)
             pattern = struct.pack("<d", sentinel)
             offset = 0
-            chunk = 4096
+            chunk = 256  # small reads: never more than 248 bytes past the field
             found = -1
             while offset < limit and found < 0:
                 block = ctypes.string_at(struct_address + offset, chunk)
