@@ -21,16 +21,20 @@ from numba import carray, cfunc, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from ffstwin.controllers.jack_servo import N_SERVO_PARAM, N_SERVO_STATE, jack_servo_step
 from ffstwin.sim.hydraulics.kernel import N_STATE, advance_actuator
 from ffstwin.sim.hydraulics.params import N_PARAM
 
-__all__ = ["TABLE", "SLOT", "STATUS_FIELDS", "callback_pointer", "field_offset"]
+__all__ = ["TABLE", "SLOT", "STATUS_FIELDS", "N_COMMAND", "callback_pointer", "control_pointer", "field_offset"]
+
+# Servo command row per EHV actuator: length command [m], its rate [m/s], the time it holds at [s].
+N_COMMAND = 3
 
 # Binding-table slots (int64 each).
 SLOT = {name: i for i, name in enumerate((
     "data", "count", "slot_of_actuator", "act_adr", "act", "act_dot", "ctrl",
     "actuator_length", "actuator_velocity", "params", "status", "time_offset",
-    "timestep_offset", "nu",
+    "timestep_offset", "nu", "servo_on", "servo_commands", "servo_states", "servo_params",
 ))}
 TABLE = np.zeros(len(SLOT) + 2, dtype=np.int64)  # lives as long as the process
 
@@ -60,6 +64,7 @@ def _address_of(typingctx, pointer):
 
 
 _CALLBACK = None
+_CONTROL = None
 
 
 def _compile():
@@ -120,6 +125,64 @@ def _compile():
         return 0.0
 
     return act_dyn
+
+
+def _compile_control():
+    table_address = TABLE.ctypes.data
+    n_slot = TABLE.shape[0]
+    s_data, s_count, s_adr = SLOT["data"], SLOT["count"], SLOT["act_adr"]
+    s_slot_ids = SLOT["slot_of_actuator"]
+    s_act, s_ctrl, s_len = SLOT["act"], SLOT["ctrl"], SLOT["actuator_length"]
+    s_on, s_cmd, s_st, s_par = SLOT["servo_on"], SLOT["servo_commands"], SLOT["servo_states"], SLOT["servo_params"]
+    s_toff, s_nu = SLOT["time_offset"], SLOT["nu"]
+    n_cmd = N_COMMAND
+    n_sst = N_SERVO_STATE
+    n_spar = N_SERVO_PARAM
+
+    @cfunc(types.void(types.voidptr, types.voidptr), nopython=True, cache=False)
+    def control(m, d):
+        tbl = carray(_as_voidptr(table_address), (n_slot,), np.int64)
+        if tbl[s_on] == 0 or tbl[s_data] != _address_of(d):
+            return
+        count = tbl[s_count]
+        nu = tbl[s_nu]
+        slot_of = carray(_as_voidptr(tbl[s_slot_ids]), (nu,), np.int64)
+        adr = carray(_as_voidptr(tbl[s_adr]), (count,), np.int64)
+        act = carray(_as_voidptr(tbl[s_act]), (adr[count - 1] + 6,), np.float64)
+        ctrl = carray(_as_voidptr(tbl[s_ctrl]), (nu,), np.float64)
+        length = carray(_as_voidptr(tbl[s_len]), (nu,), np.float64)
+        commands = carray(_as_voidptr(tbl[s_cmd]), (count, n_cmd), np.float64)
+        states = carray(_as_voidptr(tbl[s_st]), (count, n_sst), np.float64)
+        params = carray(_as_voidptr(tbl[s_par]), (count, n_spar), np.float64)
+        now = carray(_as_voidptr(_address_of(d) + tbl[s_toff]), (1,), np.float64)[0]
+        cmd = np.empty(count)
+        vel = np.empty(count)
+        meas = np.empty(count)
+        dp = np.empty(count)
+        out = np.empty(count)
+        ids = np.empty(count, dtype=np.int64)
+        for a in range(nu):
+            k = slot_of[a]
+            if k >= 0:
+                ids[k] = a
+        for k in range(count):
+            vel[k] = commands[k, 1]
+            cmd[k] = commands[k, 0] + commands[k, 1] * (now - commands[k, 2])
+            meas[k] = length[ids[k]]
+            dp[k] = act[adr[k] + 3] - act[adr[k] + 4]
+        jack_servo_step(cmd, vel, meas, dp, states, params, out)
+        for k in range(count):
+            ctrl[ids[k]] = out[k]
+
+    return control
+
+
+def control_pointer():
+    """The compiled servo callback (``mjcb_control``) as a ctypes function pointer."""
+    global _CONTROL
+    if _CONTROL is None:
+        _CONTROL = _compile_control()
+    return _CONTROL.ctypes
 
 
 def callback_pointer():

@@ -16,6 +16,9 @@ kernel and writes ``act_dot = (new - old) / timestep``, so MuJoCo's explicit act
 update lands exactly on the kernel's sub-stepped implicit solution. The callback is a
 native function pointer (see :mod:`ffstwin.sim._native`): no Python runs per step.
 
+With a jack servo attached, ``mjcb_control`` runs the compiled servo of every jack each
+step as well (:meth:`HydraulicCoupling.command` sets its targets).
+
 Callbacks are process-global: :class:`HydraulicCoupling` installs it after the model is
 compiled, removes it on close, and refuses a second coupling while one is active.
 """
@@ -27,6 +30,7 @@ from collections.abc import Mapping
 import mujoco
 import numpy as np
 
+from ffstwin.controllers.jack_servo import JackServo
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.sim import _native
 from ffstwin.sim.hydraulics import N_STATE, STATE, EhvActuatorParams, initial_state, status_message
@@ -67,6 +71,10 @@ class HydraulicCoupling:
         model, data: the compiled model and its data (kept alive by this object).
         actuators: actuator name -> :class:`EhvActuatorParams`; each must have been made
             with :func:`make_ehv_actuator` (user dynamics, actdim 6, actearly).
+        servo: optional :class:`~ffstwin.controllers.jack_servo.JackServo` with one loop per
+            EHV actuator (in ``actuators`` order). It then runs natively every physics step
+            (``mjcb_control``), writing the valve currents into ``ctrl`` from the commands
+            given with :meth:`command` and the measured extension and p_A - p_B.
 
     Raises:
         CouplingError: unknown actuator, wrong actuator type, RK4 integrator, or another
@@ -74,7 +82,7 @@ class HydraulicCoupling:
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData,
-                 actuators: Mapping[str, EhvActuatorParams]):
+                 actuators: Mapping[str, EhvActuatorParams], servo: JackServo | None = None):
         if not actuators:
             raise CouplingError("HydraulicCoupling needs at least one EHV actuator")
         if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
@@ -106,7 +114,23 @@ class HydraulicCoupling:
         self._status = np.zeros(len(_native.STATUS_FIELDS))
         # Views into mjData kept alive for the callback's addresses.
         self._views = (data.act, data.act_dot, data.ctrl, data.actuator_length, data.actuator_velocity)
+        self.servo = servo
+        self.servo_commands = np.zeros((len(ids), _native.N_COMMAND))
+        if servo is not None and servo.states.shape[0] != len(ids):
+            raise CouplingError(f"the servo has {servo.states.shape[0]} loops for {len(ids)} EHV actuators")
         self._installed = False
+
+    def command(self, lengths, velocities=None) -> None:
+        """Set the servo commands: jack extensions [m] and their rates [m/s], from now on.
+
+        Between calls the native servo extrapolates length + rate * (t - t_now).
+        """
+        if self.servo is None:
+            raise CouplingError("command() needs a servo attached to the coupling")
+        c = self.servo_commands
+        c[:, 0] = lengths
+        c[:, 1] = 0.0 if velocities is None else velocities
+        c[:, 2] = self.data.time
 
     # -- state -----------------------------------------------------------------------------
     def state(self) -> np.ndarray:
@@ -150,6 +174,14 @@ class HydraulicCoupling:
             t[s[key]] = view.ctypes.data
         t[s["params"]] = self._packed.ctypes.data
         t[s["status"]] = self._status.ctypes.data
+        if self.servo is not None:
+            if mujoco.get_mjcb_control() is not None:
+                raise CouplingError("an mjcb_control callback is already installed by someone else")
+            t[s["servo_commands"]] = self.servo_commands.ctypes.data
+            t[s["servo_states"]] = self.servo.states.ctypes.data
+            t[s["servo_params"]] = self.servo.packed.ctypes.data
+            t[s["servo_on"]] = 1
+            mujoco.set_mjcb_control(_native.control_pointer())
         t[s["data"]] = self.data._address
         mujoco.set_mjcb_act_dyn(pointer)
         _ACTIVE = self
@@ -160,6 +192,8 @@ class HydraulicCoupling:
         if not self._installed:
             return
         mujoco.set_mjcb_act_dyn(None)
+        if self.servo is not None:
+            mujoco.set_mjcb_control(None)
         _native.TABLE[:] = 0
         _ACTIVE = None
         self._installed = False

@@ -6,6 +6,7 @@ from collections.abc import Mapping
 
 import mujoco
 
+from ffstwin.controllers.jack_servo import JackServo
 from ffstwin.errors import SimulationError
 from ffstwin.sim.coupling import HydraulicCoupling
 from ffstwin.sim.hydraulics import EhvActuatorParams
@@ -29,15 +30,17 @@ class Simulation:
         model: compiled model.
         ehv: actuator name -> EHV parameters (empty for a model with built-in actuators).
         keyframe: name of the keyframe to reset to, or None for the model defaults.
+        servo: optional jack servo run natively each step on the EHV actuators (see
+            :class:`~ffstwin.sim.coupling.HydraulicCoupling`).
     """
 
     def __init__(self, model: mujoco.MjModel, ehv: Mapping[str, EhvActuatorParams] | None = None,
-                 keyframe: str | None = None):
+                 keyframe: str | None = None, servo: JackServo | None = None):
         self.model = model
         model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.data = mujoco.MjData(model)
         self.keyframe = keyframe
-        self.coupling = HydraulicCoupling(model, self.data, ehv) if ehv else None
+        self.coupling = HydraulicCoupling(model, self.data, ehv, servo) if ehv else None
         self._warning_counts = self.data.warning.number  # a live view
         self._fatal = tuple(int(w) for w in _FATAL_WARNINGS)
 

@@ -1,0 +1,103 @@
+"""The hydraulic motion base: six EHV jacks sized for the Stewart geometry.
+
+Jack sizing (defaults for :class:`~ffstwin.mjcf.stewart_geometry.StewartGeometry`):
+
+* supply 20.7 MPa (3000 psi), bulk modulus 1.5 GPa (thesis), oil 867 kg/m^3;
+* annulus A = pi/4 (0.080^2 - 0.045^2) = 3.44e-3 m^2: the static load, 11.5 t over six legs
+  tilted 28 deg from vertical (about 21 kN each), needs 6.3 MPa, leaving margin for 0.6 g;
+* chamber volume at mid-stroke A (stroke/2 + 0.05 m dead length) + 0.5 L of hose = 2.73 L;
+* valve: port width 50 mm x 1 mm travel (165 L/min at the 70 bar rating, enough for 0.7 m/s
+  of jack speed), I_sat = 0.1 A; spool omega_n = 2 pi 50 Hz, zeta 0.7 - its -90 deg frequency
+  (50 Hz) is 4.3x the oil-column resonance of the loaded base, sqrt(6 k_h cos^2(28 deg) / M)
+  with k_h = 2 beta A^2 / V = 1.3e7 N/m and M = 11.5 t: 72 rad/s = 11.5 Hz (rule: >= 3x).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from ffstwin.mjcf.stewart import JACKS, TIMESTEP, build_stewart_spec
+from ffstwin.mjcf.stewart_geometry import StewartGeometry
+from ffstwin.mjcf.stewart_kinematics import leg_jacobian
+from ffstwin.sim.coupling import make_ehv_actuator
+from ffstwin.sim.hydraulics import (
+    STATE, CylinderParams, EhvActuatorParams, HydraulicSupplyParams, ServoValveParams, initial_state,
+)
+
+__all__ = ["jack_params", "build_motion_base", "static_leg_forces", "preloaded_states",
+           "oil_column_frequency", "valve_phase_90_frequency", "SUPPLY_PRESSURE"]
+
+SUPPLY_PRESSURE = 20.7e6  # Pa (3000 psi)
+DEAD_LENGTH = 0.05  # m of oil column beyond half stroke in each chamber
+HOSE_VOLUME = 0.5e-3  # m^3 per chamber
+
+
+def jack_params(geometry: StewartGeometry | None = None, supply_pressure: float = SUPPLY_PRESSURE) -> EhvActuatorParams:
+    """EHV + cylinder parameters of one motion-base jack (see module doc for the sizing)."""
+    g = geometry or StewartGeometry()
+    area = g.piston_area
+    return EhvActuatorParams(
+        valve=ServoValveParams(spool_natural_frequency=2 * math.pi * 50.0, spool_damping_ratio=0.7,
+                               saturation_current=0.1, spool_travel_limit=1e-3, port_width=0.05),
+        supply=HydraulicSupplyParams(supply_pressure=supply_pressure),
+        cylinder=CylinderParams(piston_area=area,
+                                chamber_volume=area * (g.jack_stroke / 2 + DEAD_LENGTH) + HOSE_VOLUME,
+                                half_stroke=g.jack_stroke / 2),
+        substeps=4,
+    )
+
+
+def build_motion_base(geometry: StewartGeometry | None = None, timestep: float = TIMESTEP):
+    """(spec, model) of the base with its six jacks made EHV actuators."""
+    spec = build_stewart_spec(geometry, timestep=timestep)
+    for name in JACKS:
+        make_ehv_actuator(spec.actuator(name))
+    return spec, spec.compile()
+
+
+def static_leg_forces(geometry: StewartGeometry, pose=None, gravity: float = 9.81) -> np.ndarray:
+    """Jack forces (extension positive) holding the platform + payload still at ``pose`` [N].
+
+    Solves J^T f = -W for the gravity wrench W of the moving mass about the platform origin
+    (leg masses neglected), J the leg Jacobian.
+    """
+    g = geometry
+    pose = np.zeros(6) if pose is None else np.asarray(pose, float)
+    from ffstwin.mjcf.stewart_kinematics import rotation
+
+    r = rotation(*pose[3:])
+    cg_offset = r @ (np.array(g.payload_cg) * g.payload_mass / g.moving_mass)
+    weight = np.array([0.0, 0.0, -g.moving_mass * gravity])
+    wrench = np.concatenate([weight, np.cross(cg_offset, weight)])
+    return np.linalg.solve(leg_jacobian(g, pose).T, -wrench)
+
+
+def preloaded_states(geometry: StewartGeometry, params: EhvActuatorParams, pose=None) -> np.ndarray:
+    """Hydraulic states (6, 6) with chamber pressures balancing the static load at ``pose``."""
+    forces = static_leg_forces(geometry, pose)
+    s = np.tile(initial_state(params), (6, 1))
+    load = forces / params.cylinder.piston_area
+    ps = params.supply.supply_pressure
+    s[:, STATE["pressure_a"]] = ps / 2 + load / 2
+    s[:, STATE["pressure_b"]] = ps / 2 - load / 2
+    s[:, STATE["piston_force"]] = forces
+    return s
+
+
+def oil_column_frequency(geometry: StewartGeometry, params: EhvActuatorParams) -> float:
+    """Heave oil-column resonance sqrt(6 k_h cos^2(tilt) / M) at neutral [rad/s]."""
+    c = params.cylinder
+    k_h = 2 * params.supply.bulk_modulus * c.piston_area ** 2 / c.chamber_volume
+    v = geometry.neutral_leg_vectors
+    cos_tilt = v[:, 2] / np.linalg.norm(v, axis=1)
+    return math.sqrt(np.sum(k_h * cos_tilt ** 2) / geometry.moving_mass)
+
+
+def valve_phase_90_frequency(params: EhvActuatorParams) -> float:
+    """Frequency where the 2nd-order spool lags 90 deg: omega_n [rad/s]."""
+    return params.valve.spool_natural_frequency
+
+
