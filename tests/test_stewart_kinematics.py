@@ -99,7 +99,7 @@ def test_geometry_that_cannot_be_assembled():
     with pytest.raises(ParameterError, match="cannot hold a jack of stroke"):
         StewartGeometry(neutral_height=1.2)
     with pytest.raises(ParameterError, match="rod_diameter"):
-        StewartGeometry(rod_diameter=0.09)
+        StewartGeometry(rod_diameter=0.13)
     with pytest.raises(ParameterError, match="triangle inequality"):
         StewartGeometry(payload_inertia=(1.0, 1.0, 5.0))
 

@@ -16,6 +16,14 @@ Per jack, at the servo rate (the physics step), with SI signals:
    ``notch_damping_zero``/``notch_damping_pole``) against a mechanical resonance, bypassed
    when ``notch_frequency`` is 0; then saturation at ``current_limit`` [A].
 
+Defaults, tuned on the default motion base (``ffstwin.sim.motion_base``): the jack's
+velocity gain is 8.4 m/s per A at the static load, so KP = 4.5 A/m is a position-loop gain
+of 38 1/s, below the 43 rad/s of the lowest (surge-pitch) oil-column mode, which the
+pressure feedback damps; the feed-forward, 0.84 / (8.4 m/s per A), is a little short of
+full compensation so that the response stays within +1 dB up to 2 Hz. More pressure
+feedback lowers the servo's dynamic stiffness and raises the peaking; none at all leaves
+the surge-pitch mode unstable.
+
 The kernel is vectorised over the six jacks and compiled; states (filter memories) live in
 one array per servo (:class:`JackServo`).
 """
@@ -40,9 +48,9 @@ N_SERVO_PARAM = 17
 class JackServoParams:
     """Gains and calibrations of one jack servo (see module doc for each term)."""
 
-    position_gain: float = 4.0  # KP [A/m]; KPM = -KP
-    velocity_feedforward: float = 0.087  # [A s/m], 1 / (11.5 m/s per A at the static load)
-    pressure_gain: float = 1.3e-9  # [A/Pa]
+    position_gain: float = 4.5  # KP [A/m]; KPM = -KP
+    velocity_feedforward: float = 0.10  # [A s/m]
+    pressure_gain: float = 1.0e-9  # [A/Pa]
     pressure_highpass: float = 2.0 * math.pi * 0.5  # [rad/s]
     notch_frequency: float = 0.0  # [rad/s], 0 = bypass
     notch_damping_zero: float = 0.05

@@ -77,6 +77,7 @@ def build_rig_spec(params: RigParams | None = None, actuator: str = "motor",
     check_choice("build_rig_spec", "actuator", actuator, ACTUATOR_KINDS)
     spec = mujoco.MjSpec()
     spec.modelname = "ffstwin_part_a_rig"
+    spec.compiler.degree = False
     spec.option.timestep = p.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = [0.0, 0.0, -9.81]

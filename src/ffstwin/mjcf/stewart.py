@@ -87,6 +87,7 @@ def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = 
     check_range("build_stewart_spec", "timestep", timestep, "s", 0.0, LOOP_SOLREF[0] / 2)
     spec = mujoco.MjSpec()
     spec.modelname = "ffstwin_motion_base"
+    spec.compiler.degree = False  # every angle in this builder is in radians
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.visual.global_.offwidth = 1280

@@ -62,8 +62,8 @@ class StewartGeometry:
     platform_pair_half_angle: float = math.radians(10.0)
     neutral_height: float = 2.4
     jack_stroke: float = 1.2
-    bore_diameter: float = 0.080
-    rod_diameter: float = 0.045
+    bore_diameter: float = 0.125
+    rod_diameter: float = 0.070
     platform_mass: float = 1500.0
     payload_mass: float = 10000.0
     payload_inertia: tuple[float, float, float] = (12708.0, 15417.0, 17708.0)  # box 3.5 x 3.0 x 2.5 m

@@ -30,12 +30,17 @@ from collections.abc import Mapping
 import mujoco
 import numpy as np
 
-from ffstwin.controllers.jack_servo import JackServo
+from ffstwin.controllers.jack_servo import N_SERVO_STATE, JackServo
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.sim import _native
 from ffstwin.sim.hydraulics import N_STATE, STATE, EhvActuatorParams, initial_state, status_message
 
-__all__ = ["make_ehv_actuator", "HydraulicCoupling", "CouplingError"]
+__all__ = ["make_ehv_actuator", "HydraulicCoupling", "CouplingError", "servo_userdata_size"]
+
+
+def servo_userdata_size(count: int) -> int:
+    """``nuserdata`` a model needs for a native servo on ``count`` EHV actuators."""
+    return count * (_native.N_COMMAND + N_SERVO_STATE)
 
 
 class CouplingError(FfstwinError):
@@ -116,8 +121,21 @@ class HydraulicCoupling:
         self._views = (data.act, data.act_dot, data.ctrl, data.actuator_length, data.actuator_velocity)
         self.servo = servo
         self.servo_commands = np.zeros((len(ids), _native.N_COMMAND))
-        if servo is not None and servo.states.shape[0] != len(ids):
-            raise CouplingError(f"the servo has {servo.states.shape[0]} loops for {len(ids)} EHV actuators")
+        if servo is not None:
+            n = len(ids)
+            if servo.states.shape[0] != n:
+                raise CouplingError(f"the servo has {servo.states.shape[0]} loops for {n} EHV actuators")
+            need = n * (_native.N_COMMAND + N_SERVO_STATE)
+            if model.nuserdata < need:
+                raise CouplingError(f"a servo on {n} actuators keeps its commands and filter states in "
+                                    f"mjData.userdata: the model needs nuserdata >= {need}, has {model.nuserdata}")
+            # Commands and servo states live in mjData.userdata, so they are part of MuJoCo's
+            # state (mj_getState/mj_setState, logs) like the hydraulics in act.
+            u = data.userdata
+            self.servo_commands = u[: n * _native.N_COMMAND].reshape(n, _native.N_COMMAND)
+            states = u[n * _native.N_COMMAND: need].reshape(n, N_SERVO_STATE)
+            states[:] = servo.states
+            servo.states = states
         self._installed = False
 
     def command(self, lengths, velocities=None) -> None:
@@ -131,6 +149,19 @@ class HydraulicCoupling:
         c[:, 0] = lengths
         c[:, 1] = 0.0 if velocities is None else velocities
         c[:, 2] = self.data.time
+
+    def set_supply_pressure(self, pressure) -> None:
+        """Change the supply pressure P_S of every EHV actuator (scalar or shape (n,)) [Pa].
+
+        Takes effect at the next physics step (the accumulator of a power loss). The
+        pressure limits stay those of the parameters.
+        """
+        from ffstwin.sim.hydraulics import PARAM
+
+        p = np.broadcast_to(np.asarray(pressure, dtype=float), (len(self.names),))
+        if not np.all(np.isfinite(p)) or np.any(p < 0):
+            raise CouplingError(f"supply pressure must be finite and >= 0 Pa, got {p.tolist()}")
+        self._packed[:, PARAM["supply_pressure"]] = p
 
     # -- state -----------------------------------------------------------------------------
     def state(self) -> np.ndarray:

@@ -3,13 +3,15 @@
 Jack sizing (defaults for :class:`~ffstwin.mjcf.stewart_geometry.StewartGeometry`):
 
 * supply 20.7 MPa (3000 psi), bulk modulus 1.5 GPa (thesis), oil 867 kg/m^3;
-* annulus A = pi/4 (0.080^2 - 0.045^2) = 3.44e-3 m^2: the static load, 11.5 t over six legs
-  tilted 28 deg from vertical (about 21 kN each), needs 6.3 MPa, leaving margin for 0.6 g;
-* chamber volume at mid-stroke A (stroke/2 + 0.05 m dead length) + 0.5 L of hose = 2.73 L;
-* valve: port width 50 mm x 1 mm travel (165 L/min at the 70 bar rating, enough for 0.7 m/s
-  of jack speed), I_sat = 0.1 A; spool omega_n = 2 pi 50 Hz, zeta 0.7 - its -90 deg frequency
-  (50 Hz) is 4.3x the oil-column resonance of the loaded base, sqrt(6 k_h cos^2(28 deg) / M)
-  with k_h = 2 beta A^2 / V = 1.3e7 N/m and M = 11.5 t: 72 rad/s = 11.5 Hz (rule: >= 3x).
+* annulus A = pi/4 (0.100^2 - 0.050^2) = 5.89e-3 m^2: the static load is 21.4 kN a jack
+  (11.5 t on six legs tilted 28 deg), and a 0.6 g sway needs 70 kN of the worst jack,
+  under 2/3 of A P_S = 122 kN so the valve keeps a pressure drop to pass flow;
+* chamber volume at mid-stroke A (stroke/2 + 0.05 m dead length) + 0.5 L of hose = 4.33 L;
+* valve: port width 50 mm x 1 mm travel (Q = 257 L/min at the static load, 0.73 m/s of jack
+  speed), I_sat = 0.1 A; spool omega_n = 2 pi 60 Hz, zeta 0.7: its -90 deg frequency, 60 Hz,
+  is 3.8x the highest oil-column mode of the loaded base (heave, 15.7 Hz; the six modes of
+  the platform on the six oil springs k_h = 2 beta A^2 / V = 2.4e7 N/m are 5.7, 5.7, 9.1,
+  13.0, 14.1, 15.7 Hz - see :func:`oil_column_modes`).
 """
 
 from __future__ import annotations
@@ -22,13 +24,13 @@ import numpy as np
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP, build_stewart_spec
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import leg_jacobian
-from ffstwin.sim.coupling import make_ehv_actuator
+from ffstwin.sim.coupling import make_ehv_actuator, servo_userdata_size
 from ffstwin.sim.hydraulics import (
     STATE, CylinderParams, EhvActuatorParams, HydraulicSupplyParams, ServoValveParams, initial_state,
 )
 
 __all__ = ["jack_params", "build_motion_base", "static_leg_forces", "preloaded_states",
-           "oil_column_frequency", "valve_phase_90_frequency", "SUPPLY_PRESSURE"]
+           "oil_column_modes", "platform_mass_matrix", "valve_phase_90_frequency", "SUPPLY_PRESSURE"]
 
 SUPPLY_PRESSURE = 20.7e6  # Pa (3000 psi)
 DEAD_LENGTH = 0.05  # m of oil column beyond half stroke in each chamber
@@ -40,8 +42,8 @@ def jack_params(geometry: StewartGeometry | None = None, supply_pressure: float 
     g = geometry or StewartGeometry()
     area = g.piston_area
     return EhvActuatorParams(
-        valve=ServoValveParams(spool_natural_frequency=2 * math.pi * 50.0, spool_damping_ratio=0.7,
-                               saturation_current=0.1, spool_travel_limit=1e-3, port_width=0.05),
+        valve=ServoValveParams(spool_natural_frequency=2 * math.pi * 60.0, spool_damping_ratio=0.7,
+                               saturation_current=0.1, spool_travel_limit=1e-3, port_width=0.08),
         supply=HydraulicSupplyParams(supply_pressure=supply_pressure),
         cylinder=CylinderParams(piston_area=area,
                                 chamber_volume=area * (g.jack_stroke / 2 + DEAD_LENGTH) + HOSE_VOLUME,
@@ -55,6 +57,7 @@ def build_motion_base(geometry: StewartGeometry | None = None, timestep: float =
     spec = build_stewart_spec(geometry, timestep=timestep)
     for name in JACKS:
         make_ehv_actuator(spec.actuator(name))
+    spec.nuserdata = servo_userdata_size(len(JACKS))
     return spec, spec.compile()
 
 
@@ -87,13 +90,31 @@ def preloaded_states(geometry: StewartGeometry, params: EhvActuatorParams, pose=
     return s
 
 
-def oil_column_frequency(geometry: StewartGeometry, params: EhvActuatorParams) -> float:
-    """Heave oil-column resonance sqrt(6 k_h cos^2(tilt) / M) at neutral [rad/s]."""
+def platform_mass_matrix(geometry: StewartGeometry) -> np.ndarray:
+    """6x6 rigid-body mass matrix of platform + payload about the platform origin, [v, omega]."""
+    g = geometry
+    m = g.moving_mass
+    cg_pay = np.array(g.payload_cg)
+    cg = cg_pay * g.payload_mass / m
+    inertia = (np.diag(g.payload_inertia) + g.payload_mass * ((cg_pay @ cg_pay) * np.eye(3) - np.outer(cg_pay, cg_pay))
+               + g.platform_mass * g.platform_radius ** 2 * np.diag([0.25, 0.25, 0.5]))
+    skew = np.array([[0, -cg[2], cg[1]], [cg[2], 0, -cg[0]], [-cg[1], cg[0], 0]])
+    return np.block([[m * np.eye(3), -m * skew], [m * skew, inertia]])
+
+
+def oil_column_modes(geometry: StewartGeometry, params: EhvActuatorParams) -> np.ndarray:
+    """Natural frequencies of the platform on the six oil springs at neutral [rad/s], ascending.
+
+    Generalised eigenvalues of (J^T k_h J, M) with k_h = 2 beta A^2 / V_c per jack (both
+    chambers V_c at mid-stroke), J the leg Jacobian, M :func:`platform_mass_matrix`.
+    """
+    import scipy.linalg
+
     c = params.cylinder
     k_h = 2 * params.supply.bulk_modulus * c.piston_area ** 2 / c.chamber_volume
-    v = geometry.neutral_leg_vectors
-    cos_tilt = v[:, 2] / np.linalg.norm(v, axis=1)
-    return math.sqrt(np.sum(k_h * cos_tilt ** 2) / geometry.moving_mass)
+    jac = leg_jacobian(geometry, np.zeros(6))
+    w2 = scipy.linalg.eigh(k_h * jac.T @ jac, platform_mass_matrix(geometry), eigvals_only=True)
+    return np.sqrt(w2)
 
 
 def valve_phase_90_frequency(params: EhvActuatorParams) -> float:
