@@ -68,6 +68,26 @@ def _replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _motion(args: argparse.Namespace) -> int:
+    from ffstwin.visualization.motion_report import run_motion
+
+    result = run_motion(args.profile, args.out, amplitude=args.amplitude, frequency=args.frequency,
+                        rerun_path=args.rerun, video_path=args.video)
+    m = result["metrics"]
+    print(f"motion base, profile {args.profile} -> {Path(args.out).resolve()}")
+    print(f"  loop-closure gap max {m['loop_gap_max_m'] * 1e3:.3f} mm, chamber pressures "
+          f"{m['pressure_min_pa'] / 1e6:.2f}..{m['pressure_max_pa'] / 1e6:.2f} MPa, final mode {m['final_mode']}")
+    if "gain_db" in m:
+        print(f"  {m['dof']} {m['frequency_hz']:g} Hz: gain {m['gain_db']:+.2f} dB, phase lag {m['phase_lag_deg']:.2f} deg, "
+              f"tracking error {m['tracking_error_percent']:.2f} % of amplitude")
+    if "park_time" in m:
+        print(f"  parked {m['park_time']:.2f} s after the power loss, landing speed {m['landing_speed_max']:.3f} m/s, "
+              f"supply >= {m['supply_pressure_min_pa'] / 1e6:.2f} MPa")
+    for key, path in result["files"].items():
+        print(f"  {key:8s} {Path(path).resolve()}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ffstwin", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -79,6 +99,15 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--video-experiment", default="position_step_pid")
     a.add_argument("--video-slowdown", type=float, default=10.0, help="video seconds per simulated second")
     a.set_defaults(func=_part_a)
+    mo = sub.add_parser("motion", help="run the hydraulic motion base on a profile")
+    mo.add_argument("--profile", required=True,
+                    help="engage, sine-<dof> (surge/sway/heave/roll/pitch/yaw), envelope, power-loss")
+    mo.add_argument("--out", required=True)
+    mo.add_argument("--amplitude", type=float, help="sine amplitude [m or rad] (default 10 %% of the excursion)")
+    mo.add_argument("--frequency", type=float, help="sine frequency [Hz] (default 0.5)")
+    mo.add_argument("--rerun")
+    mo.add_argument("--video")
+    mo.set_defaults(func=_motion)
     r = sub.add_parser("replay", help="replay a state log (.npz) to rerun and/or MP4 without re-simulating")
     r.add_argument("log")
     r.add_argument("--rerun")

@@ -171,11 +171,14 @@ class MotionControl:
             if self._mode_time >= p.engage_time:
                 self._set_mode("neutral")
         elif self.mode == "parking":
-            descent = self.extension - p.park_speed * dt
-            target = np.maximum(descent, self.bottom)
+            # descend at park_speed, slowing over the last cushion length to 5 % of it
+            height = self.extension - self.bottom
+            speed = p.park_speed * np.clip(height / p.cushion_length, 0.05, 1.0)
+            target = np.maximum(self.extension - speed * dt, self.bottom)
             if np.all(self.extension <= self.bottom + 1e-6):
                 self._set_mode("settled")
-        target = self._cushion(target)
+        if self.mode in ("neutral", "engaging"):
+            target = self._cushion(target)
         return self._limit(target)
 
     def _cushion(self, e: np.ndarray) -> np.ndarray:

@@ -32,6 +32,18 @@ TIMESTEP = 5e-4  # s
 LOOP_SOLREF = (0.002, 1.0)
 
 
+_CAMERA_POS = (10.5, -10.5, 5.0)
+
+
+def _look_at(pos, target) -> list[float]:
+    """MJCF ``xyaxes`` of a camera at ``pos`` looking at ``target`` with z up."""
+    back = np.asarray(pos, float) - np.asarray(target, float)
+    back /= np.linalg.norm(back)
+    x = np.cross([0.0, 0.0, 1.0], back)
+    x /= np.linalg.norm(x)
+    return [*x, *np.cross(back, x)]
+
+
 def leg_frames(geometry: StewartGeometry) -> np.ndarray:
     """Rotation (columns x, y, z in the base frame) of each leg's base body; z along the neutral leg."""
     frames = np.empty((6, 3, 3))
@@ -123,7 +135,7 @@ def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = 
                material="floor", default=visual)
     w.add_geom(name="base_plate", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[g.base_radius + 0.3, 0.15, 0],
                pos=[0, 0, -0.15], material="steel", default=visual)
-    w.add_camera(name="replay", pos=[9.0, -9.0, 5.5], xyaxes=[0.7071, 0.7071, 0, -0.28, 0.28, 0.92])
+    w.add_camera(name="replay", pos=_CAMERA_POS, xyaxes=_look_at(_CAMERA_POS, [0.0, 0.0, 1.9]))
 
     frames = leg_frames(g)
     l0 = g.neutral_leg_length

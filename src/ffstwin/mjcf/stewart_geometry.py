@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -111,25 +112,25 @@ class StewartGeometry:
                 f"or shorten jack_stroke")
 
     # -- anchors --------------------------------------------------------------------------
-    @property
+    @cached_property
     def base_anchors(self) -> np.ndarray:
-        """Base joint centres b_i in the base frame, shape (6, 3) [m]."""
-        return _ring(self.base_radius, (0.0, 120.0, 240.0), self.base_pair_half_angle, 0)
+        """Base joint centres b_i in the base frame, shape (6, 3) [m] (read-only)."""
+        return _frozen(_ring(self.base_radius, (0.0, 120.0, 240.0), self.base_pair_half_angle, 0))
 
-    @property
+    @cached_property
     def platform_anchors(self) -> np.ndarray:
         """Platform joint centres a_i in the platform frame, shape (6, 3) [m]; a_i pairs with b_i."""
-        return _ring(self.platform_radius, (60.0, 180.0, 240.0 + 60.0), self.platform_pair_half_angle, 1)
+        return _frozen(_ring(self.platform_radius, (60.0, 180.0, 300.0), self.platform_pair_half_angle, 1))
 
-    @property
+    @cached_property
     def neutral_leg_vectors(self) -> np.ndarray:
         """b_i -> platform joint at neutral, shape (6, 3) [m]."""
-        return self.platform_anchors + np.array([0.0, 0.0, self.neutral_height]) - self.base_anchors
+        return _frozen(self.platform_anchors + np.array([0.0, 0.0, self.neutral_height]) - self.base_anchors)
 
-    @property
+    @cached_property
     def neutral_leg_length(self) -> np.ndarray:
         """Joint-to-joint leg lengths at neutral (mid-stroke), shape (6,) [m]."""
-        return np.linalg.norm(self.neutral_leg_vectors, axis=1)
+        return _frozen(np.linalg.norm(self.neutral_leg_vectors, axis=1))
 
     @property
     def piston_area(self) -> float:
@@ -140,6 +141,11 @@ class StewartGeometry:
     def moving_mass(self) -> float:
         """Platform + payload [kg]."""
         return self.platform_mass + self.payload_mass
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
 
 
 def _ring(radius: float, centres_deg: tuple[float, ...], half_angle: float, shift: int) -> np.ndarray:

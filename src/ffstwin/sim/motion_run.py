@@ -39,11 +39,13 @@ class AccumulatorParams:
     """Gas accumulator that keeps the supply up after a pump stop (isothermal gas).
 
     p = precharge_pressure * volume / (gas volume); the gas volume grows by the oil drawn,
-    sum_i A |v_i| over the jacks plus ``leakage_flow``.
+    sum_i A |v_i| over the jacks plus ``leakage_flow``. The default, 100 L precharged to
+    10 MPa, holds 52 L of oil at 20.7 MPa: a full descent of the six jacks draws 30 L
+    (6 x 8.4e-3 m^2 x 0.6 m) and leaves the supply above 12 MPa.
     """
 
     precharge_pressure: float = 10e6  # Pa
-    volume: float = 0.040  # m^3 of accumulator shell
+    volume: float = 0.100  # m^3 of accumulator shell
     leakage_flow: float = 2e-4  # m^3/s drawn by valve null leakage and pilot stages
 
     def __post_init__(self) -> None:
@@ -214,18 +216,23 @@ class MotionBaseSimulation:
         cmd_pose = np.zeros(6)
         ext_cmd = mc.extension.copy()
 
+        act = d.act
+        adr_a = coupling.act_adr + STATE["pressure_a"]
+        adr_b = coupling.act_adr + STATE["pressure_b"]
+        site_xpos = d.site_xpos
+
         def record(k):
-            st = coupling.state()
             t[k] = d.time
             rows["pose_cmd"][k] = cmd_pose
             rows["pose"][k] = self.actual_pose()
             rows["leg_length_cmd"][k] = neutral + ext_cmd
             rows["leg_length"][k] = neutral + d.qpos[self._jack_q]
             rows["leg_velocity"][k] = d.qvel[self._jack_v]
-            rows["pressure_a"][k] = st[:, STATE["pressure_a"]]
-            rows["pressure_b"][k] = st[:, STATE["pressure_b"]]
+            rows["pressure_a"][k] = act[adr_a]
+            rows["pressure_b"][k] = act[adr_b]
             rows["current"][k] = d.ctrl[:6]
-            gap[k] = np.max(np.linalg.norm(d.site_xpos[self._tops] - d.site_xpos[self._joints], axis=1))
+            diff = site_xpos[self._tops] - site_xpos[self._joints]
+            gap[k] = math.sqrt(np.max(np.einsum("ij,ij->i", diff, diff)))
             supply[k] = supply_now
             modes.append(mc.mode)
             if log is not None:

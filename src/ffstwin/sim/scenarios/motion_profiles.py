@@ -1,0 +1,95 @@
+"""Built-in motion-base profiles for ``ffstwin motion --profile NAME``.
+
+* ``engage``: from the bottom cushions, engage to neutral (quintic lift), hold.
+* ``sine-<dof>``: one DOF (surge, sway, heave, roll, pitch, yaw) driven alone from neutral,
+  default amplitude 10 % of its excursion at 0.5 Hz, faded in over the fade time.
+* ``envelope``: every DOF in turn to + and - its full single-axis excursion (quintic moves
+  of 3 s, i.e. <= 0.5 m/s and 0.5 m/s^2), with the full payload.
+* ``power-loss``: a heave sine, then the pump stops at t = 4 s: the motion control drops
+  the cue and parks the base on the accumulator's pressure.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ffstwin.controllers.motion_control import quintic
+from ffstwin.errors import FfstwinError
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+from ffstwin.sim.motion_run import MotionProfile, sine_cue
+
+__all__ = ["EXCURSIONS", "PROFILE_NAMES", "make_profile", "test_amplitude"]
+
+# Required single-axis excursions of the default base (issue: heave +/-0.5 m, surge/sway
+# +/-0.8 m, roll/pitch +/-20 deg, yaw +/-25 deg), SI.
+EXCURSIONS = {"surge": 0.8, "sway": 0.8, "heave": 0.5, "roll": math.radians(20.0),
+              "pitch": math.radians(20.0), "yaw": math.radians(25.0)}
+PROFILE_NAMES = ("engage", *(f"sine-{d}" for d in DOF_NAMES), "envelope", "power-loss")
+ACCELERATION_LIMIT = 0.6 * 9.81  # m/s^2, the base's rated linear acceleration
+ANGULAR_ACCELERATION_LIMIT = math.radians(300.0)  # rad/s^2
+
+
+def test_amplitude(dof: str, frequency: float, fraction: float = 0.10) -> float:
+    """``fraction`` of the DOF's excursion, reduced where it would exceed the base's rated
+    acceleration (0.6 g linear, 300 deg/s^2 angular) at ``frequency`` [Hz]."""
+    w = 2 * math.pi * frequency
+    limit = ACCELERATION_LIMIT if DOF_NAMES.index(dof) < 3 else ANGULAR_ACCELERATION_LIMIT
+    return min(fraction * EXCURSIONS[dof], limit / (w * w))
+
+
+def _envelope_cue(move: float = 3.0, hold: float = 0.5, start: float = 2.5):
+    segments = []  # (t0, t1, dof index, from, to)
+    t = start
+    for k, dof in enumerate(DOF_NAMES):
+        a = EXCURSIONS[dof]
+        for frm, to in ((0.0, a), (a, -a), (-a, 0.0)):
+            dur = move * (2.0 if abs(to - frm) > 1.5 * a else 1.0)
+            segments.append((t, t + dur, k, frm, to))
+            t += dur + hold
+
+    def cue(time: float) -> np.ndarray:
+        pose = np.zeros(6)
+        for t0, t1, k, frm, to in segments:
+            if t0 <= time < t1:
+                pose[k] = frm + (to - frm) * quintic((time - t0) / (t1 - t0))
+                break
+            if t1 <= time < t1 + hold:
+                pose[k] = to
+                break
+        return pose
+
+    return cue, t + 1.0
+
+
+def make_profile(name: str, amplitude: float | None = None, frequency: float | None = None,
+                 engage_time: float = 5.0) -> MotionProfile:
+    """The built-in profile ``name`` (see module doc). Amplitude in m or rad, frequency in Hz."""
+    if name == "engage":
+        return MotionProfile("engage", engage_time + 3.5, lambda t: np.zeros(6), start_mode="settled",
+                             events=((0.5, "engage"),), meta={"engage_start": 0.5})
+    if name.startswith("sine-"):
+        dof = name[5:]
+        if dof not in DOF_NAMES:
+            raise FfstwinError(f"profile {name!r}: unknown DOF {dof!r}; use one of {', '.join(DOF_NAMES)}")
+        f = 0.5 if frequency is None else float(frequency)
+        if not (0.0 < f <= 50.0):
+            raise FfstwinError(f"--frequency must be in (0, 50] Hz, got {f}")
+        a = test_amplitude(dof, f) if amplitude is None else float(amplitude)
+        if not (0.0 < abs(a) <= EXCURSIONS[dof]):
+            raise FfstwinError(f"--amplitude for {dof} must be in (0, {EXCURSIONS[dof]:.4g}] (m or rad), got {a}")
+        fade = 2.0
+        periods = max(4, int(math.ceil(2.0 * f)))
+        return MotionProfile(name, fade + 1.0 / f + periods / f, sine_cue(dof, a, f, start=fade),
+                             start_mode="neutral", events=((0.0, "fade_in"),),
+                             meta={"dof": dof, "amplitude": a, "frequency": f, "fit_start": fade + 1.0 / f})
+    if name == "envelope":
+        cue, duration = _envelope_cue()
+        return MotionProfile("envelope", duration, cue, start_mode="neutral", events=((0.0, "fade_in"),),
+                             meta={"excursions": EXCURSIONS})
+    if name == "power-loss":
+        cue = sine_cue("heave", 0.10, 0.3, start=2.0)
+        return MotionProfile("power-loss", 16.0, cue, start_mode="neutral",
+                             events=((0.0, "fade_in"), (4.0, "power_loss")), meta={"power_loss_time": 4.0})
+    raise FfstwinError(f"unknown motion profile {name!r}; known: {', '.join(PROFILE_NAMES)}")

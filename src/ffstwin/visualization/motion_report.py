@@ -1,0 +1,109 @@
+"""``ffstwin motion``: run a profile, write CSV, metrics.json, plots, log, .rrd and .mp4."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ffstwin.errors import SimulationError  # noqa: E402
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES  # noqa: E402
+from ffstwin.sim.motion_metrics import profile_metrics  # noqa: E402
+from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionRecord  # noqa: E402
+from ffstwin.sim.recording import LoadedLog, StateLog  # noqa: E402
+from ffstwin.sim.scenarios.motion_profiles import make_profile  # noqa: E402
+from ffstwin.visualization.part_a_report import write_csv  # noqa: E402
+
+__all__ = ["run_motion", "plot_motion", "MOTION_SERIES"]
+
+MOTION_SERIES = {
+    "pose error [m, rad]": tuple(f"{d}_error" for d in DOF_NAMES),
+    "leg lengths [m]": tuple(f"leg_length_{k}" for k in range(6)),
+    "pressures A [Pa]": tuple(f"pressure_a_{k}" for k in range(6)),
+    "pressures B [Pa]": tuple(f"pressure_b_{k}" for k in range(6)),
+    "valve currents [A]": tuple(f"current_{k}" for k in range(6)),
+}
+
+
+def plot_motion(name: str, rec: MotionRecord, path: Path) -> Path:
+    fig, ax = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    for k, d in enumerate(DOF_NAMES[:3]):
+        ax[0].plot(rec.t, rec.pose[:, k], label=d)
+        ax[0].plot(rec.t, rec.pose_cmd[:, k], "k:", lw=0.8)
+    for k, d in enumerate(DOF_NAMES[3:]):
+        ax[1].plot(rec.t, np.degrees(rec.pose[:, 3 + k]), label=d)
+        ax[1].plot(rec.t, np.degrees(rec.pose_cmd[:, 3 + k]), "k:", lw=0.8)
+    for k in range(6):
+        ax[2].plot(rec.t, rec.leg_length[:, k], label=f"leg {k + 1}")
+        ax[3].plot(rec.t, (rec.pressure_a[:, k] - rec.pressure_b[:, k]) * 1e-6, label=f"leg {k + 1}")
+    ax[0].set_ylabel("position [m]")
+    ax[1].set_ylabel("attitude [deg]")
+    ax[2].set_ylabel("leg length [m]")
+    ax[3].set_ylabel("p_A - p_B [MPa]")
+    ax[3].set_xlabel("t [s]")
+    ax[0].set_title(f"motion base: {name} (dotted: commanded)")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, ncol=6)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def _signals(rec: MotionRecord) -> dict[str, np.ndarray]:
+    cols = rec.columns()
+    for k, d in enumerate(DOF_NAMES):
+        cols[f"{d}_error"] = rec.pose[:, k] - rec.pose_cmd[:, k]
+    cols["loop_gap"] = rec.loop_gap
+    return cols
+
+
+def run_motion(profile_name: str, out: str | Path, amplitude: float | None = None, frequency: float | None = None,
+               rerun_path: str | Path | None = None, video_path: str | Path | None = None,
+               config: MotionBaseConfig | None = None) -> dict:
+    """Run one profile and write its outputs into ``out``; returns {"metrics", "files"}.
+
+    On a failure the CSV, log and metrics up to the failure are still written and the
+    :class:`SimulationError` is re-raised with ``recording`` set.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    profile = make_profile(profile_name, amplitude, frequency)
+    files = {}
+    with MotionBaseSimulation(config) as mb:
+        log = StateLog(mb.model, mb.spec.to_xml(), {"profile": profile.name, "ehv_actuators": list(mb.sim.coupling.names)})
+        failure = None
+        try:
+            rec = mb.run(profile, log=log)
+        except SimulationError as err:
+            failure, rec = err, err.partial
+        bottom = mb.config.control.stop_margin - mb.config.geometry.jack_stroke / 2
+        metrics = profile_metrics(profile, rec, mb.config.geometry, bottom) if len(rec.t) > 1 else {}
+        if failure is not None:
+            metrics["failure"] = str(failure)
+        files["csv"] = str(write_csv(out / f"{profile.name}.csv", rec.columns(), tuple(rec.columns())))
+        files["log"] = str(log.save(out / f"{profile.name}.npz"))
+        (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
+        files["metrics"] = str(out / "metrics.json")
+        files["plot"] = str(plot_motion(profile.name, rec, out / f"{profile.name}.png"))
+        loaded = LoadedLog(model=mb.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta)
+    if failure is not None:
+        failure.recording = files["log"]
+        raise failure
+    if rerun_path is not None:
+        from ffstwin.visualization.rerun_stream import write_rrd
+
+        files["rrd"] = str(write_rrd(rerun_path, {profile.name: (loaded, _signals(rec))}, pose_rate=60.0,
+                                     series_groups=MOTION_SERIES))
+    if video_path is not None:
+        from ffstwin.visualization.video import render_mp4
+
+        files["mp4"] = str(render_mp4(loaded, video_path, camera="replay", slowdown=1.0))
+    return {"metrics": metrics, "files": files}
