@@ -5,7 +5,7 @@ One kinematic tree per leg from the world: a base body on the base joint with tw
 body on the slide joint ``jack<i>`` (0 at mid-stroke, range +/- stroke/2: the jack end
 stops / cushions). The platform with the cab and payload is a free body; each rod's top
 site is tied to its platform joint site by a ``connect`` equality (the spherical joint).
-Loop closure uses solref (0.002, 1): stiff enough to hold the joint gap well under 0.5 mm
+Loop closure uses solref (0.001, 1): stiff enough to hold the joint gap well under 0.5 mm
 with a 10 t payload at a 0.5 ms step, and >= 2 timesteps as MuJoCo's stability needs.
 
 Named things: actuators ``jack<i>`` (plain motors here; ffstwin.sim makes them EHVs), sites
@@ -29,7 +29,7 @@ __all__ = ["build_stewart_spec", "leg_frames", "hinge_angles", "pose_qpos", "JAC
 
 JACKS = tuple(f"jack{i}" for i in range(6))
 TIMESTEP = 5e-4  # s
-LOOP_SOLREF = (0.002, 1.0)
+LOOP_SOLREF = (0.001, 1.0)
 
 
 _CAMERA_POS = (10.5, -10.5, 5.0)

@@ -20,7 +20,7 @@ from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.sim.motion_run import MotionProfile, sine_cue
 
-__all__ = ["EXCURSIONS", "PROFILE_NAMES", "make_profile", "test_amplitude"]
+__all__ = ["EXCURSIONS", "PROFILE_NAMES", "make_profile", "rated_amplitude"]
 
 # Required single-axis excursions of the default base (issue: heave +/-0.5 m, surge/sway
 # +/-0.8 m, roll/pitch +/-20 deg, yaw +/-25 deg), SI.
@@ -31,7 +31,7 @@ ACCELERATION_LIMIT = 0.6 * 9.81  # m/s^2, the base's rated linear acceleration
 ANGULAR_ACCELERATION_LIMIT = math.radians(300.0)  # rad/s^2
 
 
-def test_amplitude(dof: str, frequency: float, fraction: float = 0.10) -> float:
+def rated_amplitude(dof: str, frequency: float, fraction: float = 0.10) -> float:
     """``fraction`` of the DOF's excursion, reduced where it would exceed the base's rated
     acceleration (0.6 g linear, 300 deg/s^2 angular) at ``frequency`` [Hz]."""
     w = 2 * math.pi * frequency
@@ -76,7 +76,7 @@ def make_profile(name: str, amplitude: float | None = None, frequency: float | N
         f = 0.5 if frequency is None else float(frequency)
         if not (0.0 < f <= 50.0):
             raise FfstwinError(f"--frequency must be in (0, 50] Hz, got {f}")
-        a = test_amplitude(dof, f) if amplitude is None else float(amplitude)
+        a = rated_amplitude(dof, f) if amplitude is None else float(amplitude)
         if not (0.0 < abs(a) <= EXCURSIONS[dof]):
             raise FfstwinError(f"--amplitude for {dof} must be in (0, {EXCURSIONS[dof]:.4g}] (m or rad), got {a}")
         fade = 2.0

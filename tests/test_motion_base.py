@@ -1,0 +1,127 @@
+"""The hydraulic motion base in MuJoCo: tracking, envelope, engage, power loss, bad input.
+
+Tracking targets (issue 3): each DOF alone at 10 % of its excursion - reduced to the base's
+rated 0.6 g where 10 % would exceed it (surge/sway at 2 Hz: 0.037 m instead of 0.08 m,
+which would be 1.3 g) - gain within +/-1 dB up to 2 Hz, phase lag at 1 Hz under 10 deg,
+tracking error at 0.5 Hz after the transient under 5 % of the amplitude.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from ffstwin.errors import FfstwinError
+from ffstwin.mjcf.stewart_geometry import StewartGeometry
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+from ffstwin.sim.coupling import CouplingError, HydraulicCoupling
+from ffstwin.sim.motion_base import build_motion_base, jack_params, oil_column_modes, static_leg_forces
+from ffstwin.sim.motion_metrics import profile_metrics, sine_tracking
+from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
+from ffstwin.sim.scenarios.motion_profiles import EXCURSIONS, make_profile, rated_amplitude
+
+G = StewartGeometry()
+
+
+@pytest.fixture(scope="module")
+def base():
+    with MotionBaseSimulation() as mb:
+        yield mb
+
+
+def test_jack_sizing_rules():
+    p = jack_params(G)
+    modes = oil_column_modes(G, p)
+    # heave is decoupled (CG on the axis): sqrt(sum k_h cos^2 / M) by hand
+    k_h = 2 * 1.5e9 * G.piston_area ** 2 / p.cylinder.chamber_volume
+    v = G.neutral_leg_vectors
+    cos2 = (v[:, 2] / np.linalg.norm(v, axis=1)) ** 2
+    heave = math.sqrt(k_h * cos2.sum() / G.moving_mass)
+    assert np.min(np.abs(modes - heave)) / heave < 1e-6
+    assert p.valve.spool_natural_frequency >= 3 * modes.max()  # valve -90 deg >= 3x load resonance
+    # static load: six equal jacks carry the weight (J^T f = W)
+    f = static_leg_forces(G)
+    assert np.ptp(f) < 1e-6 and np.sum(f * cos2 ** 0.5) == pytest.approx(G.moving_mass * 9.81, rel=1e-9)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dof", DOF_NAMES)
+def test_tracking_per_dof(base, dof):
+    results = {}
+    for f in (0.5, 1.0, 2.0):
+        profile = make_profile(f"sine-{dof}", amplitude=rated_amplitude(dof, f), frequency=f)
+        rec = base.run(profile)
+        results[f] = sine_tracking(rec, dof, f, profile.meta["fit_start"])
+        assert rec.loop_gap.max() < 0.5e-3
+    for f, r in results.items():
+        assert abs(r["gain_db"]) <= 1.0, f"{dof} {f} Hz gain {r['gain_db']:+.2f} dB"
+    assert results[1.0]["phase_lag_deg"] < 10.0
+    assert results[0.5]["tracking_error_percent"] < 5.0
+
+
+@pytest.mark.slow
+def test_envelope_reaches_excursions_with_tight_loop_closure(base):
+    profile = make_profile("envelope")
+    rec = base.run(profile)
+    m = profile_metrics(profile, rec, G, -0.58)
+    assert m["loop_gap_max_m"] < 0.5e-3
+    for dof, a in EXCURSIONS.items():
+        assert m["reached_max"][dof] > 0.98 * a and m["reached_min"][dof] < -0.98 * a
+
+
+@pytest.mark.slow
+def test_engage_from_cushions_and_power_loss_park(base):
+    engage = make_profile("engage")
+    rec = base.run(engage)
+    m = profile_metrics(engage, rec, G, -0.58)
+    assert m["final_mode"] == "neutral" and m["final_pose_error"] < 1e-3
+    assert m["engage_time"] == pytest.approx(5.0, abs=0.01)
+    loss = make_profile("power-loss")
+    rec = base.run(loss)
+    m = profile_metrics(loss, rec, G, -0.58)
+    assert m["final_mode"] == "settled"
+    assert m["landing_speed_max"] < 0.05  # m/s within 50 mm of the cushions
+    assert m["hard_stop_clearance_min_m"] > 0.01
+    assert m["pressure_min_pa"] > 0.0  # no chamber ever cavitates (the kernel would raise)
+    assert m["supply_pressure_min_pa"] > 5e6
+
+
+def test_rated_velocity_and_acceleration_in_heave(base):
+    # 0.6 m/s and 0.6 g together: a heave sine of w = 0.6 g / 0.6 m/s = 9.81 rad/s, A = 0.061 m
+    w = 9.81
+    f = w / (2 * math.pi)
+    a = 0.6 / w
+    rec = base.run(MotionProfile("rated", 2.0 + 3.0 / f + 2.0 / f, sine_cue("heave", a, f, start=2.0),
+                                 events=((0.0, "fade_in"),)))
+    r = sine_tracking(rec, "heave", f, 2.0 + 3.0 / f)
+    assert abs(r["gain_db"]) < 1.0 and r["phase_lag_deg"] < 10.0
+
+
+def test_bad_inputs(base):
+    with pytest.raises(FfstwinError, match="unknown DOF 'twist'"):
+        make_profile("sine-twist")
+    with pytest.raises(FfstwinError, match="unknown motion profile"):
+        make_profile("barrel-roll")
+    with pytest.raises(FfstwinError, match="--amplitude for heave"):
+        make_profile("sine-heave", amplitude=0.9)
+    with pytest.raises(FfstwinError, match="unknown event 'jump'"):
+        MotionProfile("x", 1.0, lambda t: np.zeros(6), events=((0.5, "jump"),))
+    with pytest.raises(FfstwinError, match="not an integer divisor"):
+        MotionBaseSimulation(MotionBaseConfig(motion_rate=300.0))
+    nan_profile = MotionProfile("nan", 1.0, lambda t: np.array([0, 0, math.nan if t > 0.2 else 0, 0, 0, 0]),
+                                events=((0.0, "fade_in"),))
+    with pytest.raises(FfstwinError, match=r"bad: \['heave'\]"):
+        base.run(nan_profile)
+
+
+def test_servo_needs_userdata_room():
+    spec, model = build_motion_base(G)
+    spec.nuserdata = 0
+    model = spec.compile()
+    import mujoco
+
+    from ffstwin.controllers.jack_servo import JackServo, JackServoParams
+
+    with pytest.raises(CouplingError, match="nuserdata"):
+        HydraulicCoupling(model, mujoco.MjData(model), {f"jack{i}": jack_params(G) for i in range(6)},
+                          JackServo(JackServoParams(), 6, model.opt.timestep))

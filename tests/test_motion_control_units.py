@@ -1,0 +1,93 @@
+"""Motion control module and jack servo as units (no MuJoCo)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from ffstwin.controllers.jack_servo import JackServo, JackServoParams
+from ffstwin.controllers.motion_control import MotionControl, MotionControlParams, quintic
+from ffstwin.errors import FfstwinError
+from ffstwin.mjcf.stewart_geometry import StewartGeometry
+
+G = StewartGeometry()
+
+
+def test_quintic_is_smooth_step():
+    assert quintic(0.0) == 0.0 and quintic(1.0) == 1.0 and quintic(0.5) == pytest.approx(0.5)
+    h = 1e-6
+    assert (quintic(h) - quintic(0)) / h < 1e-9  # zero slope at the ends
+    assert (quintic(1) - quintic(1 - h)) / h < 1e-9
+
+
+def test_engage_reaches_neutral_smoothly_within_limits():
+    p = MotionControlParams(engage_time=2.0)
+    mc = MotionControl(G, p, dt=2e-3, start_mode="settled")
+    mc.engage()
+    ext, rates = [], []
+    for _ in range(1500):
+        e, r = mc.update(np.zeros(6))
+        ext.append(e)
+        rates.append(r)
+    ext, rates = np.array(ext), np.array(rates)
+    assert mc.mode == "neutral"
+    np.testing.assert_allclose(ext[-1], 0.0, atol=1e-9)
+    assert np.abs(rates).max() <= p.leg_velocity_limit + 1e-12
+    assert np.abs(np.diff(rates, axis=0)).max() / 2e-3 <= p.leg_acceleration_limit + 1e-9
+
+
+def test_cushion_never_passes_the_soft_limit_and_is_identity_inside():
+    p = MotionControlParams()
+    mc = MotionControl(G, p, dt=2e-3, start_mode="neutral")
+    soft = G.jack_stroke / 2 - p.stop_margin
+    e = np.linspace(-2, 2, 101)[:6]
+    out = mc._cushion(np.array([-5.0, -0.5, -0.1, 0.1, 0.3, 5.0]))
+    assert np.all(np.abs(out) <= soft)
+    np.testing.assert_array_equal(mc._cushion(np.array([0.1, -0.2, 0.3, 0.0, 0.05, -0.4])),
+                                  [0.1, -0.2, 0.3, 0.0, 0.05, -0.4])
+    assert e.size == 6
+
+
+def test_fade_in_and_power_loss_park():
+    mc = MotionControl(G, MotionControlParams(fade_time=1.0), dt=2e-3, start_mode="neutral")
+    mc.fade_in()
+    for _ in range(600):
+        mc.update(np.array([0, 0, 0.1, 0, 0, 0]))
+    assert mc.fade == pytest.approx(1.0)
+    mc.power_loss()
+    assert mc.fade == 0.0 and mc.mode == "parking"
+    for _ in range(10000):
+        mc.update(np.array([0, 0, 0.1, 0, 0, 0]))
+    assert mc.mode == "settled"
+    np.testing.assert_allclose(mc.extension, mc.bottom, atol=1e-9)
+
+
+def test_non_finite_cue_is_rejected_with_the_dof():
+    mc = MotionControl(G, dt=2e-3, start_mode="neutral")
+    with pytest.raises(FfstwinError, match=r"bad: \['pitch'\]"):
+        mc.update([0, 0, 0, 0, math.nan, 0])
+    with pytest.raises(FfstwinError, match="start_mode"):
+        MotionControl(G, start_mode="flying")
+
+
+def test_servo_notch_and_pressure_highpass_frequency_response():
+    dt = 5e-4
+    w0 = 2 * math.pi * 8.0
+    row = JackServoParams(notch_frequency=w0, notch_damping_zero=0.0, notch_damping_pole=0.5).packed(dt)
+    b, a = row[5:8], np.array([1.0, row[8], row[9]])
+    w, h = signal.freqz(b, a, worN=[w0 * dt, 2 * math.pi * 0.5 * dt, 2 * math.pi * 80 * dt])
+    assert abs(h[0]) < 1e-6  # a zero-damping notch nulls its frequency (prewarped)
+    assert abs(h[1]) == pytest.approx(1.0, abs=0.01) and abs(h[2]) == pytest.approx(1.0, abs=0.05)
+    hp = JackServoParams(pressure_highpass=2 * math.pi * 0.5).packed(dt)
+    w, h = signal.freqz([hp[4], -hp[4]], [1.0, -hp[3]], worN=[0.0, 2 * math.pi * 0.5 * dt, 2 * math.pi * 20 * dt])
+    assert abs(h[0]) < 1e-12 and abs(h[1]) == pytest.approx(1 / math.sqrt(2), rel=0.01) and abs(h[2]) > 0.99
+
+
+def test_servo_terms_and_saturation():
+    p = JackServoParams(position_gain=4.0, velocity_feedforward=0.1, pressure_gain=0.0, current_limit=0.1,
+                        valve_null_offset=0.002, position_offset=0.001)
+    s = JackServo(p, 2, 5e-4)
+    out = s(np.array([0.01, 1.0]), np.array([0.05, 0.0]), np.array([0.0, 0.0]), np.zeros(2))
+    # 4 * (0.01 - (0 + 0.001)) + 0.1 * 0.05 + 0.002 = 0.043; second saturates at 0.1 A
+    assert out[0] == pytest.approx(0.043) and out[1] == pytest.approx(0.1)
