@@ -28,6 +28,7 @@ test-fast: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rig.py --json $(OUT)/bench/rig.json
+	$(BIN)/python bench/bench_motion_base.py --json $(OUT)/bench/motion_base.json
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -80,7 +80,7 @@ def test_engage_from_cushions_and_power_loss_park(base):
     rec = base.run(loss)
     m = profile_metrics(loss, rec, G, -0.58)
     assert m["final_mode"] == "settled"
-    assert m["landing_speed_max"] < 0.05  # m/s within 50 mm of the cushions
+    assert m["landing_speed_max"] < 0.02  # m/s in the last 10 mm above the cushions
     assert m["hard_stop_clearance_min_m"] > 0.01
     assert m["pressure_min_pa"] > 0.0  # no chamber ever cavitates (the kernel would raise)
     assert m["supply_pressure_min_pa"] > 5e6

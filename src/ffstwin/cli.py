@@ -88,6 +88,36 @@ def _motion(args: argparse.Namespace) -> int:
     return 0
 
 
+def _qtg_motion(args: argparse.Namespace) -> int:
+    from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+    from ffstwin.visualization.qtg_report import run_motion_qtg
+
+    dofs = args.dofs.split(",") if args.dofs else None
+    for d in dofs or ():
+        if d not in DOF_NAMES:
+            raise FfstwinError(f"--dofs: unknown DOF {d!r}; use {', '.join(DOF_NAMES)}")
+    try:
+        freqs = [float(x) for x in args.frequencies.split(",")] if args.frequencies else None
+    except ValueError as exc:
+        raise FfstwinError(f"--frequencies must be comma-separated numbers in Hz: {exc}") from exc
+    if freqs and any(not 0 < f <= 50 for f in freqs):
+        raise FfstwinError(f"--frequencies must lie in (0, 50] Hz, got {freqs}")
+    r = run_motion_qtg(args.out, dofs, freqs)
+    fr = r["frequency_response"]
+    print(f"motion QTG -> {Path(args.out).resolve()}/motion_qtg.json, motion_frequency_response.png")
+    for dof in fr["gain_db"]:
+        gains = ", ".join(f"{f:g} Hz {g:+.1f} dB/{p:.0f} deg" for f, g, p in
+                          zip(fr["frequencies_hz"][dof], fr["gain_db"][dof], fr["phase_deg"][dof]))
+        f90 = fr["phase_90_frequency_hz"][dof]
+        print(f"  {dof:6s} -90 deg at {f90:.2f} Hz | {gains}" if f90 else f"  {dof:6s} | {gains}")
+    ta, rp = r["turn_around"], r["repeatability"]
+    print(f"  turn-around ({ta['dof']} {ta['frequency_hz']:g} Hz): peak acceleration noise {ta['turnaround_peak_noise']:.3f} "
+          f"{ta['unit']} at the reversals, rms {ta['rms_noise']:.3f}")
+    print(f"  repeatability ({rp['dof']} {rp['frequency_hz']:g} Hz x{rp['repeats']}): max PRP deviation "
+          f"{rp['max_deviation_g']:.4f} g (tolerance 0.05 g): {'PASS' if rp['passed'] else 'FAIL'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ffstwin", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -108,6 +138,13 @@ def build_parser() -> argparse.ArgumentParser:
     mo.add_argument("--rerun")
     mo.add_argument("--video")
     mo.set_defaults(func=_motion)
+    q = sub.add_parser("qtg", help="qualification-style tests")
+    qsub = q.add_subparsers(dest="qtg_command", required=True)
+    qm = qsub.add_parser("motion", help="motion system frequency response, turn-around, repeatability")
+    qm.add_argument("--out", required=True)
+    qm.add_argument("--dofs", help="comma-separated DOFs (default all six)")
+    qm.add_argument("--frequencies", help="comma-separated frequencies in Hz (default 0.1-20 Hz, 11 points)")
+    qm.set_defaults(func=_qtg_motion)
     r = sub.add_parser("replay", help="replay a state log (.npz) to rerun and/or MP4 without re-simulating")
     r.add_argument("log")
     r.add_argument("--rerun")

@@ -17,12 +17,14 @@ Per jack, at the servo rate (the physics step), with SI signals:
    when ``notch_frequency`` is 0; then saturation at ``current_limit`` [A].
 
 Defaults, tuned on the default motion base (``ffstwin.sim.motion_base``): the jack's
-velocity gain is 8.4 m/s per A at the static load, so KP = 4.5 A/m is a position-loop gain
-of 38 1/s, below the 43 rad/s of the lowest (surge-pitch) oil-column mode, which the
-pressure feedback damps; the feed-forward, 0.84 / (8.4 m/s per A), is a little short of
-full compensation so that the response stays within +1 dB up to 2 Hz. More pressure
-feedback lowers the servo's dynamic stiffness and raises the peaking; none at all leaves
-the surge-pitch mode unstable.
+velocity gain is 8.4 m/s per A at the static load, so KP = 6 A/m is a position-loop gain of
+50 1/s against oil-column modes of 43-120 rad/s; the pressure feedback (1.5e-9 A/Pa above
+0.5 Hz) is what keeps those modes stable - the heave mode at 19 Hz rings for ever below
+about 1e-9 A/Pa - while more of it lowers the servo's dynamic stiffness and lifts the
+response near 2 Hz above +1 dB. The feed-forward, 0.84 / (8.4 m/s per A), is a little
+short of full compensation for the same reason. Measured with these defaults: gain within
++1 dB to 2 Hz in every DOF, closed-loop resonance peaks of about +12 dB (surge/sway near
+7 Hz, heave near 15 Hz): see ``ffstwin qtg motion``.
 
 The kernel is vectorised over the six jacks and compiled; states (filter memories) live in
 one array per servo (:class:`JackServo`).
@@ -48,9 +50,9 @@ N_SERVO_PARAM = 17
 class JackServoParams:
     """Gains and calibrations of one jack servo (see module doc for each term)."""
 
-    position_gain: float = 4.5  # KP [A/m]; KPM = -KP
+    position_gain: float = 6.0  # KP [A/m]; KPM = -KP
     velocity_feedforward: float = 0.10  # [A s/m]
-    pressure_gain: float = 1.0e-9  # [A/Pa]
+    pressure_gain: float = 1.5e-9  # [A/Pa]
     pressure_highpass: float = 2.0 * math.pi * 0.5  # [rad/s]
     notch_frequency: float = 0.0  # [rad/s], 0 = bypass
     notch_damping_zero: float = 0.05

@@ -43,7 +43,7 @@ class MotionControlParams:
     lowpass_frequency: float = 2 * math.pi * 30.0  # rad/s
     lowpass_damping: float = 0.7
     leg_velocity_limit: float = 0.9  # m/s
-    leg_acceleration_limit: float = 12.0  # m/s^2
+    leg_acceleration_limit: float = 8.0  # m/s^2 (0.8 g: the base is rated for 0.6 g)
     cushion_length: float = 0.10  # m
     stop_margin: float = 0.02  # m from the end stop the command never passes
 

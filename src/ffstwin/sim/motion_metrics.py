@@ -13,7 +13,7 @@ from ffstwin.sim.response_metrics import sine_fit
 
 __all__ = ["profile_metrics", "sine_tracking", "IMPACT_ZONE"]
 
-IMPACT_ZONE = 0.05  # m above the parked extension in which a jack's speed counts as landing speed
+IMPACT_ZONE = 0.01  # m above the parked extension in which a jack's speed counts as landing speed
 
 
 def sine_tracking(record: MotionRecord, dof: str, frequency: float, fit_start: float) -> dict:

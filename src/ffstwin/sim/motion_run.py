@@ -110,6 +110,7 @@ class MotionRecord:
     supply_pressure: np.ndarray  # (n,)
     leg_velocity: np.ndarray  # (n, 6) [m/s]
     mode: list[str]
+    prp_specific_force: np.ndarray | None = None  # (n, 3) accelerometer at the PRP, site frame [m/s^2]
 
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns of ``ffstwin motion``."""
@@ -148,6 +149,8 @@ class MotionBaseSimulation:
         self._free_q = m.jnt_qposadr[j.id]
         self._tops = np.array([m.site(f"leg{i}_top").id for i in range(6)])
         self._joints = np.array([m.site(f"platform_joint{i}").id for i in range(6)])
+        acc = m.sensor("prp_accelerometer")
+        self._acc = slice(int(acc.adr[0]), int(acc.adr[0]) + 3)
 
     def __enter__(self) -> MotionBaseSimulation:
         self.sim.__enter__()
@@ -203,6 +206,7 @@ class MotionBaseSimulation:
                                                   "pressure_a", "pressure_b", "current", "leg_velocity")}
         t = np.zeros(n + 1)
         gap = np.zeros(n + 1)
+        prp = np.zeros((n + 1, 3))
         supply = np.zeros(n + 1)
         modes: list[str] = []
         events = sorted(profile.events)
@@ -234,13 +238,14 @@ class MotionBaseSimulation:
             diff = site_xpos[self._tops] - site_xpos[self._joints]
             gap[k] = math.sqrt(np.max(np.einsum("ij,ij->i", diff, diff)))
             supply[k] = supply_now
+            prp[k] = d.sensordata[self._acc]
             modes.append(mc.mode)
             if log is not None:
                 log.append(d)
 
         def result(k):
             return MotionRecord(t=t[:k], **{name: v[:k] for name, v in rows.items()}, loop_gap=gap[:k],
-                                supply_pressure=supply[:k], mode=modes[:k])
+                                supply_pressure=supply[:k], mode=modes[:k], prp_specific_force=prp[:k])
 
         record(0)
         k = 0

@@ -31,12 +31,12 @@ ACCELERATION_LIMIT = 0.6 * 9.81  # m/s^2, the base's rated linear acceleration
 ANGULAR_ACCELERATION_LIMIT = math.radians(300.0)  # rad/s^2
 
 
-def rated_amplitude(dof: str, frequency: float, fraction: float = 0.10) -> float:
-    """``fraction`` of the DOF's excursion, reduced where it would exceed the base's rated
-    acceleration (0.6 g linear, 300 deg/s^2 angular) at ``frequency`` [Hz]."""
+def rated_amplitude(dof: str, frequency: float, fraction: float = 0.10, scale: float = 1.0) -> float:
+    """``fraction`` of the DOF's excursion, reduced where it would exceed ``scale`` times the
+    base's rated acceleration (0.6 g linear, 300 deg/s^2 angular) at ``frequency`` [Hz]."""
     w = 2 * math.pi * frequency
     limit = ACCELERATION_LIMIT if DOF_NAMES.index(dof) < 3 else ANGULAR_ACCELERATION_LIMIT
-    return min(fraction * EXCURSIONS[dof], limit / (w * w))
+    return min(fraction * EXCURSIONS[dof], scale * limit / (w * w))
 
 
 def _envelope_cue(move: float = 3.0, hold: float = 0.5, start: float = 2.5):

@@ -1,0 +1,168 @@
+"""Motion-system tests (Part 60 Appendix A, tests 3.a-3.c): frequency response,
+turn-around check and repeatability of the hydraulic motion base twin.
+
+Part 60 sets no numeric tolerance on 3.a/3.b ("based on simulator capability", recorded);
+repeatability (3.c) is +/-0.05 g of platform linear acceleration. Amplitudes are 10 % of
+each DOF's excursion, reduced to the base's rated acceleration (0.6 g, 300 deg/s^2) where
+10 % would exceed it, and above 2 Hz to a sixth of it (0.1 g, 50 deg/s^2): a vibration-level
+input that measures the servo without driving the jacks into their force limits at the
+oil-column resonances (6.9-19 Hz), where 0.6 g would need more than A * P_S.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+from ffstwin.sim.motion_metrics import sine_tracking
+from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
+from ffstwin.sim.response_metrics import sine_fit
+from ffstwin.sim.scenarios.motion_profiles import rated_amplitude
+
+__all__ = ["FREQUENCIES", "FrequencyResponse", "frequency_response", "turn_around", "repeatability",
+           "qtg_config", "REPEATABILITY_TOLERANCE"]
+
+FREQUENCIES = (0.1, 0.2, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0, 10.0, 15.0, 20.0)  # Hz
+HIGH_FREQUENCY_SCALE = 1.0 / 6.0  # of the rated acceleration, above 2 Hz
+REPEATABILITY_TOLERANCE = 0.05 * 9.81  # m/s^2 (Part 60 3.c: +/-0.05 g)
+G0 = 9.81
+
+
+def qtg_config(base: MotionBaseConfig | None = None) -> MotionBaseConfig:
+    """The base's configuration with a 0.5 s cue fade (the tests start from neutral)."""
+    base = base or MotionBaseConfig()
+    return dataclasses.replace(base, control=dataclasses.replace(base.control, fade_time=0.5))
+
+
+@dataclass
+class FrequencyResponse:
+    """Gain [dB] and phase [deg, negative = lag] of actual vs commanded pose per DOF."""
+
+    frequencies: dict[str, list[float]] = field(default_factory=dict)
+    amplitudes: dict[str, list[float]] = field(default_factory=dict)
+    gain_db: dict[str, list[float]] = field(default_factory=dict)
+    phase_deg: dict[str, list[float]] = field(default_factory=dict)
+
+    def phase_90_frequency(self, dof: str) -> float | None:
+        """First frequency [Hz] where the phase reaches -90 deg (log interpolation), None if never."""
+        f = np.asarray(self.frequencies[dof])
+        ph = np.degrees(np.unwrap(np.radians(self.phase_deg[dof])))
+        below = np.flatnonzero(ph <= -90.0)
+        if below.size == 0:
+            return None
+        k = below[0]
+        if k == 0:
+            return float(f[0])
+        x0, x1 = math.log(f[k - 1]), math.log(f[k])
+        return float(math.exp(x0 + (-90.0 - ph[k - 1]) / (ph[k] - ph[k - 1]) * (x1 - x0)))
+
+    def to_json(self) -> dict:
+        return {"frequencies_hz": self.frequencies, "amplitudes": self.amplitudes, "gain_db": self.gain_db,
+                "phase_deg": self.phase_deg,
+                "phase_90_frequency_hz": {d: self.phase_90_frequency(d) for d in self.frequencies}}
+
+
+def _sine_profile(dof: str, amplitude: float, frequency: float, fade: float, fit_periods: int = 2):
+    """A sine after the fade and a one-period ramp; fit window after a further half period."""
+    start = fade
+    fit_start = start + 1.5 / frequency
+    duration = fit_start + fit_periods / frequency
+    return MotionProfile(f"fr-{dof}-{frequency:g}", duration, sine_cue(dof, amplitude, frequency, start=start),
+                         events=((0.0, "fade_in"),)), fit_start
+
+
+def frequency_response(dofs=DOF_NAMES, frequencies=FREQUENCIES, config: MotionBaseConfig | None = None,
+                       fraction: float = 0.10) -> FrequencyResponse:
+    """Part 60 3.a: each DOF alone, a sine per frequency, gain and phase of the pose."""
+    cfg = qtg_config(config)
+    out = FrequencyResponse()
+    with MotionBaseSimulation(cfg) as mb:
+        for dof in dofs:
+            for key in ("frequencies", "amplitudes", "gain_db", "phase_deg"):
+                getattr(out, key)[dof] = []
+            for f in frequencies:
+                a = rated_amplitude(dof, f, fraction, scale=1.0 if f <= 2.0 else HIGH_FREQUENCY_SCALE)
+                profile, fit_start = _sine_profile(dof, a, f, cfg.control.fade_time)
+                r = sine_tracking(mb.run(profile), dof, f, fit_start)
+                out.frequencies[dof].append(f)
+                out.amplitudes[dof].append(a)
+                out.gain_db[dof].append(r["gain_db"])
+                out.phase_deg[dof].append(-r["phase_lag_deg"])
+    return out
+
+
+def turn_around(dof: str = "surge", frequency: float = 0.5, config: MotionBaseConfig | None = None) -> dict:
+    """Part 60 3.b: acceleration noise at the reversals of a low-frequency sine.
+
+    The DOF's acceleration (second difference of the recorded pose at the motion rate)
+    minus the ideal sine acceleration: peak within +/-0.1 s of each velocity reversal and RMS
+    over the fit window; linear DOFs in m/s^2 (and g), angular in rad/s^2.
+    """
+    cfg = qtg_config(config)
+    a = rated_amplitude(dof, frequency)
+    profile, fit_start = _sine_profile(dof, a, frequency, cfg.control.fade_time, fit_periods=3)
+    with MotionBaseSimulation(cfg) as mb:
+        rec = mb.run(profile)
+    k = DOF_NAMES.index(dof)
+    t, y = rec.t, rec.pose[:, k]
+    dt = t[1] - t[0]
+    acc = np.gradient(np.gradient(y, dt), dt)
+    amp, ph = sine_fit(t, y, frequency, fit_start)
+    w = 2 * math.pi * frequency
+    ideal = -w * w * amp * np.sin(w * t + ph)
+    sel = t >= fit_start
+    sel[-2:] = False  # the one-sided differences at the end
+    resid = (acc - ideal)[sel]
+    ts = t[sel]
+    reversals = (np.pi / 2 - ph + np.pi * np.arange(-2, 40)) / w
+    reversals = reversals[(reversals > ts[0]) & (reversals < ts[-1])]
+    near = np.zeros_like(ts, dtype=bool)
+    for tr in reversals:
+        near |= np.abs(ts - tr) <= 0.1
+    peak = float(np.abs(resid[near]).max()) if near.any() else None
+    out = {"dof": dof, "frequency_hz": frequency, "amplitude": a, "unit": "m/s^2" if k < 3 else "rad/s^2",
+           "turnaround_peak_noise": peak, "rms_noise": float(np.sqrt(np.mean(resid ** 2))),
+           "reversals": int(len(reversals)), "ideal_peak_acceleration": float(w * w * amp)}
+    if k < 3 and peak is not None:
+        out["turnaround_peak_noise_g"] = peak / G0
+    return out
+
+
+def repeatability(dof: str = "surge", frequency: float = 1.0, repeats: int = 3, rest: float = 1.5,
+                  config: MotionBaseConfig | None = None) -> dict:
+    """Part 60 3.c: the same input ``repeats`` times in one run (each after a different
+    history); the largest difference of PRP specific force between repetitions [m/s^2, g]."""
+    cfg = qtg_config(config)
+    a = rated_amplitude(dof, frequency)
+    burst = 3.0 / frequency
+    period = burst + rest
+    start = cfg.control.fade_time + 0.5
+    k = DOF_NAMES.index(dof)
+
+    def cue(t: float) -> np.ndarray:
+        pose = np.zeros(6)
+        tau = t - start
+        if 0 < tau < repeats * period and (tau % period) < burst:
+            s = tau % period
+            # a sine burst under a raised-cosine window over its first and last period, so
+            # displacement, velocity and acceleration all start and end at zero
+            edge = min(s, burst - s) * frequency
+            window = 0.5 * (1.0 - math.cos(math.pi * edge)) if edge < 1.0 else 1.0
+            pose[k] = a * window * math.sin(2 * math.pi * frequency * s)
+        return pose
+
+    profile = MotionProfile(f"repeat-{dof}", start + repeats * period, cue, events=((0.0, "fade_in"),))
+    with MotionBaseSimulation(cfg) as mb:
+        rec = mb.run(profile)
+    n_period = int(round(period * cfg.motion_rate))
+    n_burst = int(round(burst * cfg.motion_rate))
+    i0 = int(round(start * cfg.motion_rate))
+    traces = [rec.prp_specific_force[i0 + r * n_period: i0 + r * n_period + n_burst] for r in range(repeats)]
+    dev = max(float(np.abs(traces[r] - traces[0]).max()) for r in range(1, repeats))
+    return {"dof": dof, "frequency_hz": frequency, "amplitude": a, "repeats": repeats,
+            "max_deviation": dev, "max_deviation_g": dev / G0, "tolerance_g": 0.05,
+            "passed": bool(dev <= REPEATABILITY_TOLERANCE)}
