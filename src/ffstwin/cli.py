@@ -118,6 +118,24 @@ def _qtg_motion(args: argparse.Namespace) -> int:
     return 0
 
 
+def _analyze_column(args: argparse.Namespace) -> int:
+    from ffstwin.visualization.column_analysis_report import analyze_column
+
+    r = analyze_column(args.out)
+    print(f"control-loading linear analysis (Appendix B) -> {Path(args.out).resolve()}")
+    for name, ms in r["modes"].items():
+        print(f"  {name:17s} " + ", ".join(f"{f:.2f} Hz/zeta {z:.3f}" for f, z in ms))
+    mg = r["margins"]
+    print(f"  linkage resonance sqrt(k a^2 Rb^2 / J): {mg['linkage_frequency_hz']:.2f} Hz")
+    for name in ("rigid_open", "compliant_open"):
+        m = mg[name]
+        print(f"  {name:17s} gain margin {m['gain_margin_db']:.1f} dB at the -180 deg crossing, "
+              f"{m['phase_crossover_hz']:.1f} Hz")
+    for key, path in r["files"].items():
+        print(f"  {key:10s} {Path(path).resolve()}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ffstwin", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -145,6 +163,11 @@ def build_parser() -> argparse.ArgumentParser:
     qm.add_argument("--dofs", help="comma-separated DOFs (default all six)")
     qm.add_argument("--frequencies", help="comma-separated frequencies in Hz (default 0.1-20 Hz, 11 points)")
     qm.set_defaults(func=_qtg_motion)
+    an = sub.add_parser("analyze", help="linear analyses")
+    ansub = an.add_subparsers(dest="analyze_command", required=True)
+    ac = ansub.add_parser("column", help="Appendix B state-space models of the elevator control-loading channel")
+    ac.add_argument("--out", required=True)
+    ac.set_defaults(func=_analyze_column)
     r = sub.add_parser("replay", help="replay a state log (.npz) to rerun and/or MP4 without re-simulating")
     r.add_argument("log")
     r.add_argument("--rerun")

@@ -1,0 +1,103 @@
+"""``ffstwin analyze column``: modes, Bode/margins, step responses and root locus of the
+Appendix B control-loading models (thesis Figs 38, 41-44)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import control as ct
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ffstwin.controllers.linear import (  # noqa: E402
+    MODELS, ColumnLinearParams, linkage_frequency, model_only, modes, root_locus_over_spring_rate,
+)
+
+__all__ = ["analyze_column"]
+
+
+def _save(fig, path: Path) -> str:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def analyze_column(out: str | Path, params: ColumnLinearParams | None = None) -> dict:
+    """Write modes.json, margins.json and the plots into ``out``; returns the JSON content."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    p = params or ColumnLinearParams()
+    systems = {name: build(p) for name, build in MODELS.items()}
+    mode_table = {name: modes(s) for name, s in systems.items()}
+    (out / "modes.json").write_text(json.dumps(mode_table, indent=2))
+    margins = {}
+    for name in ("rigid_open", "compliant_open"):
+        # python-control: (gm, pm, sm, w at phase crossover, w at gain crossover, w of sm)
+        gm, pm, _, w_180, w_0db, _ = ct.stability_margins(systems[name])
+        margins[name] = {"gain_margin_db": float(20 * math.log10(gm)) if np.isfinite(gm) else None,
+                         "phase_crossover_hz": float(w_180 / (2 * math.pi)) if np.isfinite(w_180) else None,
+                         "phase_margin_deg": float(pm) if np.isfinite(pm) else None,
+                         "gain_crossover_hz": float(w_0db / (2 * math.pi)) if np.isfinite(w_0db) else None}
+    margins["linkage_frequency_hz"] = linkage_frequency(p) / (2 * math.pi)
+    (out / "margins.json").write_text(json.dumps(margins, indent=2))
+    files = {"modes": str(out / "modes.json"), "margins": str(out / "margins.json")}
+
+    w = np.logspace(0, math.log10(2 * math.pi * 200), 600)
+    fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    for name in ("rigid_open", "compliant_open"):
+        resp = ct.frequency_response(systems[name], w)
+        ax[0].semilogx(w / (2 * math.pi), 20 * np.log10(np.abs(resp.magnitude.ravel())), label=name)
+        ax[1].semilogx(w / (2 * math.pi), np.degrees(np.unwrap(resp.phase.ravel())), label=name)
+    ax[0].axhline(0, color="k", lw=0.6)
+    ax[1].axhline(-180, color="k", lw=0.6, ls=":")
+    ax[0].set_ylabel("|delta / e_T| [dB]")
+    ax[1].set_ylabel("phase [deg]")
+    ax[1].set_xlabel("frequency [Hz]")
+    ax[0].set_title("open outer loop, e_T -> delta (Fig 38)")
+    for a in ax:
+        a.grid(alpha=0.3, which="both")
+        a.legend()
+    files["bode"] = _save(fig, out / "bode_open_loop.png")
+
+    t = np.linspace(0, 1.0, 4001)
+    model = model_only(p)
+    fig, ax = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    for col, (inp, title) in enumerate(((0, "trim force step (Figs 41-42)"), (1, "pilot force step (Figs 43-44)"))):
+        for name in ("rigid_closed", "compliant_closed"):
+            r = ct.step_response(systems[name], t, input=inp)
+            y = r.outputs
+            xb = y[0] if y.ndim == 2 else y[0, 0]
+            ax[0, col].plot(t, xb / np.max(np.abs(xb)), label=f"{name} x_b (normalised)")
+            ax[1, col].plot(t, (y[1] if y.ndim == 2 else y[1, 0]), label=f"{name} A p")
+            ax[1, col].plot(t, (y[2] if y.ndim == 2 else y[2, 0]), "--", label=f"{name} load cell")
+        rm = ct.step_response(model, t)
+        ax[0, col].plot(t, rm.outputs.ravel() / np.max(np.abs(rm.outputs)), "k:", label="model")
+        ax[0, col].set_title(title)
+        ax[1, col].set_xlabel("t [s]")
+        ax[1, col].set_ylabel("force [N] per unit step")
+        for a in ax[:, col]:
+            a.grid(alpha=0.3)
+            a.legend(fontsize=7)
+    files["steps"] = _save(fig, out / "step_responses.png")
+
+    rates = np.linspace(0.05, 2.0, 60) * p.max_spring_rate
+    fig, ax = plt.subplots(1, 2, figsize=(12, 5))
+    for a, compliant in zip(ax, (False, True)):
+        loc = root_locus_over_spring_rate(p, rates, compliant=compliant)
+        sc = a.scatter(loc.real.ravel(), loc.imag.ravel() / (2 * math.pi), c=np.repeat(rates, loc.shape[1]), s=6,
+                       cmap="viridis")
+        a.axvline(0, color="k", lw=0.6)
+        a.set_xlim(-400, 50)
+        a.set_ylim(0, 120)
+        a.set_xlabel("Re [1/s]")
+        a.set_ylabel("Im [Hz]")
+        a.set_title(f"closed-loop poles over G, {'compliant' if compliant else 'rigid'} linkage")
+        fig.colorbar(sc, ax=a, label="G [N m/rad]")
+    files["root_locus"] = _save(fig, out / "root_locus_G.png")
+    return {"modes": mode_table, "margins": margins, "files": files}
