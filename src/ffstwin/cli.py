@@ -136,6 +136,22 @@ def _analyze_column(args: argparse.Namespace) -> int:
     return 0
 
 
+def _qtg_control_dynamics(args: argparse.Namespace) -> int:
+    import json
+
+    from ffstwin.qtg.control_dynamics import analyse_free_response, compare_free_responses, read_response_csv
+
+    ref = analyse_free_response(*read_response_csv(args.reference))
+    resp = analyse_free_response(*read_response_csv(args.response))
+    result = compare_free_responses(ref, resp)
+    print(result.table())
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(result.to_json(), indent=2))
+        print(f"json: {Path(args.json).resolve()}")
+    return 0 if result.passed else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ffstwin", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -163,6 +179,11 @@ def build_parser() -> argparse.ArgumentParser:
     qm.add_argument("--dofs", help="comma-separated DOFs (default all six)")
     qm.add_argument("--frequencies", help="comma-separated frequencies in Hz (default 0.1-20 Hz, 11 points)")
     qm.set_defaults(func=_qtg_motion)
+    qc = qsub.add_parser("control-dynamics", help="Part 60 free-response check of a control against reference data")
+    qc.add_argument("--reference", required=True, help="CSV with columns t,position (airplane or model)")
+    qc.add_argument("--response", required=True, help="CSV with columns t,position (simulator)")
+    qc.add_argument("--json", help="write the result (with an overall boolean 'passed') here")
+    qc.set_defaults(func=_qtg_control_dynamics)
     an = sub.add_parser("analyze", help="linear analyses")
     ansub = an.add_subparsers(dest="analyze_command", required=True)
     ac = ansub.add_parser("column", help="Appendix B state-space models of the elevator control-loading channel")

@@ -1,0 +1,107 @@
+"""Part 60 control-dynamics checker on synthetic free responses (analytic 2nd-order systems)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from ffstwin.cli import main
+from ffstwin.errors import ScenarioError
+from ffstwin.qtg.control_dynamics import analyse_free_response, compare_free_responses, read_response_csv
+
+
+def free(zeta, wn, ad=1.0, trim=0.2, t_end=4.0, dt=1e-3, hold=0.1):
+    """Release from ad at t=hold of x'' + 2 zeta wn x' + wn^2 x = 0 about trim."""
+    t = np.arange(0, t_end, dt)
+    tau = np.clip(t - hold, 0, None)
+    if zeta < 1:
+        wd = wn * math.sqrt(1 - zeta ** 2)
+        y = np.exp(-zeta * wn * tau) * (np.cos(wd * tau) + zeta / math.sqrt(1 - zeta ** 2) * np.sin(wd * tau))
+    elif zeta == 1:
+        y = np.exp(-wn * tau) * (1 + wn * tau)
+    else:
+        s1 = -wn * (zeta - math.sqrt(zeta ** 2 - 1))
+        s2 = -wn * (zeta + math.sqrt(zeta ** 2 - 1))
+        y = (s2 * np.exp(s1 * tau) - s1 * np.exp(s2 * tau)) / (s2 - s1)
+    return t, trim + ad * y
+
+
+def test_identical_response_passes():
+    ref = analyse_free_response(*free(0.15, 2 * math.pi * 2))
+    res = compare_free_responses(ref, ref)
+    assert res.kind == "underdamped" and res.passed
+    names = [c.name for c in res.criteria]
+    assert "period P1 [s]" in names and "significant overshoots (count)" in names
+
+
+def test_features_match_theory():
+    z, wn = 0.15, 2 * math.pi * 2
+    f = analyse_free_response(*free(z, wn))
+    wd = wn * math.sqrt(1 - z * z)
+    assert f.periods[0] == pytest.approx(2 * math.pi / wd, rel=1e-3)
+    assert f.overshoots[0] == pytest.approx(math.exp(-z * math.pi / math.sqrt(1 - z * z)), rel=2e-3)
+    # the trim is the mean of the last 10 % of the record, where the ring is down to ~1e-4
+    assert f.initial_displacement == pytest.approx(1.0, rel=1e-3) and f.trim == pytest.approx(0.2, abs=1e-3)
+
+
+@pytest.mark.parametrize("change, should_pass", [
+    (dict(wn=2 * math.pi * 2 * 1.05), True),   # 5 % shorter period: inside +/-10 %
+    (dict(wn=2 * math.pi * 2 * 1.25), False),  # 25 % shorter period: first zero out of +/-10 %
+    (dict(zeta=0.25), False),                  # smaller overshoots: amplitude and count off
+    (dict(zeta=0.05), False),                  # many more overshoots
+])
+def test_shifted_responses(change, should_pass):
+    base = dict(zeta=0.15, wn=2 * math.pi * 2)
+    ref = analyse_free_response(*free(**base))
+    resp = analyse_free_response(*free(**{**base, **change}))
+    assert compare_free_responses(ref, resp).passed is should_pass
+
+
+def test_overdamped_uses_90_to_10_time():
+    ref = analyse_free_response(*free(1.5, 2 * math.pi))
+    assert not ref.underdamped
+    ok = compare_free_responses(ref, analyse_free_response(*free(1.5, 2 * math.pi * 1.05)))
+    bad = compare_free_responses(ref, analyse_free_response(*free(1.5, 2 * math.pi * 1.3)))
+    assert ok.kind.startswith("critically") and ok.passed and not bad.passed
+
+
+def _write(path, t, x, header="t,position"):
+    path.write_text(header + "\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, x)) + "\n")
+    return path
+
+
+def test_cli_table_json_and_exit_code(tmp_path, capsys):
+    ref = _write(tmp_path / "ref.csv", *free(0.15, 2 * math.pi * 2))
+    good = _write(tmp_path / "good.csv", *free(0.15, 2 * math.pi * 2 * 1.03))
+    bad = _write(tmp_path / "bad.csv", *free(0.15, 2 * math.pi * 2 * 1.4))
+    assert main(["qtg", "control-dynamics", "--reference", str(ref), "--response", str(good),
+                 "--json", str(tmp_path / "r.json")]) == 0
+    assert "overall (underdamped): PASS" in capsys.readouterr().out
+    assert json.loads((tmp_path / "r.json").read_text())["passed"] is True
+    assert main(["qtg", "control-dynamics", "--reference", str(ref), "--response", str(bad)]) == 1
+    assert "FAIL" in capsys.readouterr().out
+
+
+def test_bad_files_are_clear_errors(tmp_path, capsys):
+    t, x = free(0.15, 2 * math.pi * 2)
+    with pytest.raises(ScenarioError, match="lacks column"):
+        read_response_csv(_write(tmp_path / "a.csv", t, x, header="time,position"))
+    rows = np.column_stack([t, x])
+    rows[[10, 11]] = rows[[11, 10]]
+    with pytest.raises(ScenarioError, match="not strictly increasing at row"):
+        read_response_csv(_write(tmp_path / "b.csv", rows[:, 0], rows[:, 1]))
+    x2 = x.copy()
+    x2[50] = math.nan
+    with pytest.raises(ScenarioError, match="row 52: non-finite"):
+        read_response_csv(_write(tmp_path / "c.csv", t, x2))
+    with pytest.raises(ScenarioError, match="needs >= 20"):
+        read_response_csv(_write(tmp_path / "d.csv", t[:5], x[:5]))
+    (tmp_path / "e.csv").write_text("t,position\n0,1\nfoo,2\n")
+    with pytest.raises(ScenarioError, match="row 3: t/position not numeric"):
+        read_response_csv(tmp_path / "e.csv")
+    with pytest.raises(ScenarioError, match="no initial displacement"):
+        analyse_free_response(t, np.full_like(t, 0.3))
+    assert main(["qtg", "control-dynamics", "--reference", str(tmp_path / "missing.csv"),
+                 "--response", str(tmp_path / "e.csv")]) == 2
+    assert "does not exist" in capsys.readouterr().err
