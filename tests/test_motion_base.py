@@ -125,3 +125,10 @@ def test_servo_needs_userdata_room():
     with pytest.raises(CouplingError, match="nuserdata"):
         HydraulicCoupling(model, mujoco.MjData(model), {f"jack{i}": jack_params(G) for i in range(6)},
                           JackServo(JackServoParams(), 6, model.opt.timestep))
+
+
+def test_engage_from_the_stops_is_smooth(base):
+    # resting on the hard stops, the first command must be where the jacks are: no jump
+    rec = base.run(make_profile("engage"))
+    assert np.abs(rec.leg_velocity).max() < 0.25  # the quintic lift's own peak is 1.875 x 0.6 m / 5 s
+    assert np.abs(rec.current).max() < 0.05

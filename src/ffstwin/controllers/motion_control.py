@@ -72,10 +72,11 @@ class MotionControl:
     Args:
         geometry: the base; params: limits; dt: motion tick [s];
         start_mode: "settled" (on the cushions) or "neutral" (already engaged).
+        initial_extension: the jacks' present extensions [m] (default: the mode's nominal).
     """
 
     def __init__(self, geometry: StewartGeometry, params: MotionControlParams | None = None, dt: float = 2e-3,
-                 start_mode: str = "settled"):
+                 start_mode: str = "settled", initial_extension=None):
         if start_mode not in ("settled", "neutral"):
             raise FfstwinError(f"MotionControl start_mode must be 'settled' or 'neutral', got {start_mode!r}")
         self.geometry = geometry
@@ -85,7 +86,11 @@ class MotionControl:
         self.neutral_length = geometry.neutral_leg_length
         self.bottom = -self.half + self.params.stop_margin
         self.mode = start_mode
-        self.extension = np.full(6, self.bottom) if start_mode == "settled" else np.zeros(6)
+        if initial_extension is not None:
+            # start from where the jacks are (e.g. resting on their stops), never with a jump
+            self.extension = np.array(initial_extension, dtype=float).reshape(6)
+        else:
+            self.extension = np.full(6, self.bottom) if start_mode == "settled" else np.zeros(6)
         self.rate = np.zeros(6)
         self._mode_time = 0.0
         self._fade = 0.0
@@ -164,8 +169,9 @@ class MotionControl:
         self._lp[:] = (x, v)
         target = leg_lengths(self.geometry, x) - self.neutral_length
         if self.mode == "settled":
-            target = np.full(6, self.bottom)
-        elif self.mode == "engaging":
+            self.rate[:] = 0.0  # hold where the jacks rest (on their stops or parked)
+            return self.extension.copy(), self.rate.copy()
+        if self.mode == "engaging":
             s = quintic(self._mode_time / p.engage_time)
             target = self._engage_from + (target - self._engage_from) * s
             if self._mode_time >= p.engage_time:
@@ -177,8 +183,8 @@ class MotionControl:
             target = np.maximum(self.extension - speed * dt, self.bottom)
             if np.all(self.extension <= self.bottom + 1e-6):
                 self._set_mode("settled")
-        if self.mode in ("neutral", "engaging"):
-            target = self._cushion(target)
+        if self.mode == "neutral":
+            target = self._cushion(target)  # the engage and park paths are planned inside the stroke
         return self._limit(target)
 
     def _cushion(self, e: np.ndarray) -> np.ndarray:
@@ -198,6 +204,6 @@ class MotionControl:
         v_req = (target - self.extension) / dt
         a = np.clip((v_req - self.rate) / dt, -p.leg_acceleration_limit, p.leg_acceleration_limit)
         self.rate = np.clip(self.rate + a * dt, -p.leg_velocity_limit, p.leg_velocity_limit)
-        self.extension = np.clip(self.extension + self.rate * dt, -self.half + p.stop_margin,
-                                 self.half - p.stop_margin)
+        low = min(-self.half + p.stop_margin, float(np.min(self.extension)))  # a start below it is kept
+        self.extension = np.clip(self.extension + self.rate * dt, low, self.half - p.stop_margin)
         return self.extension.copy(), self.rate.copy()

@@ -176,7 +176,7 @@ class MotionBaseSimulation:
         st = coupling.state()
         self.servo.reset(st[:, STATE["pressure_a"]] - st[:, STATE["pressure_b"]])
         mc = MotionControl(c.geometry, c.control, dt=self.steps_per_tick * self.model.opt.timestep,
-                           start_mode=mode)
+                           start_mode=mode, initial_extension=sim.data.qpos[self._jack_q])
         coupling.command(mc.extension, np.zeros(6))
         mujoco.mj_forward(self.model, sim.data)
         return mc
