@@ -152,6 +152,23 @@ def _qtg_control_dynamics(args: argparse.Namespace) -> int:
     return 0 if result.passed else 1
 
 
+def _column(args: argparse.Namespace) -> int:
+    from ffstwin.visualization.column_report import run_column
+
+    r = run_column(args.scheme, args.input, args.linkage, args.out, rerun_path=args.rerun, video_path=args.video)
+    m = r["metrics"]
+    print(f"control loading, {args.scheme} follower, {args.input}, {args.linkage} linkage -> {Path(args.out).resolve()}")
+    if "loadcell_ring_hz" in m:
+        print(f"  load cell rings at {m['loadcell_ring_hz']:.2f} Hz ({m['loadcell_ring_peak_to_peak_n']:.1f} N p-p)")
+    if "part60" in m:
+        print(f"  time to first zero: model {m['time_to_first_zero_model_s']:.4f} s, column "
+              f"{m['time_to_first_zero_column_s']:.4f} s; Part 60 free response: "
+              f"{'PASS' if m['part60']['passed'] else 'FAIL'}")
+    for key, path in r["files"].items():
+        print(f"  {key:8s} {Path(path).resolve()}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ffstwin", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -184,6 +201,14 @@ def build_parser() -> argparse.ArgumentParser:
     qc.add_argument("--response", required=True, help="CSV with columns t,position (simulator)")
     qc.add_argument("--json", help="write the result (with an overall boolean 'passed') here")
     qc.set_defaults(func=_qtg_control_dynamics)
+    co = sub.add_parser("column", help="run the elevator control-loading twin")
+    co.add_argument("--scheme", choices=("position", "velocity", "digital"), default="velocity")
+    co.add_argument("--input", choices=("trim-step", "pilot-step", "release"), default="release")
+    co.add_argument("--linkage", choices=("compliant", "rigid"), default="compliant")
+    co.add_argument("--out", required=True)
+    co.add_argument("--rerun")
+    co.add_argument("--video")
+    co.set_defaults(func=_column)
     an = sub.add_parser("analyze", help="linear analyses")
     ansub = an.add_subparsers(dest="analyze_command", required=True)
     ac = ansub.add_parser("column", help="Appendix B state-space models of the elevator control-loading channel")

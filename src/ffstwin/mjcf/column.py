@@ -9,8 +9,11 @@
   - compliant: the passive affine actuator ``linkage_spring`` on the tendon makes the force
     -k L - c dL/dt (Eq 32); it **is** the load cell, read by the ``loadcell`` actuatorfrc
     sensor (positive = tension pulling the piston toward the column);
-  - rigid: the same element with k and c scaled up 100x (resonance x10, beyond the valve),
-    so the load cell still reads the link force.
+  - rigid (Eq 31): x_p = alpha R_b theta exactly, so the piston has no joint of its own: the
+    ``cylinder`` actuator acts on the column hinge with gear alpha R_b (its length is x_p) and
+    the piston mass is added to the column as m_p (alpha R_b)^2. (A joint-equality constraint
+    would be only as stiff as the light piston makes it - about twice k here.) The load
+    cell is then A p - m_p x_p'' (:func:`linkage_force`); ``loadcell`` is absent.
 * ``pilot``: a motor on the column hinge with gear R_p: ctrl = pilot force at the grip [N].
 * forward/aft **end stops**: real contacts between the column's stop pads and two fixed
   blocks, with tunable solref/solimp (``default class="end_stop"``).
@@ -25,10 +28,9 @@ import mujoco
 
 from ffstwin.validation import check_choice, check_range
 
-__all__ = ["ColumnGeometry", "build_column_spec", "LINKAGES"]
+__all__ = ["ColumnGeometry", "build_column_spec", "LinkageForce", "LINKAGES"]
 
 LINKAGES = ("compliant", "rigid")
-RIGID_FACTOR = 100.0
 
 
 @dataclass(frozen=True)
@@ -121,7 +123,8 @@ def build_column_spec(geometry: ColumnGeometry | None = None, linkage: str = "co
     col.add_joint(name="column", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0], damping=[0.0, 0.0, 0.0])
     col.mass = 1.0
     col.ipos = [0, 0, 0]
-    col.inertia = [g.column_inertia, g.column_inertia, g.column_inertia]
+    j_col = g.column_inertia + (g.piston_mass * (g.gear_ratio * rb) ** 2 if linkage == "rigid" else 0.0)
+    col.inertia = [j_col, j_col, j_col]
     col.explicitinertial = True
     col.add_geom(name="column_tube", type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, -rb, 0, 0, rp],
                  size=[0.02, 0, 0], material="column", default=visual)
@@ -144,9 +147,10 @@ def build_column_spec(geometry: ColumnGeometry | None = None, linkage: str = "co
     cyl.add_geom(name="barrel", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.03, 0.12, 0], quat=[0.7071068, 0, 0.7071068, 0],
                  material="steel", rgba=[0.6, 0.62, 0.66, 0.5], default=visual)
     piston = cyl.add_body(name="piston")
-    piston.add_joint(name="piston", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[-1, 0, 0],
-                     range=[-0.08, 0.08], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
-    piston.mass = g.piston_mass
+    if linkage == "compliant":
+        piston.add_joint(name="piston", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[-1, 0, 0],
+                         range=[-0.05, 0.05], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+    piston.mass = g.piston_mass if linkage == "compliant" else 1e-3
     piston.ipos = [0, 0, 0]
     piston.inertia = [0.01, 0.01, 0.01]
     piston.explicitinertial = True
@@ -154,29 +158,53 @@ def build_column_spec(geometry: ColumnGeometry | None = None, linkage: str = "co
                     quat=[0.7071068, 0, 0.7071068, 0], material="steel", default=visual)
     piston.add_site(name="rod_end", pos=[-0.24, 0, 0], size=[0.012, 0, 0])
 
-    tendon = spec.add_tendon(name="linkage")
-    tendon.wrap_joint("piston", 1.0)
-    tendon.wrap_joint("column", -g.gear_ratio * rb)
-    k, c = g.linkage_stiffness, g.linkage_damping
-    if linkage == "rigid":
-        k, c = k * RIGID_FACTOR, c * RIGID_FACTOR
-    link = spec.add_actuator(name="linkage_spring", target="linkage", trntype=mujoco.mjtTrn.mjTRN_TENDON)
-    link.gaintype = mujoco.mjtGain.mjGAIN_FIXED
-    link.gainprm[0] = 0.0
-    link.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-    link.biasprm[:3] = [0.0, -k, -c]
-    link.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
-    spec.add_actuator(name="cylinder", target="piston", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    if linkage == "compliant":
+        tendon = spec.add_tendon(name="linkage")
+        tendon.wrap_joint("piston", 1.0)
+        tendon.wrap_joint("column", -g.gear_ratio * rb)
+        link = spec.add_actuator(name="linkage_spring", target="linkage", trntype=mujoco.mjtTrn.mjTRN_TENDON)
+        link.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+        link.gainprm[0] = 0.0
+        link.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        link.biasprm[:3] = [0.0, -g.linkage_stiffness, -g.linkage_damping]
+        link.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        spec.add_actuator(name="cylinder", target="piston", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    else:
+        cyl_act = spec.add_actuator(name="cylinder", target="column", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        cyl_act.gear[0] = g.gear_ratio * rb
     pilot = spec.add_actuator(name="pilot", target="column", trntype=mujoco.mjtTrn.mjTRN_JOINT)
     pilot.gear[0] = rp
 
-    spec.add_sensor(name="loadcell", type=mujoco.mjtSensor.mjSENS_ACTUATORFRC, objname="linkage_spring",
-                    objtype=mujoco.mjtObj.mjOBJ_ACTUATOR)
+    if linkage == "compliant":
+        spec.add_sensor(name="loadcell", type=mujoco.mjtSensor.mjSENS_ACTUATORFRC, objname="linkage_spring",
+                        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR)
     spec.add_sensor(name="column_angle", type=mujoco.mjtSensor.mjSENS_JOINTPOS, objname="column",
                     objtype=mujoco.mjtObj.mjOBJ_JOINT)
     spec.add_sensor(name="column_rate", type=mujoco.mjtSensor.mjSENS_JOINTVEL, objname="column",
                     objtype=mujoco.mjtObj.mjOBJ_JOINT)
-    spec.add_sensor(name="piston_position", type=mujoco.mjtSensor.mjSENS_JOINTPOS, objname="piston",
-                    objtype=mujoco.mjtObj.mjOBJ_JOINT)
-    spec.add_key(name="neutral", qpos=[0.0, 0.0])
+    spec.add_sensor(name="piston_position", type=mujoco.mjtSensor.mjSENS_ACTUATORPOS, objname="cylinder",
+                    objtype=mujoco.mjtObj.mjOBJ_ACTUATOR)
+    spec.add_key(name="neutral", qpos=[0.0] * (2 if linkage == "compliant" else 1))
     return spec
+
+
+class LinkageForce:
+    """Reads the load-cell force [N] (tension positive, the compliant ``loadcell`` sign).
+
+    Compliant: the ``loadcell`` sensor. Rigid: the cylinder force less the piston's inertial
+    force, A p - m_p x_p'' (x_p'' = alpha R_b theta''), from the last step.
+    """
+
+    def __init__(self, model: mujoco.MjModel, piston_mass: float):
+        sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, "loadcell")
+        self.sensor = int(model.sensor_adr[sid]) if sid >= 0 else -1
+        self.actuator = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "cylinder")
+        self.gear = float(model.actuator_gear[self.actuator, 0])
+        self.dof = int(model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "column")])
+        self.piston_mass = piston_mass
+
+    def __call__(self, data: mujoco.MjData) -> float:
+        if self.sensor >= 0:
+            return float(data.sensordata[self.sensor])
+        # the piston: m_p x_p'' = F_cylinder + F_link  ->  F_link = m_p x_p'' - F_cylinder
+        return float(self.piston_mass * self.gear * data.qacc[self.dof] - data.actuator_force[self.actuator])

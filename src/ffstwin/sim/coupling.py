@@ -50,19 +50,25 @@ class CouplingError(FfstwinError):
 _ACTIVE: HydraulicCoupling | None = None
 
 
-def make_ehv_actuator(actuator: mujoco.MjsActuator) -> None:
+def make_ehv_actuator(actuator: mujoco.MjsActuator, implicit_damping: float = 0.0) -> None:
     """Turn an ``MjsActuator`` (joint transmission) into an EHV actuator in place.
 
     The hydraulic parameters are not stored in the model; they are given to
-    :class:`HydraulicCoupling` with the actuator name.
+    :class:`HydraulicCoupling` with the actuator name. ``implicit_damping`` must equal
+    :attr:`EhvActuatorParams.implicit_damping` (an affine bias -D v that the force state
+    cancels, so that ``implicitfast`` knows the force's velocity derivative).
     """
     actuator.dyntype = mujoco.mjtDyn.mjDYN_USER
     actuator.actdim = N_STATE
     actuator.gaintype = mujoco.mjtGain.mjGAIN_FIXED
     actuator.gainprm[:] = 0.0
     actuator.gainprm[0] = 1.0
-    actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
     actuator.biasprm[:] = 0.0
+    if implicit_damping > 0.0:
+        actuator.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        actuator.biasprm[2] = -implicit_damping
+    else:
+        actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
     actuator.actearly = True
     actuator.actlimited = mujoco.mjtLimited.mjLIMITED_FALSE
     actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
@@ -106,8 +112,14 @@ class HydraulicCoupling:
                 raise CouplingError(f"model has no actuator named {name!r}")
             if (model.actuator_dyntype[i] != mujoco.mjtDyn.mjDYN_USER or model.actuator_actnum[i] != N_STATE
                     or not model.actuator_actearly[i] or model.actuator_gaintype[i] != mujoco.mjtGain.mjGAIN_FIXED
-                    or model.actuator_gainprm[i, 0] != 1.0 or model.actuator_biastype[i] != mujoco.mjtBias.mjBIAS_NONE):
+                    or model.actuator_gainprm[i, 0] != 1.0):
                 raise CouplingError(f"actuator {name!r} is not an EHV actuator (use make_ehv_actuator)")
+            bias_d = -model.actuator_biasprm[i, 2] if model.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_AFFINE else 0.0
+            if (int(model.actuator_biastype[i]) not in (int(mujoco.mjtBias.mjBIAS_NONE), int(mujoco.mjtBias.mjBIAS_AFFINE))
+                    or abs(bias_d - par.implicit_damping) > 1e-9 * max(1.0, par.implicit_damping)
+                    or np.any(model.actuator_biasprm[i, :2] != 0.0)):
+                raise CouplingError(f"actuator {name!r}: its affine bias (-D v, D = {bias_d:g} N s/m) must match "
+                                    f"implicit_damping = {par.implicit_damping:g} N s/m")
             if model.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_JOINT:
                 raise CouplingError(f"actuator {name!r} must act on a joint (the cylinder's slide joint)")
             ids.append(i)
@@ -173,7 +185,9 @@ class HydraulicCoupling:
         """Write hydraulic states, shape (n_actuators, 6); the force state is recomputed."""
         s = np.array(states, dtype=float).reshape(len(self.names), N_STATE)
         area = np.array([p.cylinder.piston_area for p in self.params])
-        s[:, STATE["piston_force"]] = area * (s[:, STATE["pressure_a"]] - s[:, STATE["pressure_b"]])
+        damping = np.array([p.implicit_damping for p in self.params])
+        velocity = self.data.actuator_velocity[self.actuator_ids]
+        s[:, STATE["piston_force"]] = area * (s[:, STATE["pressure_a"]] - s[:, STATE["pressure_b"]]) + damping * velocity
         for k, adr in enumerate(self.act_adr):
             self.data.act[adr:adr + N_STATE] = s[k]
 

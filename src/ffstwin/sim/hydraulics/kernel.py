@@ -10,7 +10,8 @@ State of one actuator (6 numbers, SI), the layout MuJoCo keeps in ``mjData.act``
   2   spool_velocity      m/s     Eq 2
   3   pressure_a          Pa      Eq 8
   4   pressure_b          Pa      Eq 9
-  5   piston_force        N       Eq 10, A_p (p_A - p_B), the force MuJoCo applies
+  5   piston_force        N       Eq 10, A_p (p_A - p_B) (+ D v, cancelled by MuJoCo's
+                                      affine bias -D v when implicit_damping D > 0)
 ====  ==================  ======  =========================================
 
 Within a step the piston moves with the step's initial velocity (the MuJoCo state); the
@@ -69,6 +70,7 @@ _ZETA = PARAM["spool_damping_ratio"]
 _NSUB = PARAM["substeps"]
 _PLO = PARAM["pressure_low"]
 _PHI = PARAM["pressure_high"]
+_DIMP = PARAM["implicit_damping"]
 
 
 def status_message(code: int) -> str:
@@ -214,7 +216,7 @@ def advance_actuator(state, out, command, position, velocity, p, dt):
     out[2] = vv
     out[3] = pa
     out[4] = pb
-    out[5] = ap * (pa - pb)
+    out[5] = ap * (pa - pb) + p[_DIMP] * velocity
     if status != 0:
         return status
     if not (math.isfinite(pa) and math.isfinite(pb) and math.isfinite(xv) and math.isfinite(vv)

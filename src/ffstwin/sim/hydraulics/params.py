@@ -163,7 +163,7 @@ PARAM = {
             "spool_gain", "piston_area", "chamber_volume", "internal_conductance",
             "external_conductance", "coil_inductance", "coil_resistance", "voltage_drive",
             "spool_natural_frequency", "spool_damping_ratio", "substeps", "pressure_low",
-            "pressure_high",
+            "pressure_high", "implicit_damping",
         )
     )
 }
@@ -180,6 +180,12 @@ class EhvActuatorParams:
             linearly implicit Euler in each, the spool and coil exactly).
         pressure_limit_factor: a chamber pressure above this times P_S, or below 0 Pa,
             is reported as a modelling error (cavitation / relief not modelled).
+        implicit_damping: D [N s/m] handed to MuJoCo as the force's velocity derivative (an
+            affine bias -D v, cancelled inside the force state, so the force is unchanged):
+            ``implicitfast`` then treats the oil-column stiffness, seen over one step as
+            dF/dv = -k_h dt, implicitly. Use D = k_h dt when a light piston on a stiff oil
+            column is not resolved by the physics step (k_h/m > (2/dt)^2); it damps only that
+            unresolved mode. 0 (default) keeps the plain explicit coupling.
     """
 
     valve: ServoValveParams = field(default_factory=ServoValveParams)
@@ -187,6 +193,7 @@ class EhvActuatorParams:
     cylinder: CylinderParams = field(default_factory=CylinderParams)
     substeps: int = 4
     pressure_limit_factor: float = 1.5
+    implicit_damping: float = 0.0
 
     def __post_init__(self) -> None:
         o = type(self).__name__
@@ -196,6 +203,7 @@ class EhvActuatorParams:
                 raise ParameterError(f"{o}.{name} must be a {cls.__name__}, got {getattr(self, name)!r}")
         check_int_range(o, "substeps", self.substeps, 1, 1000)
         check_range(o, "pressure_limit_factor", self.pressure_limit_factor, "-", 1.0, 10.0, low_open=True)
+        check_range(o, "implicit_damping", self.implicit_damping, "N s/m", 0.0, 1e9)
 
     def packed(self) -> np.ndarray:
         """The parameter row the compiled kernel reads, shape (N_PARAM,), SI units."""
@@ -222,4 +230,5 @@ class EhvActuatorParams:
         row[PARAM["substeps"]] = float(self.substeps)
         row[PARAM["pressure_low"]] = 0.0
         row[PARAM["pressure_high"]] = self.pressure_limit_factor * s.supply_pressure
+        row[PARAM["implicit_damping"]] = self.implicit_damping
         return row

@@ -1,0 +1,157 @@
+"""Model followers of the control-loading servo (thesis 10.9-10.10, Figs 46, 50, 56).
+
+Each follower turns the feel model's output (angle, rate, acceleration of the column) and
+the measured actuator state into a valve current [A], saturated at ``current_limit``. The
+column angle theta maps to the piston through the bell crank: x_p = alpha R_b theta.
+
+* :class:`PositionFollower` (Fig 46, Appendix B): i = K2 K3 (alpha R_b theta_m - x_p).
+* :class:`VelocityFollower` (Fig 50): the model *rate* drives the valve directly (flow
+  feed-forward 1 / K_qv), a small position term removes drift: no lag from waiting for an
+  error to build up.
+* :class:`DigitalServo` (Fig 56): velocity drive plus acceleration feed (the flow the
+  chamber compressibility and the column inertia need) and a force feed of the model-vs-load
+  cell torque; the load cell reaches the model through a compensation (notch) filter at the
+  linkage resonance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ffstwin.validation import check_range
+
+__all__ = ["FollowerGeometry", "PositionFollower", "VelocityFollower", "DigitalServo", "NotchFilter"]
+
+
+@dataclass(frozen=True)
+class FollowerGeometry:
+    gear_ratio: float = 0.59  # alpha
+    base_lever: float = 0.254  # R_b [m]
+    current_limit: float = 0.020  # A (the column valve's I_sat)
+
+    @property
+    def piston_per_angle(self) -> float:
+        """alpha R_b [m/rad]."""
+        return self.gear_ratio * self.base_lever
+
+
+def _sat(i: float, limit: float) -> float:
+    return max(-limit, min(limit, i))
+
+
+class PositionFollower:
+    """Fig 46: i = K2 K3 (x_cmd - x_p), Appendix B gains K2 = 1.56 mA/V, K3 = 3.0047 V/cm."""
+
+    name = "position"
+
+    def __init__(self, geometry: FollowerGeometry | None = None, gain: float = 1.56e-3 * 300.47):
+        self.geometry = geometry or FollowerGeometry()
+        self.gain = check_range(type(self).__name__, "gain", gain, "A/m", 0.0, None, low_open=True)
+
+    def reset(self) -> None:
+        pass
+
+    def current(self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt) -> float:
+        g = self.geometry
+        return _sat(self.gain * (g.piston_per_angle * angle - piston), g.current_limit)
+
+
+class VelocityFollower:
+    """Fig 50: i = (alpha R_b theta_m')/K_qv + K_p (alpha R_b theta_m - x_p) + K_v (rate error).
+
+    ``flow_gain`` K_qv is the piston velocity per ampere [m/s/A] (C_i / A at null load).
+    """
+
+    name = "velocity"
+
+    def __init__(self, geometry: FollowerGeometry | None = None, flow_gain: float = 0.089309 / 15.22e-4,
+                 position_gain: float = 1.56e-3 * 300.47, rate_gain: float = 0.005):
+        self.geometry = geometry or FollowerGeometry()
+        self.flow_gain = flow_gain
+        self.position_gain = position_gain
+        self.rate_gain = rate_gain
+
+    def reset(self) -> None:
+        pass
+
+    def current(self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt) -> float:
+        g = self.geometry
+        x_cmd = g.piston_per_angle * angle
+        v_cmd = g.piston_per_angle * rate
+        i = v_cmd / self.flow_gain + self.position_gain * (x_cmd - piston) + self.rate_gain * (v_cmd - piston_rate)
+        return _sat(i, g.current_limit)
+
+
+class NotchFilter:
+    """Bilinear (prewarped) notch (s^2 + 2 zz w s + w^2)/(s^2 + 2 zp w s + w^2), direct form II."""
+
+    def __init__(self, frequency: float, dt: float, damping_zero: float = 0.02, damping_pole: float = 0.7):
+        c = frequency / math.tan(frequency * dt / 2)
+        w = frequency
+        a0 = c * c + 2 * damping_pole * w * c + w * w
+        self.b = ((c * c + 2 * damping_zero * w * c + w * w) / a0, 2 * (w * w - c * c) / a0,
+                  (c * c - 2 * damping_zero * w * c + w * w) / a0)
+        self.a = (2 * (w * w - c * c) / a0, (c * c - 2 * damping_pole * w * c + w * w) / a0)
+        self.z1 = self.z2 = 0.0
+
+    def __call__(self, x: float) -> float:
+        y = self.b[0] * x + self.z1
+        self.z1 = self.b[1] * x - self.a[0] * y + self.z2
+        self.z2 = self.b[2] * x - self.a[1] * y
+        return y
+
+    def reset(self, value: float = 0.0) -> None:
+        # steady state for a constant input: DC gain 1
+        self.z1 = value * (1 - self.b[0])
+        self.z2 = value * (self.b[2] - self.a[1])
+
+
+class LowPass2:
+    """2nd-order low-pass (bilinear, prewarped), unit DC gain."""
+
+    def __init__(self, frequency: float, dt: float, damping: float = 0.7):
+        c = frequency / math.tan(frequency * dt / 2)
+        w = frequency
+        a0 = c * c + 2 * damping * w * c + w * w
+        self.b = (w * w / a0, 2 * w * w / a0, w * w / a0)
+        self.a = (2 * (w * w - c * c) / a0, (c * c - 2 * damping * w * c + w * w) / a0)
+        self.z1 = self.z2 = 0.0
+
+    __call__ = NotchFilter.__call__
+
+
+class DigitalServo(VelocityFollower):
+    """Fig 56: velocity drive + acceleration feed + force feed; the load cell reaches the
+    model through a compensation filter: a notch at the linkage resonance when the link is
+    compliant, a 2nd-order low-pass at ``loadcell_lowpass`` against the oil-column ring when
+    it is rigid."""
+
+    name = "digital"
+
+    def __init__(self, geometry: FollowerGeometry | None = None, acceleration_gain: float = 2.0e-5,
+                 force_gain: float = 2.0e-6, loadcell_lowpass: float = 2 * math.pi * 30.0, **kw):
+        super().__init__(geometry, **kw)
+        self.acceleration_gain = acceleration_gain
+        self.force_gain = force_gain
+        self.loadcell_lowpass = loadcell_lowpass
+        self._filters: list = []
+
+    def configure_filter(self, dt: float, linkage_frequency: float | None) -> None:
+        """Notch at the linkage resonance (compliant link), else the oil-column low-pass."""
+        if linkage_frequency:
+            self._filters = [NotchFilter(linkage_frequency, dt, damping_zero=0.05, damping_pole=0.5)]
+        else:
+            self._filters = [LowPass2(self.loadcell_lowpass, dt)]
+
+    def filter_loadcell(self, torque: float) -> float:
+        for f in self._filters:
+            torque = f(torque)
+        return torque
+
+    def current(self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt) -> float:
+        g = self.geometry
+        base = super().current(angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt)
+        i = base + self.acceleration_gain * g.piston_per_angle * acceleration \
+            + self.force_gain * (model_torque - loadcell_torque)
+        return _sat(i, g.current_limit)

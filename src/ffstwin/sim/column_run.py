@@ -1,0 +1,197 @@
+"""The control-loading twin: column MJCF + EHV actuator + feel model + follower.
+
+EHV sizing (thesis Part B / Appendix B): A = 15.22 cm^2, P_S = 1200 psi, beta = 250 000 psi,
+V_E = 11.7 in^3 (each chamber V_E/2, Eq 28), valve omega_n = 377 rad/s and zeta = 0.2 as in
+the state-space model; rated flow 100 in^3/s at the 1000 psi rating gives w x X_lim =
+3.0e-5 m^2 (w = 30 mm, X_lim = 1 mm), and the Appendix B current gain C_i = 89.3 cm^3/s/mA at
+null load then puts I_sat at 20 mA.
+
+Inputs (magnitudes give 30 % of the column's throw, inside Part 60's 25-50 %):
+``trim-step`` (host trim torque stepped at 0.1 s), ``pilot-step`` (pilot force stepped at
+0.1 s), ``release`` (the pilot holds the column deflected, lets go at 1.0 s: the free
+response Part 60 judges).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from ffstwin.controllers.feel import FeelParams, SecondOrderFeel
+from ffstwin.controllers.followers import DigitalServo, FollowerGeometry, PositionFollower, VelocityFollower
+from ffstwin.errors import FfstwinError, SimulationError
+from ffstwin.mjcf.column import ColumnGeometry, LinkageForce, build_column_spec
+from ffstwin.sim.coupling import make_ehv_actuator
+from ffstwin.sim.hydraulics import (
+    STATE, CylinderParams, EhvActuatorParams, HydraulicSupplyParams, ServoValveParams,
+)
+from ffstwin.sim.recording import StateLog
+from ffstwin.sim.simulation import Simulation
+
+__all__ = ["column_actuator_params", "ColumnConfig", "ColumnRecord", "ColumnSimulation", "SCHEMES", "INPUTS",
+           "reference_model_response"]
+
+SCHEMES = {"position": PositionFollower, "velocity": VelocityFollower, "digital": DigitalServo}
+INPUTS = ("trim-step", "pilot-step", "release")
+PSI = 6894.757
+
+
+def column_actuator_params(timestep: float = 5e-4) -> EhvActuatorParams:
+    """EHV + cylinder of the control-loading actuator (module doc).
+
+    The 2 kg piston on this oil column, k_h = 2 beta A^2 / (V_E/2) = 8.3e7 N/m, rings at
+    ~1 kHz, which a 0.5 ms step cannot resolve explicitly: ``implicit_damping`` = k_h dt lets
+    ``implicitfast`` integrate it implicitly (the thesis' own model has a massless piston).
+    """
+    beta = 250000 * PSI
+    area = 15.22e-4
+    chamber = 11.7 * 0.0254 ** 3 / 2
+    k_h = 2 * beta * area ** 2 / chamber
+    return EhvActuatorParams(
+        valve=ServoValveParams(spool_natural_frequency=377.0, spool_damping_ratio=0.2, saturation_current=0.020,
+                               spool_travel_limit=1e-3, port_width=0.030),
+        supply=HydraulicSupplyParams(supply_pressure=1200 * PSI, bulk_modulus=beta, laminar_transition_pressure=5e4),
+        cylinder=CylinderParams(piston_area=area, chamber_volume=chamber, half_stroke=0.05),
+        substeps=4, implicit_damping=k_h * timestep)
+
+
+@dataclass(frozen=True)
+class ColumnConfig:
+    geometry: ColumnGeometry = field(default_factory=ColumnGeometry)
+    linkage: str = "compliant"
+    scheme: str = "velocity"
+    feel: FeelParams = field(default_factory=FeelParams)
+    deflection_fraction: float = 0.30  # of the throw to the stop
+    record_every: int = 1
+
+    def __post_init__(self) -> None:
+        if self.scheme not in SCHEMES:
+            raise FfstwinError(f"unknown follower scheme {self.scheme!r}; known: {', '.join(SCHEMES)}")
+
+
+@dataclass
+class ColumnRecord:
+    t: np.ndarray
+    model_angle: np.ndarray
+    column_position: np.ndarray  # column angle [rad]
+    piston_position: np.ndarray
+    pressure_difference: np.ndarray
+    loadcell_force: np.ndarray
+    pilot_force: np.ndarray
+    valve_current: np.ndarray
+
+    def columns(self) -> dict[str, np.ndarray]:
+        return {k: getattr(self, k) for k in ("t", "model_angle", "column_position", "piston_position",
+                                               "pressure_difference", "loadcell_force", "pilot_force",
+                                               "valve_current")}
+
+
+def _input_profile(name: str, cfg: ColumnConfig):
+    """(pilot force [N], trim torque [N m]) as functions of time, and the duration."""
+    if name not in INPUTS:
+        raise FfstwinError(f"unknown input {name!r}; known: {', '.join(INPUTS)}")
+    theta = cfg.deflection_fraction * cfg.geometry.stop_angle
+    torque = cfg.feel.scheduled_spring_rate * theta
+    force = torque / cfg.geometry.pilot_lever
+    if name == "trim-step":
+        return (lambda t: 0.0), (lambda t: torque if t >= 0.1 else 0.0), 1.5
+    if name == "pilot-step":
+        return (lambda t: force if t >= 0.1 else 0.0), (lambda t: 0.0), 1.5
+    # release: ramp to hold over 0.4 s, hold, let go at 1.0 s
+    return (lambda t: force * min(1.0, max(0.0, (t - 0.1) / 0.4)) if t < 1.0 else 0.0), (lambda t: 0.0), 3.0
+
+
+def reference_model_response(name: str, cfg: ColumnConfig, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The stand-alone model (thesis "model" curves) under the same input."""
+    pilot, trim, duration = _input_profile(name, cfg)
+    feel = SecondOrderFeel(cfg.feel)
+    n = int(round(duration / dt))
+    t = np.arange(n + 1) * dt
+    out = np.zeros(n + 1)
+    for k in range(n):
+        feel.trim = trim(t[k])
+        out[k + 1] = feel.step(pilot(t[k]) * cfg.geometry.pilot_lever, dt)[0]
+    return t, out
+
+
+class ColumnSimulation:
+    """The elevator control-loading twin; a context manager owning the MuJoCo callbacks."""
+
+    def __init__(self, config: ColumnConfig | None = None):
+        self.config = cfg = config or ColumnConfig()
+        self.spec = build_column_spec(cfg.geometry, cfg.linkage)
+        self.params = column_actuator_params(cfg.geometry.timestep)
+        make_ehv_actuator(self.spec.actuator("cylinder"), self.params.implicit_damping)
+        self.model = self.spec.compile()
+        self.sim = Simulation(self.model, {"cylinder": self.params}, keyframe="neutral")
+        m = self.model
+        self._pilot = m.actuator("pilot").id
+        self._cyl = m.actuator("cylinder").id
+        self._col_q = m.jnt_qposadr[m.joint("column").id]
+        self._col_v = m.jnt_dofadr[m.joint("column").id]
+        self.loadcell = LinkageForce(m, cfg.geometry.piston_mass)
+        self.follower = SCHEMES[cfg.scheme](FollowerGeometry(cfg.geometry.gear_ratio, cfg.geometry.base_lever,
+                                                             self.params.valve.saturation_current))
+
+    def __enter__(self) -> ColumnSimulation:
+        self.sim.__enter__()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.sim.close()
+
+    def run(self, input_name: str, log: StateLog | None = None, duration: float | None = None) -> ColumnRecord:
+        """Run one input; every physics step: feel model (2 kHz), follower, MuJoCo + EHV.
+
+        Raises:
+            SimulationError: on a hydraulic/mechanical failure (``error.partial`` holds the record).
+        """
+        cfg = self.config
+        pilot, trim, default_duration = _input_profile(input_name, cfg)
+        duration = default_duration if duration is None else duration
+        sim, d, m = self.sim, self.sim.data, self.model
+        sim.reset()
+        self.follower.reset()
+        filt = None
+        if hasattr(self.follower, "configure_filter"):
+            self.follower.configure_filter(m.opt.timestep, cfg.geometry.linkage_frequency if cfg.linkage == "compliant"
+                                           else None)
+            filt = self.follower.filter_loadcell
+        feel = SecondOrderFeel(cfg.feel)
+        dt = m.opt.timestep
+        n = int(round(duration / dt))
+        rows = np.zeros((n + 1, 8))
+        adr = int(sim.coupling.act_adr[0])
+        lever = cfg.geometry.gear_ratio * cfg.geometry.base_lever
+
+        def record(k):
+            rows[k] = (d.time, feel.angle, d.qpos[self._col_q], d.actuator_length[self._cyl],
+                       d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]],
+                       self.loadcell(d), d.ctrl[self._pilot], d.ctrl[self._cyl])
+            if log is not None:
+                log.append(d)
+
+        record(0)
+        k = 0
+        try:
+            for k in range(1, n + 1):
+                t = d.time
+                d.ctrl[self._pilot] = pilot(t)
+                feel.trim = trim(t)
+                loadcell_torque = lever * self.loadcell(d)
+                if filt is not None:
+                    loadcell_torque = filt(loadcell_torque)
+                angle, rate, acc = feel.step(loadcell_torque, dt)
+                model_torque = feel.params.inertia * acc
+                d.ctrl[self._cyl] = self.follower.current(angle, rate, acc, d.actuator_length[self._cyl],
+                                                          d.actuator_velocity[self._cyl], loadcell_torque,
+                                                          model_torque, dt)
+                sim.step()
+                record(k)
+        except SimulationError as err:
+            err.partial = ColumnRecord(*rows[:k].T)
+            raise
+        return ColumnRecord(*rows.T)

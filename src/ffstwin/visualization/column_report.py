@@ -1,0 +1,80 @@
+"""``ffstwin column``: run a follower scheme on an input; CSV, metrics.json, plot, log, .rrd, .mp4."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ffstwin.errors import SimulationError  # noqa: E402
+from ffstwin.sim.column_metrics import column_metrics  # noqa: E402
+from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation  # noqa: E402
+from ffstwin.sim.recording import LoadedLog, StateLog  # noqa: E402
+from ffstwin.visualization.part_a_report import write_csv  # noqa: E402
+
+__all__ = ["run_column"]
+
+COLUMN_SERIES = {
+    "model vs column [rad]": ("model_angle", "column_position"),
+    "load cell and pilot [N]": ("loadcell_force", "pilot_force"),
+    "pressure difference [Pa]": ("pressure_difference",),
+    "valve current [A]": ("valve_current",),
+}
+
+
+def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, rerun_path=None, video_path=None) -> dict:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = ColumnConfig(scheme=scheme, linkage=linkage)
+    name = f"{scheme}_{input_name}_{linkage}"
+    files = {}
+    with ColumnSimulation(cfg) as cs:
+        log = StateLog(cs.model, cs.spec.to_xml(), {"run": name, "ehv_actuators": ["cylinder"]})
+        failure = None
+        try:
+            rec = cs.run(input_name, log=log)
+        except SimulationError as err:
+            failure, rec = err, err.partial
+        metrics = column_metrics(input_name, rec, cfg, cs.model.opt.timestep) if failure is None else {
+            "failure": str(failure)}
+        cols = rec.columns()
+        files["csv"] = str(write_csv(out / f"{name}.csv", cols, tuple(cols)))
+        files["log"] = str(log.save(out / f"{name}.npz"))
+        (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
+        files["metrics"] = str(out / "metrics.json")
+        fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+        ax[0].plot(rec.t, np.degrees(rec.model_angle), "k:", label="feel model")
+        ax[0].plot(rec.t, np.degrees(rec.column_position), label="column")
+        ax[0].set_ylabel("angle [deg]")
+        ax[0].set_title(f"control loading: {scheme} follower, {input_name}, {linkage} linkage")
+        ax[1].plot(rec.t, rec.loadcell_force, label="load cell")
+        ax[1].plot(rec.t, rec.pilot_force, label="pilot force")
+        ax[1].set_ylabel("force [N]")
+        ax[2].plot(rec.t, rec.pressure_difference * 1e-6, label="p_A - p_B")
+        ax[2].set_ylabel("[MPa]")
+        ax[2].set_xlabel("t [s]")
+        for a in ax:
+            a.grid(alpha=0.3)
+            a.legend()
+        fig.tight_layout()
+        fig.savefig(out / f"{name}.png", dpi=100)
+        plt.close(fig)
+        files["plot"] = str(out / f"{name}.png")
+        loaded = LoadedLog(model=cs.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta)
+    if failure is not None:
+        failure.recording = files["log"]
+        raise failure
+    if rerun_path is not None:
+        from ffstwin.visualization.rerun_stream import write_rrd
+
+        files["rrd"] = str(write_rrd(rerun_path, {name: (loaded, cols)}, pose_rate=200.0, series_groups=COLUMN_SERIES))
+    if video_path is not None:
+        from ffstwin.visualization.video import render_mp4
+
+        files["mp4"] = str(render_mp4(loaded, video_path, camera="side", slowdown=2.0))
+    return {"metrics": metrics, "files": files}

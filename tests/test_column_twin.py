@@ -1,0 +1,60 @@
+"""The control-loading twin: followers judged by the Part 60 free-response check (thesis
+Figs 48-52: the velocity follower has no visible lag, the position follower lags) and the
+load-cell ring of the compliant linkage."""
+
+import math
+
+import pytest
+
+from ffstwin.sim.column_metrics import column_metrics
+from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
+
+DT = 5e-4
+
+
+def _run(scheme, input_name, linkage="compliant"):
+    cfg = ColumnConfig(scheme=scheme, linkage=linkage)
+    with ColumnSimulation(cfg) as cs:
+        rec = cs.run(input_name)
+    return rec, column_metrics(input_name, rec, cfg, DT)
+
+
+@pytest.mark.slow
+def test_velocity_follower_passes_part60_and_position_follower_lags():
+    _, vel = _run("velocity", "release")
+    _, pos = _run("position", "release")
+    assert vel["part60"]["passed"]
+    assert abs(vel["time_to_first_zero_column_s"] - vel["time_to_first_zero_model_s"]) < 0.1
+    lag_pos = pos["time_to_first_zero_column_s"] - pos["time_to_first_zero_model_s"]
+    lag_vel = vel["time_to_first_zero_column_s"] - vel["time_to_first_zero_model_s"]
+    assert lag_pos > 0.02 and lag_pos > lag_vel + 0.02  # measurably later (thesis Fig 48 vs Fig 52)
+    assert not pos["part60"]["passed"]  # first zero ~19 % late: outside Part 60's +/-10 %
+
+
+@pytest.mark.slow
+def test_loadcell_rings_with_the_compliant_linkage_only():
+    f_link = math.sqrt(1.0695e6 * 0.59 ** 2 * 0.254 ** 2 / 4.2256) / (2 * math.pi)  # 12.0 Hz
+    _, compliant = _run("position", "pilot-step", "compliant")
+    _, rigid = _run("position", "pilot-step", "rigid")
+    # measured 12.7 Hz; the linear model's compliant mode is 11.5 Hz (its load cell is the
+    # semi-empirical Eq 35, the twin's the link force itself) - see the issue note
+    assert abs(compliant["loadcell_ring_hz"] - f_link) < 0.10 * f_link
+    assert abs(rigid["loadcell_ring_hz"] - f_link) > 0.5 * f_link  # the rigid link rings at its oil column
+
+
+def test_column_cli_writes_csv_and_metrics(tmp_path, capsys):
+    import csv
+    import json
+
+    from ffstwin.cli import main
+
+    assert main(["column", "--scheme", "velocity", "--input", "release", "--out", str(tmp_path),
+                 "--rerun", str(tmp_path / "c.rrd")]) == 0
+    assert "Part 60 free response: PASS" in capsys.readouterr().out
+    with (tmp_path / "velocity_release_compliant.csv").open() as f:
+        header = next(csv.reader(f))
+    assert header == ["t", "model_angle", "column_position", "piston_position", "pressure_difference",
+                      "loadcell_force", "pilot_force", "valve_current"]
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["part60"]["passed"] is True and m["scheme"] == "velocity"
+    assert (tmp_path / "c.rrd").stat().st_size > 1000
