@@ -169,6 +169,23 @@ def _column(args: argparse.Namespace) -> int:
     return 0
 
 
+def _feel_study(args: argparse.Namespace) -> int:
+    import math
+
+    from ffstwin.visualization.feel_study_report import run_end_stop_study
+
+    r = run_end_stop_study(args.sweep, args.out, scheme=args.scheme)
+    print(f"end-stop feel study, sweep {r['sweep']} -> {Path(args.out).resolve()}")
+    print(f"  {'setting':>14s} {'stop':>8s} {'peak load cell [N]':>19s} {'penetration [deg]':>18s} {'rebound [deg]':>14s}")
+    for row in r["summary"]:
+        v = row["setting"][r["sweep"]]
+        print(f"  {v:14.5g} {row['stop']:>8s} {row['peak_loadcell_n']:19.1f} {math.degrees(row['penetration_rad']):18.3f} "
+              f"{math.degrees(row['rebound_rad']):14.3f}")
+    for key, path in r["files"].items():
+        print(f"  {key:6s} {Path(path).resolve()}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ffstwin", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -209,6 +226,15 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--rerun")
     co.add_argument("--video")
     co.set_defaults(func=_column)
+    fs = sub.add_parser("feel-study", help="control-feel studies on the column twin")
+    fssub = fs.add_subparsers(dest="study", required=True)
+    es = fssub.add_parser("end-stop", help="push the column into its end stop, per setting")
+    es.add_argument("--sweep", required=True,
+                    help="NAME=v1,v2,... with NAME a contact-stop (stop_timeconst, stop_dampratio, stop_width) "
+                         "or model-stop (hard_stop_stiffness, hard_stop_damping, hard_stop_angle) parameter")
+    es.add_argument("--scheme", choices=("position", "velocity", "digital"), default="velocity")
+    es.add_argument("--out", required=True)
+    es.set_defaults(func=_feel_study)
     an = sub.add_parser("analyze", help="linear analyses")
     ansub = an.add_subparsers(dest="analyze_command", required=True)
     ac = ansub.add_parser("column", help="Appendix B state-space models of the elevator control-loading channel")

@@ -144,14 +144,21 @@ class ColumnSimulation:
         self.sim.close()
 
     def run(self, input_name: str, log: StateLog | None = None, duration: float | None = None) -> ColumnRecord:
-        """Run one input; every physics step: feel model (2 kHz), follower, MuJoCo + EHV.
+        """Run one built-in input (``INPUTS``) with the Eq 24/25 feel model."""
+        pilot, trim, default_duration = _input_profile(input_name, self.config)
+        return self.run_custom(pilot, trim, default_duration if duration is None else duration, log=log)
+
+    def run_custom(self, pilot, trim, duration: float, feel=None, log: StateLog | None = None) -> ColumnRecord:
+        """Run pilot force [N] and trim torque [N m] functions of time for ``duration`` [s].
+
+        Every physics step: the feel model (``feel``, default Eq 24/25; any object with
+        ``step(torque, dt)`` and a ``trim`` attribute, e.g. a ForwardAftFeel) at 2 kHz, the
+        follower, MuJoCo + EHV.
 
         Raises:
             SimulationError: on a hydraulic/mechanical failure (``error.partial`` holds the record).
         """
         cfg = self.config
-        pilot, trim, default_duration = _input_profile(input_name, cfg)
-        duration = default_duration if duration is None else duration
         sim, d, m = self.sim, self.sim.data, self.model
         sim.reset()
         self.follower.reset()
@@ -160,7 +167,8 @@ class ColumnSimulation:
             self.follower.configure_filter(m.opt.timestep, cfg.geometry.linkage_frequency if cfg.linkage == "compliant"
                                            else None)
             filt = self.follower.filter_loadcell
-        feel = SecondOrderFeel(cfg.feel)
+        feel = SecondOrderFeel(cfg.feel) if feel is None else feel
+        inertia = feel.params.inertia if hasattr(feel, "params") else feel.forward_inertia
         dt = m.opt.timestep
         n = int(round(duration / dt))
         rows = np.zeros((n + 1, 8))
@@ -185,7 +193,7 @@ class ColumnSimulation:
                 if filt is not None:
                     loadcell_torque = filt(loadcell_torque)
                 angle, rate, acc = feel.step(loadcell_torque, dt)
-                model_torque = feel.params.inertia * acc
+                model_torque = inertia * acc
                 d.ctrl[self._cyl] = self.follower.current(angle, rate, acc, d.actuator_length[self._cyl],
                                                           d.actuator_velocity[self._cyl], loadcell_torque,
                                                           model_torque, dt)

@@ -1,0 +1,44 @@
+"""``ffstwin feel-study end-stop``: JSON summary and force-position loops per setting."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ffstwin.sim.feel_study import end_stop_study, parse_sweep  # noqa: E402
+
+__all__ = ["run_end_stop_study"]
+
+
+def run_end_stop_study(sweep: str, out: str | Path, scheme: str = "velocity") -> dict:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    name, values = parse_sweep(sweep)
+    results = end_stop_study(name, values, scheme=scheme)
+    fig, ax = plt.subplots(1, 2, figsize=(12, 5))
+    for r in results:
+        label = f"{name}={r['setting'][name]:g}"
+        a = np.degrees(np.array(r["loop"]["angle"]))
+        ax[0].plot(a, r["loop"]["pilot_force"], label=label)
+        ax[1].plot(a, r["loop"]["loadcell_force"], label=label)
+    for a, ylabel in zip(ax, ("pilot force [N]", "load cell [N]")):
+        a.axvline(math.degrees(results[0]["stop_angle_rad"]), color="k", ls=":", lw=0.8)
+        a.set_xlabel("column angle [deg]")
+        a.set_ylabel(ylabel)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    ax[0].set_title(f"end-stop feel ({results[0]['stop']} stop): force-position loops")
+    fig.tight_layout()
+    fig.savefig(out / "end_stop_loops.png", dpi=110)
+    plt.close(fig)
+    summary = [{k: v for k, v in r.items() if k != "loop"} for r in results]
+    (out / "end_stop_study.json").write_text(json.dumps({"sweep": name, "results": results}, indent=1))
+    return {"sweep": name, "summary": summary, "files": {"json": str(out / "end_stop_study.json"),
+                                                         "plot": str(out / "end_stop_loops.png")}}
