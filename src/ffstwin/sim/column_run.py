@@ -203,3 +203,29 @@ class ColumnSimulation:
             err.partial = ColumnRecord(*rows[:k].T)
             raise
         return ColumnRecord(*rows.T)
+
+
+def linkage_chirp_run(config: ColumnConfig | None = None, duration: float = 8.0, amplitude: float = 2e-3,
+                      f0: float = 2.0, f1: float = 40.0) -> ColumnRecord:
+    """Hands-off chirp on the valve (with a weak centring loop) for linkage identification."""
+    from ffstwin.sim.identification import chirp_command
+
+    cfg = config or ColumnConfig()
+    with ColumnSimulation(cfg) as cs:
+        m, d, sim = cs.model, cs.sim.data, cs.sim
+        sim.reset()
+        dt = m.opt.timestep
+        n = int(round(duration / dt))
+        t = np.arange(n + 1) * dt
+        cmd = chirp_command(t, amplitude, f0, f1)
+        rows = np.zeros((n + 1, 8))
+        adr = int(sim.coupling.act_adr[0])
+        for k in range(n + 1):
+            rows[k] = (d.time, 0.0, d.qpos[cs._col_q], d.actuator_length[cs._cyl],
+                       d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]], cs.loadcell(d), 0.0,
+                       d.ctrl[cs._cyl])
+            if k == n:
+                break
+            d.ctrl[cs._cyl] = cmd[k] - 0.2 * d.actuator_length[cs._cyl]
+            sim.step()
+    return ColumnRecord(*rows.T)
