@@ -125,12 +125,14 @@ class DigitalServo(VelocityFollower):
     """Fig 56: velocity drive + acceleration feed + force feed; the load cell reaches the
     model through a compensation filter: a notch at the linkage resonance when the link is
     compliant, a 2nd-order low-pass at ``loadcell_lowpass`` against the oil-column ring when
-    it is rigid."""
+    it is rigid. Defaults: acceleration feed 5e-5 A s^2/m; the force feed is off (0) because
+    any positive gain tried lengthened the release response (0.9 -> 0.1 A_d 0.166 s at 5e-6
+    A/(N m) against the model's 0.145 s): it needs a tuning study of its own."""
 
     name = "digital"
 
-    def __init__(self, geometry: FollowerGeometry | None = None, acceleration_gain: float = 2.0e-5,
-                 force_gain: float = 2.0e-6, loadcell_lowpass: float = 2 * math.pi * 30.0, **kw):
+    def __init__(self, geometry: FollowerGeometry | None = None, acceleration_gain: float = 5.0e-5,
+                 force_gain: float = 0.0, loadcell_lowpass: float = 2 * math.pi * 30.0, **kw):
         super().__init__(geometry, **kw)
         self.acceleration_gain = acceleration_gain
         self.force_gain = force_gain
@@ -140,7 +142,7 @@ class DigitalServo(VelocityFollower):
     def configure_filter(self, dt: float, linkage_frequency: float | None) -> None:
         """Notch at the linkage resonance (compliant link), else the oil-column low-pass."""
         if linkage_frequency:
-            self._filters = [NotchFilter(linkage_frequency, dt, damping_zero=0.05, damping_pole=0.5)]
+            self._filters = [NotchFilter(linkage_frequency, dt, damping_zero=0.02, damping_pole=0.2)]
         else:
             self._filters = [LowPass2(self.loadcell_lowpass, dt)]
 
