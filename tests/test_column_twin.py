@@ -58,3 +58,20 @@ def test_column_cli_writes_csv_and_metrics(tmp_path, capsys):
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["part60"]["passed"] is True and m["scheme"] == "velocity"
     assert (tmp_path / "c.rrd").stat().st_size > 1000
+
+
+@pytest.mark.slow
+def test_lqr_follower_passes_part60_without_the_12_hz_ring():
+    import numpy as np
+
+    from ffstwin.controllers.followers import LqrFollower
+    from ffstwin.sim.column_metrics import ring_frequency
+
+    f = LqrFollower()
+    assert np.all(np.real(f.closed_loop_poles) < 0)
+    rec, m = _run("lqr", "release")
+    assert m["part60"]["passed"]
+    # after the release the load cell of the position follower rings at the linkage mode;
+    # the state feedback moves the dominant residual well below it
+    f_ring, _ = ring_frequency(rec.t, rec.loadcell_force, 1.0, 1.6)
+    assert f_ring < 10.0

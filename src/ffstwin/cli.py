@@ -244,7 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
     qc.add_argument("--json", help="write the result (with an overall boolean 'passed') here")
     qc.set_defaults(func=_qtg_control_dynamics)
     co = sub.add_parser("column", help="run the elevator control-loading twin")
-    co.add_argument("--scheme", choices=("position", "velocity", "digital"), default="velocity")
+    co.add_argument("--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity")
     co.add_argument("--input", choices=("trim-step", "pilot-step", "release"), default="release")
     co.add_argument("--linkage", choices=("compliant", "rigid"), default="compliant")
     co.add_argument("--out", required=True)
@@ -257,7 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
     es.add_argument("--sweep", required=True,
                     help="NAME=v1,v2,... with NAME a contact-stop (stop_timeconst, stop_dampratio, stop_width) "
                          "or model-stop (hard_stop_stiffness, hard_stop_damping, hard_stop_angle) parameter")
-    es.add_argument("--scheme", choices=("position", "velocity", "digital"), default="velocity")
+    es.add_argument("--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity")
     es.add_argument("--out", required=True)
     es.set_defaults(func=_feel_study)
     an = sub.add_parser("analyze", help="linear analyses")

@@ -157,3 +157,63 @@ class DigitalServo(VelocityFollower):
         i = base + self.acceleration_gain * g.piston_per_angle * acceleration \
             + self.force_gain * (model_torque - loadcell_torque)
         return _sat(i, g.current_limit)
+
+
+class LqrFollower(VelocityFollower):
+    """Quadratic-optimal state feedback (the thesis' proposed cure, its reference [30]).
+
+    Design plant: the Appendix B compliant linkage without the model loop, states
+    [x_p, p, q_i, q_i', x_b, x_b'] and input i (valve 2nd order, Eq 26-28, 30, 33), solved with
+    ``control.lqr`` under Bryson weights (``scales``: the acceptable excursion of each state;
+    the current's is I_sat). In the loop the states are deviations from the model reference
+    (x_b,ref = R_b theta_m, x_p,ref = alpha x_b,ref, q_i,ref = A x_p,ref', p_ref = the pressure
+    that statically balances the load-cell force), the valve flow is measured through the spool
+    position, on top of the flow feed-forward.
+    """
+
+    name = "lqr"
+    needs_state = True
+
+    def __init__(self, geometry: FollowerGeometry | None = None, linear=None,
+                 scales=(1e-2, 2e6, 1e-3, 1.0, 3e-3, 0.5), **kw):
+        import control as ct
+        import numpy as np
+
+        from ffstwin.controllers.linear import ColumnLinearParams
+
+        super().__init__(geometry, **kw)
+        p = linear or ColumnLinearParams()
+        k, c, a, beta, ve, cp = (p.linkage_stiffness, p.linkage_damping, p.piston_area, p.bulk_modulus,
+                                 p.effective_volume, p.valve_pressure_gain)
+        ci, wn, xi = p.valve_flow_gain, p.valve_natural_frequency, p.valve_damping_ratio
+        al, rb, j = p.gear_ratio, p.base_lever, p.column_inertia
+        amat = np.array([
+            [-k / c, a / c, 0, 0, al * k / c, al],
+            [4 * a * beta * k / (ve * c), -4 * beta * (a * a + cp * c) / (ve * c), 4 * beta / ve, 0,
+             -4 * a * beta * al * k / (ve * c), -4 * a * beta * al / ve],
+            [0, 0, 0, 1, 0, 0],
+            [0, 0, -wn ** 2, -2 * xi * wn, 0, 0],
+            [0, 0, 0, 0, 0, 1],
+            [0, al * rb ** 2 * a / j, 0, 0, 0, 0]])
+        bmat = np.array([[0.0], [0.0], [0.0], [ci * wn ** 2], [0.0], [0.0]])
+        q = np.diag([1.0 / s ** 2 for s in scales])
+        r = np.array([[1.0 / self.geometry.current_limit ** 2]])
+        gain, _, poles = ct.lqr(amat, bmat, q, r)
+        self.gain = np.asarray(gain).ravel()
+        self.closed_loop_poles = poles
+        self.valve_flow_gain = ci
+        self.area = a
+
+    def current(self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt,
+                state=None) -> float:
+        """``state``: (p [Pa], q_i [m^3/s], q_i' [m^3/s^2], theta [rad], theta' [rad/s]) measured."""
+        g = self.geometry
+        p, qi, dqi, theta, dtheta = state
+        rb, al = g.base_lever, g.gear_ratio
+        xb_ref, vb_ref = rb * angle, rb * rate
+        # the pressure that statically carries the link force (the load cell) is not an error
+        p_ref = -loadcell_torque / (g.piston_per_angle * self.area)
+        e = (piston - al * xb_ref, p - p_ref, qi - self.area * al * vb_ref, dqi - self.area * al * rb * acceleration,
+             rb * theta - xb_ref, rb * dtheta - vb_ref)
+        i = g.piston_per_angle * rate / self.flow_gain - float(self.gain @ e)
+        return _sat(i, g.current_limit)

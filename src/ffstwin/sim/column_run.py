@@ -21,7 +21,9 @@ import mujoco
 import numpy as np
 
 from ffstwin.controllers.feel import FeelParams, SecondOrderFeel
-from ffstwin.controllers.followers import DigitalServo, FollowerGeometry, PositionFollower, VelocityFollower
+from ffstwin.controllers.followers import (
+    DigitalServo, FollowerGeometry, LqrFollower, PositionFollower, VelocityFollower,
+)
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry, LinkageForce, build_column_spec
 from ffstwin.sim.coupling import make_ehv_actuator
@@ -34,7 +36,7 @@ from ffstwin.sim.simulation import Simulation
 __all__ = ["column_actuator_params", "ColumnConfig", "ColumnRecord", "ColumnSimulation", "SCHEMES", "INPUTS",
            "reference_model_response"]
 
-SCHEMES = {"position": PositionFollower, "velocity": VelocityFollower, "digital": DigitalServo}
+SCHEMES = {"position": PositionFollower, "velocity": VelocityFollower, "digital": DigitalServo, "lqr": LqrFollower}
 INPUTS = ("trim-step", "pilot-step", "release")
 PSI = 6894.757
 
@@ -169,6 +171,9 @@ class ColumnSimulation:
             filt = self.follower.filter_loadcell
         feel = SecondOrderFeel(cfg.feel) if feel is None else feel
         inertia = feel.params.inertia if hasattr(feel, "params") else feel.forward_inertia
+        needs_state = getattr(self.follower, "needs_state", False)
+        # the valve flow from the spool: q_i = C_i (I_sat / X_lim) x_v
+        flow_per_spool = self.params.valve.saturation_current / self.params.valve.spool_travel_limit * 0.089309
         dt = m.opt.timestep
         n = int(round(duration / dt))
         rows = np.zeros((n + 1, 8))
@@ -194,9 +199,15 @@ class ColumnSimulation:
                     loadcell_torque = filt(loadcell_torque)
                 angle, rate, acc = feel.step(loadcell_torque, dt)
                 model_torque = inertia * acc
+                extra = {}
+                if needs_state:
+                    extra["state"] = (d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]],
+                                      flow_per_spool * d.act[adr + STATE["spool_position"]],
+                                      flow_per_spool * d.act[adr + STATE["spool_velocity"]],
+                                      d.qpos[self._col_q], d.qvel[self._col_v])
                 d.ctrl[self._cyl] = self.follower.current(angle, rate, acc, d.actuator_length[self._cyl],
                                                           d.actuator_velocity[self._cyl], loadcell_torque,
-                                                          model_torque, dt)
+                                                          model_torque, dt, **extra)
                 sim.step()
                 record(k)
         except SimulationError as err:
