@@ -155,7 +155,8 @@ def _qtg_control_dynamics(args: argparse.Namespace) -> int:
 def _column(args: argparse.Namespace) -> int:
     from ffstwin.visualization.column_report import run_column
 
-    r = run_column(args.scheme, args.input, args.linkage, args.out, rerun_path=args.rerun, video_path=args.video)
+    r = run_column(args.scheme, args.input, args.linkage, args.out, rerun_path=args.rerun, video_path=args.video,
+                   feel=args.feel)
     m = r["metrics"]
     print(f"control loading, {args.scheme} follower, {args.input}, {args.linkage} linkage -> {Path(args.out).resolve()}")
     if "loadcell_ring_hz" in m:
@@ -247,6 +248,8 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity")
     co.add_argument("--input", choices=("trim-step", "pilot-step", "release"), default="release")
     co.add_argument("--linkage", choices=("compliant", "rigid"), default="compliant")
+    co.add_argument("--feel", choices=("eq24", "forward-aft"), default="eq24",
+                    help="Eq 24/25 model, or the forward/aft-mass model with breakout, friction and stops")
     co.add_argument("--out", required=True)
     co.add_argument("--rerun")
     co.add_argument("--video")

@@ -27,21 +27,33 @@ COLUMN_SERIES = {
 }
 
 
-def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, rerun_path=None, video_path=None) -> dict:
+def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, rerun_path=None, video_path=None,
+               feel: str = "eq24") -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = ColumnConfig(scheme=scheme, linkage=linkage)
-    name = f"{scheme}_{input_name}_{linkage}"
+    name = f"{scheme}_{input_name}_{linkage}" + ("" if feel == "eq24" else f"_{feel}")
     files = {}
     with ColumnSimulation(cfg) as cs:
         log = StateLog(cs.model, cs.spec.to_xml(), {"run": name, "ehv_actuators": ["cylinder"]})
         failure = None
         try:
-            rec = cs.run(input_name, log=log)
+            if feel == "forward-aft":
+                from ffstwin.controllers.feel import ForwardAftFeel, NonlinearForces
+                from ffstwin.sim.column_run import _input_profile
+
+                pilot, trim, duration = _input_profile(input_name, cfg)
+                model = ForwardAftFeel(cfg.feel, forces=NonlinearForces(coulomb=2.0, viscous=5.0, breakout=3.0,
+                                                                         soft_stop_stiffness=5e3,
+                                                                         hard_stop_stiffness=5e4))
+                rec = cs.run_custom(pilot, trim, duration, feel=model, log=log)
+            else:
+                rec = cs.run(input_name, log=log)
         except SimulationError as err:
             failure, rec = err, err.partial
         metrics = column_metrics(input_name, rec, cfg, cs.model.opt.timestep) if failure is None else {
             "failure": str(failure)}
+        metrics["feel"] = feel
         cols = rec.columns()
         files["csv"] = str(write_csv(out / f"{name}.csv", cols, tuple(cols)))
         files["log"] = str(log.save(out / f"{name}.npz"))
