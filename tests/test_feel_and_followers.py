@@ -29,7 +29,8 @@ def test_forward_aft_reduces_to_the_surface_with_a_stiff_cable():
     for _ in range(4000):
         fa.step(80.0, 5e-4)
         ref.step(80.0, 5e-4)
-    assert fa.angle == pytest.approx(ref.angle, rel=2e-3)
+    assert fa.aft.angle == pytest.approx(ref.angle, rel=2e-3)
+    assert fa.angle - fa.aft.angle == pytest.approx(80.0 / 2e5, rel=1e-2)  # the cable stretch carries the torque
 
 
 def test_breakout_friction_stops_and_shaker():

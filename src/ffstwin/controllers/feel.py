@@ -190,79 +190,9 @@ class ForwardAftFeel:
             1.0 + dt * c / i_f + dt * dt * k / i_f)
         self.angle += dt * self.rate
         self.acceleration = acc
-        return self.angle, self.rate, self.acceleration
-
-
-class ForwardAftFeel:
-    """Digital forward/aft-mass feel (Figs 53-54); call :meth:`step` at the forward rate.
-
-    Args:
-        aft: the surface dynamics (Eq 24/25, Q-feel); forward_inertia: the forward mass
-        [N m s^2]; cable_stiffness/cable_damping: the link between them [N m/rad, N m s/rad];
-        backlash: total free play in the cable [rad]; forces: the forward nonlinear forces;
-        aft_every: the aft mass is advanced every ``aft_every`` forward steps (host rate).
-    """
-
-    def __init__(self, aft: FeelParams | None = None, forward_inertia: float = 1.0, cable_stiffness: float = 2.0e4,
-                 cable_damping: float = 200.0, backlash: float = 0.0, forces: NonlinearForces | None = None,
-                 aft_every: int = 40):
-        self.aft = SecondOrderFeel(aft)
-        self.forward_inertia = check_range("ForwardAftFeel", "forward_inertia", forward_inertia, "N m s^2", 0.0, None,
-                                           low_open=True)
-        self.cable_stiffness = cable_stiffness
-        self.cable_damping = cable_damping
-        self.backlash = backlash
-        self.forces = forces or NonlinearForces()
-        self.aft_every = max(1, int(aft_every))
-        self.shaker_on = False
-        self.reset()
-
-    def reset(self, angle: float = 0.0) -> None:
-        self.angle, self.rate, self.acceleration = angle, 0.0, 0.0
-        self.aft.reset(angle)
-        self.time = 0.0
-        self._count = 0
-        self._cable = 0.0
-
-    @property
-    def trim(self) -> float:
-        return self.aft.trim
-
-    @trim.setter
-    def trim(self, value: float) -> None:
-        self.aft.trim = value
-
-    def _cable_torque(self) -> float:
-        stretch = self.angle - self.aft.angle
-        half = self.backlash / 2.0
-        if abs(stretch) <= half:
-            return 0.0
-        stretch -= math.copysign(half, stretch)
-        return self.cable_stiffness * stretch + self.cable_damping * (self.rate - self.aft.rate)
-
-    def step(self, applied_torque: float, dt: float) -> tuple[float, float, float]:
-        f = self.forces
-        tau_in = applied_torque
-        if f.breakout > 0.0 and abs(self.rate) < 1e-6:
-            tau_in = 0.0 if abs(applied_torque) <= f.breakout else applied_torque - math.copysign(f.breakout,
-                                                                                                   applied_torque)
-        cable = self._cable_torque()
-        self._cable = cable
-        other = tau_in - nonlinear_torque(f, self.angle, self.rate, self.time, self.shaker_on)
-        acc = (other - cable) / self.forward_inertia
-        # linearly implicit in the cable spring and damper (stiff cables, any rate)
-        engaged = abs(self.angle - self.aft.angle) > self.backlash / 2.0
-        k = self.cable_stiffness if engaged else 0.0
-        c = self.cable_damping if engaged else 0.0
-        i_f = self.forward_inertia
-        self.rate = (self.rate + dt * (other - cable) / i_f + dt * dt * k * self.aft.rate / i_f
-                     + dt * c * 0.0) / (1.0 + dt * c / i_f + dt * dt * k / i_f) + \
-            (dt * c / i_f + dt * dt * k / i_f) * self.rate / (1.0 + dt * c / i_f + dt * dt * k / i_f) * 0.0
-        self.angle += dt * self.rate
-        self.acceleration = acc
         self.time += dt
         self._count += 1
-        if self._count >= self.aft_every:
+        if self._count >= self.aft_every:  # the surface (aft mass) at the host rate
             self._count = 0
             self.aft.step(self._cable, dt * self.aft_every)
         return self.angle, self.rate, self.acceleration
