@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import mujoco
 
+from ffstwin.mjcf.defaults import add_visual_default
 from ffstwin.validation import check_choice, check_range
 
 __all__ = ["ColumnGeometry", "build_column_spec", "LinkageForce", "LINKAGES"]
@@ -94,11 +95,7 @@ def build_column_spec(geometry: ColumnGeometry | None = None, linkage: str = "co
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.gravity = [0.0, 0.0, 0.0]  # the thesis' column is balanced (Eq 29 has no weight term)
 
-    visual = spec.add_default("visual", spec.default)
-    visual.geom.contype = 0
-    visual.geom.conaffinity = 0
-    visual.geom.group = 2
-    visual.geom.density = 0
+    visual = add_visual_default(spec)
     stop = spec.add_default("end_stop", spec.default)
     stop.geom.contype = 1
     stop.geom.conaffinity = 1

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import mujoco
 
+from ffstwin.mjcf.defaults import add_visual_default
 from ffstwin.validation import check_choice, check_range
 
 __all__ = ["RigParams", "build_rig_spec", "ACTUATOR", "JOINT"]
@@ -84,11 +85,7 @@ def build_rig_spec(params: RigParams | None = None, actuator: str = "motor",
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
 
-    visual = spec.add_default("visual", spec.default)
-    visual.geom.contype = 0
-    visual.geom.conaffinity = 0
-    visual.geom.group = 2
-    visual.geom.density = 0
+    visual = add_visual_default(spec)
     rig = spec.add_default("rig", spec.default)
     rig.joint.damping = [p.viscous_damping, 0.0, 0.0]
     rig.joint.stiffness = [p.load_stiffness, 0.0, 0.0]

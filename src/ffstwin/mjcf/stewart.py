@@ -21,6 +21,7 @@ import math
 import mujoco
 import numpy as np
 
+from ffstwin.mjcf.defaults import add_visual_default
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import forward_kinematics, leg_vectors, rotation
 from ffstwin.validation import check_choice, check_range
@@ -105,11 +106,7 @@ def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = 
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
 
-    visual = spec.add_default("visual", spec.default)
-    visual.geom.contype = 0
-    visual.geom.conaffinity = 0
-    visual.geom.group = 2
-    visual.geom.density = 0
+    visual = add_visual_default(spec)
     jack = spec.add_default("jack", spec.default)
     jack.joint.damping = [2000.0, 0.0, 0.0]  # seal friction, N s/m
     jack.joint.solref_limit = [0.004, 1.0]  # end-of-stroke cushions
