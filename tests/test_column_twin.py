@@ -33,12 +33,14 @@ def test_velocity_follower_passes_part60_and_position_follower_lags():
 
 @pytest.mark.slow
 def test_loadcell_rings_with_the_compliant_linkage_only():
-    f_link = math.sqrt(1.0695e6 * 0.59 ** 2 * 0.254 ** 2 / 4.2256) / (2 * math.pi)  # 12.0 Hz
+    from ffstwin.controllers.linear import compliant_closed, modes
+
+    f_link = math.sqrt(1.0695e6 * 0.59 ** 2 * 0.254 ** 2 / 4.2256) / (2 * math.pi)  # 12.0 Hz by hand
+    f_linear = [f for f, z in modes(compliant_closed()) if 0.8 * f_link < f < 1.2 * f_link][0]  # 11.50 Hz
     _, compliant = _run("position", "pilot-step", "compliant")
     _, rigid = _run("position", "pilot-step", "rigid")
-    # measured 12.7 Hz; the linear model's compliant mode is 11.5 Hz (its load cell is the
-    # semi-empirical Eq 35, the twin's the link force itself) - see the issue note
-    assert abs(compliant["loadcell_ring_hz"] - f_link) < 0.10 * f_link
+    # the issue's tolerance: within 5 % of the linear model (measured 12.02 Hz, 4.5 %)
+    assert abs(compliant["loadcell_ring_hz"] - f_linear) < 0.05 * f_linear
     assert abs(rigid["loadcell_ring_hz"] - f_link) > 0.5 * f_link  # the rigid link rings at its oil column
 
 

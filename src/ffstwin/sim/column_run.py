@@ -4,7 +4,9 @@ EHV sizing (thesis Part B / Appendix B): A = 15.22 cm^2, P_S = 1200 psi, beta = 
 V_E = 11.7 in^3 (each chamber V_E/2, Eq 28), valve omega_n = 377 rad/s and zeta = 0.2 as in
 the state-space model; rated flow 100 in^3/s at the 1000 psi rating gives w x X_lim =
 3.0e-5 m^2 (w = 30 mm, X_lim = 1 mm), and the Appendix B current gain C_i = 89.3 cm^3/s/mA at
-null load then puts I_sat at 20 mA.
+null load then puts I_sat at 20 mA. The valve's flow-pressure coefficient C_p of Eq 27 enters
+as a cross-port leakage 1/R_i = C_p: without it the linkage mode of the twin sat 10 % above
+the linear model's (12.7 vs 11.5 Hz), with it 4.5 % (12.0 Hz).
 
 Inputs (magnitudes give 30 % of the column's throw, inside Part 60's 25-50 %):
 ``trim-step`` (host trim torque stepped at 0.1 s), ``pilot-step`` (pilot force stepped at
@@ -39,6 +41,7 @@ __all__ = ["column_actuator_params", "ColumnConfig", "ColumnRecord", "ColumnSimu
 SCHEMES = {"position": PositionFollower, "velocity": VelocityFollower, "digital": DigitalServo, "lqr": LqrFollower}
 INPUTS = ("trim-step", "pilot-step", "release")
 PSI = 6894.757
+CHECK_EVERY = 20  # physics steps between health checks (the hydraulic status records its own time)
 
 
 def column_actuator_params(timestep: float = 5e-4) -> EhvActuatorParams:
@@ -56,7 +59,10 @@ def column_actuator_params(timestep: float = 5e-4) -> EhvActuatorParams:
         valve=ServoValveParams(spool_natural_frequency=377.0, spool_damping_ratio=0.2, saturation_current=0.020,
                                spool_travel_limit=1e-3, port_width=0.030),
         supply=HydraulicSupplyParams(supply_pressure=1200 * PSI, bulk_modulus=beta, laminar_transition_pressure=5e4),
-        cylinder=CylinderParams(piston_area=area, chamber_volume=chamber, half_stroke=0.05),
+        # Appendix B's valve pressure gain C_p = 0.24243 cm^5/(N s) (Eq 27, q = q_i - C_p p) as a
+        # cross-port conductance: the orifice model alone has ~50x less at null
+        cylinder=CylinderParams(piston_area=area, chamber_volume=chamber, half_stroke=0.05,
+                                internal_leakage_resistance=1.0 / 0.24243e-10),
         substeps=4, implicit_damping=k_h * timestep)
 
 
@@ -208,8 +214,11 @@ class ColumnSimulation:
                 d.ctrl[self._cyl] = self.follower.current(angle, rate, acc, d.actuator_length[self._cyl],
                                                           d.actuator_velocity[self._cyl], loadcell_torque,
                                                           model_torque, dt, **extra)
-                sim.step()
+                mujoco.mj_step(m, d)
+                if k % CHECK_EVERY == 0:  # the kernel's status keeps the exact failure time
+                    sim.check()
                 record(k)
+            sim.check()
         except SimulationError as err:
             err.partial = ColumnRecord(*rows[:k].T)
             raise
