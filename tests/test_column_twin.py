@@ -77,3 +77,11 @@ def test_lqr_follower_passes_part60_without_the_12_hz_ring():
     # the state feedback moves the dominant residual well below it
     f_ring, _ = ring_frequency(rec.t, rec.loadcell_force, 1.0, 1.6)
     assert f_ring < 10.0
+
+
+@pytest.mark.parametrize("linkage", ["compliant", "rigid"])
+@pytest.mark.parametrize("scheme", ["position", "velocity", "digital", "lqr"])
+def test_every_scheme_runs_on_both_linkages(scheme, linkage):
+    rec, m = _run(scheme, "release", linkage)
+    assert m["valve_current_max_a"] < 0.02  # never saturated
+    assert abs(rec.column_position[-1]) < 2e-3  # back on trim after the release

@@ -24,7 +24,7 @@ import numpy as np
 
 from ffstwin.controllers.feel import FeelParams, SecondOrderFeel
 from ffstwin.controllers.followers import (
-    DigitalServo, FollowerGeometry, LqrFollower, PositionFollower, VelocityFollower,
+    DigitalServo, FollowerGeometry, LowPass2, LqrFollower, PositionFollower, VelocityFollower,
 )
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry, LinkageForce, build_column_spec
@@ -74,6 +74,11 @@ class ColumnConfig:
     feel: FeelParams = field(default_factory=FeelParams)
     deflection_fraction: float = 0.30  # of the throw to the stop
     record_every: int = 1
+    # 2nd-order low-pass on the load cell into the model [Hz]; None: 30 Hz for the rigid
+    # linkage (its load cell carries the ~100 Hz oil-column ring, which drives the velocity and
+    # LQR followers unstable unfiltered), none for the compliant one. The digital servo always
+    # uses its own compensation filter.
+    loadcell_lowpass_hz: float | None = None
 
     def __post_init__(self) -> None:
         if self.scheme not in SCHEMES:
@@ -175,6 +180,11 @@ class ColumnSimulation:
             self.follower.configure_filter(m.opt.timestep, cfg.geometry.linkage_frequency if cfg.linkage == "compliant"
                                            else None)
             filt = self.follower.filter_loadcell
+        else:
+            fc = cfg.loadcell_lowpass_hz if cfg.loadcell_lowpass_hz is not None else (
+                30.0 if cfg.linkage == "rigid" else 0.0)
+            if fc > 0.0:
+                filt = LowPass2(2 * math.pi * fc, m.opt.timestep)
         feel = SecondOrderFeel(cfg.feel) if feel is None else feel
         inertia = feel.params.inertia if hasattr(feel, "params") else feel.forward_inertia
         needs_state = getattr(self.follower, "needs_state", False)
