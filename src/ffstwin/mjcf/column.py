@@ -44,6 +44,8 @@ class ColumnGeometry:
         gear_ratio: bell-crank alpha [-] (0.59).
         linkage_stiffness: k [N/m] (10695 N/cm). linkage_damping: c [N s/m] (28.372 N s/cm).
         piston_mass: moving mass of piston and rod [kg] (not in the thesis).
+        loadcell_mass: effective mass between the load cell and the column base [kg]
+            (App B: m_loadcell = 0.1 kg, Eq 35): the cell reads the link force less its inertia.
         stop_angle: column travel from neutral to each end stop [rad] (not in the thesis: 15 deg).
         stop_timeconst, stop_dampratio: solref of the stop contacts [s, -].
         stop_solimp: solimp (dmin, dmax, width [m]) of the stop contacts.
@@ -57,6 +59,7 @@ class ColumnGeometry:
     linkage_stiffness: float = 1.0695e6
     linkage_damping: float = 2837.2
     piston_mass: float = 2.0
+    loadcell_mass: float = 0.1
     stop_angle: float = math.radians(15.0)
     stop_timeconst: float = 0.005
     stop_dampratio: float = 1.0
@@ -69,6 +72,7 @@ class ColumnGeometry:
                            ("gear_ratio", "-"), ("linkage_stiffness", "N/m"), ("linkage_damping", "N s/m"),
                            ("piston_mass", "kg")):
             check_range(o, name, getattr(self, name), unit, 0.0, None, low_open=True)
+        check_range(o, "loadcell_mass", self.loadcell_mass, "kg", 0.0, 100.0)
         check_range(o, "stop_angle", self.stop_angle, "rad", 0.0, math.pi / 3, low_open=True)
         check_range(o, "timestep", self.timestep, "s", 0.0, 0.002, low_open=True)
         check_range(o, "stop_timeconst", self.stop_timeconst, "s", 2 * self.timestep, 1.0)
@@ -188,20 +192,24 @@ def build_column_spec(geometry: ColumnGeometry | None = None, linkage: str = "co
 class LinkageForce:
     """Reads the load-cell force [N] (tension positive, the compliant ``loadcell`` sign).
 
-    Compliant: the ``loadcell`` sensor. Rigid: the cylinder force less the piston's inertial
-    force, A p - m_p x_p'' (x_p'' = alpha R_b theta''), from the last step.
+    The link force - compliant: the ``loadcell`` sensor (-k L - c L'); rigid: the cylinder force
+    less the piston's inertial force, m_p x_p'' - F_cylinder - minus the inertia of the effective
+    mass beyond the cell, m_lc alpha x_b'' (Eq 35), from the last step's accelerations.
     """
 
-    def __init__(self, model: mujoco.MjModel, piston_mass: float):
+    def __init__(self, model: mujoco.MjModel, piston_mass: float, loadcell_mass: float = 0.0,
+                 gear_ratio: float = 0.59, base_lever: float = 0.254):
         sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, "loadcell")
         self.sensor = int(model.sensor_adr[sid]) if sid >= 0 else -1
         self.actuator = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "cylinder")
         self.gear = float(model.actuator_gear[self.actuator, 0])
         self.dof = int(model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "column")])
         self.piston_mass = piston_mass
+        self.inertial = loadcell_mass * gear_ratio * base_lever  # m_lc alpha R_b [kg m/rad]
 
     def __call__(self, data: mujoco.MjData) -> float:
+        inertia = self.inertial * data.qacc[self.dof]
         if self.sensor >= 0:
-            return float(data.sensordata[self.sensor])
+            return float(data.sensordata[self.sensor]) - inertia
         # the piston: m_p x_p'' = F_cylinder + F_link  ->  F_link = m_p x_p'' - F_cylinder
-        return float(self.piston_mass * self.gear * data.qacc[self.dof] - data.actuator_force[self.actuator])
+        return float(self.piston_mass * self.gear * data.qacc[self.dof] - data.actuator_force[self.actuator]) - inertia

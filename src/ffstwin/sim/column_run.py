@@ -145,7 +145,8 @@ class ColumnSimulation:
         self._cyl = m.actuator("cylinder").id
         self._col_q = m.jnt_qposadr[m.joint("column").id]
         self._col_v = m.jnt_dofadr[m.joint("column").id]
-        self.loadcell = LinkageForce(m, cfg.geometry.piston_mass)
+        g = cfg.geometry
+        self.loadcell = LinkageForce(m, g.piston_mass, g.loadcell_mass, g.gear_ratio, g.base_lever)
         self.follower = SCHEMES[cfg.scheme](FollowerGeometry(cfg.geometry.gear_ratio, cfg.geometry.base_lever,
                                                              self.params.valve.saturation_current))
 
