@@ -56,12 +56,12 @@ def open_loop(current, t_end=0.05, dt_out=1e-4, k=THESIS, rtol=1e-10, atol=None)
     ts, ys = [], []
     t0, stopped = 0.0, 0
     while t0 < t_end:
-        def hit(t, y, *a):
+        def hit(t, y, *a, stopped=stopped):
             return abs(y[0]) - k["Xlim"] if not stopped else 1.0
         hit.terminal = True
         hit.direction = 1
 
-        def leave(t, y, *a):
+        def leave(t, y, *a, stopped=stopped):
             # at a stop, leave when the spool acceleration points back inside
             if not stopped:
                 return 1.0

@@ -25,15 +25,17 @@ def _part_a(args: argparse.Namespace) -> int:
     print(f"Part A reproduction -> {Path(args.out).resolve()}")
     print(f"{'experiment':24s} {'rise [ms]':>9s} {'settle [ms]':>11s} {'overshoot':>9s} {'lag [deg]':>9s} "
           f"{'spool peak [ms]':>15s}")
+    def ms(x):
+        return f"{x * 1e3:9.2f}" if isinstance(x, float) else f"{'-':>9s}"
+
     for name, v in m.items():
-        def ms(key):
-            x = v.get(key)
-            return f"{x * 1e3:9.2f}" if isinstance(x, float) else f"{'-':>9s}"
         ov = v.get("overshoot_percent")
         lag = v.get("phase_lag_deg")
-        print(f"{name:24s} {ms('rise_time')} {ms('settling_time'):>11s} "
+        # the spool's time to its peak is an EHV step-response figure (thesis: about 10 ms)
+        spool = v["spool_time_to_peak"] if ("current" in v or "rise_time" in v) else None
+        print(f"{name:24s} {ms(v.get('rise_time'))} {ms(v.get('settling_time')):>11s} "
               f"{(f'{ov:8.2f}%' if ov is not None else '-'):>9s} {(f'{lag:9.2f}' if lag is not None else '-'):>9s} "
-              f"{v['spool_time_to_peak'] * 1e3:15.2f}")
+              f"{ms(spool):>15s}")
     files = result["files"]
     print(f"plots:   {Path(args.out).resolve()}/*.png")
     print(f"csv:     {Path(args.out).resolve()}/<experiment>.csv, metrics.json, logs/*.npz")

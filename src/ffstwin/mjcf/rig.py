@@ -92,9 +92,9 @@ def build_rig_spec(params: RigParams | None = None, actuator: str = "motor",
     rig.joint.armature = 0.0
     rig.joint.solref_limit = [p.end_stop_timeconst, p.end_stop_dampratio]
 
-    steel = spec.add_material(name="steel", rgba=[0.62, 0.64, 0.68, 1])
-    chrome = spec.add_material(name="chrome", rgba=[0.85, 0.86, 0.9, 1], specular=0.8)
-    load_mat = spec.add_material(name="load", rgba=[0.85, 0.45, 0.15, 1])
+    spec.add_material(name="steel", rgba=[0.62, 0.64, 0.68, 1])
+    spec.add_material(name="chrome", rgba=[0.85, 0.86, 0.9, 1], specular=0.8)
+    spec.add_material(name="load", rgba=[0.85, 0.45, 0.15, 1])
     spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
                      rgb1=[0.25, 0.27, 0.3], rgb2=[0.3, 0.32, 0.36], width=256, height=256)
     floor_mat = spec.add_material(name="floor", texrepeat=[8, 8])

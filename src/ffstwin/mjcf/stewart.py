@@ -86,13 +86,15 @@ def pose_qpos(geometry: StewartGeometry, pose) -> np.ndarray:
 
 
 def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = "motor",
-                       position_gain: float = 2e7, timestep: float = TIMESTEP) -> mujoco.MjSpec:
+                       position_gain: float = 2e7, position_damping: float = 2e5,
+                       timestep: float = TIMESTEP) -> mujoco.MjSpec:
     """The motion base with floor, lights and the ``replay`` camera.
 
     Args:
         geometry: the base (default: Level-D-class, 10 t payload).
         actuator: "motor" (to be made EHVs by ffstwin.sim) or "position" (built-in servos of
-            gain ``position_gain`` [N/m], for benchmarks).
+            gain ``position_gain`` [N/m] and damping ``position_damping`` [N s/m], zeta ~0.5 for
+            the ~2 t each jack carries, for benchmarks).
         timestep: physics step [s].
     """
     g = geometry or StewartGeometry()
@@ -189,10 +191,10 @@ def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = 
         spec.add_equality(name=f"loop{i}", type=mujoco.mjtEq.mjEQ_CONNECT, objtype=mujoco.mjtObj.mjOBJ_SITE,
                           name1=f"leg{i}_top", name2=f"platform_joint{i}", solref=list(LOOP_SOLREF))
 
-    for i, name in enumerate(JACKS):
+    for name in JACKS:
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         if actuator == "position":
-            act.set_to_position(kp=position_gain, kv=0.05 * position_gain ** 0.5 * 100)
+            act.set_to_position(kp=position_gain, kv=position_damping)
         spec.add_sensor(name=f"{name}_position", type=mujoco.mjtSensor.mjSENS_JOINTPOS, objname=name,
                         objtype=mujoco.mjtObj.mjOBJ_JOINT)
         spec.add_sensor(name=f"{name}_velocity", type=mujoco.mjtSensor.mjSENS_JOINTVEL, objname=name,

@@ -205,7 +205,7 @@ def field_offset(struct_address: int, read_value, write_value, limit: int = 1 <<
     """
     original = read_value()
     try:
-        for attempt in range(4):
+        for _ in range(4):
             sentinel = struct.unpack("<d", struct.pack("<Q", (secrets.randbits(51) | (0x3F9 << 52))))[0]
             write_value(sentinel)
             pattern = struct.pack("<d", sentinel)

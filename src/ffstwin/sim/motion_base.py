@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 
-import mujoco
 import numpy as np
 
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP, build_stewart_spec
