@@ -42,7 +42,7 @@ from ffstwin.validation import check_range
 
 __all__ = ["JackServoParams", "JackServo", "jack_servo_step", "N_SERVO_STATE", "N_SERVO_PARAM"]
 
-N_SERVO_STATE = 5  # pressure HPF memory (in, out), notch memories (x1, x2) on the output, spare
+N_SERVO_STATE = 4  # pressure high-pass memory (last input, last output), notch memories (z1, z2)
 N_SERVO_PARAM = 17
 
 
@@ -108,7 +108,7 @@ class JackServoParams:
 
 @njit(cache=True)
 def jack_servo_step(length_cmd, velocity_cmd, length_raw, pressure_raw, states, params, current):
-    """One servo sample for N jacks (arrays of shape (N,); params (N, 17); states (N, 5)).
+    """One servo sample for N jacks (arrays of shape (N,); params (N, 17); states (N, 4)).
 
     Args:
         length_cmd: commanded jack extension from mid-stroke [m]; velocity_cmd: its rate [m/s].

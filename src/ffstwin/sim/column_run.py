@@ -73,7 +73,6 @@ class ColumnConfig:
     scheme: str = "velocity"
     feel: FeelParams = field(default_factory=FeelParams)
     deflection_fraction: float = 0.30  # of the throw to the stop
-    record_every: int = 1
     # 2nd-order low-pass on the load cell into the model [Hz]; None: 30 Hz for the rigid
     # linkage (its load cell carries the ~100 Hz oil-column ring, which drives the velocity and
     # LQR followers unstable unfiltered), none for the compliant one. The digital servo always
