@@ -91,3 +91,15 @@ def test_servo_terms_and_saturation():
     out = s(np.array([0.01, 1.0]), np.array([0.05, 0.0]), np.array([0.0, 0.0]), np.zeros(2))
     # 4 * (0.01 - (0 + 0.001)) + 0.1 * 0.05 + 0.002 = 0.043; second saturates at 0.1 A
     assert out[0] == pytest.approx(0.043) and out[1] == pytest.approx(0.1)
+
+
+def test_compiled_leg_extensions_match_the_kinematics():
+    from ffstwin.controllers.motion_kernels import leg_extensions
+    from ffstwin.mjcf.stewart_kinematics import leg_lengths
+
+    rng = np.random.default_rng(5)
+    out = np.zeros(6)
+    for pose in rng.uniform(-0.3, 0.3, size=(50, 6)):
+        leg_extensions(pose, np.ascontiguousarray(G.platform_anchors), np.ascontiguousarray(G.base_anchors),
+                       G.neutral_height, np.ascontiguousarray(G.neutral_leg_length), out)
+        np.testing.assert_allclose(out, leg_lengths(G, pose) - G.neutral_leg_length, atol=1e-12)

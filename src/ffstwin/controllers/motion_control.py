@@ -25,7 +25,8 @@ import numpy as np
 
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
-from ffstwin.mjcf.stewart_kinematics import DOF_NAMES, leg_lengths
+from ffstwin.controllers.motion_kernels import cushion, leg_extensions, limit_legs
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.validation import check_range
 
 __all__ = ["MotionControlParams", "MotionControl", "MODES", "quintic"]
@@ -92,10 +93,15 @@ class MotionControl:
         else:
             self.extension = np.full(6, self.bottom) if start_mode == "settled" else np.zeros(6)
         self.rate = np.zeros(6)
+        self.extension = np.ascontiguousarray(self.extension, dtype=float)
         self._mode_time = 0.0
         self._fade = 0.0
         self._fade_target = 0.0
         self._lp = np.zeros((2, 6))  # low-pass state (value, rate) of the pose
+        self._target = np.zeros(6)
+        self._platform = np.ascontiguousarray(geometry.platform_anchors)
+        self._base = np.ascontiguousarray(geometry.base_anchors)
+        self._neutral = np.ascontiguousarray(geometry.neutral_leg_length)
         self._engage_from = self.extension.copy()
         self.power_lost = False
 
@@ -167,7 +173,8 @@ class MotionControl:
         v += dt * acc
         x += dt * v
         self._lp[:] = (x, v)
-        target = leg_lengths(self.geometry, x) - self.neutral_length
+        target = self._target
+        leg_extensions(x, self._platform, self._base, self.geometry.neutral_height, self._neutral, target)
         if self.mode == "settled":
             self.rate[:] = 0.0  # hold where the jacks rest (on their stops or parked)
             return self.extension.copy(), self.rate.copy()
@@ -189,21 +196,13 @@ class MotionControl:
 
     def _cushion(self, e: np.ndarray) -> np.ndarray:
         """Soft end-of-stroke limit: identity inside the cushions, tanh-compressed in them."""
-        p = self.params
-        soft = self.half - p.stop_margin
-        knee = soft - p.cushion_length
-        mag = np.abs(e)
-        over = mag > knee
-        out = e.copy()
-        out[over] = np.sign(e[over]) * (knee + p.cushion_length * np.tanh((mag[over] - knee) / p.cushion_length))
+        out = np.array(e, dtype=float)
+        cushion(out, self.half - self.params.stop_margin, self.params.cushion_length)
         return out
 
     def _limit(self, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         p = self.params
-        dt = self.dt
-        v_req = (target - self.extension) / dt
-        a = np.clip((v_req - self.rate) / dt, -p.leg_acceleration_limit, p.leg_acceleration_limit)
-        self.rate = np.clip(self.rate + a * dt, -p.leg_velocity_limit, p.leg_velocity_limit)
-        low = min(-self.half + p.stop_margin, float(np.min(self.extension)))  # a start below it is kept
-        self.extension = np.clip(self.extension + self.rate * dt, low, self.half - p.stop_margin)
+        low = min(-self.half + p.stop_margin, float(self.extension.min()))  # a start below it is kept
+        limit_legs(np.ascontiguousarray(target, dtype=float), self.extension, self.rate, self.dt,
+                   p.leg_acceleration_limit, p.leg_velocity_limit, low, self.half - p.stop_margin)
         return self.extension.copy(), self.rate.copy()
