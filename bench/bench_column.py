@@ -8,12 +8,13 @@ follower in Python every 0.5 ms step).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import time
 from pathlib import Path
 
 import mujoco
+
+from report import machine, print_rows, write_json
 
 from ffstwin.mjcf.column import build_column_spec
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
@@ -46,10 +47,12 @@ def run(seconds: float = 20.0, repeats: int = 3) -> dict:
         _time(cs.sim, a, 0.002, n // 10)
         t_ehv = min(_time(cs.sim, a, 0.002, n) for _ in range(repeats))
         cs.run("release")
-        start = time.perf_counter()
-        cs.run("release")
-        full = time.perf_counter() - start
-    return {"model": "elevator_column", "timestep_s": dt,
+        full = math.inf
+        for _ in range(repeats):  # best of, like the physics rows
+            start = time.perf_counter()
+            cs.run("release")
+            full = min(full, time.perf_counter() - start)
+    return {"model": "elevator_column", "timestep_s": dt, "machine": machine(),
             "rows": {"builtin_position": {"us_per_step": t_builtin * 1e6, "real_time_factor": dt / t_builtin},
                      "ehv": {"us_per_step": t_ehv * 1e6, "real_time_factor": dt / t_ehv}},
             "ehv_overhead_us_per_step": (t_ehv - t_builtin) * 1e6,
@@ -63,14 +66,10 @@ def main() -> None:
     a = ap.parse_args()
     r = run(a.seconds)
     print(f"elevator column, physics step {r['timestep_s'] * 1e3:.2f} ms")
-    for name, row in r["rows"].items():
-        print(f"{name:18s} {row['us_per_step']:8.2f} us/step {row['real_time_factor']:8.1f}x real time")
+    print_rows(r["rows"])
     print(f"EHV overhead {r['ehv_overhead_us_per_step']:.2f} us/step; full loop (feel + follower in Python at 2 kHz): "
           f"{r['full_loop_release']['real_time_factor']:.1f}x real time")
-    if a.json:
-        a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps(r, indent=2))
-        print(f"json: {a.json}")
+    write_json(a.json, r)
 
 
 if __name__ == "__main__":

@@ -8,14 +8,14 @@ MJCF with MuJoCo's built-in position actuators, in one run; plus the full closed
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import platform
 import time
 from pathlib import Path
 
 import mujoco
 import numpy as np
+
+from report import machine, print_rows, write_json
 
 from ffstwin.mjcf.stewart import build_stewart_spec
 from ffstwin.sim.motion_run import MotionBaseSimulation, MotionProfile, sine_cue
@@ -72,8 +72,7 @@ def run(sim_seconds: float = 10.0, repeats: int = 3) -> dict:
     return {"model": "motion_base", "timestep_s": dt, "sim_seconds": sim_seconds, "rows": rows,
             "ehv_cost_ratio": ehv_step / builtin_step,
             "closed_loop": {"wall_s": closed, "real_time_factor": sim_seconds / closed},
-            "machine": {"python": platform.python_version(), "mujoco": mujoco.__version__,
-                        "processor": platform.processor() or platform.machine()}}
+            "machine": machine()}
 
 
 def main() -> None:
@@ -84,15 +83,9 @@ def main() -> None:
     a = ap.parse_args()
     r = run(a.seconds, a.repeats)
     print(f"motion base, physics step {r['timestep_s'] * 1e3:.2f} ms")
-    print(f"{'variant':24s} {'us/step':>9s} {'steps/s':>9s} {'x real time':>12s}")
-    for name, row in r["rows"].items():
-        print(f"{name:24s} {row['us_per_step']:9.2f} {row['steps_per_s']:9.0f} {row['real_time_factor']:12.1f}")
-    print(f"EHV jacks + servos cost {r['ehv_cost_ratio']:.2f}x the built-in actuators per step")
+    print_rows(r["rows"])
     print(f"full closed loop (motion control at 500 Hz, recorded): {r['closed_loop']['real_time_factor']:.1f}x real time")
-    if a.json:
-        a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps(r, indent=2))
-        print(f"json: {a.json}")
+    write_json(a.json, r)
 
 
 if __name__ == "__main__":

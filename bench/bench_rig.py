@@ -9,14 +9,13 @@ every 10 ms, best of several repeats. Prints a table and writes JSON.
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import platform
 import time
 from pathlib import Path
 
 import mujoco
-import numpy as np
+
+from report import machine, print_rows, write_json
 
 from ffstwin.mjcf.rig import ACTUATOR, build_rig_spec
 from ffstwin.sim import Simulation
@@ -70,8 +69,7 @@ def run(sim_seconds: float = 20.0, repeats: int = 5) -> dict:
         "ehv_cost_ratio": results["ehv_callback"] / results["builtin_position"],
         "closed_loop_sine_pid": {"sim_seconds": exp.duration, "wall_s": closed_loop,
                                  "real_time_factor": exp.duration / closed_loop},
-        "machine": {"python": platform.python_version(), "mujoco": mujoco.__version__,
-                    "numpy": np.__version__, "processor": platform.processor() or platform.machine()},
+        "machine": machine(),
     }
 
 
@@ -83,17 +81,12 @@ def main() -> None:
     a = ap.parse_args()
     r = run(a.seconds, a.repeats)
     print(f"Part A rig, physics step {r['timestep_s'] * 1e3:.2f} ms, {r['substeps']} hydraulic sub-steps")
-    print(f"{'variant':20s} {'us/step':>9s} {'steps/s':>11s} {'x real time':>12s}")
-    for name, row in r["rows"].items():
-        print(f"{name:20s} {row['us_per_step']:9.3f} {row['steps_per_s']:11.0f} {row['real_time_factor']:12.1f}")
+    print_rows(r["rows"])
     print(f"EHV coupling overhead: {r['ehv_overhead_us_per_step']:.3f} us/step "
           f"(cost ratio {r['ehv_cost_ratio']:.2f}x the built-in actuator)")
     c = r["closed_loop_sine_pid"]
     print(f"closed-loop sine_pid (Python PID at 10 kHz, every step logged): {c['real_time_factor']:.1f}x real time")
-    if a.json:
-        a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps(r, indent=2))
-        print(f"json: {a.json}")
+    write_json(a.json, r)
 
 
 if __name__ == "__main__":

@@ -41,12 +41,10 @@ def test_cushion_never_passes_the_soft_limit_and_is_identity_inside():
     p = MotionControlParams()
     mc = MotionControl(G, p, dt=2e-3, start_mode="neutral")
     soft = G.jack_stroke / 2 - p.stop_margin
-    e = np.linspace(-2, 2, 101)[:6]
     out = mc._cushion(np.array([-5.0, -0.5, -0.1, 0.1, 0.3, 5.0]))
     assert np.all(np.abs(out) <= soft)
     np.testing.assert_array_equal(mc._cushion(np.array([0.1, -0.2, 0.3, 0.0, 0.05, -0.4])),
                                   [0.1, -0.2, 0.3, 0.0, 0.05, -0.4])
-    assert e.size == 6
 
 
 def test_fade_in_and_power_loss_park():

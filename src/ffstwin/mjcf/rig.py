@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import mujoco
 
-from ffstwin.mjcf.defaults import add_visual_default
+from ffstwin.mjcf.defaults import add_floor_material, add_visual_default
 from ffstwin.validation import check_choice, check_range
 
 __all__ = ["RigParams", "build_rig_spec", "ACTUATOR", "JOINT"]
@@ -95,10 +95,7 @@ def build_rig_spec(params: RigParams | None = None, actuator: str = "motor",
     spec.add_material(name="steel", rgba=[0.62, 0.64, 0.68, 1])
     spec.add_material(name="chrome", rgba=[0.85, 0.86, 0.9, 1], specular=0.8)
     spec.add_material(name="load", rgba=[0.85, 0.45, 0.15, 1])
-    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-                     rgb1=[0.25, 0.27, 0.3], rgb2=[0.3, 0.32, 0.36], width=256, height=256)
-    floor_mat = spec.add_material(name="floor", texrepeat=[8, 8])
-    floor_mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    add_floor_material(spec, 8)
 
     world = spec.worldbody
     world.add_light(name="key", pos=[0.2, -0.6, 1.0], dir=[-0.2, 0.6, -1.0],

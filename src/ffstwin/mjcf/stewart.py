@@ -21,7 +21,7 @@ import math
 import mujoco
 import numpy as np
 
-from ffstwin.mjcf.defaults import add_visual_default
+from ffstwin.mjcf.defaults import add_floor_material, add_visual_default
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import forward_kinematics, leg_vectors, rotation
 from ffstwin.validation import check_choice, check_range
@@ -120,10 +120,7 @@ def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = 
     spec.add_material(name="chrome", rgba=[0.85, 0.86, 0.9, 1], specular=0.8)
     spec.add_material(name="cab", rgba=[0.92, 0.92, 0.88, 1])
     spec.add_material(name="platform", rgba=[0.25, 0.35, 0.55, 1])
-    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-                     rgb1=[0.25, 0.27, 0.3], rgb2=[0.3, 0.32, 0.36], width=256, height=256)
-    floor_mat = spec.add_material(name="floor", texrepeat=[6, 6])
-    floor_mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    add_floor_material(spec, 6)
 
     w = spec.worldbody
     w.add_light(name="key", pos=[4, -6, 10], dir=[-0.4, 0.6, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,

@@ -105,11 +105,9 @@ def _compile():
         velocity = carray(_as_voidptr(tbl[s_vel]), (nu,), np.float64)[actuator_id]
         params = carray(_as_voidptr(tbl[s_par] + 8 * n_param * slot), (n_param,), np.float64)
         dt = carray(_as_voidptr(_address_of(m) + tbl[s_dtoff]), (1,), np.float64)[0]
-        new = np.empty(n_state)
-        code = advance_actuator(act, new, command, length, velocity, params, dt)
+        # the kernel writes the new state into act_dot, turned into a rate in place below
+        code = advance_actuator(act, act_dot, command, length, velocity, params, dt)
         if code != 0:
-            for j in range(n_state):
-                act_dot[j] = 0.0
             if status[0] == 0.0:
                 status[0] = code
                 status[1] = actuator_id
@@ -118,10 +116,12 @@ def _compile():
                 status[4] = length
                 status[5] = velocity
                 for j in range(n_state):
-                    status[6 + j] = new[j]
+                    status[6 + j] = act_dot[j]
+            for j in range(n_state):
+                act_dot[j] = 0.0
             return 0.0
         for j in range(n_state):
-            act_dot[j] = (new[j] - act[j]) / dt
+            act_dot[j] = (act_dot[j] - act[j]) / dt
         return 0.0
 
     return act_dyn

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from ffstwin.controllers.jack_servo import JackServo, JackServoParams
-from ffstwin.controllers.motion_control import MotionControl, MotionControlParams
+from ffstwin.controllers.motion_control import MotionControl, MotionControlParams, quintic
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.stewart import JACKS
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
@@ -275,8 +275,6 @@ class MotionBaseSimulation:
 
 
 def _shaped(mc: MotionControl) -> float:
-    from ffstwin.controllers.motion_control import quintic
-
     return quintic(mc.fade) if mc.mode == "neutral" else 0.0
 
 
