@@ -13,7 +13,6 @@ import time
 from pathlib import Path
 
 import mujoco
-import numpy as np
 
 from report import machine, print_rows, write_json
 
@@ -49,13 +48,14 @@ def run(sim_seconds: float = 10.0, repeats: int = 3) -> dict:
         step_builtin()
         builtin_step = _best(step_builtin, repeats)
     with MotionBaseSimulation() as mb:
-        m, d, coupling = mb.model, mb.data, mb.sim.coupling
+        m, d = mb.model, mb.data
+        jacks = mb.sim.coupling.actuator_ids
 
         def step_ehv():
             mb.start("neutral")
             start = time.perf_counter()
             for k in range(n // chunk):
-                coupling.command(np.full(6, 0.02 * math.sin(2 * math.pi * 0.5 * k * chunk * dt)), np.zeros(6))
+                d.ctrl[jacks] = 0.02 * math.sin(2 * math.pi * 0.5 * k * chunk * dt)
                 mujoco.mj_step(m, d, chunk)
             mb.sim.check()
             return (time.perf_counter() - start) / n

@@ -14,7 +14,6 @@ import pytest
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.sim.coupling import CouplingError, HydraulicCoupling
 from ffstwin.sim.motion_base import build_motion_base, jack_params, oil_column_modes, static_leg_forces
 from ffstwin.sim.motion_metrics import profile_metrics, sine_tracking
 from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
@@ -112,19 +111,6 @@ def test_bad_inputs(base):
                                 events=((0.0, "fade_in"),))
     with pytest.raises(FfstwinError, match=r"bad: \['heave'\]"):
         base.run(nan_profile)
-
-
-def test_servo_needs_userdata_room():
-    spec, model = build_motion_base(G)
-    spec.nuserdata = 0
-    model = spec.compile()
-    import mujoco
-
-    from ffstwin.controllers.jack_servo import JackServo, JackServoParams
-
-    with pytest.raises(CouplingError, match="nuserdata"):
-        HydraulicCoupling(model, mujoco.MjData(model), {f"jack{i}": jack_params(G) for i in range(6)},
-                          JackServo(JackServoParams(), 6, model.opt.timestep))
 
 
 def test_engage_from_the_stops_is_smooth(base):

@@ -1,5 +1,6 @@
 """Motion control module and jack servo as units (no MuJoCo)."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -85,10 +86,22 @@ def test_servo_notch_and_pressure_highpass_frequency_response():
 def test_servo_terms_and_saturation():
     p = JackServoParams(position_gain=4.0, velocity_feedforward=0.1, pressure_gain=0.0, current_limit=0.1,
                         valve_null_offset=0.002, position_offset=0.001)
-    s = JackServo(p, 2, 5e-4)
-    out = s(np.array([0.01, 1.0]), np.array([0.05, 0.0]), np.array([0.0, 0.0]), np.zeros(2))
-    # 4 * (0.01 - (0 + 0.001)) + 0.1 * 0.05 + 0.002 = 0.043; second saturates at 0.1 A
-    assert out[0] == pytest.approx(0.043) and out[1] == pytest.approx(0.1)
+    dt = 5e-4
+    s = JackServo(dataclasses.replace(p, interpolation_steps=2), 2, dt)
+    raw = np.full(2, -0.001)  # reads 0 m once calibrated (position_offset 1 mm)
+    s.reset(raw, np.zeros(2))
+    # a new command ramps over 2 steps: half of it in the first, at its rate target / 2 / dt
+    out = s(np.array([0.01, 1.0]), raw, np.zeros(2))
+    # 4 * 0.005 + 0.1 * 0.005 / 5e-4 + 0.002 = 1.022 -> saturates at 0.1 A; the second too
+    assert out[0] == pytest.approx(0.1) and out[1] == pytest.approx(0.1)
+    s.reset(raw, np.zeros(2))
+    out = s(np.array([1e-4, -1e-4]), raw, np.zeros(2))
+    # 4 * 5e-5 + 0.1 * 0.1 + 0.002 = 0.0122; -4 * 5e-5 - 0.01 + 0.002 = -0.0082
+    assert out[0] == pytest.approx(0.0122) and out[1] == pytest.approx(-0.0082)
+    out = s(np.array([1e-4, -1e-4]), raw, np.zeros(2))  # the ramp ends on the target
+    assert out[0] == pytest.approx(4 * 1e-4 + 0.01 + 0.002)
+    out = s(np.array([1e-4, -1e-4]), raw, np.zeros(2))  # held: no feed-forward any more
+    assert out[0] == pytest.approx(4 * 1e-4 + 0.002)
 
 
 def test_compiled_leg_extensions_match_the_kinematics():

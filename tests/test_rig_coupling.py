@@ -22,15 +22,15 @@ def rig():
     return build_rig_model()
 
 
-def test_callback_installed_only_inside_context_and_one_owner(rig):
+def test_callback_installed_only_while_a_simulation_is_entered(rig):
     spec, model = rig
     sim = Simulation(model, EHV, keyframe="mid_stroke")
     assert mujoco.get_mjcb_act_dyn() is None
     with sim:
         assert mujoco.get_mjcb_act_dyn() is not None
-        other = Simulation(spec.compile(), EHV)
-        with pytest.raises(CouplingError, match="another HydraulicCoupling is active"):
-            other.__enter__()
+        with Simulation(spec.compile(), EHV) as other:  # a second one coexists
+            other.step(5)
+        assert mujoco.get_mjcb_act_dyn() is not None
     assert mujoco.get_mjcb_act_dyn() is None
 
 
@@ -39,6 +39,8 @@ def test_rejects_rk4_and_non_ehv_actuators():
     model = spec.compile()
     with pytest.raises(CouplingError, match="is not an EHV actuator"):
         HydraulicCoupling(model, mujoco.MjData(model), EHV)
+    with pytest.raises(CouplingError, match="has no EHV actuator"):
+        HydraulicCoupling(model, mujoco.MjData(model))
     with pytest.raises(CouplingError, match="no actuator named"):
         HydraulicCoupling(model, mujoco.MjData(model), {"nope": EhvActuatorParams()})
     _, m = build_rig_model()

@@ -26,8 +26,13 @@ short of full compensation for the same reason. Measured with these defaults: ga
 +1 dB to 2 Hz in every DOF, closed-loop resonance peaks of about +12 dB (surge/sway near
 7 Hz, heave near 15 Hz): see ``ffstwin qtg motion``.
 
-The kernel is vectorised over the six jacks and compiled; states (filter memories) live in
-one array per servo (:class:`JackServo`).
+The servo runs natively inside the MuJoCo step (:mod:`ffstwin.sim.coupling`), one
+:func:`servo_sample` per jack and physics step; its states are activations of the jack's
+EHV actuator (``SERVO_STATE``), so ``mj_forward`` leaves them alone and rollouts carry them.
+Its reference is the actuator's ``ctrl``, the jack extension the motion computer commands
+once per motion tick; the servo interpolates it linearly over ``interpolation_steps``
+physics steps (a first-order hold, as servo cards do between host frames) and feeds the
+interpolation's rate forward.
 """
 
 from __future__ import annotations
@@ -38,12 +43,43 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ffstwin.validation import check_range
+from ffstwin.controllers.filters import IDENTITY, highpass1_coefficients, notch_coefficients
+from ffstwin.validation import check_int_range, check_range
 
-__all__ = ["JackServoParams", "JackServo", "jack_servo_step", "N_SERVO_STATE", "N_SERVO_PARAM"]
+__all__ = ["JackServoParams", "JackServo", "servo_sample", "servo_initial_state", "SERVO_STATE",
+           "SERVO_PARAM"]
 
-N_SERVO_STATE = 4  # pressure high-pass memory (last input, last output), notch memories (z1, z2)
-N_SERVO_PARAM = 17
+# Activations of one jack servo, ahead of the EHV's status and hydraulic states.
+SERVO_STATE = {name: i for i, name in enumerate((
+    "valve_command",       # last output current [A] (held for recording)
+    "interpolated_command",  # the interpolated extension command [m]
+    "command_increment",   # its change per physics step [m]
+    "remaining_steps",     # steps left in the present interpolation [-]
+    "last_target",         # the ctrl last seen [m]
+    "highpass_input",      # pressure high-pass memory: last input [Pa]
+    "highpass_output",     # ... and last output [Pa]
+    "notch_z1", "notch_z2",  # notch memories (direct form II transposed)
+))}
+
+# Packed parameters (one row per jack), see JackServoParams.packed.
+SERVO_PARAM = {name: i for i, name in enumerate((
+    "position_gain", "velocity_feedforward", "pressure_gain", "highpass_pole", "highpass_gain",
+    "notch_b0", "notch_b1", "notch_b2", "notch_a1", "notch_a2", "current_limit", "position_scale",
+    "pressure_scale", "current_scale", "position_offset", "pressure_offset", "valve_null_offset",
+    "interpolation_steps", "timestep",
+))}
+
+_S = SERVO_STATE
+_P = SERVO_PARAM
+_U, _X, _DX, _N, _T = (_S["valve_command"], _S["interpolated_command"], _S["command_increment"],
+                       _S["remaining_steps"], _S["last_target"])
+_HX, _HY, _Z = _S["highpass_input"], _S["highpass_output"], _S["notch_z1"]
+_KP, _KFF, _KDP = _P["position_gain"], _P["velocity_feedforward"], _P["pressure_gain"]
+_HPA, _HPG = _P["highpass_pole"], _P["highpass_gain"]
+_B0, _B1, _B2, _A1, _A2 = _P["notch_b0"], _P["notch_b1"], _P["notch_b2"], _P["notch_a1"], _P["notch_a2"]
+_LIM, _XS, _PSC, _ISC = _P["current_limit"], _P["position_scale"], _P["pressure_scale"], _P["current_scale"]
+_XOFF, _POFF, _IOFF = _P["position_offset"], _P["pressure_offset"], _P["valve_null_offset"]
+_NINT, _DT = _P["interpolation_steps"], _P["timestep"]
 
 
 @dataclass(frozen=True)
@@ -64,6 +100,7 @@ class JackServoParams:
     position_offset: float = 0.0  # [m]
     pressure_offset: float = 0.0  # [Pa]
     valve_null_offset: float = 0.0  # [A]
+    interpolation_steps: int = 4  # physics steps per motion tick (2 kHz / 500 Hz)
 
     def __post_init__(self) -> None:
         o = type(self).__name__
@@ -80,68 +117,86 @@ class JackServoParams:
         check_range(o, "position_offset", self.position_offset, "m", -1.0, 1.0)
         check_range(o, "pressure_offset", self.pressure_offset, "Pa", -1e8, 1e8)
         check_range(o, "valve_null_offset", self.valve_null_offset, "A", -1.0, 1.0)
+        check_int_range(o, "interpolation_steps", self.interpolation_steps, 1, 100_000)
 
     def packed(self, dt: float) -> np.ndarray:
-        """Parameter row for :func:`jack_servo_step`, with the filters discretised for ``dt``."""
-        # pressure high-pass, bilinear: y = a (y1 + x - x1), a = 1 / (1 + wc dt / 2) * (1 - wc dt / 2) ...
-        wc = self.pressure_highpass
-        k = 2.0 / dt
-        hp_a = (k - wc) / (k + wc)  # pole
-        hp_g = k / (k + wc)  # gain on (x - x1)
-        notch = np.zeros(5)
-        if self.notch_frequency > 0:
-            w0 = self.notch_frequency
-            # prewarped bilinear notch (s^2 + 2 zz w0 s + w0^2) / (s^2 + 2 zp w0 s + w0^2)
-            c = w0 / math.tan(w0 * dt / 2)
-            zz, zp = self.notch_damping_zero, self.notch_damping_pole
-            a0 = c * c + 2 * zp * w0 * c + w0 * w0
-            notch[:] = [(c * c + 2 * zz * w0 * c + w0 * w0) / a0, 2 * (w0 * w0 - c * c) / a0,
-                        (c * c - 2 * zz * w0 * c + w0 * w0) / a0, 2 * (w0 * w0 - c * c) / a0,
-                        (c * c - 2 * zp * w0 * c + w0 * w0) / a0]
-        else:
-            notch[:] = [1.0, 0.0, 0.0, 0.0, 0.0]
-        return np.array([self.position_gain, self.velocity_feedforward, self.pressure_gain, hp_a, hp_g,
-                         *notch, self.current_limit, self.position_scale, self.pressure_scale,
-                         self.current_scale, self.position_offset, self.pressure_offset,
-                         self.valve_null_offset])
+        """Parameter row (``SERVO_PARAM``) with the filters discretised for ``dt`` [s]."""
+        row = np.zeros(len(SERVO_PARAM))
+        hp_pole, hp_gain = highpass1_coefficients(self.pressure_highpass, dt)
+        notch = (notch_coefficients(self.notch_frequency, dt, self.notch_damping_zero, self.notch_damping_pole)
+                 if self.notch_frequency > 0 else IDENTITY)
+        values = dict(position_gain=self.position_gain, velocity_feedforward=self.velocity_feedforward,
+                      pressure_gain=self.pressure_gain, highpass_pole=hp_pole, highpass_gain=hp_gain,
+                      notch_b0=notch[0], notch_b1=notch[1], notch_b2=notch[2], notch_a1=notch[3],
+                      notch_a2=notch[4], current_limit=self.current_limit, position_scale=self.position_scale,
+                      pressure_scale=self.pressure_scale, current_scale=self.current_scale,
+                      position_offset=self.position_offset, pressure_offset=self.pressure_offset,
+                      valve_null_offset=self.valve_null_offset,
+                      interpolation_steps=float(self.interpolation_steps), timestep=dt)
+        for name, v in values.items():
+            row[_P[name]] = v
+        return row
+
+    def initial_state(self, extension: float, pressure_difference: float) -> np.ndarray:
+        """Servo activations at rest (see :func:`servo_initial_state`)."""
+        return servo_initial_state(self.packed(1.0), extension, pressure_difference)
+
+
+def servo_initial_state(packed: np.ndarray, extension: float, pressure_difference: float) -> np.ndarray:
+    """Servo activations at rest, from a packed row: commanding where the jack is (the
+    calibrated reading of the raw ``extension`` [m], which the host should then command
+    as ctrl), the pressure high-pass seeded with the present raw p_A - p_B [Pa], so that
+    neither the command nor the static load kicks the loop at the start."""
+    s = np.zeros(len(SERVO_STATE))
+    s[_X] = s[_T] = extension * packed[_XS] + packed[_XOFF]
+    s[_HX] = pressure_difference * packed[_PSC] + packed[_POFF]
+    return s
 
 
 @njit(cache=True)
-def jack_servo_step(length_cmd, velocity_cmd, length_raw, pressure_raw, states, params, current):
-    """One servo sample for N jacks (arrays of shape (N,); params (N, 17); states (N, 4)).
+def servo_sample(p, s, target, length_raw, pressure_raw):
+    """One sample of one jack servo (Fig 29); updates the states ``s`` in place.
 
     Args:
-        length_cmd: commanded jack extension from mid-stroke [m]; velocity_cmd: its rate [m/s].
-        length_raw: measured extension, in sensor units; pressure_raw: p_A - p_B, sensor units.
-        current: output valve currents [A], written.
+        p: packed parameters (``SERVO_PARAM``); s: states (``SERVO_STATE``), written.
+        target: the commanded extension from mid-stroke [m] (the actuator's ctrl).
+        length_raw: measured extension, sensor units; pressure_raw: p_A - p_B, sensor units.
+
+    Returns:
+        the valve current [A], saturated; NaN propagates (the hydraulics then report it).
     """
-    for i in range(length_cmd.shape[0]):
-        p = params[i]
-        s = states[i]
-        measured = length_raw[i] * p[11] + p[14]
-        dp = pressure_raw[i] * p[12] + p[15]
-        # pressure high-pass (bilinear)
-        hp = p[3] * s[1] + p[4] * (dp - s[0])
-        s[0] = dp
-        s[1] = hp
-        u = p[0] * length_cmd[i] - p[0] * measured + p[1] * velocity_cmd[i] - p[2] * hp
-        # notch, direct form II transposed
-        y = p[5] * u + s[2]
-        s[2] = p[6] * u - p[8] * y + s[3]
-        s[3] = p[7] * u - p[9] * y
-        out = y * p[13] + p[16]
-        lim = p[10]
-        if out > lim:
-            out = lim
-        elif out < -lim:
-            out = -lim
-        if not math.isfinite(out):
-            out = 0.0
-        current[i] = out
+    if target != s[_T]:  # a new command: interpolate to it over interpolation_steps
+        s[_T] = target
+        s[_N] = p[_NINT]
+        s[_DX] = (target - s[_X]) / p[_NINT]
+    rate = 0.0
+    if s[_N] > 0.0:
+        s[_N] -= 1.0
+        s[_X] = s[_T] if s[_N] <= 0.0 else s[_X] + s[_DX]
+        rate = s[_DX] / p[_DT]
+    measured = length_raw * p[_XS] + p[_XOFF]
+    dp = pressure_raw * p[_PSC] + p[_POFF]
+    hp = p[_HPA] * s[_HY] + p[_HPG] * (dp - s[_HX])
+    s[_HX] = dp
+    s[_HY] = hp
+    u = p[_KP] * (s[_X] - measured) + p[_KFF] * rate - p[_KDP] * hp
+    # notch, direct form II transposed (a leaf kernel: nothing compiled from other files)
+    y = p[_B0] * u + s[_Z]
+    s[_Z] = p[_B1] * u - p[_A1] * y + s[_Z + 1]
+    s[_Z + 1] = p[_B2] * u - p[_A2] * y
+    out = y * p[_ISC] + p[_IOFF]
+    lim = p[_LIM]
+    if out > lim:
+        out = lim
+    elif out < -lim:
+        out = -lim
+    s[_U] = out
+    return out
 
 
 class JackServo:
-    """The servos of a set of jacks: parameters, filter states, one call per sample.
+    """The servos of a set of jacks outside MuJoCo (unit tests, studies): parameters,
+    states, one call per sample. In the twin the same :func:`servo_sample` runs natively.
 
     Args:
         params: one :class:`JackServoParams` per jack (or one for all).
@@ -150,21 +205,23 @@ class JackServo:
 
     def __init__(self, params: JackServoParams | list[JackServoParams], count: int, dt: float):
         plist = params if isinstance(params, list) else [params] * count
+        if len(plist) != count:
+            raise ValueError(f"JackServo: {len(plist)} parameter sets for {count} jacks")
         self.params = plist
         self.dt = dt
         self.packed = np.ascontiguousarray(np.stack([p.packed(dt) for p in plist]))
-        self.states = np.zeros((count, N_SERVO_STATE))
+        self.states = np.zeros((count, len(SERVO_STATE)))
         self.current = np.zeros(count)
 
-    def reset(self, pressure_difference: np.ndarray | None = None) -> None:
-        """Clear filter memories; seed the pressure high-pass with the present loads."""
-        self.states[:] = 0.0
-        if pressure_difference is not None:
-            p = self.packed
-            self.states[:, 0] = np.asarray(pressure_difference) * p[:, 12] + p[:, 15]
+    def reset(self, extension, pressure_difference) -> None:
+        """Rest at ``extension`` [m] with the high-pass seeded by p_A - p_B [Pa], shape (count,)."""
+        ext = np.broadcast_to(np.asarray(extension, float), (len(self.params),))
+        dp = np.broadcast_to(np.asarray(pressure_difference, float), (len(self.params),))
+        for k in range(len(self.params)):
+            self.states[k] = servo_initial_state(self.packed[k], ext[k], dp[k])
 
-    def __call__(self, length_cmd, velocity_cmd, length_measured, pressure_difference) -> np.ndarray:
-        jack_servo_step(np.asarray(length_cmd, float), np.asarray(velocity_cmd, float),
-                        np.asarray(length_measured, float), np.asarray(pressure_difference, float),
-                        self.states, self.packed, self.current)
+    def __call__(self, target, length_measured, pressure_difference) -> np.ndarray:
+        for k in range(len(self.params)):
+            self.current[k] = servo_sample(self.packed[k], self.states[k], float(target[k]),
+                                           float(length_measured[k]), float(pressure_difference[k]))
         return self.current

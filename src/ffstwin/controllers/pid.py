@@ -20,9 +20,21 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+from numba import njit
+
 from ffstwin.validation import check_range
 
-__all__ = ["PidGains", "PidController", "SIMPLE_FEEDBACK", "TUNED_PID"]
+__all__ = ["PidGains", "PidController", "SIMPLE_FEEDBACK", "TUNED_PID", "pid_sample", "PID_STATE", "PID_PARAM"]
+
+# Activations of the PID servo (ahead of the EHV's status and hydraulic states in the twin).
+PID_STATE = {name: i for i, name in enumerate(
+    ("valve_command", "integral", "derivative", "last_measurement", "has_last"))}
+PID_PARAM = {name: i for i, name in enumerate(
+    ("kp", "ki", "kd", "output_limit", "derivative_filter_time", "period"))}
+_U, _I, _D, _L, _H = (PID_STATE[k] for k in ("valve_command", "integral", "derivative", "last_measurement",
+                                             "has_last"))
+_KP, _KI, _KD, _LIM, _TF, _T = (PID_PARAM[k] for k in PID_PARAM)
 
 
 @dataclass(frozen=True)
@@ -51,13 +63,51 @@ class PidGains:
         check_range(o, "output_limit", self.output_limit, "A", 0.0, 100.0, low_open=True)
         check_range(o, "derivative_filter_time", self.derivative_filter_time, "s", 0.0, 1.0, low_open=True)
 
+    def packed(self, period: float) -> np.ndarray:
+        """Parameter row (``PID_PARAM``) for sample period ``period`` [s]."""
+        return np.array([self.kp, self.ki, self.kd, self.output_limit, self.derivative_filter_time, period])
+
 
 SIMPLE_FEEDBACK = PidGains(kp=20.0)
 TUNED_PID = PidGains(kp=120.0, ki=2000.0, kd=0.0)
 
 
+@njit(cache=True)
+def pid_sample(p, s, reference, measurement):
+    """One PID sample (``PID_PARAM`` row ``p``, ``PID_STATE`` states ``s`` updated in place).
+
+    Output saturation at ``output_limit`` with conditional-integration anti-windup: the
+    integrator holds while the output is saturated and the error would drive it further.
+
+    Returns:
+        the saturated output [A]; NaN propagates.
+    """
+    error = reference - measurement
+    period = p[_T]
+    if p[_KD] > 0.0:
+        if s[_H] != 0.0:
+            raw = -(measurement - s[_L]) / period
+            a = period / (p[_TF] + period)
+            s[_D] += a * (raw - s[_D])
+        s[_L] = measurement
+        s[_H] = 1.0
+    unsat = p[_KP] * error + p[_KI] * s[_I] + p[_KD] * s[_D]
+    candidate = s[_I] + error * period
+    unsat_next = p[_KP] * error + p[_KI] * candidate + p[_KD] * s[_D]
+    limit = p[_LIM]
+    if (-limit <= unsat_next <= limit or (unsat_next > limit and error < 0)
+            or (unsat_next < -limit and error > 0)):
+        s[_I] = candidate
+        unsat = unsat_next
+    output = min(max(unsat, -limit), limit)
+    s[_U] = output
+    return output
+
+
 class PidController:
     """Discrete PID with output saturation and conditional-integration anti-windup.
+
+    The same compiled :func:`pid_sample` runs natively inside the twin's MuJoCo step.
 
     Args:
         gains: the gains.
@@ -67,32 +117,22 @@ class PidController:
     def __init__(self, gains: PidGains, period: float):
         self.gains = gains
         self.period = check_range(type(self).__name__, "period", period, "s", 0.0, 1.0, low_open=True)
-        self.reset()
+        self._params = gains.packed(self.period)
+        self.state = np.zeros(len(PID_STATE))
+        self.saturated = False
 
     def reset(self) -> None:
-        self.integral = 0.0
-        self._derivative = 0.0
-        self._last_measurement: float | None = None
+        self.state[:] = 0.0
         self.saturated = False
+
+    @property
+    def integral(self) -> float:
+        return float(self.state[_I])
 
     def update(self, reference: float, measurement: float) -> float:
         """One sample: returns the saturated output current [A]."""
+        out = pid_sample(self._params, self.state, float(reference), float(measurement))
         g = self.gains
-        error = reference - measurement
-        if g.kd > 0.0:
-            if self._last_measurement is not None:
-                raw = -(measurement - self._last_measurement) / self.period
-                a = self.period / (g.derivative_filter_time + self.period)
-                self._derivative += a * (raw - self._derivative)
-            self._last_measurement = measurement
-        unsat = g.kp * error + g.ki * self.integral + g.kd * self._derivative
-        candidate = self.integral + error * self.period
-        unsat_next = g.kp * error + g.ki * candidate + g.kd * self._derivative
-        limit = g.output_limit
-        if -limit <= unsat_next <= limit or (unsat_next > limit and error < 0) or (
-                unsat_next < -limit and error > 0):
-            self.integral = candidate
-            unsat = unsat_next
-        output = min(max(unsat, -limit), limit)
-        self.saturated = output != unsat
-        return output
+        unsat = g.kp * (reference - measurement) + g.ki * self.state[_I] + g.kd * self.state[_D]
+        self.saturated = abs(out) >= g.output_limit and abs(unsat) > g.output_limit
+        return out

@@ -136,7 +136,7 @@ class ColumnSimulation:
         self.config = cfg = config or ColumnConfig()
         self.spec = build_column_spec(cfg.geometry, cfg.linkage)
         self.params = column_actuator_params(cfg.geometry.timestep)
-        make_ehv_actuator(self.spec.actuator("cylinder"), self.params.implicit_damping)
+        make_ehv_actuator(self.spec.actuator("cylinder"), self.params)
         self.model = self.spec.compile()
         self.sim = Simulation(self.model, {"cylinder": self.params}, keyframe="neutral")
         m = self.model

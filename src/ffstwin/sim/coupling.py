@@ -1,179 +1,323 @@
-"""MuJoCo <-> hydraulics coupling: the ONLY module that installs ``mjcb_*`` callbacks.
+"""MuJoCo <-> actuator models: the ONLY module that installs ``mjcb_*`` callbacks.
 
 An EHV actuator in MJCF is a ``general`` actuator on the cylinder's slide joint with
+``dyntype="user"``, ``gaintype="fixed"`` gain 1 and ``actearly="true"``: the applied force
+is its last activation, the piston force A_p (p_A - p_B), taken at the end of the step (a
+symplectic coupling of piston velocity and pressures, stable at the oil-column frequency).
+Its parameters (hydraulics and, optionally, a controller: the jack servo of Fig 29 or the
+Part A PID) sit in its row of ``mjModel.actuator_user``; its states in its block of
+``mjData.act`` (:mod:`ffstwin.sim.actuators.layout`). The one native callback
+(:mod:`ffstwin.sim._native`) advances each such actuator over the whole physics step and
+writes ``act_dot = (new - old) / timestep``, so MuJoCo's activation update lands on the
+kernel's sub-stepped implicit solution.
 
-* ``dyntype="user"``, ``actdim=6``: the hydraulic state (coil current, spool position
-  and velocity, chamber pressures, piston force; see :mod:`ffstwin.sim.hydraulics.kernel`)
-  lives in ``mjData.act``, so ``mj_getState``/``mj_setState`` save and restore it with
-  qpos/qvel bit for bit;
-* ``gaintype="fixed"`` with gain 1 and ``actearly="true"``: the applied force is the last
-  state, the piston force A_p (p_A - p_B), taken at the end of the step (a symplectic
-  coupling of piston velocity and pressures, stable at the oil-column frequency);
-* ``ctrl`` = the valve command (coil current [A], or voltage [V] for a voltage drive).
-
-``mjcb_act_dyn`` advances the hydraulics over the whole physics step with the compiled
-kernel and writes ``act_dot = (new - old) / timestep``, so MuJoCo's explicit activation
-update lands exactly on the kernel's sub-stepped implicit solution. The callback is a
-native function pointer (see :mod:`ffstwin.sim._native`): no Python runs per step.
-
-With a jack servo attached, ``mjcb_control`` runs the compiled servo of every jack each
-step as well (:meth:`HydraulicCoupling.command` sets its targets).
-
-Callbacks are process-global: :class:`HydraulicCoupling` installs it after the model is
-compiled, removes it on close, and refuses a second coupling while one is active.
+Because everything the callback reads belongs to the ``mjModel``/``mjData`` it is called
+with, the binding is per model and data, not per process: simulations of the same or
+different models coexist in one process and in threads, and ``mujoco.rollout`` over
+ffstwin models steps the hydraulics and controllers with no set-up (its FULLPHYSICS state
+holds every hydraulic and controller state; ctrl is the input). The callback itself is
+installed while any :class:`CallbackLease` lives (each :class:`~ffstwin.sim.Simulation`
+holds one, released by ``close()`` or, if dropped, by ``weakref.finalize``), and only
+when no foreign ``mjcb_act_dyn`` is there.
 """
 
 from __future__ import annotations
 
+import threading
+import weakref
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from ffstwin.controllers.jack_servo import N_SERVO_STATE, JackServo
+from ffstwin.controllers.jack_servo import SERVO_PARAM, SERVO_STATE, JackServoParams, servo_initial_state
+from ffstwin.controllers.pid import PidGains
 from ffstwin.errors import FfstwinError, SimulationError
-from ffstwin.sim import _native
-from ffstwin.sim.hydraulics import N_STATE, STATE, EhvActuatorParams, initial_state, status_message
+from ffstwin.sim import _native, struct_offsets
+from ffstwin.sim.actuators import layout
+from ffstwin.sim.hydraulics import N_STATE, PARAM, STATE, EhvActuatorParams, initial_state, status_message
 
-__all__ = ["make_ehv_actuator", "HydraulicCoupling", "CouplingError", "servo_userdata_size"]
-
-
-def servo_userdata_size(count: int) -> int:
-    """``nuserdata`` a model needs for a native servo on ``count`` EHV actuators."""
-    return count * (_native.N_COMMAND + N_SERVO_STATE)
+__all__ = ["make_ehv_actuator", "pack_row", "HydraulicCoupling", "CouplingError", "CallbackLease",
+           "controller_kind", "ActuatorBlock", "actuator_block", "ffstwin_actuators"]
 
 
 class CouplingError(FfstwinError):
-    """The model or the process cannot host the hydraulic coupling as asked."""
+    """The model cannot host the actuator coupling as asked (names actuator and field)."""
 
 
-_ACTIVE: HydraulicCoupling | None = None
+def controller_kind(controller) -> str:
+    """``layout.CONTROLLERS`` key of a controller parameter object (None: "none")."""
+    if controller is None:
+        return "none"
+    if isinstance(controller, JackServoParams):
+        return "jack_servo"
+    if isinstance(controller, PidGains):
+        return "pid"
+    raise CouplingError(f"unknown controller {controller!r}: use JackServoParams, PidGains or None")
 
 
-def make_ehv_actuator(actuator: mujoco.MjsActuator, implicit_damping: float = 0.0) -> None:
+def pack_row(params: EhvActuatorParams, controller=None, timestep: float = 0.0) -> np.ndarray:
+    """The ``actuator_user`` row of an EHV actuator (``layout.ROW_SIZE`` numbers).
+
+    Args:
+        params: the valve, supply and cylinder.
+        controller: None (ctrl is the valve command), :class:`JackServoParams` (ctrl is the
+            jack extension command [m]) or :class:`PidGains` (ctrl is the piston position
+            reference [m]); run natively every physics step.
+        timestep: the physics step [s] the controller is discretised for.
+    """
+    kind = controller_kind(controller)
+    row = np.zeros(layout.ROW_SIZE)
+    h = layout.HEADER
+    row[h["magic"]] = layout.MAGIC
+    row[h["version"]] = layout.VERSION
+    row[h["model"]] = layout.MODELS["ehv"]
+    row[h["controller"]] = layout.CONTROLLERS[kind]
+    row[h["n_controller_state"]] = layout.controller_state_count(kind)
+    row[h["timestep"]] = timestep
+    packed = params.packed()
+    row[layout.MODEL_OFFSET:layout.MODEL_OFFSET + packed.size] = packed
+    if controller is not None:
+        if not timestep > 0:
+            raise CouplingError(f"a {kind} controller needs the physics timestep > 0 s, got {timestep!r}")
+        c = controller.packed(timestep)
+        row[layout.CONTROLLER_OFFSET:layout.CONTROLLER_OFFSET + c.size] = c
+    return row
+
+
+def make_ehv_actuator(actuator: mujoco.MjsActuator, params: EhvActuatorParams | None = None,
+                      controller=None, timestep: float = 0.0) -> None:
     """Turn an ``MjsActuator`` (joint transmission) into an EHV actuator in place.
 
-    The hydraulic parameters are not stored in the model; they are given to
-    :class:`HydraulicCoupling` with the actuator name. ``implicit_damping`` must equal
-    :attr:`EhvActuatorParams.implicit_damping` (an affine bias -D v that the force state
-    cancels, so that ``implicitfast`` knows the force's velocity derivative).
+    Writes the parameter row (:func:`pack_row`) into the actuator's ``user`` data and sizes
+    its activations for the controller. An ``implicit_damping`` D > 0 becomes the affine
+    bias -D v that the force state cancels (``implicitfast`` then knows the force's velocity
+    derivative).
     """
+    params = params or EhvActuatorParams()
+    kind = controller_kind(controller)
     actuator.dyntype = mujoco.mjtDyn.mjDYN_USER
-    actuator.actdim = N_STATE
+    actuator.actdim = layout.block_size(kind)
     actuator.gaintype = mujoco.mjtGain.mjGAIN_FIXED
     actuator.gainprm[:] = 0.0
     actuator.gainprm[0] = 1.0
     actuator.biasprm[:] = 0.0
-    if implicit_damping > 0.0:
+    if params.implicit_damping > 0.0:
         actuator.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-        actuator.biasprm[2] = -implicit_damping
+        actuator.biasprm[2] = -params.implicit_damping
     else:
         actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
     actuator.actearly = True
     actuator.actlimited = mujoco.mjtLimited.mjLIMITED_FALSE
     actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
     actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
+    actuator.userdata = pack_row(params, controller, timestep).tolist()
+
+
+# -- the process-wide callback, leased ----------------------------------------------------------
+_LOCK = threading.Lock()
+_LEASES = 0
+
+
+def _acquire() -> None:
+    global _LEASES
+    with _LOCK:
+        if _LEASES == 0:
+            if mujoco.get_mjcb_act_dyn() is not None:
+                raise CouplingError("an mjcb_act_dyn callback is already installed by someone else; "
+                                    "ffstwin's actuators need theirs (MuJoCo callbacks are process-global)")
+            mujoco.set_mjcb_act_dyn(_native.callback_pointer())
+        _LEASES += 1
+
+
+def _release() -> None:
+    global _LEASES
+    with _LOCK:
+        _LEASES -= 1
+        if _LEASES == 0:
+            mujoco.set_mjcb_act_dyn(None)
+
+
+class CallbackLease:
+    """Keeps the native callback installed while it lives (``release()`` or drop it).
+
+    Use one around ``mujoco.rollout`` or raw ``mj_step`` calls on ffstwin models outside a
+    :class:`~ffstwin.sim.Simulation`; a context manager.
+    """
+
+    def __init__(self, owner: object | None = None):
+        _acquire()
+        self._finalizer = weakref.finalize(self if owner is None else owner, _release)
+
+    def release(self) -> None:
+        self._finalizer()
+
+    @property
+    def active(self) -> bool:
+        return self._finalizer.alive
+
+    def __enter__(self) -> CallbackLease:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+def _rows(model: mujoco.MjModel) -> np.ndarray:
+    return model.actuator_user[:, :layout.ROW_SIZE] if model.nuser_actuator >= layout.ROW_SIZE else np.zeros((0, 0))
+
+
+def ffstwin_actuators(model: mujoco.MjModel) -> list[int]:
+    """Ids of the actuators whose rows ffstwin wrote."""
+    rows = _rows(model)
+    return [i for i in range(rows.shape[0]) if rows[i, layout.HEADER["magic"]] == layout.MAGIC]
+
+
+@dataclass(frozen=True)
+class ActuatorBlock:
+    """Where one ffstwin actuator's activations sit in ``mjData.act`` (and in logged act columns).
+
+    Attributes:
+        actuator_id: MuJoCo actuator id. controller: ``layout.CONTROLLERS`` key.
+        controller_adr: first controller state. status_adr: status code (failure time next).
+        hydraulic_adr: first hydraulic state, kernel ``STATE`` layout (piston force last).
+    """
+
+    actuator_id: int
+    controller: str
+    controller_adr: int
+    status_adr: int
+    hydraulic_adr: int
+
+    def hydraulic(self, act: np.ndarray, name: str) -> np.ndarray:
+        """One hydraulic state (``STATE`` name) from act of shape (..., na)."""
+        return act[..., self.hydraulic_adr + STATE[name]]
+
+
+def actuator_block(model: mujoco.MjModel, actuator: str | int) -> ActuatorBlock:
+    """The activation layout of an ffstwin actuator, by name or id (model only: also for logs).
+
+    Raises:
+        CouplingError: no such actuator, or not an ffstwin actuator.
+    """
+    i = actuator if isinstance(actuator, (int, np.integer)) else mujoco.mj_name2id(
+        model, mujoco.mjtObj.mjOBJ_ACTUATOR, actuator)
+    if i < 0 or i >= model.nu or i not in ffstwin_actuators(model):
+        raise CouplingError(f"{actuator!r} is not an ffstwin actuator of this model")
+    row = model.actuator_user[i]
+    h = layout.HEADER
+    kind = {v: k for k, v in layout.CONTROLLERS.items()}[int(row[h["controller"]])]
+    adr = int(model.actuator_actadr[i])
+    status = adr + int(row[h["n_controller_state"]])
+    return ActuatorBlock(int(i), kind, adr, status, status + layout.STATUS_COUNT)
 
 
 class HydraulicCoupling:
-    """Installs the EHV callback for one (model, data) pair; a context manager.
+    """The EHV actuators of one (model, data) pair: binding checks, state access, health.
 
     Args:
-        model, data: the compiled model and its data (kept alive by this object).
-        actuators: actuator name -> :class:`EhvActuatorParams`; each must have been made
-            with :func:`make_ehv_actuator` (user dynamics, actdim 6, actearly).
-        servo: optional :class:`~ffstwin.controllers.jack_servo.JackServo` with one loop per
-            EHV actuator (in ``actuators`` order). It then runs natively every physics step
-            (``mjcb_control``), writing the valve currents into ``ctrl`` from the commands
-            given with :meth:`command` and the measured extension and p_A - p_B.
+        model, data: the compiled model and its data.
+        actuators: actuator name -> :class:`EhvActuatorParams` to write into the model's rows
+            (their controllers are kept); None binds the EHV actuators the model already has.
 
     Raises:
-        CouplingError: unknown actuator, wrong actuator type, RK4 integrator, or another
-            coupling already active in this process.
+        CouplingError: unknown actuator, one not made by :func:`make_ehv_actuator`, a row of
+            another layout version, activations not laid out as the row says, the RK4
+            integrator, a controller discretised for another timestep, or a MuJoCo build
+            whose struct layout the native callback does not know.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData,
-                 actuators: Mapping[str, EhvActuatorParams], servo: JackServo | None = None):
-        if not actuators:
-            raise CouplingError("HydraulicCoupling needs at least one EHV actuator")
+                 actuators: Mapping[str, EhvActuatorParams] | None = None):
         if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
             raise CouplingError("the EHV coupling needs the Euler or implicit(fast) integrator: RK4 "
                                 "calls the activation callback at intermediate stages")
+        try:
+            struct_offsets.verify(model, data)
+        except struct_offsets.LayoutError as exc:
+            raise CouplingError(str(exc)) from exc
         self.model = model
         self.data = data
-        self.names = tuple(actuators)
-        self.params = tuple(actuators[n] for n in self.names)
-        ids = []
-        for name, par in zip(self.names, self.params):
-            if not isinstance(par, EhvActuatorParams):
-                raise CouplingError(f"actuator {name!r}: parameters must be EhvActuatorParams, got {par!r}")
-            i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
-            if i < 0:
-                raise CouplingError(f"model has no actuator named {name!r}")
-            if (model.actuator_dyntype[i] != mujoco.mjtDyn.mjDYN_USER or model.actuator_actnum[i] != N_STATE
-                    or not model.actuator_actearly[i] or model.actuator_gaintype[i] != mujoco.mjtGain.mjGAIN_FIXED
-                    or model.actuator_gainprm[i, 0] != 1.0):
-                raise CouplingError(f"actuator {name!r} is not an EHV actuator (use make_ehv_actuator)")
-            bias_d = -model.actuator_biasprm[i, 2] if model.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_AFFINE else 0.0
-            if (int(model.actuator_biastype[i]) not in (int(mujoco.mjtBias.mjBIAS_NONE), int(mujoco.mjtBias.mjBIAS_AFFINE))
-                    or abs(bias_d - par.implicit_damping) > 1e-9 * max(1.0, par.implicit_damping)
-                    or np.any(model.actuator_biasprm[i, :2] != 0.0)):
-                raise CouplingError(f"actuator {name!r}: its affine bias (-D v, D = {bias_d:g} N s/m) must match "
-                                    f"implicit_damping = {par.implicit_damping:g} N s/m")
-            if model.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_JOINT:
-                raise CouplingError(f"actuator {name!r} must act on a joint (the cylinder's slide joint)")
-            ids.append(i)
+        if actuators is not None:
+            ids = [self._id(name) for name in actuators]
+            for i, (name, par) in zip(ids, actuators.items()):
+                if not isinstance(par, EhvActuatorParams):
+                    raise CouplingError(f"actuator {name!r}: parameters must be EhvActuatorParams, got {par!r}")
+                if model.nuser_actuator < layout.ROW_SIZE or model.actuator_user[i, 0] != layout.MAGIC:
+                    raise CouplingError(f"actuator {name!r} is not an EHV actuator: its parameter row is missing "
+                                        f"or was rounded (use make_ehv_actuator; MuJoCo's XML writer keeps 6 "
+                                        f"digits, so save compiled models as MJB)")
+                packed = par.packed()
+                model.actuator_user[i, layout.MODEL_OFFSET:layout.MODEL_OFFSET + packed.size] = packed
+        else:
+            ids = ffstwin_actuators(model)
+            if not ids:
+                raise CouplingError("the model has no EHV actuator (make_ehv_actuator)")
+        for i in ids:
+            self._check(i)
         self.actuator_ids = np.array(ids, dtype=np.int64)
-        self.act_adr = np.ascontiguousarray(model.actuator_actadr[self.actuator_ids], dtype=np.int64)
-        self._slot_of = np.full(model.nu, -1, dtype=np.int64)
-        self._slot_of[self.actuator_ids] = np.arange(len(ids))
-        self._packed = np.ascontiguousarray(np.stack([p.packed() for p in self.params]))
-        self._status = np.zeros(len(_native.STATUS_FIELDS))
-        # Views into mjData kept alive for the callback's addresses.
-        self._views = (data.act, data.act_dot, data.ctrl, data.actuator_length, data.actuator_velocity)
-        self.servo = servo
-        self.servo_commands = np.zeros((len(ids), _native.N_COMMAND))
-        if servo is not None:
-            n = len(ids)
-            if servo.states.shape[0] != n:
-                raise CouplingError(f"the servo has {servo.states.shape[0]} loops for {n} EHV actuators")
-            need = n * (_native.N_COMMAND + N_SERVO_STATE)
-            if model.nuserdata < need:
-                raise CouplingError(f"a servo on {n} actuators keeps its commands and filter states in "
-                                    f"mjData.userdata: the model needs nuserdata >= {need}, has {model.nuserdata}")
-            # Commands and servo states live in mjData.userdata, so they are part of MuJoCo's
-            # state (mj_getState/mj_setState, logs) like the hydraulics in act.
-            u = data.userdata
-            self.servo_commands = u[: n * _native.N_COMMAND].reshape(n, _native.N_COMMAND)
-            states = u[n * _native.N_COMMAND: need].reshape(n, N_SERVO_STATE)
-            states[:] = servo.states
-            servo.states = states
-        self._installed = False
+        self.names = tuple(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in ids)
+        self.blocks = tuple(actuator_block(model, i) for i in ids)
+        self.controllers = tuple(b.controller for b in self.blocks)
+        self.block_adr = np.array([b.controller_adr for b in self.blocks], dtype=np.int64)
+        self.status_adr = np.array([b.status_adr for b in self.blocks], dtype=np.int64)
+        self.act_adr = np.array([b.hydraulic_adr for b in self.blocks], dtype=np.int64)  # kernel STATE layout
+        self._ps_col = layout.MODEL_OFFSET + PARAM["supply_pressure"]
 
-    def command(self, lengths, velocities=None) -> None:
-        """Set the servo commands: jack extensions [m] and their rates [m/s], from now on.
+    def _id(self, name: str) -> int:
+        i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+        if i < 0:
+            raise CouplingError(f"model has no actuator named {name!r}")
+        return i
 
-        Between calls the native servo extrapolates length + rate * (t - t_now).
-        """
-        if self.servo is None:
-            raise CouplingError("command() needs a servo attached to the coupling")
-        c = self.servo_commands
-        c[:, 0] = lengths
-        c[:, 1] = 0.0 if velocities is None else velocities
-        c[:, 2] = self.data.time
+    def _check(self, i: int) -> None:
+        m = self.model
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i)
+        h = layout.HEADER
+        row = m.actuator_user[i]
+        if row[h["version"]] != layout.VERSION:
+            raise CouplingError(f"actuator {name!r}: parameter row of layout version {row[h['version']]:g}, "
+                                f"this ffstwin reads version {layout.VERSION:g} (rebuild the model)")
+        kinds = {v: k for k, v in layout.CONTROLLERS.items()}
+        kind = kinds.get(int(row[h["controller"]]))
+        if kind is None or row[h["model"]] != layout.MODELS["ehv"]:
+            raise CouplingError(f"actuator {name!r}: unknown model/controller code in its parameter row")
+        if (m.actuator_dyntype[i] != mujoco.mjtDyn.mjDYN_USER or m.actuator_actnum[i] != layout.block_size(kind)
+                or int(row[h["n_controller_state"]]) != layout.controller_state_count(kind)
+                or not m.actuator_actearly[i] or m.actuator_gaintype[i] != mujoco.mjtGain.mjGAIN_FIXED
+                or m.actuator_gainprm[i, 0] != 1.0):
+            raise CouplingError(f"actuator {name!r} is not an EHV actuator laid out for a {kind} controller "
+                                f"(user dynamics, actdim {layout.block_size(kind)}, actearly, gain 1: use "
+                                f"make_ehv_actuator)")
+        if m.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_JOINT:
+            raise CouplingError(f"actuator {name!r} must act on a joint (the cylinder's slide joint)")
+        damping = row[layout.MODEL_OFFSET + PARAM["implicit_damping"]]
+        bias_d = -m.actuator_biasprm[i, 2] if m.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_AFFINE else 0.0
+        if (int(m.actuator_biastype[i]) not in (int(mujoco.mjtBias.mjBIAS_NONE), int(mujoco.mjtBias.mjBIAS_AFFINE))
+                or abs(bias_d - damping) > 1e-9 * max(1.0, damping) or np.any(m.actuator_biasprm[i, :2] != 0.0)):
+            raise CouplingError(f"actuator {name!r}: its affine bias (-D v, D = {bias_d:g} N s/m) must match "
+                                f"implicit_damping = {damping:g} N s/m")
+        if kind != "none" and row[h["timestep"]] != m.opt.timestep:
+            raise CouplingError(f"actuator {name!r}: its {kind} controller was discretised for a "
+                                f"{row[h['timestep']]:g} s step, the model steps {m.opt.timestep:g} s (rebuild)")
 
+    # -- parameters ----------------------------------------------------------------------------
     def set_supply_pressure(self, pressure) -> None:
         """Change the supply pressure P_S of every EHV actuator (scalar or shape (n,)) [Pa].
 
-        Takes effect at the next physics step (the accumulator of a power loss). The
-        pressure limits stay those of the parameters.
+        A model parameter (the row of each actuator), effective from the next physics step
+        (the accumulator of a power loss); the pressure limits stay those of the parameters.
         """
-        from ffstwin.sim.hydraulics import PARAM
-
         p = np.broadcast_to(np.asarray(pressure, dtype=float), (len(self.names),))
         if not np.all(np.isfinite(p)) or np.any(p < 0):
             raise CouplingError(f"supply pressure must be finite and >= 0 Pa, got {p.tolist()}")
-        self._packed[:, PARAM["supply_pressure"]] = p
+        self.model.actuator_user[self.actuator_ids, self._ps_col] = p
+
+    def params_row(self, k: int) -> np.ndarray:
+        """Packed hydraulic parameters of actuator ``k`` (kernel ``PARAM`` layout), a copy."""
+        i = self.actuator_ids[k]
+        return self.model.actuator_user[i, layout.MODEL_OFFSET:layout.MODEL_OFFSET + len(PARAM)].copy()
 
     # -- state -----------------------------------------------------------------------------
     def state(self) -> np.ndarray:
@@ -184,114 +328,65 @@ class HydraulicCoupling:
     def set_state(self, states: np.ndarray) -> None:
         """Write hydraulic states, shape (n_actuators, 6); the force state is recomputed."""
         s = np.array(states, dtype=float).reshape(len(self.names), N_STATE)
-        area = np.array([p.cylinder.piston_area for p in self.params])
-        damping = np.array([p.implicit_damping for p in self.params])
+        rows = self.model.actuator_user[self.actuator_ids]
+        area = rows[:, layout.MODEL_OFFSET + PARAM["piston_area"]]
+        damping = rows[:, layout.MODEL_OFFSET + PARAM["implicit_damping"]]
         velocity = self.data.actuator_velocity[self.actuator_ids]
         s[:, STATE["piston_force"]] = area * (s[:, STATE["pressure_a"]] - s[:, STATE["pressure_b"]]) + damping * velocity
-        for k, adr in enumerate(self.act_adr):
-            self.data.act[adr:adr + N_STATE] = s[k]
+        self.data.act[self.act_adr[:, None] + np.arange(N_STATE)[None, :]] = s
 
     def reset_hydraulics(self) -> None:
-        """Put every actuator at rest: null spool, both chambers at P_S/2."""
-        self.set_state(np.stack([initial_state(p) for p in self.params]))
+        """Put every actuator at rest: null spool, both chambers at P_S/2, status clear."""
+        ps = self.model.actuator_user[self.actuator_ids, self._ps_col]
+        states = np.zeros((len(self.names), N_STATE))
+        states[:, STATE["pressure_a"]] = states[:, STATE["pressure_b"]] = 0.5 * ps
+        self.data.act[self.status_adr] = 0.0
+        self.data.act[self.status_adr + 1] = 0.0
+        self.set_state(states)
 
-    # -- install / remove -------------------------------------------------------------------
-    def install(self) -> None:
-        global _ACTIVE
-        if self._installed:
-            return
-        if _ACTIVE is not None:
-            raise CouplingError("another HydraulicCoupling is active in this process; close it first "
-                                "(MuJoCo callbacks are process-global)")
-        current = mujoco.get_mjcb_act_dyn() if hasattr(mujoco, "get_mjcb_act_dyn") else None
-        if current is not None:
-            raise CouplingError("an mjcb_act_dyn callback is already installed by someone else")
-        pointer = _native.callback_pointer()
-        t = _native.TABLE
-        s = _native.SLOT
-        t[s["time_offset"]] = _time_offset(self.data)
-        t[s["timestep_offset"]] = _timestep_offset(self.model)
-        t[s["count"]] = len(self.names)
-        t[s["nu"]] = self.model.nu
-        t[s["slot_of_actuator"]] = self._slot_of.ctypes.data
-        t[s["act_adr"]] = self.act_adr.ctypes.data
-        for key, view in zip(("act", "act_dot", "ctrl", "actuator_length", "actuator_velocity"), self._views):
-            t[s[key]] = view.ctypes.data
-        t[s["params"]] = self._packed.ctypes.data
-        t[s["status"]] = self._status.ctypes.data
-        if self.servo is not None:
-            if mujoco.get_mjcb_control() is not None:
-                raise CouplingError("an mjcb_control callback is already installed by someone else")
-            t[s["servo_commands"]] = self.servo_commands.ctypes.data
-            t[s["servo_states"]] = self.servo.states.ctypes.data
-            t[s["servo_params"]] = self.servo.packed.ctypes.data
-            t[s["servo_on"]] = 1
-            mujoco.set_mjcb_control(_native.control_pointer())
-        t[s["data"]] = self.data._address
-        mujoco.set_mjcb_act_dyn(pointer)
-        _ACTIVE = self
-        self._installed = True
-
-    def close(self) -> None:
-        global _ACTIVE
-        if not self._installed:
-            return
-        mujoco.set_mjcb_act_dyn(None)
-        if self.servo is not None:
-            mujoco.set_mjcb_control(None)
-        _native.TABLE[:] = 0
-        _ACTIVE = None
-        self._installed = False
-
-    def __enter__(self) -> HydraulicCoupling:
-        self.install()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def reset_controllers(self) -> None:
+        """Controllers at rest, holding the present position (needs ``mj_forward`` before:
+        it reads ``actuator_length``); sets each controlled actuator's ctrl to hold it."""
+        d, m = self.data, self.model
+        for k, i in enumerate(self.actuator_ids):
+            kind = self.controllers[k]
+            if kind == "none":
+                continue
+            n = self.status_adr[k] - self.block_adr[k]
+            row = m.actuator_user[i, layout.CONTROLLER_OFFSET:layout.CONTROLLER_OFFSET + layout.CONTROLLER_PARAM_SIZE]
+            length = d.actuator_length[i]
+            if kind == "jack_servo":
+                dp = d.act[self.act_adr[k] + STATE["pressure_a"]] - d.act[self.act_adr[k] + STATE["pressure_b"]]
+                s = servo_initial_state(row[:len(SERVO_PARAM)], length, dp)
+                d.ctrl[i] = s[SERVO_STATE["interpolated_command"]]
+            else:
+                s = np.zeros(n)
+                d.ctrl[i] = length
+            d.act[self.block_adr[k]:self.block_adr[k] + n] = s
 
     # -- health -----------------------------------------------------------------------------
     @property
     def failed(self) -> bool:
-        return self._status[0] != 0.0
+        return bool(np.any(self.data.act[self.status_adr] != 0.0))
 
     def check(self) -> None:
-        """Raise :class:`SimulationError` if the kernel reported a failure since the last clear.
+        """Raise :class:`SimulationError` if an actuator's status records a failure.
 
-        The message names time, actuator, the kernel's reason and the offending state.
+        The message names time, actuator, the kernel's reason and the frozen state.
         """
-        code = self._status[0]
-        if code == 0.0:
+        status = self.data.act[self.status_adr]
+        bad = np.flatnonzero(status != 0.0)
+        if bad.size == 0:
             return
-        st = dict(zip(_native.STATUS_FIELDS, self._status))
-        if code < 0:
-            raise SimulationError("a foreign mjData was stepped while the EHV callback was installed")
-        name = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, int(st["actuator"]))
-        state = ", ".join(f"{k}={st[f'state_{j}']:.6g}" for k, j in STATE.items())
+        k = int(bad[0])
+        i = int(self.actuator_ids[k])
+        code = int(round(status[k]))
+        d = self.data
+        when = float(d.act[self.status_adr[k] + 1])
+        s = d.act[self.act_adr[k]:self.act_adr[k] + N_STATE]
+        state = ", ".join(f"{n}={s[j]:.6g}" for n, j in STATE.items())
         raise SimulationError(
-            f"hydraulics of actuator {name!r} failed at t={st['time']:.6f} s: "
-            f"{status_message(int(code))}; command={st['command']:.6g}, "
-            f"piston position={st['position']:.6g} m, velocity={st['velocity']:.6g} m/s; {state}",
-            time=float(st["time"]))
-
-    def clear_status(self) -> None:
-        self._status[:] = 0.0
-
-
-_OFFSETS: dict[str, int] = {}
-
-
-def _time_offset(data: mujoco.MjData) -> int:
-    if "time" not in _OFFSETS:
-        def write(v):
-            data.time = v
-        _OFFSETS["time"] = _native.field_offset(data._address, lambda: data.time, write)
-    return _OFFSETS["time"]
-
-
-def _timestep_offset(model: mujoco.MjModel) -> int:
-    if "timestep" not in _OFFSETS:
-        def write(v):
-            model.opt.timestep = v
-        _OFFSETS["timestep"] = _native.field_offset(model._address, lambda: model.opt.timestep, write)
-    return _OFFSETS["timestep"]
+            f"actuator {self.names[k]!r} failed at t={when:.6f} s: {status_message(code)}; now "
+            f"ctrl={d.ctrl[i]:.6g}, piston position={d.actuator_length[i]:.6g} m, "
+            f"velocity={d.actuator_velocity[i]:.6g} m/s; hydraulic state (frozen at the failure): {state}",
+            time=when)

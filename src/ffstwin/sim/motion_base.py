@@ -3,15 +3,15 @@
 Jack sizing (defaults for :class:`~ffstwin.mjcf.stewart_geometry.StewartGeometry`):
 
 * supply 20.7 MPa (3000 psi), bulk modulus 1.5 GPa (thesis), oil 867 kg/m^3;
-* annulus A = pi/4 (0.100^2 - 0.050^2) = 5.89e-3 m^2: the static load is 21.4 kN a jack
+* annulus A = pi/4 (0.125^2 - 0.070^2) = 8.42e-3 m^2: the static load is 21.4 kN a jack
   (11.5 t on six legs tilted 28 deg), and a 0.6 g sway needs 70 kN of the worst jack,
-  under 2/3 of A P_S = 122 kN so the valve keeps a pressure drop to pass flow;
-* chamber volume at mid-stroke A (stroke/2 + 0.05 m dead length) + 0.5 L of hose = 4.33 L;
-* valve: port width 50 mm x 1 mm travel (Q = 257 L/min at the static load, 0.73 m/s of jack
+  well under A P_S = 174 kN, so the valve keeps a pressure drop to pass flow;
+* chamber volume at mid-stroke A (stroke/2 + 0.05 m dead length) + 0.5 L of hose = 5.98 L;
+* valve: port width 80 mm x 1 mm travel (Q = 425 L/min at the static load, 0.84 m/s of jack
   speed), I_sat = 0.1 A; spool omega_n = 2 pi 60 Hz, zeta 0.7: its -90 deg frequency, 60 Hz,
-  is 3.8x the highest oil-column mode of the loaded base (heave, 15.7 Hz; the six modes of
-  the platform on the six oil springs k_h = 2 beta A^2 / V = 2.4e7 N/m are 5.7, 5.7, 9.1,
-  13.0, 14.1, 15.7 Hz - see :func:`oil_column_modes`).
+  is 3.1x the highest oil-column mode of the loaded base (heave, 19.1 Hz; the six modes of
+  the platform on the six oil springs k_h = 2 beta A^2 / V = 3.56e7 N/m are 6.9, 6.9, 11.1,
+  15.9, 17.2, 19.1 Hz - see :func:`oil_column_modes`).
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ import numpy as np
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP, build_stewart_spec
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import leg_jacobian
-from ffstwin.sim.coupling import make_ehv_actuator, servo_userdata_size
+from ffstwin.controllers.jack_servo import JackServoParams
+from ffstwin.sim.coupling import make_ehv_actuator
 from ffstwin.sim.hydraulics import (
     STATE, CylinderParams, EhvActuatorParams, HydraulicSupplyParams, ServoValveParams, initial_state,
 )
@@ -51,12 +52,17 @@ def jack_params(geometry: StewartGeometry | None = None, supply_pressure: float 
     )
 
 
-def build_motion_base(geometry: StewartGeometry | None = None, timestep: float = TIMESTEP):
-    """(spec, model) of the base with its six jacks made EHV actuators."""
+def build_motion_base(geometry: StewartGeometry | None = None, timestep: float = TIMESTEP,
+                      jack: EhvActuatorParams | None = None, servo: JackServoParams | None = None):
+    """(spec, model) of the base with its six jacks made EHV actuators under the jack servo.
+
+    Each jack's ctrl is its extension command from mid-stroke [m], interpolated by the servo
+    over ``servo.interpolation_steps`` physics steps (see :mod:`ffstwin.controllers.jack_servo`).
+    """
     spec = build_stewart_spec(geometry, timestep=timestep)
+    params = jack or jack_params(geometry)
     for name in JACKS:
-        make_ehv_actuator(spec.actuator(name))
-    spec.nuserdata = servo_userdata_size(len(JACKS))
+        make_ehv_actuator(spec.actuator(name), params, controller=servo or JackServoParams(), timestep=timestep)
     return spec, spec.compile()
 
 

@@ -16,10 +16,12 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from ffstwin.controllers.jack_servo import JackServo, JackServoParams
+import dataclasses
+
+from ffstwin.controllers.jack_servo import SERVO_STATE, JackServoParams
 from ffstwin.controllers.motion_control import MotionControl, MotionControlParams, quintic
 from ffstwin.errors import FfstwinError, SimulationError
-from ffstwin.mjcf.stewart import JACKS
+from ffstwin.mjcf.stewart import JACKS, TIMESTEP
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES, euler_from_rotation
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
@@ -134,15 +136,17 @@ class MotionBaseSimulation:
     def __init__(self, config: MotionBaseConfig | None = None):
         self.config = config or MotionBaseConfig()
         c = self.config
-        self.spec, self.model = build_motion_base(c.geometry)
-        dt = self.model.opt.timestep
+        dt = TIMESTEP
         self.steps_per_tick = int(round(1.0 / (c.motion_rate * dt)))
         if self.steps_per_tick < 1 or abs(self.steps_per_tick * dt * c.motion_rate - 1.0) > 1e-9:
             raise FfstwinError(f"motion_rate {c.motion_rate} Hz is not an integer divisor of the physics rate "
                                f"{1 / dt:g} Hz")
-        self.servo = JackServo(c.servo, len(JACKS), dt)
-        self.sim = Simulation(self.model, {n: c.jack_params for n in JACKS}, servo=self.servo)
+        # the servo interpolates each motion tick's command over the tick
+        servo = dataclasses.replace(c.servo, interpolation_steps=self.steps_per_tick)
+        self.spec, self.model = build_motion_base(c.geometry, dt, jack=c.jack_params, servo=servo)
+        self.sim = Simulation(self.model)
         m = self.model
+        self._jack_u = np.array([m.actuator(n).id for n in JACKS])
         self._jack_q = np.array([m.jnt_qposadr[m.joint(n).id] for n in JACKS])
         self._jack_v = np.array([m.jnt_dofadr[m.joint(n).id] for n in JACKS])
         j = m.joint("platform")
@@ -168,16 +172,15 @@ class MotionBaseSimulation:
         c = self.config
         sim = self.sim
         sim.keyframe = "neutral" if mode == "neutral" else "settled"
-        sim.reset()
         coupling = sim.coupling
+        coupling.set_supply_pressure(c.jack_params.supply.supply_pressure)  # after a power loss
+        sim.reset()
         if mode == "neutral":
             coupling.set_state(preloaded_states(c.geometry, c.jack_params))
-        coupling.set_supply_pressure(c.jack_params.supply.supply_pressure)
-        st = coupling.state()
-        self.servo.reset(st[:, STATE["pressure_a"]] - st[:, STATE["pressure_b"]])
+            coupling.reset_controllers()  # the pressure high-passes seeded with the preload
         mc = MotionControl(c.geometry, c.control, dt=self.steps_per_tick * self.model.opt.timestep,
                            start_mode=mode, initial_extension=sim.data.qpos[self._jack_q])
-        coupling.command(mc.extension, np.zeros(6))
+        sim.data.ctrl[self._jack_u] = mc.extension
         mujoco.mj_forward(self.model, sim.data)
         return mc
 
@@ -223,6 +226,8 @@ class MotionBaseSimulation:
         act = d.act
         adr_a = coupling.act_adr + STATE["pressure_a"]
         adr_b = coupling.act_adr + STATE["pressure_b"]
+        adr_current = coupling.block_adr + SERVO_STATE["valve_command"]
+        jack_u = self._jack_u
         site_xpos = d.site_xpos
 
         def record(k):
@@ -234,7 +239,7 @@ class MotionBaseSimulation:
             rows["leg_velocity"][k] = d.qvel[self._jack_v]
             rows["pressure_a"][k] = act[adr_a]
             rows["pressure_b"][k] = act[adr_b]
-            rows["current"][k] = d.ctrl[:6]
+            rows["current"][k] = act[adr_current]
             diff = site_xpos[self._tops] - site_xpos[self._joints]
             gap[k] = math.sqrt(np.max(np.einsum("ij,ij->i", diff, diff)))
             supply[k] = supply_now
@@ -261,9 +266,9 @@ class MotionBaseSimulation:
                     supply_now = acc.precharge_pressure * acc.volume / gas if gas < acc.volume else 0.0
                     coupling.set_supply_pressure(supply_now)
                 cue = np.asarray(profile.cue(now), dtype=float)
-                ext_cmd, rate = mc.update(cue)
+                ext_cmd, _ = mc.update(cue)
                 cmd_pose = cue * _shaped(mc)
-                coupling.command(ext_cmd, rate)
+                d.ctrl[jack_u] = ext_cmd  # the servos interpolate to it over this tick
                 self.sim.step(self.steps_per_tick)
                 if on_tick is not None:
                     on_tick(self, mc)

@@ -2,13 +2,15 @@
 
 Each sample is the full ``mjSTATE_INTEGRATION`` state (time, qpos, qvel, act - which
 holds the hydraulic states - ctrl, warm-start, applied forces, ...), so a sample can be
-restored with ``mj_setState`` and stepped on bit for bit. The file also carries the model
-XML and the EHV parameter rows, so ``ffstwin replay`` needs nothing else.
+restored with ``mj_setState`` and stepped on bit for bit. The file also carries the compiled
+model (MJB, lossless: it holds the actuators' parameter rows exactly) and its XML for
+reading, so ``ffstwin replay`` needs nothing else.
 """
 
 from __future__ import annotations
 
 import json
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,7 +19,7 @@ import numpy as np
 
 from ffstwin.errors import ScenarioError
 
-__all__ = ["StateLog", "LoadedLog", "load_log", "STATE_SPEC"]
+__all__ = ["StateLog", "LoadedLog", "load_log", "STATE_SPEC", "model_to_mjb", "model_from_mjb"]
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 
@@ -28,14 +30,15 @@ class StateLog:
     Args:
         model: compiled model. model_xml: its XML (``spec.to_xml()``), stored for replay.
         meta: JSON-serialisable run description (experiment, EHV actuator names, ...).
+        capacity: rows to allocate up front (it grows by doubling beyond).
     """
 
-    def __init__(self, model: mujoco.MjModel, model_xml: str, meta: dict | None = None):
+    def __init__(self, model: mujoco.MjModel, model_xml: str, meta: dict | None = None, capacity: int = 1024):
         self.model = model
         self.model_xml = model_xml
         self.meta = dict(meta or {})
         self.size = mujoco.mj_stateSize(model, STATE_SPEC)
-        self._rows = np.empty((1024, self.size))
+        self._rows = np.empty((max(1, int(capacity)), self.size))
         self.count = 0
 
     def append(self, data: mujoco.MjData) -> None:
@@ -49,12 +52,33 @@ class StateLog:
         """shape (count, state size), a view."""
         return self._rows[: self.count]
 
+    def truncate_after(self, time: float) -> None:
+        """Drop the samples later than ``time`` [s] (what a failed run stepped on with)."""
+        times = self._rows[: self.count, 0]  # mjSTATE_TIME comes first
+        self.count = int(np.searchsorted(times, time, side="right"))
+
     def save(self, path: str | Path) -> Path:
+        """Write the log (states, the compiled model as MJB, its XML, meta) to ``path``."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(path, states=self.states, state_spec=int(STATE_SPEC),
+        np.savez_compressed(path, states=self.states, state_spec=int(STATE_SPEC), model_mjb=model_to_mjb(self.model),
                             model_xml=np.array(self.model_xml), meta=np.array(json.dumps(self.meta)))
         return path
+
+
+def model_to_mjb(model: mujoco.MjModel) -> np.ndarray:
+    """The compiled model as MJB bytes: lossless, unlike the XML writer (which prints 6 digits)."""
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    return buffer
+
+
+def model_from_mjb(buffer: np.ndarray) -> mujoco.MjModel:
+    """Inverse of :func:`model_to_mjb`."""
+    with tempfile.TemporaryDirectory(prefix="ffstwin-mjb-") as folder:
+        path = Path(folder) / "model.mjb"
+        path.write_bytes(np.asarray(buffer, dtype=np.uint8).tobytes())
+        return mujoco.MjModel.from_binary_path(str(path))
 
 
 @dataclass
@@ -121,12 +145,16 @@ def load_log(path: str | Path) -> LoadedLog:
             states = z["states"]
             spec = int(z["state_spec"])
             xml = str(z["model_xml"])
+            mjb = z["model_mjb"]
             meta = json.loads(str(z["meta"]))
     except (KeyError, ValueError, OSError) as exc:
         raise ScenarioError(f"{str(path)!r} is not an ffstwin state log: {exc}") from exc
     if spec != int(STATE_SPEC):
         raise ScenarioError(f"{str(path)!r}: state spec {spec} is not {int(STATE_SPEC)}")
-    model = mujoco.MjModel.from_xml_string(xml)
+    try:
+        model = model_from_mjb(mjb)
+    except Exception as exc:  # MuJoCo raises a bare Exception for a corrupt MJB
+        raise ScenarioError(f"{str(path)!r}: the stored model does not load: {exc}") from exc
     if states.ndim != 2 or states.shape[1] != mujoco.mj_stateSize(model, STATE_SPEC):
         raise ScenarioError(f"{str(path)!r}: states of shape {states.shape} do not fit the stored model")
     return LoadedLog(model=model, model_xml=xml, states=states, meta=meta)

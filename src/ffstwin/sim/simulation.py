@@ -1,4 +1,4 @@
-"""A MuJoCo simulation that owns its hydraulic coupling and checks its health each step."""
+"""A MuJoCo simulation that owns its actuator binding and fails loud."""
 
 from __future__ import annotations
 
@@ -6,69 +6,100 @@ from collections.abc import Mapping
 
 import mujoco
 
-from ffstwin.controllers.jack_servo import JackServo
 from ffstwin.errors import SimulationError
-from ffstwin.sim.coupling import HydraulicCoupling
+from ffstwin.sim.coupling import CallbackLease, HydraulicCoupling, ffstwin_actuators
 from ffstwin.sim.hydraulics import EhvActuatorParams
 
-__all__ = ["Simulation"]
+__all__ = ["Simulation", "FATAL_WARNINGS"]
 
-_FATAL_WARNINGS = (
+FATAL_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
 )
+_WHAT = {
+    int(mujoco.mjtWarning.mjWARN_BADCTRL): ("actuator", "a control was NaN, infinite or beyond 1e10 "
+                                                        "(MuJoCo zeroed every control)"),
+}
 
 
 class Simulation:
-    """(model, data) plus the EHV coupling of its hydraulic actuators; a context manager.
+    """(model, data) plus the binding of its ffstwin actuators; a context manager.
 
-    MuJoCo's silent auto-reset on a diverging state is disabled: a NaN or exploding
-    acceleration raises :class:`SimulationError` naming the time instead.
+    Steps only inside its ``with`` block. MuJoCo's silent auto-reset on a diverging state
+    is disabled, and a bad control (``mjWARN_BADCTRL``) is fatal: a NaN or exploding
+    state, or a NaN command, raises :class:`SimulationError` naming the time instead.
 
     Args:
         model: compiled model.
-        ehv: actuator name -> EHV parameters (empty for a model with built-in actuators).
+        ehv: actuator name -> EHV parameters to write into the model's rows; None binds the
+            EHV actuators the model was built with (none for built-in actuators).
         keyframe: name of the keyframe to reset to, or None for the model defaults.
-        servo: optional jack servo run natively each step on the EHV actuators (see
-            :class:`~ffstwin.sim.coupling.HydraulicCoupling`).
+
+    Raises:
+        SimulationError: unknown keyframe. CouplingError: see :class:`HydraulicCoupling`.
     """
 
     def __init__(self, model: mujoco.MjModel, ehv: Mapping[str, EhvActuatorParams] | None = None,
-                 keyframe: str | None = None, servo: JackServo | None = None):
+                 keyframe: str | None = None):
         self.model = model
         model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.data = mujoco.MjData(model)
         self.keyframe = keyframe
-        self.coupling = HydraulicCoupling(model, self.data, ehv, servo) if ehv else None
+        self._key_id(keyframe)
+        bind = ehv if ehv else (None if ffstwin_actuators(model) else False)
+        self.coupling = HydraulicCoupling(model, self.data, bind) if bind is not False else None
         self._warning_counts = self.data.warning.number  # a live view
-        self._fatal = tuple(int(w) for w in _FATAL_WARNINGS)
+        self._fatal = tuple(int(w) for w in FATAL_WARNINGS)
+        self._lease: CallbackLease | None = None
+        self._entered = False
+
+    def _key_id(self, keyframe: str | None) -> int:
+        if keyframe is None:
+            return -1
+        key = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_KEY, keyframe)
+        if key < 0:
+            raise SimulationError(f"model has no keyframe named {keyframe!r}")
+        return key
+
+    @property
+    def active(self) -> bool:
+        """True inside the ``with`` block (the native callback is leased)."""
+        return self._lease is not None and self._lease.active
 
     def __enter__(self) -> Simulation:
-        if self.coupling is not None:
-            self.coupling.install()
-        self.reset()
+        if self.coupling is not None and not self.active:
+            self._lease = CallbackLease(owner=self)
+        try:
+            self.reset()
+        except BaseException:
+            self.close()
+            raise
+        self._entered = True
         return self
 
     def __exit__(self, *exc) -> None:
         self.close()
 
     def close(self) -> None:
-        if self.coupling is not None:
-            self.coupling.close()
+        """Release the native callback (idempotent; a dropped simulation releases it too)."""
+        self._entered = False
+        if self._lease is not None:
+            self._lease.release()
+            self._lease = None
 
     def reset(self) -> None:
-        """Back to the keyframe (or defaults) with the hydraulics at rest."""
-        if self.keyframe is None:
+        """Back to the keyframe (or defaults), the hydraulics at rest, controllers holding."""
+        key = self._key_id(self.keyframe)
+        if key < 0:
             mujoco.mj_resetData(self.model, self.data)
         else:
-            key = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_KEY, self.keyframe)
-            if key < 0:
-                raise SimulationError(f"model has no keyframe named {self.keyframe!r}")
             mujoco.mj_resetDataKeyframe(self.model, self.data, key)
         if self.coupling is not None:
-            self.coupling.clear_status()
             self.coupling.reset_hydraulics()
+            mujoco.mj_forward(self.model, self.data)
+            self.coupling.reset_controllers()
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -76,16 +107,24 @@ class Simulation:
         return float(self.data.time)
 
     def step(self, nstep: int = 1) -> None:
-        """Advance ``nstep`` physics steps, then check the hydraulics and MuJoCo's warnings.
+        """Advance ``nstep`` physics steps, then check the actuators and MuJoCo's warnings.
 
         Raises:
-            SimulationError: naming time, actuator and state, if the run left its domain.
+            SimulationError: outside the ``with`` block; or naming time, actuator and state,
+                if the run left its domain.
         """
+        self.require_entered()
         mujoco.mj_step(self.model, self.data, nstep)
         self.check()
 
+    def require_entered(self) -> None:
+        """Raise :class:`SimulationError` outside the ``with`` block."""
+        if not self._entered or (self.coupling is not None and not self.active):
+            raise SimulationError("the Simulation is stepped outside its 'with' block: enter it first "
+                                  "(the actuators' callback is only installed inside)")
+
     def check(self) -> None:
-        """Raise :class:`SimulationError` if the hydraulics or MuJoCo reported divergence."""
+        """Raise :class:`SimulationError` if an actuator or MuJoCo reported a failure."""
         if self.coupling is not None and self.coupling.failed:
             self.coupling.check()
         counts = self._warning_counts
@@ -93,6 +132,10 @@ class Simulation:
             if counts[w]:
                 name = mujoco.mjtWarning(w).name
                 index = self.data.warning[w].lastinfo
-                raise SimulationError(
-                    f"MuJoCo {name} at t={self.time:.6f} s (DOF {index}): the mechanical state "
-                    f"diverged (NaN, Inf or huge value)", time=self.time)
+                what, why = _WHAT.get(w, ("DOF", "the mechanical state diverged (NaN, Inf or huge value)"))
+                if what == "actuator":
+                    label = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, index) or str(index)
+                    where = f"actuator {label!r}"
+                else:
+                    where = f"DOF {index}"
+                raise SimulationError(f"MuJoCo {name} at t={self.time:.6f} s ({where}): {why}", time=self.time)

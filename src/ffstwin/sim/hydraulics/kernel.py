@@ -47,6 +47,7 @@ STATUS = {
     3: "chamber pressure below the lower limit (cavitation is not modelled)",
     4: "chamber pressure above the upper limit (relief is not modelled)",
     5: "non-finite hydraulic state",
+    6: "the physics timestep differs from the one the controller was discretised for",
 }
 
 _PS = PARAM["supply_pressure"]

@@ -17,13 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ffstwin.controllers.pid import SIMPLE_FEEDBACK, TUNED_PID, PidController, PidGains
+from ffstwin.controllers.pid import SIMPLE_FEEDBACK, TUNED_PID, PidGains
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.rig import ACTUATOR, RigParams, build_rig_spec
-from ffstwin.sim.coupling import make_ehv_actuator
-from ffstwin.sim.hydraulics import STATE, EhvActuatorParams, valve_flows
+from ffstwin.sim.coupling import actuator_block, make_ehv_actuator
+from ffstwin.sim.hydraulics import EhvActuatorParams, valve_flows
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.response_metrics import sine_fit, step_metrics, time_to_peak
+from ffstwin.sim.runner import run_steps
 from ffstwin.sim.simulation import Simulation
 
 __all__ = ["Experiment", "EXPERIMENTS", "CSV_COLUMNS", "build_rig_model", "run_experiment",
@@ -101,16 +102,31 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
 )}
 
 
-def build_rig_model(rig: RigParams | None = None):
-    """The Part A rig with its cylinder made an EHV actuator: (spec, model)."""
+def build_rig_model(rig: RigParams | None = None, ehv: EhvActuatorParams | None = None,
+                    servo: PidGains | None = None):
+    """The Part A rig with its cylinder made an EHV actuator: (spec, model).
+
+    Without ``servo`` the cylinder's ctrl is the coil current [A]; with PID gains the servo
+    runs natively every physics step and ctrl is the piston position reference [m].
+    """
     spec = build_rig_spec(rig)
-    make_ehv_actuator(spec.actuator(ACTUATOR))
+    make_ehv_actuator(spec.actuator(ACTUATOR), ehv, controller=servo, timestep=spec.option.timestep)
     return spec, spec.compile()
+
+
+def reference_times(n_steps: int, dt: float) -> np.ndarray:
+    """The times t_0 .. t_n MuJoCo reaches, accumulated step by step as ``mj_step`` does [s]."""
+    steps = np.full(n_steps + 1, dt)
+    steps[0] = 0.0
+    return np.add.accumulate(steps)
 
 
 def run_experiment(exp: Experiment, ehv: EhvActuatorParams | None = None, rig: RigParams | None = None,
                    log_path: str | Path | None = None) -> LoadedLog:
     """Run one experiment; every physics step is logged (lossless).
+
+    Closed loop, the PID servo runs natively in each physics step (ctrl is its position
+    reference); open loop, ctrl is the coil current.
 
     Raises:
         SimulationError: if the run leaves the model's domain; the log up to the failure is
@@ -118,24 +134,20 @@ def run_experiment(exp: Experiment, ehv: EhvActuatorParams | None = None, rig: R
     """
     ehv = ehv or EhvActuatorParams()
     rig = rig or RigParams()
-    spec, model = build_rig_model(rig)
+    spec, model = build_rig_model(rig, ehv, servo=exp.gains)
     xml = spec.to_xml()
     meta = {"experiment": exp.name, "ehv_actuators": [ACTUATOR], "ehv_params": ehv.packed().tolist(),
             "figure": exp.figure}
-    log = StateLog(model, xml, meta)
     n_steps = int(round(exp.duration / model.opt.timestep))
+    if exp.reference is not None:
+        t = reference_times(n_steps, model.opt.timestep)
+        controls = np.array([exp.reference(tk) for tk in t[:-1]])
+    else:
+        controls = np.full(n_steps, exp.current)
+    log = StateLog(model, xml, meta, capacity=n_steps + 1)
     try:
-        with Simulation(model, {ACTUATOR: ehv}, keyframe="mid_stroke") as sim:
-            d = sim.data
-            servo = PidController(exp.gains, model.opt.timestep) if exp.gains else None
-            if exp.current is not None:
-                d.ctrl[0] = exp.current
-            log.append(d)
-            for _ in range(n_steps):
-                if servo is not None:
-                    d.ctrl[0] = servo.update(exp.reference(d.time), d.qpos[0])
-                sim.step()
-                log.append(d)
+        with Simulation(model, keyframe="mid_stroke") as sim:
+            run_steps(sim, controls[:, None], log=log)
     except SimulationError as err:
         if log_path is not None:
             err.recording = str(log.save(log_path))
@@ -147,18 +159,22 @@ def run_experiment(exp: Experiment, ehv: EhvActuatorParams | None = None, rig: R
 
 def experiment_table(log: LoadedLog) -> dict[str, np.ndarray]:
     """The CSV columns (``CSV_COLUMNS``, SI) of a Part A log."""
+    block = actuator_block(log.model, ACTUATOR)
     act = log.act
     params = np.asarray(log.meta["ehv_params"])
-    flow_a, flow_b = valve_flows(act[:, STATE["spool_position"]], act[:, STATE["pressure_a"]],
-                                 act[:, STATE["pressure_b"]], params)
+
+    def state(name):
+        return block.hydraulic(act, name)
+
+    flow_a, flow_b = valve_flows(state("spool_position"), state("pressure_a"), state("pressure_b"), params)
     return {
         "t": log.time,
-        "current": act[:, STATE["coil_current"]],
-        "spool_position": act[:, STATE["spool_position"]],
+        "current": state("coil_current"),
+        "spool_position": state("spool_position"),
         "flow_a": flow_a,
         "flow_b": flow_b,
-        "pressure_a": act[:, STATE["pressure_a"]],
-        "pressure_b": act[:, STATE["pressure_b"]],
+        "pressure_a": state("pressure_a"),
+        "pressure_b": state("pressure_b"),
         "piston_position": log.qpos[:, 0],
         "piston_velocity": log.qvel[:, 0],
     }
