@@ -23,6 +23,7 @@ when no foreign ``mjcb_act_dyn`` is there.
 
 from __future__ import annotations
 
+import logging
 import threading
 import weakref
 from collections.abc import Mapping
@@ -115,9 +116,20 @@ def make_ehv_actuator(actuator: mujoco.MjsActuator, params: EhvActuatorParams | 
     actuator.userdata = pack_row(params, controller, timestep).tolist()
 
 
-# -- the process-wide callback, leased ----------------------------------------------------------
+# -- the process-wide callbacks ------------------------------------------------------------------
 _LOCK = threading.Lock()
 _LEASES = 0
+_LOG = logging.getLogger("ffstwin.mujoco")
+
+
+def _mujoco_warning(message: str) -> None:
+    """MuJoCo's warnings go to the ``ffstwin.mujoco`` logger, not into ./MUJOCO_LOG.TXT
+    (a Simulation turns the fatal ones into errors with time and actuator)."""
+    _LOG.warning("MuJoCo: %s", message)
+
+
+if mujoco.get_mju_user_warning() is None:
+    mujoco.set_mju_user_warning(_mujoco_warning)
 
 
 def _acquire() -> None:
