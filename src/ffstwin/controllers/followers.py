@@ -19,9 +19,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficients
 from ffstwin.validation import check_range
 
-__all__ = ["FollowerGeometry", "PositionFollower", "VelocityFollower", "DigitalServo", "NotchFilter"]
+__all__ = ["FollowerGeometry", "PositionFollower", "VelocityFollower", "DigitalServo", "LqrFollower", "Biquad",
+           "NotchFilter", "LowPass2"]
 
 
 @dataclass(frozen=True)
@@ -83,42 +85,32 @@ class VelocityFollower:
         return _sat(i, g.current_limit)
 
 
-class NotchFilter:
-    """Bilinear (prewarped) notch (s^2 + 2 zz w s + w^2)/(s^2 + 2 zp w s + w^2), direct form II."""
+class Biquad:
+    """A biquad (b0, b1, b2, a1, a2) in direct form II transposed (see ``controllers.filters``)."""
 
-    def __init__(self, frequency: float, dt: float, damping_zero: float = 0.02, damping_pole: float = 0.7):
-        c = frequency / math.tan(frequency * dt / 2)
-        w = frequency
-        a0 = c * c + 2 * damping_pole * w * c + w * w
-        self.b = ((c * c + 2 * damping_zero * w * c + w * w) / a0, 2 * (w * w - c * c) / a0,
-                  (c * c - 2 * damping_zero * w * c + w * w) / a0)
-        self.a = (2 * (w * w - c * c) / a0, (c * c - 2 * damping_pole * w * c + w * w) / a0)
+    def __init__(self, coefficients: tuple[float, float, float, float, float]):
+        self.b0, self.b1, self.b2, self.a1, self.a2 = (float(c) for c in coefficients)
         self.z1 = self.z2 = 0.0
 
     def __call__(self, x: float) -> float:
-        y = self.b[0] * x + self.z1
-        self.z1 = self.b[1] * x - self.a[0] * y + self.z2
-        self.z2 = self.b[2] * x - self.a[1] * y
+        y = self.b0 * x + self.z1
+        self.z1 = self.b1 * x - self.a1 * y + self.z2
+        self.z2 = self.b2 * x - self.a2 * y
         return y
 
-    def reset(self, value: float = 0.0) -> None:
-        # steady state for a constant input: DC gain 1
-        self.z1 = value * (1 - self.b[0])
-        self.z2 = value * (self.b[2] - self.a[1])
+
+class NotchFilter(Biquad):
+    """Bilinear (prewarped) notch (s^2 + 2 zz w s + w^2)/(s^2 + 2 zp w s + w^2) [rad/s, s]."""
+
+    def __init__(self, frequency: float, dt: float, damping_zero: float = 0.02, damping_pole: float = 0.7):
+        super().__init__(notch_coefficients(frequency, dt, damping_zero, damping_pole))
 
 
-class LowPass2:
-    """2nd-order low-pass (bilinear, prewarped), unit DC gain."""
+class LowPass2(Biquad):
+    """2nd-order low-pass (bilinear, prewarped), unit DC gain [rad/s, s]."""
 
     def __init__(self, frequency: float, dt: float, damping: float = 0.7):
-        c = frequency / math.tan(frequency * dt / 2)
-        w = frequency
-        a0 = c * c + 2 * damping * w * c + w * w
-        self.b = (w * w / a0, 2 * w * w / a0, w * w / a0)
-        self.a = (2 * (w * w - c * c) / a0, (c * c - 2 * damping * w * c + w * w) / a0)
-        self.z1 = self.z2 = 0.0
-
-    __call__ = NotchFilter.__call__
+        super().__init__(lowpass2_coefficients(frequency, dt, damping))
 
 
 class DigitalServo(VelocityFollower):
@@ -215,5 +207,8 @@ class LqrFollower(VelocityFollower):
         p_ref = -loadcell_torque / (g.piston_per_angle * self.area)
         e = (piston - al * xb_ref, p - p_ref, qi - self.area * al * vb_ref, dqi - self.area * al * rb * acceleration,
              rb * theta - xb_ref, rb * dtheta - vb_ref)
-        i = g.piston_per_angle * rate / self.flow_gain - float(self.gain @ e)
+        feedback = 0.0
+        for k_j, e_j in zip(self.gain, e):  # left to right, as the native loop sums
+            feedback = feedback + float(k_j) * e_j
+        i = g.piston_per_angle * rate / self.flow_gain - feedback
         return _sat(i, g.current_limit)

@@ -66,6 +66,7 @@ _TEMPLATE = '''\
 import numpy as np
 from numba import carray, cfunc, njit, types
 
+from ffstwin.controllers.column_loop import column_sample
 from ffstwin.controllers.jack_servo import servo_sample
 from ffstwin.controllers.pid import pid_sample
 from ffstwin.sim._native import address_of, as_voidptr
@@ -87,7 +88,7 @@ def exact_rate(old, new, dt):
 
 
 @njit(cache=True)
-def actuator_step(row, act, act_dot, command, length, velocity, dt, now):
+def actuator_step(row, act, act_dot, actuator_id, command, lengths, velocities, dt, now, qpos, qvel):
     """Controller + model of one actuator over one step: writes act_dot only."""
     n = int(row[N_CONTROLLER_STATE])
     status = n
@@ -102,12 +103,20 @@ def actuator_step(row, act, act_dot, command, length, velocity, dt, now):
     if controller != CONTROLLER_NONE and row[TIMESTEP] != dt:
         code = STATUS_TIMESTEP
     valve = command
+    length = lengths[actuator_id]
+    velocity = velocities[actuator_id]
     cparams = row[CONTROLLER_OFFSET:CONTROLLER_OFFSET + CONTROLLER_PARAM_SIZE]
     hyd = act[n + STATUS_COUNT:]
     if controller == CONTROLLER_JACK_SERVO:
         valve = servo_sample(cparams, act_dot[:n], command, length, hyd[PRESSURE_A] - hyd[PRESSURE_B])
     elif controller == CONTROLLER_PID:
         valve = pid_sample(cparams, act_dot[:n], command, length)
+    elif controller == CONTROLLER_COLUMN:
+        # the force the cylinder applied over the last step: A (p_A - p_B) of the present state
+        # (MuJoCo has zeroed actuator_force by now); its implicit damping bias cancels
+        dp = hyd[PRESSURE_A] - hyd[PRESSURE_B]
+        valve = column_sample(cparams, act_dot[:n], command, length, velocity, dp, hyd[SPOOL_POSITION],
+                              hyd[SPOOL_VELOCITY], qpos, qvel, lengths, velocities, row[PISTON_AREA_SLOT] * dp, dt)
     if code == 0:
         code = advance_actuator(hyd, act_dot[n + STATUS_COUNT:], valve, length, velocity,
                                 row[MODEL_OFFSET:MODEL_OFFSET + MODEL_PARAM_SIZE], dt)
@@ -153,13 +162,17 @@ def act_dyn(m, d, actuator_id):
                     (nu,), np.float64)
     velocity = carray(as_voidptr(carray(as_voidptr(dp + DATA_ACTUATOR_VELOCITY), (1,), np.int64)[0]),
                       (nu,), np.float64)
+    nq = carray(as_voidptr(mp + MODEL_NQ), (1,), np.int64)[0]
+    nv = carray(as_voidptr(mp + MODEL_NV), (1,), np.int64)[0]
+    qpos = carray(as_voidptr(carray(as_voidptr(dp + DATA_QPOS), (1,), np.int64)[0]), (nq,), np.float64)
+    qvel = carray(as_voidptr(carray(as_voidptr(dp + DATA_QVEL), (1,), np.int64)[0]), (nv,), np.float64)
     now = carray(as_voidptr(dp + DATA_TIME), (1,), np.float64)[0]
-    actuator_step(row, act, act_dot, ctrl[actuator_id], length[actuator_id], velocity[actuator_id], dt, now)
+    actuator_step(row, act, act_dot, actuator_id, ctrl[actuator_id], length, velocity, dt, now, qpos, qvel)
     return 0.0
 '''
 
 # Files whose source the compiled callback embeds: a change to any of them is a new module.
-_SOURCES = ("controllers/jack_servo.py", "controllers/pid.py", "sim/hydraulics/kernel.py",
+_SOURCES = ("controllers/jack_servo.py", "controllers/pid.py", "controllers/column_loop.py", "sim/hydraulics/kernel.py",
             "sim/hydraulics/params.py", "sim/actuators/layout.py", "sim/_native.py", "sim/struct_offsets.py")
 STATUS_TIMESTEP = 6  # see ffstwin.sim.hydraulics.STATUS
 
@@ -167,7 +180,7 @@ _MODULE = None
 
 
 def _constants() -> dict[str, float | int]:
-    from ffstwin.sim.hydraulics import STATE
+    from ffstwin.sim.hydraulics import PARAM, STATE
 
     c: dict[str, float | int] = {name.upper().replace(".", "_"): value
                                  for name, value in struct_offsets.offsets().items()}
@@ -176,7 +189,8 @@ def _constants() -> dict[str, float | int]:
              MODEL=h["model"], CONTROLLER=h["controller"], N_CONTROLLER_STATE=h["n_controller_state"],
              TIMESTEP=h["timestep"], MODEL_EHV=layout.MODELS["ehv"],
              CONTROLLER_NONE=layout.CONTROLLERS["none"], CONTROLLER_JACK_SERVO=layout.CONTROLLERS["jack_servo"],
-             CONTROLLER_PID=layout.CONTROLLERS["pid"], MODEL_OFFSET=layout.MODEL_OFFSET,
+             CONTROLLER_PID=layout.CONTROLLERS["pid"], CONTROLLER_COLUMN=layout.CONTROLLERS["column"],
+             PISTON_AREA_SLOT=layout.MODEL_OFFSET + PARAM["piston_area"], SPOOL_POSITION=STATE["spool_position"], SPOOL_VELOCITY=STATE["spool_velocity"], MODEL_OFFSET=layout.MODEL_OFFSET,
              MODEL_PARAM_SIZE=layout.MODEL_PARAM_SIZE, CONTROLLER_OFFSET=layout.CONTROLLER_OFFSET,
              CONTROLLER_PARAM_SIZE=layout.CONTROLLER_PARAM_SIZE, ROW_SIZE=layout.ROW_SIZE,
              EHV_STATE_COUNT=layout.EHV_STATE_COUNT, STATUS_COUNT=layout.STATUS_COUNT, PRESSURE_A=STATE["pressure_a"],

@@ -22,17 +22,21 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from ffstwin.controllers.column_loop import COLUMN_STATE, ColumnLoop
 from ffstwin.controllers.feel import FeelParams, SecondOrderFeel
+from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficients
 from ffstwin.controllers.followers import (
-    DigitalServo, FollowerGeometry, LowPass2, LqrFollower, PositionFollower, VelocityFollower,
+    DigitalServo, FollowerGeometry, LqrFollower, PositionFollower, VelocityFollower,
 )
+from ffstwin.controllers.linear import ColumnLinearParams
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry, LinkageForce, build_column_spec
-from ffstwin.sim.coupling import make_ehv_actuator
+from ffstwin.sim.coupling import actuator_block, make_ehv_actuator
 from ffstwin.sim.hydraulics import (
     STATE, CylinderParams, EhvActuatorParams, HydraulicSupplyParams, ServoValveParams,
 )
-from ffstwin.sim.recording import StateLog
+from ffstwin.sim.recording import LoadedLog, StateLog
+from ffstwin.sim.runner import reference_times, run_steps
 from ffstwin.sim.simulation import Simulation
 
 __all__ = ["column_actuator_params", "ColumnConfig", "ColumnRecord", "ColumnSimulation", "SCHEMES", "INPUTS",
@@ -41,7 +45,6 @@ __all__ = ["column_actuator_params", "ColumnConfig", "ColumnRecord", "ColumnSimu
 SCHEMES = {"position": PositionFollower, "velocity": VelocityFollower, "digital": DigitalServo, "lqr": LqrFollower}
 INPUTS = ("trim-step", "pilot-step", "release")
 PSI = 6894.757
-CHECK_EVERY = 20  # physics steps between health checks (the hydraulic status records its own time)
 
 
 def column_actuator_params(timestep: float = 5e-4) -> EhvActuatorParams:
@@ -129,25 +132,71 @@ def reference_model_response(name: str, cfg: ColumnConfig, dt: float) -> tuple[n
     return t, out
 
 
-class ColumnSimulation:
-    """The elevator control-loading twin; a context manager owning the MuJoCo callbacks."""
+def loadcell_filter(cfg: ColumnConfig, follower, dt: float):
+    """The compensation biquad (b0, b1, b2, a1, a2) on the load-cell torque, or None.
 
-    def __init__(self, config: ColumnConfig | None = None):
+    The digital servo's own: a notch at the linkage resonance (compliant) or its low-pass
+    against the oil-column ring (rigid). The other followers: ``cfg.loadcell_lowpass_hz``,
+    by default 30 Hz for the rigid linkage and none for the compliant one.
+    """
+    if hasattr(follower, "configure_filter"):
+        if cfg.linkage == "compliant":
+            return notch_coefficients(cfg.geometry.linkage_frequency, dt, 0.02, 0.2)
+        return lowpass2_coefficients(follower.loadcell_lowpass, dt)
+    fc = cfg.loadcell_lowpass_hz if cfg.loadcell_lowpass_hz is not None else (30.0 if cfg.linkage == "rigid" else 0.0)
+    return lowpass2_coefficients(2 * math.pi * fc, dt) if fc > 0.0 else None
+
+
+class ColumnSimulation:
+    """The elevator control-loading twin; a context manager.
+
+    The load cell, feel model and follower run natively inside every MuJoCo step
+    (:mod:`ffstwin.controllers.column_loop`): the cylinder's ctrl is the trim torque [N m]
+    and the pilot motor's ctrl the pilot force [N]. With ``native_loop=False`` the
+    cylinder's ctrl is the valve current [A] (open-loop studies, the linkage chirp).
+    """
+
+    def __init__(self, config: ColumnConfig | None = None, native_loop: bool = True):
         self.config = cfg = config or ColumnConfig()
         self.spec = build_column_spec(cfg.geometry, cfg.linkage)
         self.params = column_actuator_params(cfg.geometry.timestep)
-        make_ehv_actuator(self.spec.actuator("cylinder"), self.params)
+        self.follower = SCHEMES[cfg.scheme](FollowerGeometry(cfg.geometry.gear_ratio, cfg.geometry.base_lever,
+                                                             self.params.valve.saturation_current))
+        # the addresses the loop reads are those of this spec once compiled
+        probe = self.spec.compile()
+        self._loadcell = LinkageForce(probe, cfg.geometry.piston_mass, cfg.geometry.loadcell_mass,
+                                      cfg.geometry.gear_ratio, cfg.geometry.base_lever)
+        self._column_qpos = int(probe.jnt_qposadr[probe.joint("column").id])
+        self._probe = probe
+        self.native_loop = native_loop
+        controller = self.loop(SecondOrderFeel(cfg.feel)) if native_loop else None
+        make_ehv_actuator(self.spec.actuator("cylinder"), self.params, controller=controller,
+                          timestep=cfg.geometry.timestep)
         self.model = self.spec.compile()
-        self.sim = Simulation(self.model, {"cylinder": self.params}, keyframe="neutral")
+        self.sim = Simulation(self.model, keyframe="neutral")
         m = self.model
         self._pilot = m.actuator("pilot").id
         self._cyl = m.actuator("cylinder").id
         self._col_q = m.jnt_qposadr[m.joint("column").id]
         self._col_v = m.jnt_dofadr[m.joint("column").id]
-        g = cfg.geometry
-        self.loadcell = LinkageForce(m, g.piston_mass, g.loadcell_mass, g.gear_ratio, g.base_lever)
-        self.follower = SCHEMES[cfg.scheme](FollowerGeometry(cfg.geometry.gear_ratio, cfg.geometry.base_lever,
-                                                             self.params.valve.saturation_current))
+        self.loadcell = LinkageForce(m, cfg.geometry.piston_mass, cfg.geometry.loadcell_mass,
+                                     cfg.geometry.gear_ratio, cfg.geometry.base_lever)
+
+    def loop(self, feel) -> ColumnLoop:
+        """The native loop's parameters with ``feel`` (a SecondOrderFeel or ForwardAftFeel)."""
+        cfg, lc = self.config, self._loadcell
+        valve = self.params.valve
+        m = self._probe
+        link = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "linkage_spring")
+        bias = tuple(float(b) for b in m.actuator_biasprm[link, :3]) if link >= 0 else (0.0, 0.0, 0.0)
+        return ColumnLoop(
+            feel=feel, follower=self.follower, loadcell="linkage" if link >= 0 else "rigid",
+            linkage_actuator=max(link, 0), linkage_bias=bias, column_dof=lc.dof, column_qpos=self._column_qpos,
+            piston_mass_gear=lc.piston_mass * lc.gear, loadcell_inertial=lc.inertial,
+            lever=cfg.geometry.gear_ratio * cfg.geometry.base_lever,
+            loadcell_filter=loadcell_filter(cfg, self.follower, cfg.geometry.timestep),
+            # the valve flow from the spool: q_i = C_i (I_sat / X_lim) x_v
+            flow_per_spool=valve.saturation_current / valve.spool_travel_limit * ColumnLinearParams().valve_flow_gain)
 
     def __enter__(self) -> ColumnSimulation:
         self.sim.__enter__()
@@ -164,75 +213,46 @@ class ColumnSimulation:
     def run_custom(self, pilot, trim, duration: float, feel=None, log: StateLog | None = None) -> ColumnRecord:
         """Run pilot force [N] and trim torque [N m] functions of time for ``duration`` [s].
 
-        Every physics step: the feel model (``feel``, default Eq 24/25; any object with
-        ``step(torque, dt)`` and a ``trim`` attribute, e.g. a ForwardAftFeel) at 2 kHz, the
-        follower, MuJoCo + EHV.
+        The inputs are sampled at the start of every physics step; the feel model (``feel``,
+        default Eq 24/25; or a :class:`ForwardAftFeel`) and the follower run natively.
 
         Raises:
             SimulationError: on a hydraulic/mechanical failure (``error.partial`` holds the record).
         """
+        if not self.native_loop:
+            raise FfstwinError("run_custom needs the native loop (ColumnSimulation(native_loop=True))")
         cfg = self.config
-        sim, d, m = self.sim, self.sim.data, self.model
+        sim, m = self.sim, self.model
+        self.sim.coupling.set_controller("cylinder", self.loop(SecondOrderFeel(cfg.feel) if feel is None else feel))
         sim.reset()
-        self.follower.reset()
-        filt = None
-        if hasattr(self.follower, "configure_filter"):
-            self.follower.configure_filter(m.opt.timestep, cfg.geometry.linkage_frequency if cfg.linkage == "compliant"
-                                           else None)
-            filt = self.follower.filter_loadcell
-        else:
-            fc = cfg.loadcell_lowpass_hz if cfg.loadcell_lowpass_hz is not None else (
-                30.0 if cfg.linkage == "rigid" else 0.0)
-            if fc > 0.0:
-                filt = LowPass2(2 * math.pi * fc, m.opt.timestep)
-        feel = SecondOrderFeel(cfg.feel) if feel is None else feel
-        inertia = feel.params.inertia if hasattr(feel, "params") else feel.forward_inertia
-        needs_state = getattr(self.follower, "needs_state", False)
-        # the valve flow from the spool: q_i = C_i (I_sat / X_lim) x_v
-        flow_per_spool = self.params.valve.saturation_current / self.params.valve.spool_travel_limit * 0.089309
         dt = m.opt.timestep
         n = int(round(duration / dt))
-        rows = np.zeros((n + 1, 8))
-        adr = int(sim.coupling.act_adr[0])
-        lever = cfg.geometry.gear_ratio * cfg.geometry.base_lever
-
-        def record(k):
-            rows[k] = (d.time, feel.angle, d.qpos[self._col_q], d.actuator_length[self._cyl],
-                       d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]],
-                       self.loadcell(d), d.ctrl[self._pilot], d.ctrl[self._cyl])
-            if log is not None:
-                log.append(d)
-
-        record(0)
-        k = 0
+        t = reference_times(n, dt)[:-1]
+        controls = np.array([[pilot(tk), trim(tk)] for tk in t], dtype=float).reshape(n, 2)
+        log = log if log is not None else StateLog(m, "", capacity=n + 1)
         try:
-            for k in range(1, n + 1):
-                t = d.time
-                d.ctrl[self._pilot] = pilot(t)
-                feel.trim = trim(t)
-                loadcell_torque = lever * self.loadcell(d)
-                if filt is not None:
-                    loadcell_torque = filt(loadcell_torque)
-                angle, rate, acc = feel.step(loadcell_torque, dt)
-                model_torque = inertia * acc
-                extra = {}
-                if needs_state:
-                    extra["state"] = (d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]],
-                                      flow_per_spool * d.act[adr + STATE["spool_position"]],
-                                      flow_per_spool * d.act[adr + STATE["spool_velocity"]],
-                                      d.qpos[self._col_q], d.qvel[self._col_v])
-                d.ctrl[self._cyl] = self.follower.current(angle, rate, acc, d.actuator_length[self._cyl],
-                                                          d.actuator_velocity[self._cyl], loadcell_torque,
-                                                          model_torque, dt, **extra)
-                mujoco.mj_step(m, d)
-                if k % CHECK_EVERY == 0:  # the kernel's status keeps the exact failure time
-                    sim.check()
-                record(k)
-            sim.check()
+            run_steps(sim, controls, actuators=[self._pilot, self._cyl], log=log)
         except SimulationError as err:
-            err.partial = ColumnRecord(*rows[:k].T)
+            err.partial = self.record(log)
             raise
-        return ColumnRecord(*rows.T)
+        return self.record(log)
+
+    def record(self, log: StateLog) -> ColumnRecord:
+        """The run's signals, derived from its state log (``ColumnRecord``, SI)."""
+        m = self.model
+        states = log.states
+        loaded = LoadedLog(model=m, model_xml="", states=states)
+        act, qpos, ctrl = loaded.act, loaded.qpos, loaded.ctrl
+        block = actuator_block(m, self._cyl)
+        joint = int(m.actuator_trnid[self._cyl, 0])
+        piston = m.actuator_gear[self._cyl, 0] * qpos[:, m.jnt_qposadr[joint]]
+        adr = block.controller_adr
+        return ColumnRecord(
+            t=loaded.time, model_angle=act[:, adr + COLUMN_STATE["feel_angle"]], column_position=qpos[:, self._col_q],
+            piston_position=piston,
+            pressure_difference=block.hydraulic(act, "pressure_a") - block.hydraulic(act, "pressure_b"),
+            loadcell_force=act[:, adr + COLUMN_STATE["loadcell_force"]], pilot_force=ctrl[:, self._pilot],
+            valve_current=act[:, adr + COLUMN_STATE["valve_command"]])
 
 
 def linkage_chirp_run(config: ColumnConfig | None = None, duration: float = 8.0, amplitude: float = 2e-3,
@@ -241,7 +261,7 @@ def linkage_chirp_run(config: ColumnConfig | None = None, duration: float = 8.0,
     from ffstwin.sim.identification import chirp_command
 
     cfg = config or ColumnConfig()
-    with ColumnSimulation(cfg) as cs:
+    with ColumnSimulation(cfg, native_loop=False) as cs:
         m, d, sim = cs.model, cs.sim.data, cs.sim
         sim.reset()
         dt = m.opt.timestep

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from ffstwin.controllers.column_loop import COLUMN_PARAM, COLUMN_STATE, ColumnLoop
 from ffstwin.controllers.jack_servo import SERVO_PARAM, SERVO_STATE, JackServoParams, servo_initial_state
 from ffstwin.controllers.pid import PidGains
 from ffstwin.errors import FfstwinError, SimulationError
@@ -55,6 +56,8 @@ def controller_kind(controller) -> str:
         return "jack_servo"
     if isinstance(controller, PidGains):
         return "pid"
+    if isinstance(controller, ColumnLoop):
+        return "column"
     raise CouplingError(f"unknown controller {controller!r}: use JackServoParams, PidGains or None")
 
 
@@ -64,8 +67,9 @@ def pack_row(params: EhvActuatorParams, controller=None, timestep: float = 0.0) 
     Args:
         params: the valve, supply and cylinder.
         controller: None (ctrl is the valve command), :class:`JackServoParams` (ctrl is the
-            jack extension command [m]) or :class:`PidGains` (ctrl is the piston position
-            reference [m]); run natively every physics step.
+            jack extension command [m]), :class:`PidGains` (ctrl is the piston position
+            reference [m]) or :class:`ColumnLoop` (ctrl is the trim torque [N m]); run
+            natively every physics step.
         timestep: the physics step [s] the controller is discretised for.
     """
     kind = controller_kind(controller)
@@ -326,6 +330,22 @@ class HydraulicCoupling:
             raise CouplingError(f"supply pressure must be finite and >= 0 Pa, got {p.tolist()}")
         self.model.actuator_user[self.actuator_ids, self._ps_col] = p
 
+    def set_controller(self, name: str, controller) -> None:
+        """Replace the parameters of ``name``'s controller by those of ``controller`` (same
+        kind: the activations are laid out for it), discretised for the model's timestep."""
+        k = self.names.index(name) if name in self.names else -1
+        if k < 0:
+            raise CouplingError(f"no EHV actuator named {name!r} in this binding")
+        kind = controller_kind(controller)
+        if kind != self.controllers[k]:
+            raise CouplingError(f"actuator {name!r} is laid out for a {self.controllers[k]} controller, "
+                                f"not a {kind} one (rebuild the model)")
+        row = controller.packed(self.model.opt.timestep)
+        i = self.actuator_ids[k]
+        start = layout.CONTROLLER_OFFSET
+        self.model.actuator_user[i, start:start + layout.CONTROLLER_PARAM_SIZE] = 0.0
+        self.model.actuator_user[i, start:start + row.size] = row
+
     def params_row(self, k: int) -> np.ndarray:
         """Packed hydraulic parameters of actuator ``k`` (kernel ``PARAM`` layout), a copy."""
         i = self.actuator_ids[k]
@@ -363,6 +383,12 @@ class HydraulicCoupling:
         for k, i in enumerate(self.actuator_ids):
             kind = self.controllers[k]
             if kind == "none":
+                continue
+            if kind == "column":  # the loop starts at rest; ctrl (the trim torque) is the host's
+                s = np.zeros(self.status_adr[k] - self.block_adr[k])
+                row = m.actuator_user[i, layout.CONTROLLER_OFFSET:]
+                s[COLUMN_STATE["last_column_rate"]] = d.qvel[int(row[COLUMN_PARAM["column_dof"]])]
+                d.act[self.block_adr[k]:self.status_adr[k]] = s
                 continue
             n = self.status_adr[k] - self.block_adr[k]
             row = m.actuator_user[i, layout.CONTROLLER_OFFSET:layout.CONTROLLER_OFFSET + layout.CONTROLLER_PARAM_SIZE]

@@ -16,9 +16,16 @@ from ffstwin.errors import SimulationError
 from ffstwin.sim.recording import StateLog
 from ffstwin.sim.simulation import Simulation
 
-__all__ = ["run_steps", "check_inputs", "CHECK_EVERY"]
+__all__ = ["run_steps", "check_inputs", "reference_times", "CHECK_EVERY"]
 
 CHECK_EVERY = 20  # physics steps between health checks
+
+
+def reference_times(n_steps: int, dt: float) -> np.ndarray:
+    """The times t_0 .. t_n MuJoCo reaches, accumulated step by step as ``mj_step`` does [s]."""
+    steps = np.full(n_steps + 1, dt)
+    steps[0] = 0.0
+    return np.add.accumulate(steps)
 
 
 def check_inputs(sim: Simulation, controls: np.ndarray, actuators, t0: float = 0.0) -> None:

@@ -19,9 +19,9 @@ from mujoco.introspect import ast_nodes, structs
 __all__ = ["MODEL_FIELDS", "DATA_FIELDS", "offsets", "verify", "LayoutError"]
 
 # (name in the struct, kind) the callback reads; "opt.timestep" is a nested field.
-MODEL_FIELDS = ("nu", "na", "nuser_actuator", "actuator_user", "actuator_actadr", "actuator_actnum",
-                "actuator_dyntype", "opt.timestep")
-DATA_FIELDS = ("time", "act", "act_dot", "ctrl", "actuator_length", "actuator_velocity")
+MODEL_FIELDS = ("nq", "nv", "nu", "na", "nuser_actuator", "actuator_user", "actuator_actadr",
+                "actuator_actnum", "actuator_dyntype", "opt.timestep")
+DATA_FIELDS = ("time", "qpos", "qvel", "act", "act_dot", "ctrl", "actuator_length", "actuator_velocity")
 
 _PRIMITIVE = {
     "mjtNum": 8, "double": 8, "mjtSize": 8, "int64_t": 8, "uint64_t": 8, "size_t": 8, "uintptr_t": 8,

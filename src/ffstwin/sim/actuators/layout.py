@@ -34,7 +34,7 @@ a failure is visible, with its time, in every saved state (rollouts included).
 
 **Input: ``mjData.ctrl``**: the valve command [A or V] without a controller, the
 controller's reference with one (jack extension [m] for the jack servo, piston position
-[m] for the PID servo).
+[m] for the PID servo, the trim torque [N m] for the control-loading loop).
 
 Controllers advance in ``mj_step`` only: their states are activations, integrated by
 MuJoCo from the ``act_dot`` the callback writes; ``mj_forward`` leaves them unchanged.
@@ -53,10 +53,10 @@ HEADER = {name: i for i, name in enumerate(
     ("magic", "version", "model", "controller", "n_controller_state", "timestep"))}
 
 MODELS = {"ehv": 1}
-CONTROLLERS = {"none": 0, "jack_servo": 1, "pid": 2}
+CONTROLLERS = {"none": 0, "jack_servo": 1, "pid": 2, "column": 3}
 
 MODEL_PARAM_SIZE = 32
-CONTROLLER_PARAM_SIZE = 24
+CONTROLLER_PARAM_SIZE = 64
 MODEL_OFFSET = len(HEADER)
 CONTROLLER_OFFSET = MODEL_OFFSET + MODEL_PARAM_SIZE
 ROW_SIZE = CONTROLLER_OFFSET + CONTROLLER_PARAM_SIZE
@@ -67,10 +67,11 @@ STATUS_COUNT = 2  # status code, failure time
 
 def controller_state_count(controller: str) -> int:
     """Activations a controller kind keeps ahead of the status slot."""
+    from ffstwin.controllers.column_loop import COLUMN_STATE
     from ffstwin.controllers.jack_servo import SERVO_STATE
     from ffstwin.controllers.pid import PID_STATE
 
-    return {"none": 0, "jack_servo": len(SERVO_STATE), "pid": len(PID_STATE)}[controller]
+    return {"none": 0, "jack_servo": len(SERVO_STATE), "pid": len(PID_STATE), "column": len(COLUMN_STATE)}[controller]
 
 
 def block_size(controller: str, model: str = "ehv") -> int:

@@ -24,7 +24,7 @@ from ffstwin.sim.coupling import actuator_block, make_ehv_actuator
 from ffstwin.sim.hydraulics import EhvActuatorParams, valve_flows
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.response_metrics import sine_fit, step_metrics, time_to_peak
-from ffstwin.sim.runner import run_steps
+from ffstwin.sim.runner import reference_times, run_steps
 from ffstwin.sim.simulation import Simulation
 
 __all__ = ["Experiment", "EXPERIMENTS", "CSV_COLUMNS", "build_rig_model", "run_experiment",
@@ -112,13 +112,6 @@ def build_rig_model(rig: RigParams | None = None, ehv: EhvActuatorParams | None 
     spec = build_rig_spec(rig)
     make_ehv_actuator(spec.actuator(ACTUATOR), ehv, controller=servo, timestep=spec.option.timestep)
     return spec, spec.compile()
-
-
-def reference_times(n_steps: int, dt: float) -> np.ndarray:
-    """The times t_0 .. t_n MuJoCo reaches, accumulated step by step as ``mj_step`` does [s]."""
-    steps = np.full(n_steps + 1, dt)
-    steps[0] = 0.0
-    return np.add.accumulate(steps)
 
 
 def run_experiment(exp: Experiment, ehv: EhvActuatorParams | None = None, rig: RigParams | None = None,
