@@ -1,74 +1,80 @@
-"""Benchmark: the control-loading column twin (EHV + compliant linkage) vs the same MJCF with a
-built-in position actuator, physics only, in one run; plus the full loop (feel model and
-follower in Python every 0.5 ms step).
+"""Benchmark: the control-loading column twin (EHV, compliant linkage, native load cell, feel
+model and follower) vs the same MJCF with a built-in position actuator: physics only,
+interleaved A/B, median of the pairs; the full Part 60 release run; the time from launching
+``ffstwin column`` to its first physics step.
 
-    python bench/bench_column.py [--json out/bench/column.json] [--seconds 20]
+    python bench/bench_column.py [--json out/bench/column.json] [--seconds 5] [--pairs 5]
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import time
 from pathlib import Path
 
 import mujoco
-
-from report import machine, print_rows, write_json
+from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 
 from ffstwin.mjcf.column import build_column_spec
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 from ffstwin.sim.simulation import Simulation
 
 
-def _time(sim: Simulation, actuator: int, amplitude: float, n: int) -> float:
-    sim.reset()
-    d = sim.data
-    start = time.perf_counter()
-    for k in range(n // 10):
-        d.ctrl[actuator] = amplitude * math.sin(2 * math.pi * 1.0 * k * 10 * sim.model.opt.timestep)
-        mujoco.mj_step(sim.model, d, 10)
-    sim.check()
-    return (time.perf_counter() - start) / n
+def _stepper(sim: Simulation, actuator: int, amplitude: float, seconds: float):
+    n = int(round(seconds / sim.model.opt.timestep)) // 10
+
+    def run() -> float:
+        sim.reset()
+        d = sim.data
+        start = time.perf_counter()
+        for k in range(n):
+            d.ctrl[actuator] = amplitude * math.sin(2 * math.pi * 1.0 * k * 10 * sim.model.opt.timestep)
+            mujoco.mj_step(sim.model, d, 10)
+        elapsed = time.perf_counter() - start
+        sim.check()
+        return elapsed / (n * 10)
+
+    return run
 
 
-def run(seconds: float = 20.0, repeats: int = 3) -> dict:
+def run(seconds: float = 5.0, pairs: int = 5) -> dict:
     spec = build_column_spec()
     spec.actuator("cylinder").set_to_position(kp=2e5, kv=2e3)
     builtin = spec.compile()
     dt = builtin.opt.timestep
-    n = int(round(seconds / dt))
-    with Simulation(builtin, keyframe="neutral") as sim:
-        a = builtin.actuator("cylinder").id
-        _time(sim, a, 0.005, n // 10)
-        t_builtin = min(_time(sim, a, 0.005, n) for _ in range(repeats))
-    with ColumnSimulation(ColumnConfig()) as cs:
-        a = cs.model.actuator("cylinder").id
-        _time(cs.sim, a, 0.002, n // 10)
-        t_ehv = min(_time(cs.sim, a, 0.002, n) for _ in range(repeats))
+    with Simulation(builtin, keyframe="neutral") as sim, ColumnSimulation(ColumnConfig()) as cs:
+        # the twin's cylinder ctrl is the trim torque [N m]: a 1 Hz trim sine drives the loop
+        physics = interleave({"builtin_position": _stepper(sim, builtin.actuator("cylinder").id, 0.005, seconds),
+                              "ehv_native_loop": _stepper(cs.sim, cs.model.actuator("cylinder").id, 60.0, seconds)},
+                             pairs)
         cs.run("release")
-        full = math.inf
-        for _ in range(repeats):  # best of, like the physics rows
+        walls = []
+        for _ in range(pairs):
             start = time.perf_counter()
             cs.run("release")
-            full = min(full, time.perf_counter() - start)
-    return {"model": "elevator_column", "timestep_s": dt, "machine": machine(),
-            "rows": {"builtin_position": {"us_per_step": t_builtin * 1e6, "real_time_factor": dt / t_builtin},
-                     "ehv": {"us_per_step": t_ehv * 1e6, "real_time_factor": dt / t_ehv}},
-            "ehv_overhead_us_per_step": (t_ehv - t_builtin) * 1e6,
-            "full_loop_release": {"sim_seconds": 3.0, "wall_s": full, "real_time_factor": 3.0 / full}}
+            walls.append(time.perf_counter() - start)
+    first = first_step_seconds(ffstwin_command("column", "--out", "{tmp}"))
+    return {"model": "elevator_column", "timestep_s": dt, "physics": physics, "machine": machine(),
+            "full_loop_release": {"sim_seconds": 3.0, "wall_s": statistics.median(walls),
+                                  "real_time_factor": 3.0 / statistics.median(walls)},
+            "time_to_first_step": first}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--json", type=Path)
-    ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--pairs", type=int, default=5)
     a = ap.parse_args()
-    r = run(a.seconds)
+    r = run(a.seconds, a.pairs)
     print(f"elevator column, physics step {r['timestep_s'] * 1e3:.2f} ms")
-    print_rows(r["rows"])
-    print(f"EHV overhead {r['ehv_overhead_us_per_step']:.2f} us/step; full loop (feel + follower in Python at 2 kHz): "
+    print_rows(r["physics"], r["timestep_s"])
+    print(f"full loop, release (load cell, feel model, follower natively at 2 kHz, every step logged): "
           f"{r['full_loop_release']['real_time_factor']:.1f}x real time")
+    f = r["time_to_first_step"]
+    print(f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s (run {f['total_s']:.2f} s)")
     write_json(a.json, r)
 
 

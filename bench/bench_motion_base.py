@@ -1,90 +1,90 @@
-"""Benchmark: six-jack hydraulic motion base (EHV callback + native jack servos) vs the same
-MJCF with MuJoCo's built-in position actuators, in one run; plus the full closed loop
-(motion control in Python at 500 Hz, everything recorded).
+"""Benchmark: six-jack hydraulic motion base (EHV jacks, native jack servos) vs the same MJCF
+with MuJoCo's built-in position actuators: physics only, interleaved A/B, median of the
+pairs; the full closed loop (native motion control at 500 Hz, every tick logged, record
+derived); ``ffstwin motion --profile sine-heave --frequency 1`` end to end and its time to
+first physics step.
 
-    python bench/bench_motion_base.py [--json out/bench/motion_base.json] [--seconds 10]
+    python bench/bench_motion_base.py [--json out/bench/motion_base.json] [--seconds 5] [--pairs 5]
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import time
 from pathlib import Path
 
 import mujoco
-
-from report import machine, print_rows, write_json
+from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 
 from ffstwin.mjcf.stewart import build_stewart_spec
 from ffstwin.sim.motion_run import MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.simulation import Simulation
 
-
-def _best(fn, repeats):
-    best = math.inf
-    for _ in range(repeats):
-        best = min(best, fn())
-    return best
+CHUNK = 4  # a new command every 2 ms, as the motion control sends them
 
 
-def run(sim_seconds: float = 10.0, repeats: int = 3) -> dict:
+def _stepper(sim_seconds, reset, model, data, actuators, check):
+    dt = model.opt.timestep
+    n = int(round(sim_seconds / dt)) // CHUNK
+
+    def run() -> float:
+        reset()
+        start = time.perf_counter()
+        for k in range(n):
+            data.ctrl[actuators] = 0.02 * math.sin(2 * math.pi * 0.5 * k * CHUNK * dt)
+            mujoco.mj_step(model, data, CHUNK)
+        elapsed = time.perf_counter() - start
+        check()
+        return elapsed / (n * CHUNK)
+
+    return run
+
+
+def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
     builtin = build_stewart_spec(actuator="position").compile()
     dt = builtin.opt.timestep
-    n = int(round(sim_seconds / dt))
-    chunk = 4  # a new command every 2 ms, as the motion control does
-    with Simulation(builtin, keyframe="neutral") as sim:
-        d = sim.data
-
-        def step_builtin():
-            sim.reset()
-            start = time.perf_counter()
-            for k in range(n // chunk):
-                d.ctrl[:] = 0.02 * math.sin(2 * math.pi * 0.5 * k * chunk * dt)
-                mujoco.mj_step(builtin, d, chunk)
-            sim.check()
-            return (time.perf_counter() - start) / n
-
-        step_builtin()
-        builtin_step = _best(step_builtin, repeats)
-    with MotionBaseSimulation() as mb:
-        m, d = mb.model, mb.data
+    with Simulation(builtin, keyframe="neutral") as sim, MotionBaseSimulation() as mb:
         jacks = mb.sim.coupling.actuator_ids
-
-        def step_ehv():
-            mb.start("neutral")
+        physics = interleave({
+            "builtin_position": _stepper(sim_seconds, sim.reset, builtin, sim.data, slice(None), sim.check),
+            "ehv_jacks_native_servo": _stepper(sim_seconds, lambda: mb.start("neutral"), mb.model, mb.data, jacks,
+                                               mb.sim.check)}, pairs)
+        profile = MotionProfile("bench", 10.0, sine_cue("heave", 0.05, 0.5), events=((0.0, "fade_in"),))
+        mb.run(profile)
+        walls = []
+        for _ in range(pairs):
             start = time.perf_counter()
-            for k in range(n // chunk):
-                d.ctrl[jacks] = 0.02 * math.sin(2 * math.pi * 0.5 * k * chunk * dt)
-                mujoco.mj_step(m, d, chunk)
-            mb.sim.check()
-            return (time.perf_counter() - start) / n
+            mb.run(profile)
+            walls.append(time.perf_counter() - start)
+    cli = first_step_seconds(ffstwin_command("motion", "--profile", "sine-heave", "--frequency", "1",
+                                             "--out", "{tmp}"))
+    from ffstwin.sim.scenarios.motion_profiles import make_profile
 
-        step_ehv()
-        ehv_step = _best(step_ehv, repeats)
-        profile = MotionProfile("bench", sim_seconds, sine_cue("heave", 0.05, 0.5), events=((0.0, "fade_in"),))
-        mb.run(profile)
-        start = time.perf_counter()
-        mb.run(profile)
-        closed = time.perf_counter() - start
-    rows = {name: {"us_per_step": s * 1e6, "steps_per_s": 1 / s, "real_time_factor": dt / s}
-            for name, s in (("builtin_position", builtin_step), ("ehv_jacks_native_servo", ehv_step))}
-    return {"model": "motion_base", "timestep_s": dt, "sim_seconds": sim_seconds, "rows": rows,
-            "ehv_cost_ratio": ehv_step / builtin_step,
-            "closed_loop": {"wall_s": closed, "real_time_factor": sim_seconds / closed},
+    cli_seconds = make_profile("sine-heave", None, 1.0).duration
+    return {"model": "motion_base", "timestep_s": dt, "sim_seconds": sim_seconds, "physics": physics,
+            "closed_loop": {"sim_seconds": profile.duration, "wall_s": statistics.median(walls),
+                            "real_time_factor": profile.duration / statistics.median(walls)},
+            "cli_sine_heave_1hz": {**cli, "sim_seconds": cli_seconds,
+                                   "end_to_end_real_time_factor": cli_seconds / cli["total_s"]},
             "machine": machine()}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--json", type=Path)
-    ap.add_argument("--seconds", type=float, default=10.0)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--pairs", type=int, default=5)
     a = ap.parse_args()
-    r = run(a.seconds, a.repeats)
+    r = run(a.seconds, a.pairs)
     print(f"motion base, physics step {r['timestep_s'] * 1e3:.2f} ms")
-    print_rows(r["rows"])
-    print(f"full closed loop (motion control at 500 Hz, recorded): {r['closed_loop']['real_time_factor']:.1f}x real time")
+    print_rows(r["physics"], r["timestep_s"])
+    print(f"full closed loop (native motion control at 500 Hz, every tick logged): "
+          f"{r['closed_loop']['real_time_factor']:.1f}x real time")
+    c = r["cli_sine_heave_1hz"]
+    print(f"`{c['command']}`: first physics step after {c['first_step_s']:.3f} s, {c['sim_seconds']:g} s simulated in "
+          f"{c['total_s']:.2f} s end to end ({c['end_to_end_real_time_factor']:.1f}x real time)")
     write_json(a.json, r)
 
 

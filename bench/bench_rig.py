@@ -1,91 +1,83 @@
-"""Benchmark: Part A rig with the EHV callback vs the same MJCF with MuJoCo's position actuator.
+"""Benchmark: Part A rig with the EHV actuator vs the same MJCF with MuJoCo's position actuator.
 
-Both models are stepped in one process, one after the other, with a 2 Hz command updated
-every 10 ms, best of several repeats. Prints a table and writes JSON.
+Physics only, interleaved A/B, median of the pairs (a 2 Hz command updated every 10 ms);
+then the Part A closed loop (native PID at 10 kHz, every step logged) and the time from
+launching ``ffstwin part-a`` to its first physics step (warm caches).
 
-    python bench/bench_rig.py [--json out/bench/rig.json] [--seconds 20] [--repeats 5]
+    python bench/bench_rig.py [--json out/bench/rig.json] [--seconds 5] [--pairs 5]
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import time
 from pathlib import Path
 
 import mujoco
+from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 
-from report import machine, print_rows, write_json
-
-from ffstwin.mjcf.rig import ACTUATOR, build_rig_spec
+from ffstwin.mjcf.rig import build_rig_spec
 from ffstwin.sim import Simulation
 from ffstwin.sim.hydraulics import EhvActuatorParams
 from ffstwin.sim.scenarios.part_a import EXPERIMENTS, build_rig_model, run_experiment
 
 
-def _time_stepping(sim: Simulation, amplitude: float, sim_seconds: float, repeats: int) -> float:
-    """Best wall time per physics step [s]."""
+def _stepper(sim: Simulation, amplitude: float, sim_seconds: float):
     m, d = sim.model, sim.data
     chunk = max(1, int(round(0.01 / m.opt.timestep)))
     n_chunks = int(round(sim_seconds / (chunk * m.opt.timestep)))
-    best = math.inf
-    for _ in range(repeats):
+
+    def run() -> float:
         sim.reset()
         start = time.perf_counter()
         for k in range(n_chunks):
             d.ctrl[0] = amplitude * math.sin(2 * math.pi * 2.0 * k * chunk * m.opt.timestep)
             mujoco.mj_step(m, d, chunk)
-        best = min(best, (time.perf_counter() - start) / (n_chunks * chunk))
+        elapsed = time.perf_counter() - start
         sim.check()
-    return best
+        return elapsed / (n_chunks * chunk)
+
+    return run
 
 
-def run(sim_seconds: float = 20.0, repeats: int = 5) -> dict:
+def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
     _, ehv_model = build_rig_model()
     builtin_model = build_rig_spec(actuator="position").compile()
     dt = ehv_model.opt.timestep
-    results = {}
-    with Simulation(builtin_model, keyframe="mid_stroke") as sim:
-        _time_stepping(sim, 0.005, 0.5, 1)  # warm-up
-        results["builtin_position"] = _time_stepping(sim, 0.005, sim_seconds, repeats)
-    with Simulation(ehv_model, {ACTUATOR: EhvActuatorParams()}, keyframe="mid_stroke") as sim:
-        _time_stepping(sim, 0.02, 0.5, 1)  # warm-up (and numba cache load)
-        results["ehv_callback"] = _time_stepping(sim, 0.02, sim_seconds, repeats)
-    # The closed-loop servo run of the Part A reproduction (Python PID at 10 kHz, logging every step).
+    with Simulation(builtin_model, keyframe="mid_stroke") as b, Simulation(ehv_model, keyframe="mid_stroke") as e:
+        physics = interleave({"builtin_position": _stepper(b, 0.005, sim_seconds),
+                              "ehv": _stepper(e, 0.02, sim_seconds)}, pairs)
     exp = EXPERIMENTS["sine_pid"]
     run_experiment(exp)
-    start = time.perf_counter()
-    run_experiment(exp)
-    closed_loop = time.perf_counter() - start
-    rows = {}
-    for name, per_step in results.items():
-        rows[name] = {"us_per_step": per_step * 1e6, "steps_per_s": 1.0 / per_step,
-                      "real_time_factor": dt / per_step}
-    overhead = (results["ehv_callback"] - results["builtin_position"]) * 1e6
-    return {
-        "model": "part_a_rig", "timestep_s": dt, "substeps": EhvActuatorParams().substeps,
-        "sim_seconds": sim_seconds, "repeats": repeats, "rows": rows,
-        "ehv_overhead_us_per_step": overhead,
-        "ehv_cost_ratio": results["ehv_callback"] / results["builtin_position"],
-        "closed_loop_sine_pid": {"sim_seconds": exp.duration, "wall_s": closed_loop,
-                                 "real_time_factor": exp.duration / closed_loop},
-        "machine": machine(),
-    }
+    walls = []
+    for _ in range(pairs):
+        start = time.perf_counter()
+        run_experiment(exp)
+        walls.append(time.perf_counter() - start)
+    first = first_step_seconds(ffstwin_command("part-a", "--experiments", "step_10mA", "--out", "{tmp}"))
+    return {"model": "part_a_rig", "timestep_s": dt, "substeps": EhvActuatorParams().substeps,
+            "sim_seconds": sim_seconds, "physics": physics,
+            "closed_loop_sine_pid": {"sim_seconds": exp.duration, "wall_s": statistics.median(walls),
+                                     "real_time_factor": exp.duration / statistics.median(walls),
+                                     "what": "native PID at 10 kHz, every step logged (model build included)"},
+            "time_to_first_step": first, "machine": machine()}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--json", type=Path)
-    ap.add_argument("--seconds", type=float, default=20.0)
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--pairs", type=int, default=5)
     a = ap.parse_args()
-    r = run(a.seconds, a.repeats)
+    r = run(a.seconds, a.pairs)
     print(f"Part A rig, physics step {r['timestep_s'] * 1e3:.2f} ms, {r['substeps']} hydraulic sub-steps")
-    print_rows(r["rows"])
-    print(f"EHV coupling overhead: {r['ehv_overhead_us_per_step']:.3f} us/step "
-          f"(cost ratio {r['ehv_cost_ratio']:.2f}x the built-in actuator)")
+    print_rows(r["physics"], r["timestep_s"])
     c = r["closed_loop_sine_pid"]
-    print(f"closed-loop sine_pid (Python PID at 10 kHz, every step logged): {c['real_time_factor']:.1f}x real time")
+    print(f"closed loop sine_pid ({c['what']}): {c['real_time_factor']:.1f}x real time")
+    f = r["time_to_first_step"]
+    print(f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s (run {f['total_s']:.2f} s)")
     write_json(a.json, r)
 
 

@@ -1,29 +1,95 @@
-"""Shared output of the benchmarks: the result table, the machine facts and the JSON file."""
+"""Shared machinery of the benchmarks: interleaved A/B timing, time to first step, output.
+
+Variants are timed interleaved (A, B, A, B, ... in one process) and reported as medians
+with the spread of the per-pair ratios, so a ratio that does not reproduce shows as a wide
+spread instead of hiding in a best-of.
+"""
 
 from __future__ import annotations
 
 import json
+import os
 import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-__all__ = ["machine", "print_rows", "write_json"]
+__all__ = ["machine", "interleave", "first_step_seconds", "ffstwin_command", "print_rows", "write_json"]
 
 
 def machine() -> dict:
     return {"python": platform.python_version(), "mujoco": mujoco.__version__, "numpy": np.__version__,
-            "processor": platform.processor() or platform.machine()}
+            "processor": platform.processor() or platform.machine(), "cpus": os.cpu_count()}
 
 
-def print_rows(rows: dict[str, dict]) -> None:
-    """One line per variant: us/step, steps/s, real-time factor."""
+def interleave(variants: dict[str, Callable[[], float]], pairs: int = 5) -> dict:
+    """Run each variant once per round, ``pairs`` rounds, after one warm-up round.
+
+    Each callable returns seconds per physics step. Returns per variant the median and all
+    samples, and for the second variant against the first the per-round cost ratios.
+    """
+    for fn in variants.values():
+        fn()  # warm-up: caches, page faults
+    samples: dict[str, list[float]] = {name: [] for name in variants}
+    for _ in range(pairs):
+        for name, fn in variants.items():
+            samples[name].append(fn())
+    names = list(variants)
+    out = {"pairs": pairs, "variants": {}}
+    for name in names:
+        med = statistics.median(samples[name])
+        out["variants"][name] = {"us_per_step": med * 1e6, "samples_us": [s * 1e6 for s in samples[name]]}
+    if len(names) >= 2:
+        ratios = [b / a for a, b in zip(samples[names[0]], samples[names[1]])]
+        out["ratio"] = {"of": f"{names[1]} / {names[0]}", "median": statistics.median(ratios),
+                        "min": min(ratios), "max": max(ratios)}
+    return out
+
+
+def first_step_seconds(argv: list[str], repeats: int = 3) -> dict:
+    """Seconds from launching ``argv`` to its first physics step (median of ``repeats``),
+    and its total wall time; the run's caches are warm after the first launch."""
+    from ffstwin.sim.simulation import FIRST_STEP_ENV
+
+    firsts, totals = [], []
+    for k in range(repeats + 1):
+        with tempfile.TemporaryDirectory(prefix="ffstwin-bench-") as folder:
+            mark = Path(folder) / "first_step"
+            env = dict(os.environ, **{FIRST_STEP_ENV: str(mark)})
+            args = [a.replace("{tmp}", folder) for a in argv]
+            start = time.time()
+            subprocess.run(args, env=env, check=True, stdout=subprocess.DEVNULL)
+            total = time.time() - start
+            if k:  # the first launch fills the caches
+                firsts.append(float(mark.read_text()) - start)
+                totals.append(total)
+    return {"command": " ".join(argv), "first_step_s": statistics.median(firsts), "samples_s": firsts,
+            "total_s": statistics.median(totals)}
+
+
+def ffstwin_command(*args: str) -> list[str]:
+    """The installed ``ffstwin`` command (beside this interpreter) with ``args``."""
+    return [str(Path(sys.executable).with_name("ffstwin")), *args]
+
+
+def print_rows(result: dict, dt: float) -> None:
+    """One line per variant: median us/step, steps/s, real-time factor; then the ratio."""
+    rows = result["variants"]
     width = max(len(n) for n in rows) + 2
-    print(f"{'variant':{width}s} {'us/step':>9s} {'steps/s':>10s} {'x real time':>12s}")
+    print(f"{'variant':{width}s} {'us/step':>9s} {'steps/s':>10s} {'x real time':>12s}   (median of {result['pairs']})")
     for name, row in rows.items():
-        print(f"{name:{width}s} {row['us_per_step']:9.3f} {1e6 / row['us_per_step']:10.0f} "
-              f"{row['real_time_factor']:12.1f}")
+        us = row["us_per_step"]
+        print(f"{name:{width}s} {us:9.3f} {1e6 / us:10.0f} {dt / (us * 1e-6):12.1f}")
+    if "ratio" in result:
+        r = result["ratio"]
+        print(f"cost ratio {r['of']}: median {r['median']:.3f} (pairs {r['min']:.3f}..{r['max']:.3f})")
 
 
 def write_json(path: Path | None, result: dict) -> None:

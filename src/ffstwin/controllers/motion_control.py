@@ -25,11 +25,13 @@ import numpy as np
 
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
-from ffstwin.controllers.motion_kernels import cushion, leg_extensions, limit_legs
+from ffstwin.controllers.motion_kernels import (
+    EVENT_CODES, MC_PARAM, MC_STATE, MODE_CODES, cushion, motion_event, motion_tick,
+)
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.validation import check_range
 
-__all__ = ["MotionControlParams", "MotionControl", "MODES", "quintic"]
+__all__ = ["MotionControlParams", "MotionControl", "MODES", "quintic", "pack_motion_params"]
 
 MODES = ("settled", "engaging", "neutral", "parking")
 
@@ -67,8 +69,23 @@ def quintic(s: float) -> float:
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
+def pack_motion_params(geometry: StewartGeometry, params: MotionControlParams, dt: float) -> np.ndarray:
+    """The parameter vector (``MC_PARAM``) of :func:`motion_tick`."""
+    row = np.zeros(len(MC_PARAM))
+    for name in MC_PARAM:
+        if hasattr(params, name):
+            row[MC_PARAM[name]] = getattr(params, name)
+    row[MC_PARAM["dt"]] = dt
+    row[MC_PARAM["half_stroke"]] = geometry.jack_stroke / 2
+    row[MC_PARAM["neutral_height"]] = geometry.neutral_height
+    return row
+
+
 class MotionControl:
     """Stateful motion control module; call :meth:`update` once per motion tick.
+
+    The tick is the compiled :func:`~ffstwin.controllers.motion_kernels.motion_tick` on the
+    state vector ``state`` (``MC_STATE``); the native motion-base loop runs the same.
 
     Args:
         geometry: the base; params: limits; dt: motion tick [s];
@@ -86,65 +103,75 @@ class MotionControl:
         self.half = geometry.jack_stroke / 2
         self.neutral_length = geometry.neutral_leg_length
         self.bottom = -self.half + self.params.stop_margin
-        self.mode = start_mode
+        self.packed = pack_motion_params(geometry, self.params, self.dt)
+        self.platform_anchors = np.ascontiguousarray(geometry.platform_anchors, dtype=float)
+        self.base_anchors = np.ascontiguousarray(geometry.base_anchors, dtype=float)
+        self.neutral = np.ascontiguousarray(geometry.neutral_leg_length, dtype=float)
+        self.state = np.zeros(len(MC_STATE))
+        self.state[MC_STATE["mode"]] = MODE_CODES[start_mode]
         if initial_extension is not None:
             # start from where the jacks are (e.g. resting on their stops), never with a jump
-            self.extension = np.array(initial_extension, dtype=float).reshape(6)
+            ext = np.array(initial_extension, dtype=float).reshape(6)
         else:
-            self.extension = np.full(6, self.bottom) if start_mode == "settled" else np.zeros(6)
-        self.rate = np.zeros(6)
-        self.extension = np.ascontiguousarray(self.extension, dtype=float)
-        self._mode_time = 0.0
-        self._fade = 0.0
-        self._fade_target = 0.0
-        self._lp = np.zeros((2, 6))  # low-pass state (value, rate) of the pose
-        self._target = np.zeros(6)
-        self._platform = np.ascontiguousarray(geometry.platform_anchors)
-        self._base = np.ascontiguousarray(geometry.base_anchors)
-        self._neutral = np.ascontiguousarray(geometry.neutral_leg_length)
-        self._engage_from = self.extension.copy()
-        self.power_lost = False
+            ext = np.full(6, self.bottom) if start_mode == "settled" else np.zeros(6)
+        e0 = MC_STATE["extension0"]
+        self.state[e0:e0 + 6] = ext
+        f0 = MC_STATE["engage_from0"]
+        self.state[f0:f0 + 6] = ext
+        self._cue = np.zeros(6)
+        self.weight = 0.0
 
     # -- commands ---------------------------------------------------------------------------
     def engage(self) -> None:
-        if self.mode == "settled":
-            self._set_mode("engaging")
-            self._engage_from = self.extension.copy()
+        motion_event(self.state, EVENT_CODES["engage"])
 
     def fade_in(self) -> None:
         """Fade the cue in (from now if engaged, else once neutral is reached)."""
-        self._fade_target = 1.0
+        motion_event(self.state, EVENT_CODES["fade_in"])
 
     def fade_out(self) -> None:
-        self._fade_target = 0.0
+        motion_event(self.state, EVENT_CODES["fade_out"])
 
     def park(self) -> None:
         """Fade out and descend to the cushions at ``park_speed``."""
-        self._fade_target = 0.0
-        if self.mode != "settled":
-            self._set_mode("parking")
+        motion_event(self.state, EVENT_CODES["park"])
 
     def power_loss(self) -> None:
         """Hydraulic power lost: drop the cue and park on the accumulator."""
-        self.power_lost = True
-        self._fade = 0.0
-        self.park()
+        motion_event(self.state, EVENT_CODES["power_loss"])
 
     emergency_stop = power_loss
 
-    def _set_mode(self, mode: str) -> None:
-        self.mode = mode
-        self._mode_time = 0.0
+    # -- state ------------------------------------------------------------------------------
+    @property
+    def mode(self) -> str:
+        return MODES[int(self.state[MC_STATE["mode"]])]
 
     @property
     def fade(self) -> float:
         """Cue fade factor in [0, 1] (before the quintic shaping)."""
-        return self._fade
+        return float(self.state[MC_STATE["fade"]])
+
+    @property
+    def power_lost(self) -> bool:
+        return bool(self.state[MC_STATE["power_lost"]])
+
+    @property
+    def extension(self) -> np.ndarray:
+        """Jack extension commands [m], shape (6,), a view of the state."""
+        e0 = MC_STATE["extension0"]
+        return self.state[e0:e0 + 6]
+
+    @property
+    def rate(self) -> np.ndarray:
+        r0 = MC_STATE["rate0"]
+        return self.state[r0:r0 + 6]
 
     @property
     def pose_command(self) -> np.ndarray:
         """The faded, low-passed pose the legs are commanded to (before leg limits)."""
-        return self._lp[0].copy()
+        x0 = MC_STATE["lowpass_x0"]
+        return self.state[x0:x0 + 6].copy()
 
     # -- tick ---------------------------------------------------------------------------------
     def update(self, cue_pose) -> tuple[np.ndarray, np.ndarray]:
@@ -159,50 +186,12 @@ class MotionControl:
         if cue.shape != (6,) or not np.all(np.isfinite(cue)):
             bad = [DOF_NAMES[i] for i in range(min(6, cue.size)) if not np.isfinite(cue.ravel()[i])]
             raise FfstwinError(f"cue pose must be 6 finite numbers, got {cue.tolist()} (bad: {bad})")
-        p = self.params
-        dt = self.dt
-        self._mode_time += dt
-        step = dt / p.fade_time
-        goal = self._fade_target if self.mode == "neutral" else 0.0  # cue only when engaged
-        self._fade += max(-step, min(step, goal - self._fade))
-        w = quintic(self._fade)
-        # 2nd-order low-pass of the faded cue (semi-implicit Euler at the motion rate)
-        wn, z = p.lowpass_frequency, p.lowpass_damping
-        x, v = self._lp
-        acc = wn * wn * (w * cue - x) - 2 * z * wn * v
-        v += dt * acc
-        x += dt * v
-        self._lp[:] = (x, v)
-        target = self._target
-        leg_extensions(x, self._platform, self._base, self.geometry.neutral_height, self._neutral, target)
-        if self.mode == "settled":
-            self.rate[:] = 0.0  # hold where the jacks rest (on their stops or parked)
-            return self.extension.copy(), self.rate.copy()
-        if self.mode == "engaging":
-            s = quintic(self._mode_time / p.engage_time)
-            target = self._engage_from + (target - self._engage_from) * s
-            if self._mode_time >= p.engage_time:
-                self._set_mode("neutral")
-        elif self.mode == "parking":
-            # descend at park_speed, slowing over the last cushion length to 5 % of it
-            height = self.extension - self.bottom
-            speed = p.park_speed * np.clip(height / p.cushion_length, 0.05, 1.0)
-            target = np.maximum(self.extension - speed * dt, self.bottom)
-            if np.all(self.extension <= self.bottom + 1e-6):
-                self._set_mode("settled")
-        if self.mode == "neutral":
-            target = self._cushion(target)  # the engage and park paths are planned inside the stroke
-        return self._limit(target)
+        self.weight = motion_tick(self.packed, self.platform_anchors, self.base_anchors, self.neutral, self.state,
+                                  cue)
+        return self.extension.copy(), self.rate.copy()
 
     def _cushion(self, e: np.ndarray) -> np.ndarray:
         """Soft end-of-stroke limit: identity inside the cushions, tanh-compressed in them."""
         out = np.array(e, dtype=float)
         cushion(out, self.half - self.params.stop_margin, self.params.cushion_length)
         return out
-
-    def _limit(self, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        p = self.params
-        low = min(-self.half + p.stop_margin, float(self.extension.min()))  # a start below it is kept
-        limit_legs(np.ascontiguousarray(target, dtype=float), self.extension, self.rate, self.dt,
-                   p.leg_acceleration_limit, p.leg_velocity_limit, low, self.half - p.stop_margin)
-        return self.extension.copy(), self.rate.copy()

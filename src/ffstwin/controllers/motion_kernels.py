@@ -1,6 +1,7 @@
-"""Compiled per-tick kernels of the motion control module (inverse kinematics, cushions,
-leg limits); same equations as :mod:`ffstwin.mjcf.stewart_kinematics` and
-:class:`ffstwin.controllers.motion_control.MotionControl`, without numpy's per-call overhead."""
+"""Compiled kernels of the motion control module: inverse kinematics (the equations of
+:mod:`ffstwin.mjcf.stewart_kinematics`), cushions, leg limits, and the whole tick
+(:func:`motion_tick`, which :class:`ffstwin.controllers.motion_control.MotionControl` and
+the native motion-base loop both run)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ import math
 
 from numba import njit
 
-__all__ = ["leg_extensions", "cushion", "limit_legs"]
+__all__ = ["leg_extensions", "cushion", "limit_legs", "motion_tick", "motion_event", "quintic_step", "MC_STATE",
+           "MC_PARAM", "MODE_CODES", "EVENT_CODES"]
 
 
 @njit(cache=True)
@@ -48,3 +50,111 @@ def limit_legs(target, extension, rate, dt, acceleration_limit, velocity_limit, 
         r = min(max(rate[i] + a * dt, -velocity_limit), velocity_limit)
         rate[i] = r
         extension[i] = min(max(extension[i] + r * dt, low), high)
+
+
+# -- the whole tick of the motion control module, compiled ------------------------------------
+MODE_CODES = {"settled": 0, "engaging": 1, "neutral": 2, "parking": 3}
+EVENT_CODES = {"engage": 0, "fade_in": 1, "fade_out": 2, "park": 3, "power_loss": 4}
+
+# State vector of the module (MotionControl keeps one; the native loop another).
+MC_STATE = {name: i for i, name in enumerate(
+    ("mode", "mode_time", "fade", "fade_target", "power_lost")
+    + tuple(f"lowpass_x{k}" for k in range(6)) + tuple(f"lowpass_v{k}" for k in range(6))
+    + tuple(f"extension{k}" for k in range(6)) + tuple(f"rate{k}" for k in range(6))
+    + tuple(f"engage_from{k}" for k in range(6)) + tuple(f"target{k}" for k in range(6)))}
+# Parameter vector: the limits (MotionControlParams), the tick, the stroke.
+MC_PARAM = {name: i for i, name in enumerate((
+    "engage_time", "fade_time", "park_speed", "lowpass_frequency", "lowpass_damping", "leg_velocity_limit",
+    "leg_acceleration_limit", "cushion_length", "stop_margin", "dt", "half_stroke", "neutral_height"))}
+_LX, _LV, _EXT, _RATE, _FROM, _TGT = (MC_STATE[f"{n}0"] for n in
+                                      ("lowpass_x", "lowpass_v", "extension", "rate", "engage_from", "target"))
+_MODE, _MT, _FADE, _FT, _PL = (MC_STATE[n] for n in ("mode", "mode_time", "fade", "fade_target", "power_lost"))
+_ET, _FT_P, _PS, _WN, _Z, _VL, _AL, _CL, _SM, _DT, _HALF, _H0 = range(len(MC_PARAM))
+
+
+@njit(cache=True, inline="always")
+def quintic_step(s):
+    """Smooth 0 -> 1 step with zero rate and acceleration at both ends, s clipped to [0, 1]."""
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
+
+
+@njit(cache=True)
+def motion_event(state, code):
+    """Apply a mode event (``EVENT_CODES``) to the state, as MotionControl's methods do."""
+    if code == 0:  # engage
+        if state[_MODE] == 0.0:
+            state[_MODE] = 1.0
+            state[_MT] = 0.0
+            for i in range(6):
+                state[_FROM + i] = state[_EXT + i]
+    elif code == 1:  # fade_in
+        state[_FT] = 1.0
+    elif code == 2:  # fade_out
+        state[_FT] = 0.0
+    else:  # park (3), power_loss (4)
+        if code == 4:
+            state[_PL] = 1.0
+            state[_FADE] = 0.0
+        state[_FT] = 0.0
+        if state[_MODE] != 0.0:
+            state[_MODE] = 3.0
+            state[_MT] = 0.0
+
+
+@njit(cache=True)
+def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
+    """One tick of the motion control module (see ``MotionControl.update``): updates ``state``;
+    the jack extension commands [m] and rates [m/s] are ``state[extension*]``/``state[rate*]``.
+
+    Returns:
+        the weight of the cue in the command, quintic(fade) if the tick ends in neutral, else 0.
+    """
+    dt = p[_DT]
+    state[_MT] += dt
+    step = dt / p[_FT_P]
+    mode = state[_MODE]
+    goal = state[_FT] if mode == 2.0 else 0.0
+    state[_FADE] += max(-step, min(step, goal - state[_FADE]))
+    w = quintic_step(state[_FADE])
+    wn, z = p[_WN], p[_Z]
+    x = state[_LX:_LX + 6]
+    v = state[_LV:_LV + 6]
+    for k in range(6):
+        acc = wn * wn * (w * cue[k] - x[k]) - 2 * z * wn * v[k]
+        v[k] += dt * acc
+        x[k] += dt * v[k]
+    target = state[_TGT:_TGT + 6]
+    leg_extensions(x, platform_anchors, base_anchors, p[_H0], neutral_length, target)
+    ext = state[_EXT:_EXT + 6]
+    rate = state[_RATE:_RATE + 6]
+    if mode == 0.0:
+        for i in range(6):
+            rate[i] = 0.0
+        return 0.0
+    bottom = -p[_HALF] + p[_SM]
+    if mode == 1.0:
+        s = quintic_step(state[_MT] / p[_ET])
+        for i in range(6):
+            target[i] = state[_FROM + i] + (target[i] - state[_FROM + i]) * s
+        if state[_MT] >= p[_ET]:
+            state[_MODE] = 2.0
+            state[_MT] = 0.0
+    elif mode == 3.0:
+        settled = True
+        for i in range(6):
+            height = ext[i] - bottom
+            speed = p[_PS] * min(max(height / p[_CL], 0.05), 1.0)
+            target[i] = max(ext[i] - speed * dt, bottom)
+            if not ext[i] <= bottom + 1e-6:
+                settled = False
+        if settled:
+            state[_MODE] = 0.0
+            state[_MT] = 0.0
+    if state[_MODE] == 2.0:
+        cushion(target, p[_HALF] - p[_SM], p[_CL])
+    low = bottom
+    for i in range(6):
+        low = min(low, ext[i])  # a start below it is kept
+    limit_legs(target, ext, rate, dt, p[_AL], p[_VL], low, p[_HALF] - p[_SM])
+    return w if state[_MODE] == 2.0 else 0.0

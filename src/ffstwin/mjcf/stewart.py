@@ -105,6 +105,9 @@ def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = 
     spec.compiler.degree = False  # every angle in this builder is in radians
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # CG: the 18 loop-closure rows converge as tightly as with Newton (same poses to 1e-9 m
+    # over a heave run) at ~15 % less cost per step
+    spec.option.solver = mujoco.mjtSolver.mjSOL_CG
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
 

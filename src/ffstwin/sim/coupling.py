@@ -346,6 +346,11 @@ class HydraulicCoupling:
         self.model.actuator_user[i, start:start + layout.CONTROLLER_PARAM_SIZE] = 0.0
         self.model.actuator_user[i, start:start + row.size] = row
 
+    @property
+    def supply_column(self) -> int:
+        """Column of ``actuator_user`` that holds the supply pressure P_S [Pa]."""
+        return self._ps_col
+
     def params_row(self, k: int) -> np.ndarray:
         """Packed hydraulic parameters of actuator ``k`` (kernel ``PARAM`` layout), a copy."""
         i = self.actuator_ids[k]

@@ -1,14 +1,15 @@
 """Closed-loop runs of the hydraulic motion base: motion control -> native jack servos -> EHVs.
 
 A :class:`MotionProfile` gives the cue pose over time and mode events (engage, fade in,
-park, power loss). :class:`MotionBaseSimulation` runs it at the motion rate, the jack servos
-and hydraulics at the physics rate (natively), and records every motion tick: commanded
-and actual pose, per-jack commands, lengths, pressures and currents, the loop-closure gap,
-and (optionally) the full MuJoCo state for replay.
+park, power loss). :class:`MotionBaseSimulation` runs it natively: the motion control module
+at the motion rate, the jack servos and hydraulics at the physics rate, the full MuJoCo state
+logged every motion tick; the record (commanded and actual pose, per-jack commands, lengths,
+pressures and currents, the loop-closure gap) is derived from that log.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,18 +17,19 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-import dataclasses
-
 from ffstwin.controllers.jack_servo import SERVO_STATE, JackServoParams
-from ffstwin.controllers.motion_control import MotionControl, MotionControlParams, quintic
+from ffstwin.controllers.motion_control import MODES, MotionControl, MotionControlParams
+from ffstwin.controllers.motion_kernels import EVENT_CODES, MODE_CODES
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
-from ffstwin.mjcf.stewart_kinematics import DOF_NAMES, euler_from_rotation
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
 from ffstwin.sim.motion_base import build_motion_base, jack_params, preloaded_states
-from ffstwin.sim.recording import StateLog
-from ffstwin.sim.simulation import Simulation
+from ffstwin.sim.native_loop import ACCUMULATOR, run_motion
+from ffstwin.sim.recording import STATE_SPEC, LoadedLog, StateLog
+from ffstwin.sim.runner import native_arguments, reference_times
+from ffstwin.sim.simulation import Simulation, mark_first_step
 from ffstwin.validation import check_range
 
 __all__ = ["AccumulatorParams", "MotionBaseConfig", "MotionProfile", "MotionRecord", "MotionBaseSimulation",
@@ -154,7 +156,10 @@ class MotionBaseSimulation:
         self._tops = np.array([m.site(f"leg{i}_top").id for i in range(6)])
         self._joints = np.array([m.site(f"platform_joint{i}").id for i in range(6)])
         acc = m.sensor("prp_accelerometer")
-        self._acc = slice(int(acc.adr[0]), int(acc.adr[0]) + 3)
+        self._acc_adr = np.arange(int(acc.adr[0]), int(acc.adr[0]) + 3, dtype=np.int64)
+        self._jack_v = np.ascontiguousarray(self._jack_v, dtype=np.int64)
+        self._jack_u = np.ascontiguousarray(self._jack_u, dtype=np.int64)
+        self._start_mode = "neutral"
 
     def __enter__(self) -> MotionBaseSimulation:
         self.sim.__enter__()
@@ -172,6 +177,7 @@ class MotionBaseSimulation:
         c = self.config
         sim = self.sim
         sim.keyframe = "neutral" if mode == "neutral" else "settled"
+        self._start_mode = mode
         coupling = sim.coupling
         coupling.set_supply_pressure(c.jack_params.supply.supply_pressure)  # after a power loss
         sim.reset()
@@ -185,102 +191,116 @@ class MotionBaseSimulation:
         return mc
 
     def actual_pose(self) -> np.ndarray:
-        d = self.sim.data
-        q = d.qpos[self._free_q:self._free_q + 7]
-        r = np.empty(9)
-        mujoco.mju_quat2Mat(r, q[3:])
-        roll, pitch, yaw = euler_from_rotation(r.reshape(3, 3))
-        return np.array([q[0], q[1], q[2] - self.config.geometry.neutral_height, roll, pitch, yaw])
+        """The platform pose now: (x, y, z - neutral height, roll, pitch, yaw) [m, rad]."""
+        return self.poses(self.sim.data.qpos[None, :])[0]
 
-    def run(self, profile: MotionProfile, log: StateLog | None = None,
-            on_tick: Callable[[MotionBaseSimulation, MotionControl], None] | None = None) -> MotionRecord:
-        """Run ``profile`` from its start mode; every motion tick is recorded.
+    def poses(self, qpos: np.ndarray) -> np.ndarray:
+        """Platform poses of logged qpos rows, shape (n, 6) (Z-Y-X Euler angles)."""
+        q = qpos[:, self._free_q:self._free_q + 7]
+        w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+        r00 = 1 - 2 * (y * y + z * z)
+        r10 = 2 * (x * y + w * z)
+        r20 = 2 * (x * z - w * y)
+        r21 = 2 * (y * z + w * x)
+        r22 = 1 - 2 * (x * x + y * y)
+        return np.column_stack([q[:, 0], q[:, 1], q[:, 2] - self.config.geometry.neutral_height,
+                                np.arctan2(r21, r22), -np.arcsin(np.clip(r20, -1.0, 1.0)), np.arctan2(r10, r00)])
+
+    def run(self, profile: MotionProfile, log: StateLog | None = None) -> MotionRecord:
+        """Run ``profile`` from its start mode natively; every motion tick is logged.
+
+        The cue is sampled at every tick start; the events, the accumulator after a power
+        loss, the motion control module, the jack servos and the physics run without Python
+        (:func:`ffstwin.sim.native_loop.run_motion`); the record is derived from the log.
 
         Raises:
+            FfstwinError: a non-finite cue (naming time and DOF), before anything runs.
             SimulationError: on a hydraulic or mechanical failure, with time and state (the
                 record up to then is attached as ``error.partial``).
         """
         c = self.config
-        mc = self.start(profile.start_mode)
-        d = self.sim.data
-        coupling = self.sim.coupling
+        dt = self.model.opt.timestep
         n = int(round(profile.duration * c.motion_rate))
-        rows = {k: np.zeros((n + 1, 6)) for k in ("pose_cmd", "pose", "leg_length_cmd", "leg_length",
-                                                  "pressure_a", "pressure_b", "current", "leg_velocity")}
-        t = np.zeros(n + 1)
-        gap = np.zeros(n + 1)
-        prp = np.zeros((n + 1, 3))
-        supply = np.zeros(n + 1)
-        modes: list[str] = []
+        tick_times = reference_times(n * self.steps_per_tick, dt)[::self.steps_per_tick][:n]
+        cues = np.array([np.asarray(profile.cue(t), dtype=float).reshape(6) for t in tick_times]).reshape(n, 6)
+        bad_rows = np.flatnonzero(~np.all(np.isfinite(cues), axis=1))
+        if bad_rows.size:
+            k = int(bad_rows[0])
+            bad = [DOF_NAMES[i] for i in range(6) if not np.isfinite(cues[k, i])]
+            raise FfstwinError(f"profile {profile.name!r}: the cue pose at t={tick_times[k]:.4f} s must be 6 finite "
+                               f"numbers, got {cues[k].tolist()} (bad: {bad})")
+        mc = self.start(profile.start_mode)
+        sim, m, d = self.sim, self.model, self.sim.data
         events = sorted(profile.events)
-        neutral = c.geometry.neutral_leg_length
-        area = c.jack_params.cylinder.piston_area
+        event_times = np.array([e[0] for e in events], dtype=float)
+        event_codes = np.array([EVENT_CODES[e[1]] for e in events], dtype=np.int64)
         acc = c.accumulator
         ps0 = c.jack_params.supply.supply_pressure
-        gas0 = acc.volume * acc.precharge_pressure / ps0
-        gas = gas0
-        supply_now = ps0
-        cmd_pose = np.zeros(6)
-        ext_cmd = mc.extension.copy()
-
-        act = d.act
-        adr_a = coupling.act_adr + STATE["pressure_a"]
-        adr_b = coupling.act_adr + STATE["pressure_b"]
-        adr_current = coupling.block_adr + SERVO_STATE["valve_command"]
-        jack_u = self._jack_u
-        site_xpos = d.site_xpos
-
-        def record(k):
-            t[k] = d.time
-            rows["pose_cmd"][k] = cmd_pose
-            rows["pose"][k] = self.actual_pose()
-            rows["leg_length_cmd"][k] = neutral + ext_cmd
-            rows["leg_length"][k] = neutral + d.qpos[self._jack_q]
-            rows["leg_velocity"][k] = d.qvel[self._jack_v]
-            rows["pressure_a"][k] = act[adr_a]
-            rows["pressure_b"][k] = act[adr_b]
-            rows["current"][k] = act[adr_current]
-            diff = site_xpos[self._tops] - site_xpos[self._joints]
-            gap[k] = math.sqrt(np.max(np.einsum("ij,ij->i", diff, diff)))
-            supply[k] = supply_now
-            prp[k] = d.sensordata[self._acc]
-            modes.append(mc.mode)
-            if log is not None:
-                log.append(d)
-
-        def result(k):
-            return MotionRecord(t=t[:k], **{name: v[:k] for name, v in rows.items()}, loop_gap=gap[:k],
-                                supply_pressure=supply[:k], mode=modes[:k], prp_specific_force=prp[:k])
-
-        record(0)
-        k = 0
+        accumulator = np.zeros(len(ACCUMULATOR))
+        accumulator[:] = (acc.precharge_pressure, acc.volume, acc.leakage_flow,
+                          acc.volume * acc.precharge_pressure / ps0, ps0)
+        log = log if log is not None else StateLog(m, "", capacity=n + 1)
+        if log.count:
+            raise FfstwinError("MotionBaseSimulation.run needs an empty state log")
+        log.append(d)
+        log.reserve(n)
+        states = log._rows[: n + 1]  # row 0 holds the start; the loop fills 1..n
+        out = {"weights": np.zeros(n), "extensions": np.zeros((n, 6)), "modes": np.zeros(n),
+               "supplies": np.zeros(n), "sensors": np.zeros((n, 3))}
+        initial_extension = mc.extension.copy()
+        first_sensors = d.sensordata[self._acc_adr].copy()
+        fns, maddr, daddr, ctrl, act, status, warnings, fatal = native_arguments(sim)
+        mark_first_step()
+        done = run_motion(fns, maddr, daddr, ctrl, self._jack_u, act, status, warnings, fatal, states,
+                          int(STATE_SPEC), mc.packed, mc.platform_anchors, mc.base_anchors, mc.neutral, mc.state,
+                          cues, event_times, event_codes, self.steps_per_tick, d.qvel, self._jack_v,
+                          c.jack_params.cylinder.piston_area, accumulator, m.actuator_user,
+                          sim.coupling.supply_column, d.sensordata, self._acc_adr, out["weights"],
+                          out["extensions"], out["modes"], out["supplies"], out["sensors"])
+        log.count = done + 1
         try:
-            for k in range(1, n + 1):
-                now = d.time
-                while events and events[0][0] <= now + 1e-12:
-                    action = events.pop(0)[1]
-                    getattr(mc, action)()
-                if mc.power_lost:
-                    drawn = area * np.sum(np.abs(d.qvel[self._jack_v])) + acc.leakage_flow
-                    gas = min(acc.volume, gas + drawn * mc.dt)
-                    supply_now = acc.precharge_pressure * acc.volume / gas if gas < acc.volume else 0.0
-                    coupling.set_supply_pressure(supply_now)
-                cue = np.asarray(profile.cue(now), dtype=float)
-                ext_cmd, _ = mc.update(cue)
-                cmd_pose = cue * _shaped(mc)
-                d.ctrl[jack_u] = ext_cmd  # the servos interpolate to it over this tick
-                self.sim.step(self.steps_per_tick)
-                if on_tick is not None:
-                    on_tick(self, mc)
-                record(k)
+            sim.check()
         except SimulationError as err:
-            err.partial = result(k)
+            if err.time is not None:
+                log.truncate_after(err.time)
+            err.partial = self._record(log, cues, out, initial_extension, ps0, first_sensors)
             raise
-        return result(n + 1)
+        return self._record(log, cues, out, initial_extension, ps0, first_sensors)
 
+    def _record(self, log: StateLog, cues, out, initial_extension, ps0, first_sensors) -> MotionRecord:
+        """The MotionRecord of a run, derived from its log and the per-tick outputs."""
+        loaded = LoadedLog(model=self.model, model_xml="", states=log.states)
+        rows = loaded.states.shape[0]
+        k = rows - 1  # ticks recorded
+        neutral = self.config.geometry.neutral_leg_length
+        qpos, qvel, act = loaded.qpos, loaded.qvel, loaded.act
+        coupling = self.sim.coupling
+        weights = np.concatenate([[0.0], out["weights"][:k]])
+        extensions = np.vstack([initial_extension, out["extensions"][:k]])
+        cue_rows = np.vstack([np.zeros(6), cues[:k]])
+        return MotionRecord(
+            t=loaded.time, pose_cmd=cue_rows * weights[:, None], pose=self.poses(qpos),
+            leg_length_cmd=neutral + extensions, leg_length=neutral + qpos[:, self._jack_q],
+            pressure_a=act[:, coupling.act_adr + STATE["pressure_a"]],
+            pressure_b=act[:, coupling.act_adr + STATE["pressure_b"]],
+            current=act[:, coupling.block_adr + SERVO_STATE["valve_command"]],
+            loop_gap=self._loop_gaps(loaded), supply_pressure=np.concatenate([[ps0], out["supplies"][:k]]),
+            leg_velocity=qvel[:, self._jack_v],
+            mode=[MODES[int(x)] for x in np.concatenate([[MODE_CODES[self._start_mode]], out["modes"][:k]])],
+            prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]]))
 
-def _shaped(mc: MotionControl) -> float:
-    return quintic(mc.fade) if mc.mode == "neutral" else 0.0
+    def _loop_gaps(self, loaded: LoadedLog) -> np.ndarray:
+        """Largest connect-joint separation of every logged state [m] (kinematics per row)."""
+        m = self.model
+        scratch = mujoco.MjData(m)
+        gaps = np.zeros(loaded.states.shape[0])
+        spec = mujoco.mjtState.mjSTATE_QPOS
+        for k, q in enumerate(loaded.qpos):
+            mujoco.mj_setState(m, scratch, q, spec)
+            mujoco.mj_kinematics(m, scratch)
+            diff = scratch.site_xpos[self._tops] - scratch.site_xpos[self._joints]
+            gaps[k] = math.sqrt(np.max(np.einsum("ij,ij->i", diff, diff)))
+        return gaps
 
 
 def sine_cue(dof: str, amplitude: float, frequency: float, start: float = 0.0) -> Callable[[float], np.ndarray]:

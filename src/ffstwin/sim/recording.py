@@ -42,10 +42,19 @@ class StateLog:
         self.count = 0
 
     def append(self, data: mujoco.MjData) -> None:
-        if self.count == self._rows.shape[0]:
-            self._rows = np.concatenate([self._rows, np.empty_like(self._rows)])
+        self.reserve(1)
         mujoco.mj_getState(self.model, data, self._rows[self.count], STATE_SPEC)
         self.count += 1
+
+    def reserve(self, n: int) -> np.ndarray:
+        """Room for ``n`` more samples: the rows ``count .. count + n`` (a view to fill, then
+        advance ``count`` by the rows written)."""
+        need = self.count + n
+        if need > self._rows.shape[0]:
+            grown = np.empty((max(need, 2 * self._rows.shape[0]), self.size))
+            grown[: self.count] = self._rows[: self.count]
+            self._rows = grown
+        return self._rows[self.count: need]
 
     @property
     def states(self) -> np.ndarray:

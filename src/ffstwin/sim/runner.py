@@ -1,10 +1,9 @@
 """Running a :class:`~ffstwin.sim.Simulation` on a schedule of inputs, logging as it goes.
 
-The controllers that run at the physics rate (jack servos, the PID servo, the hydraulics)
-are native and live inside the MuJoCo step; what is left per physics step here is setting
-the inputs, the step itself and the state log. Health is checked every ``check_every``
-steps and at the end: an actuator failure carries its own time (its status block), so a
-late check still names the step that failed.
+The controllers that run at the physics rate (jack servos, the PID servo, the control-
+loading loop, the hydraulics) live inside the MuJoCo step; the inputs, the steps, the
+state log and the health check after every step run natively too
+(:mod:`ffstwin.sim.native_loop`): no Python between physics steps.
 """
 
 from __future__ import annotations
@@ -13,12 +12,12 @@ import mujoco
 import numpy as np
 
 from ffstwin.errors import SimulationError
-from ffstwin.sim.recording import StateLog
-from ffstwin.sim.simulation import Simulation
+from ffstwin.sim.native_loop import mujoco_functions, run_inputs
+from ffstwin.sim.recording import STATE_SPEC, StateLog
+from ffstwin.sim.simulation import FATAL_WARNINGS, Simulation, mark_first_step
 
-__all__ = ["run_steps", "check_inputs", "reference_times", "CHECK_EVERY"]
+__all__ = ["run_steps", "check_inputs", "reference_times", "native_arguments"]
 
-CHECK_EVERY = 20  # physics steps between health checks
 
 
 def reference_times(n_steps: int, dt: float) -> np.ndarray:
@@ -39,47 +38,49 @@ def check_inputs(sim: Simulation, controls: np.ndarray, actuators, t0: float = 0
                               f"commands must be finite", time=t)
 
 
-def run_steps(sim: Simulation, controls: np.ndarray, actuators=None, log: StateLog | None = None,
-              check_every: int = CHECK_EVERY) -> None:
-    """Step ``sim`` once per row of ``controls``, logging the state after every step.
+def native_arguments(sim: Simulation) -> tuple:
+    """What the native loops read of ``sim``: (functions, model, data, ctrl, act, status
+    addresses, warning counters, fatal warning ids)."""
+    m, d = sim.model, sim.data
+    status = sim.coupling.status_adr if sim.coupling is not None else np.zeros(0, dtype=np.int64)
+    fatal = np.array([int(w) for w in FATAL_WARNINGS], dtype=np.int64)
+    fns = np.array(mujoco_functions(), dtype=np.int64)
+    return fns, m._address, d._address, d.ctrl, d.act, np.asarray(status, dtype=np.int64), d.warning.number, fatal
+
+
+def run_steps(sim: Simulation, controls: np.ndarray, actuators=None, log: StateLog | None = None) -> None:
+    """Step ``sim`` once per row of ``controls`` natively, logging the state after every step.
 
     Args:
         sim: an entered simulation.
         controls: shape (n_steps, len(actuators)): ctrl of ``actuators`` during step k.
         actuators: actuator ids the columns of ``controls`` drive (default: the first ones).
-        log: state log appended after every step (and once before the first, if empty).
+        log: state log appended after every step (and once before the first, if empty);
+            None keeps no log.
 
     Raises:
         SimulationError: a non-finite input (before stepping), or a failure (the log keeps
-            every step up to it).
+            every step up to the last healthy state).
     """
-    controls = np.asarray(controls, dtype=float)
+    controls = np.ascontiguousarray(controls, dtype=float)
     if controls.ndim != 2:
         raise ValueError(f"controls must have shape (n_steps, n_inputs), got {controls.shape}")
     actuators = np.arange(controls.shape[1]) if actuators is None else np.asarray(actuators, dtype=np.int64)
     check_inputs(sim, controls, actuators, sim.time)
     sim.require_entered()
-    m, d = sim.model, sim.data
-    if log is not None and log.count == 0:
-        log.append(d)
-    ctrl = d.ctrl
-    step = mujoco.mj_step
-    single = controls.shape[1] == 1
-    a0 = int(actuators[0]) if single else 0
-    column = controls[:, 0] if single else None
+    if log is None:
+        log = StateLog(sim.model, "", capacity=controls.shape[0] + 1)
+    if log.count == 0:
+        log.append(sim.data)
+    rows = log.reserve(controls.shape[0])
+    mark_first_step()
+    fns, m, d, ctrl, act, status, warnings, fatal = native_arguments(sim)
+    done = run_inputs(fns, m, d, ctrl, np.ascontiguousarray(actuators, dtype=np.int64), controls, act, status,
+                      warnings, fatal, rows, int(STATE_SPEC))
+    log.count += done
     try:
-        for k in range(controls.shape[0]):
-            if single:
-                ctrl[a0] = column[k]
-            else:
-                ctrl[actuators] = controls[k]
-            step(m, d)
-            if log is not None:
-                log.append(d)
-            if (k + 1) % check_every == 0:
-                sim.check()
         sim.check()
     except SimulationError as err:
-        if log is not None and err.time is not None:
+        if err.time is not None:
             log.truncate_after(err.time)  # the log ends at the last healthy state
         raise

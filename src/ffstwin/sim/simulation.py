@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import time
 from collections.abc import Mapping
 
 import mujoco
@@ -10,7 +12,23 @@ from ffstwin.errors import SimulationError
 from ffstwin.sim.coupling import CallbackLease, HydraulicCoupling, ffstwin_actuators
 from ffstwin.sim.hydraulics import EhvActuatorParams
 
-__all__ = ["Simulation", "FATAL_WARNINGS"]
+__all__ = ["Simulation", "FATAL_WARNINGS", "mark_first_step", "FIRST_STEP_ENV"]
+
+FIRST_STEP_ENV = "FFSTWIN_FIRST_STEP_FILE"
+_first_step_marked = False
+
+
+def mark_first_step() -> None:
+    """Benchmark hook: with ``$FFSTWIN_FIRST_STEP_FILE`` set, write the wall-clock time
+    (``time.time()``) of the process's first physics step there, once."""
+    global _first_step_marked
+    if _first_step_marked:
+        return
+    _first_step_marked = True
+    path = os.environ.get(FIRST_STEP_ENV)
+    if path:
+        with open(path, "w") as f:
+            f.write(repr(time.time()))
 
 FATAL_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
@@ -114,6 +132,7 @@ class Simulation:
                 if the run left its domain.
         """
         self.require_entered()
+        mark_first_step()
         mujoco.mj_step(self.model, self.data, nstep)
         self.check()
 
