@@ -20,17 +20,23 @@ import math
 from dataclasses import dataclass
 
 from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficients
+from ffstwin.controllers.linear import ColumnLinearParams
 from ffstwin.validation import check_range
 
 __all__ = ["FollowerGeometry", "PositionFollower", "VelocityFollower", "DigitalServo", "LqrFollower", "Biquad",
            "NotchFilter", "LowPass2"]
 
 
+_APPENDIX_B = ColumnLinearParams()  # the Appendix B constants, from their parameter object
+
+
 @dataclass(frozen=True)
 class FollowerGeometry:
-    gear_ratio: float = 0.59  # alpha
-    base_lever: float = 0.254  # R_b [m]
-    current_limit: float = 0.020  # A (the column valve's I_sat)
+    """The bell crank between column and piston, and the valve's current limit."""
+
+    gear_ratio: float = _APPENDIX_B.gear_ratio  # alpha
+    base_lever: float = _APPENDIX_B.base_lever  # R_b [m]
+    current_limit: float = 0.020  # A (the column valve's I_sat, 20 mA: see ffstwin.sim.column_run)
 
     @property
     def piston_per_angle(self) -> float:
@@ -47,7 +53,8 @@ class PositionFollower:
 
     name = "position"
 
-    def __init__(self, geometry: FollowerGeometry | None = None, gain: float = 1.56e-3 * 300.47):
+    def __init__(self, geometry: FollowerGeometry | None = None,
+                 gain: float = _APPENDIX_B.valve_admittance * _APPENDIX_B.position_gain):
         self.geometry = geometry or FollowerGeometry()
         self.gain = check_range(type(self).__name__, "gain", gain, "A/m", 0.0, None, low_open=True)
 
@@ -67,8 +74,10 @@ class VelocityFollower:
 
     name = "velocity"
 
-    def __init__(self, geometry: FollowerGeometry | None = None, flow_gain: float = 0.089309 / 15.22e-4,
-                 position_gain: float = 1.56e-3 * 300.47, rate_gain: float = 0.005):
+    def __init__(self, geometry: FollowerGeometry | None = None,
+                 flow_gain: float = _APPENDIX_B.valve_flow_gain / _APPENDIX_B.piston_area,
+                 position_gain: float = _APPENDIX_B.valve_admittance * _APPENDIX_B.position_gain,
+                 rate_gain: float = 0.005):
         self.geometry = geometry or FollowerGeometry()
         self.flow_gain = flow_gain
         self.position_gain = position_gain
@@ -170,8 +179,6 @@ class LqrFollower(VelocityFollower):
                  scales=(1e-2, 2e6, 1e-3, 1.0, 3e-3, 0.5), **kw):
         import control as ct
         import numpy as np
-
-        from ffstwin.controllers.linear import ColumnLinearParams
 
         super().__init__(geometry, **kw)
         p = linear or ColumnLinearParams()

@@ -28,7 +28,7 @@ from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficient
 from ffstwin.controllers.followers import (
     DigitalServo, FollowerGeometry, LqrFollower, PositionFollower, VelocityFollower,
 )
-from ffstwin.controllers.linear import ColumnLinearParams
+from ffstwin.controllers.appendix_b import ColumnLinearParams
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry, LinkageForce, build_column_spec
 from ffstwin.sim.coupling import actuator_block, make_ehv_actuator
@@ -44,7 +44,6 @@ __all__ = ["column_actuator_params", "ColumnConfig", "ColumnRecord", "ColumnSimu
 
 SCHEMES = {"position": PositionFollower, "velocity": VelocityFollower, "digital": DigitalServo, "lqr": LqrFollower}
 INPUTS = ("trim-step", "pilot-step", "release")
-PSI = 6894.757
 
 
 def column_actuator_params(timestep: float = 5e-4) -> EhvActuatorParams:
@@ -54,18 +53,18 @@ def column_actuator_params(timestep: float = 5e-4) -> EhvActuatorParams:
     ~1 kHz, which a 0.5 ms step cannot resolve explicitly: ``implicit_damping`` = k_h dt lets
     ``implicitfast`` integrate it implicitly (the thesis' own model has a massless piston).
     """
-    beta = 250000 * PSI
-    area = 15.22e-4
-    chamber = 11.7 * 0.0254 ** 3 / 2
-    k_h = 2 * beta * area ** 2 / chamber
+    b = ColumnLinearParams()  # Appendix B: beta 250 000 psi, A 15.22 cm^2, V_E 11.7 in^3, 1200 psi
+    chamber = b.effective_volume / 2  # each chamber V_E / 2 (Eq 28)
+    k_h = 2 * b.bulk_modulus * b.piston_area ** 2 / chamber
     return EhvActuatorParams(
-        valve=ServoValveParams(spool_natural_frequency=377.0, spool_damping_ratio=0.2, saturation_current=0.020,
-                               spool_travel_limit=1e-3, port_width=0.030),
-        supply=HydraulicSupplyParams(supply_pressure=1200 * PSI, bulk_modulus=beta, laminar_transition_pressure=5e4),
+        valve=ServoValveParams(spool_natural_frequency=b.valve_natural_frequency, spool_damping_ratio=b.valve_damping_ratio,
+                               saturation_current=0.020, spool_travel_limit=1e-3, port_width=0.030),
+        supply=HydraulicSupplyParams(supply_pressure=b.supply_pressure, bulk_modulus=b.bulk_modulus,
+                                     laminar_transition_pressure=5e4),
         # Appendix B's valve pressure gain C_p = 0.24243 cm^5/(N s) (Eq 27, q = q_i - C_p p) as a
         # cross-port conductance: the orifice model alone has ~50x less at null
-        cylinder=CylinderParams(piston_area=area, chamber_volume=chamber, half_stroke=0.05,
-                                internal_leakage_resistance=1.0 / 0.24243e-10),
+        cylinder=CylinderParams(piston_area=b.piston_area, chamber_volume=chamber, half_stroke=0.05,
+                                internal_leakage_resistance=1.0 / b.valve_pressure_gain),
         substeps=4, implicit_damping=k_h * timestep)
 
 

@@ -250,24 +250,28 @@ def advance(states, out, commands, positions, velocities, params, dt, codes):
     return first
 
 
+@njit(cache=True)
+def _valve_flows(spool_position, pressure_a, pressure_b, p, flow_a, flow_b):
+    """Eq 4-7 over arrays with the kernel's own orifice law (:func:`_orifice`)."""
+    kq, pcr, w, c = p[_KQ], p[_PCR], p[_W], p[_C]
+    closed = w * c
+    for i in range(spool_position.shape[0]):
+        xs = spool_position[i]
+        opened = w * math.sqrt(xs * xs + c * c)
+        a_a, a_b = (opened, closed) if xs >= 0.0 else (closed, opened)
+        pa, pb = pressure_a[i], pressure_b[i]
+        flow_a[i] = _orifice(kq * a_a, p[_PS] - pa, pcr)[0] - _orifice(kq * a_b, pa - p[_PR], pcr)[0]
+        flow_b[i] = _orifice(kq * a_a, pb - p[_PR], pcr)[0] - _orifice(kq * a_b, p[_PS] - pb, pcr)[0]
+
+
 def valve_flows(spool_position, pressure_a, pressure_b, params_row):
     """Valve port flows QA (into chamber A) and QB (out of chamber B), Eq 4-7 [m^3/s].
 
-    Pure numpy, broadcasting over arrays; used to post-process recorded states.
+    Broadcasts over arrays; the same orifice law as the step kernel (recorded states).
     """
-    p = params_row
-    xs = np.asarray(spool_position, dtype=float)
-    pa = np.asarray(pressure_a, dtype=float)
-    pb = np.asarray(pressure_b, dtype=float)
-    kq, pcr = p[_KQ], p[_PCR]
-    opened = p[_W] * np.sqrt(xs * xs + p[_C] ** 2)
-    closed = p[_W] * p[_C]
-    a_a = np.where(xs >= 0.0, opened, closed)
-    a_b = np.where(xs >= 0.0, closed, opened)
-
-    def q(area, dp):
-        return kq * area * dp / (dp * dp + pcr * pcr) ** 0.25
-
-    flow_a = q(a_a, p[_PS] - pa) - q(a_b, pa - p[_PR])
-    flow_b = q(a_a, pb - p[_PR]) - q(a_b, p[_PS] - pb)
-    return flow_a, flow_b
+    xs, pa, pb = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (spool_position, pressure_a, pressure_b)))
+    shape = xs.shape
+    flat = [np.ascontiguousarray(v).reshape(-1) for v in (xs, pa, pb)]
+    flow_a, flow_b = np.empty(flat[0].size), np.empty(flat[0].size)
+    _valve_flows(*flat, np.ascontiguousarray(params_row, dtype=float), flow_a, flow_b)
+    return flow_a.reshape(shape), flow_b.reshape(shape)
