@@ -8,24 +8,14 @@ import math
 from pathlib import Path
 
 import control as ct
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ffstwin.controllers.linear import (  # noqa: E402
+from ffstwin.controllers.linear import (
     MODELS, ColumnLinearParams, linkage_frequency, model_only, modes, root_locus_over_spring_rate,
 )
+from ffstwin.visualization.plots import pyplot, save_figure
 
 __all__ = ["analyze_column"]
-
-
-def _save(fig, path: Path) -> str:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
 
 
 def analyze_column(out: str | Path, params: ColumnLinearParams | None = None) -> dict:
@@ -48,6 +38,7 @@ def analyze_column(out: str | Path, params: ColumnLinearParams | None = None) ->
     (out / "margins.json").write_text(json.dumps(margins, indent=2))
     files = {"modes": str(out / "modes.json"), "margins": str(out / "margins.json")}
 
+    plt = pyplot()
     w = np.logspace(0, math.log10(2 * math.pi * 200), 600)
     fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
     for name in ("rigid_open", "compliant_open"):
@@ -63,7 +54,7 @@ def analyze_column(out: str | Path, params: ColumnLinearParams | None = None) ->
     for a in ax:
         a.grid(alpha=0.3, which="both")
         a.legend()
-    files["bode"] = _save(fig, out / "bode_open_loop.png")
+    files["bode"] = str(save_figure(fig, out / "bode_open_loop.png"))
 
     t = np.linspace(0, 1.0, 4001)
     model = model_only(p)
@@ -84,7 +75,7 @@ def analyze_column(out: str | Path, params: ColumnLinearParams | None = None) ->
         for a in ax[:, col]:
             a.grid(alpha=0.3)
             a.legend(fontsize=7)
-    files["steps"] = _save(fig, out / "step_responses.png")
+    files["steps"] = str(save_figure(fig, out / "step_responses.png"))
 
     rates = np.linspace(0.05, 2.0, 60) * p.max_spring_rate
     fig, ax = plt.subplots(1, 2, figsize=(12, 5))
@@ -99,5 +90,5 @@ def analyze_column(out: str | Path, params: ColumnLinearParams | None = None) ->
         a.set_ylabel("Im [Hz]")
         a.set_title(f"closed-loop poles over G, {'compliant' if compliant else 'rigid'} linkage")
         fig.colorbar(sc, ax=a, label="G [N m/rad]")
-    files["root_locus"] = _save(fig, out / "root_locus_G.png")
+    files["root_locus"] = str(save_figure(fig, out / "root_locus_G.png"))
     return {"modes": mode_table, "margins": margins, "files": files}

@@ -5,19 +5,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ffstwin.errors import SimulationError
+from ffstwin.sim.column_metrics import column_metrics
+from ffstwin.sim.column_run import ColumnConfig, ColumnRecord, ColumnSimulation
+from ffstwin.sim.recording import LoadedLog, StateLog
+from ffstwin.sim.tables import write_csv
+from ffstwin.visualization.plots import pyplot, save_figure
 
-from ffstwin.errors import SimulationError  # noqa: E402
-from ffstwin.sim.column_metrics import column_metrics  # noqa: E402
-from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation  # noqa: E402
-from ffstwin.sim.recording import LoadedLog, StateLog  # noqa: E402
-from ffstwin.visualization.part_a_report import write_csv  # noqa: E402
-
-__all__ = ["run_column"]
+__all__ = ["run_column", "plot_column"]
 
 COLUMN_SERIES = {
     "model vs column [rad]": ("model_angle", "column_position"),
@@ -25,6 +22,25 @@ COLUMN_SERIES = {
     "pressure difference [Pa]": ("pressure_difference",),
     "valve current [A]": ("valve_current",),
 }
+
+
+def plot_column(rec: ColumnRecord, title: str, path: Path) -> Path:
+    """Model and column angle, load cell and pilot force, pressure difference of a run, as PNG."""
+    fig, ax = pyplot().subplots(3, 1, figsize=(9, 8), sharex=True)
+    ax[0].plot(rec.t, np.degrees(rec.model_angle), "k:", label="feel model")
+    ax[0].plot(rec.t, np.degrees(rec.column_position), label="column")
+    ax[0].set_ylabel("angle [deg]")
+    ax[0].set_title(f"control loading: {title}")
+    ax[1].plot(rec.t, rec.loadcell_force, label="load cell")
+    ax[1].plot(rec.t, rec.pilot_force, label="pilot force")
+    ax[1].set_ylabel("force [N]")
+    ax[2].plot(rec.t, rec.pressure_difference * 1e-6, label="p_A - p_B")
+    ax[2].set_ylabel("[MPa]")
+    ax[2].set_xlabel("t [s]")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend()
+    return save_figure(fig, path, dpi=100)
 
 
 def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, rerun_path=None, video_path=None,
@@ -55,28 +71,12 @@ def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, reru
             "failure": str(failure)}
         metrics["feel"] = feel
         cols = rec.columns()
-        files["csv"] = str(write_csv(out / f"{name}.csv", cols, tuple(cols)))
+        files["csv"] = str(write_csv(out / f"{name}.csv", cols))
         files["log"] = str(log.save(out / f"{name}.npz"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
-        fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-        ax[0].plot(rec.t, np.degrees(rec.model_angle), "k:", label="feel model")
-        ax[0].plot(rec.t, np.degrees(rec.column_position), label="column")
-        ax[0].set_ylabel("angle [deg]")
-        ax[0].set_title(f"control loading: {scheme} follower, {input_name}, {linkage} linkage")
-        ax[1].plot(rec.t, rec.loadcell_force, label="load cell")
-        ax[1].plot(rec.t, rec.pilot_force, label="pilot force")
-        ax[1].set_ylabel("force [N]")
-        ax[2].plot(rec.t, rec.pressure_difference * 1e-6, label="p_A - p_B")
-        ax[2].set_ylabel("[MPa]")
-        ax[2].set_xlabel("t [s]")
-        for a in ax:
-            a.grid(alpha=0.3)
-            a.legend()
-        fig.tight_layout()
-        fig.savefig(out / f"{name}.png", dpi=100)
-        plt.close(fig)
-        files["plot"] = str(out / f"{name}.png")
+        files["plot"] = str(plot_column(rec, f"{scheme} follower, {input_name}, {linkage} linkage",
+                                        out / f"{name}.png"))
         loaded = LoadedLog(model=cs.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta)
     if failure is not None:
         failure.recording = files["log"]

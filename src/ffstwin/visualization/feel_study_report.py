@@ -6,23 +6,17 @@ import json
 import math
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ffstwin.sim.feel_study import end_stop_study, parse_sweep
+from ffstwin.visualization.plots import pyplot, save_figure
 
-from ffstwin.sim.feel_study import end_stop_study, parse_sweep  # noqa: E402
-
-__all__ = ["run_end_stop_study"]
+__all__ = ["run_end_stop_study", "plot_end_stop_loops"]
 
 
-def run_end_stop_study(sweep: str, out: str | Path, scheme: str = "velocity") -> dict:
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    name, values = parse_sweep(sweep)
-    results = end_stop_study(name, values, scheme=scheme)
-    fig, ax = plt.subplots(1, 2, figsize=(12, 5))
+def plot_end_stop_loops(name: str, results: list[dict], path: Path) -> Path:
+    """Pilot-force and load-cell loops over the column angle, one curve per setting, as PNG."""
+    fig, ax = pyplot().subplots(1, 2, figsize=(12, 5))
     for r in results:
         label = f"{name}={r['setting'][name]:g}"
         a = np.degrees(np.array(r["loop"]["angle"]))
@@ -35,9 +29,15 @@ def run_end_stop_study(sweep: str, out: str | Path, scheme: str = "velocity") ->
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
     ax[0].set_title(f"end-stop feel ({results[0]['stop']} stop): force-position loops")
-    fig.tight_layout()
-    fig.savefig(out / "end_stop_loops.png", dpi=110)
-    plt.close(fig)
+    return save_figure(fig, path)
+
+
+def run_end_stop_study(sweep: str, out: str | Path, scheme: str = "velocity") -> dict:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    name, values = parse_sweep(sweep)
+    results = end_stop_study(name, values, scheme=scheme)
+    plot_end_stop_loops(name, results, out / "end_stop_loops.png")
     summary = [{k: v for k, v in r.items() if k != "loop"} for r in results]
     (out / "end_stop_study.json").write_text(json.dumps({"sweep": name, "results": results}, indent=1))
     return {"sweep": name, "summary": summary, "files": {"json": str(out / "end_stop_study.json"),

@@ -5,19 +5,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ffstwin.errors import SimulationError  # noqa: E402
-from ffstwin.mjcf.stewart_kinematics import DOF_NAMES  # noqa: E402
-from ffstwin.sim.motion_metrics import profile_metrics  # noqa: E402
-from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionRecord  # noqa: E402
-from ffstwin.sim.recording import LoadedLog, StateLog  # noqa: E402
-from ffstwin.sim.scenarios.motion_profiles import make_profile  # noqa: E402
-from ffstwin.visualization.part_a_report import write_csv  # noqa: E402
+from ffstwin.errors import SimulationError
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+from ffstwin.sim.motion_metrics import profile_metrics
+from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionRecord
+from ffstwin.sim.recording import LoadedLog, StateLog
+from ffstwin.sim.scenarios.motion_profiles import make_profile
+from ffstwin.sim.tables import write_csv
+from ffstwin.visualization.plots import pyplot, save_figure
 
 __all__ = ["run_motion", "plot_motion", "MOTION_SERIES"]
 
@@ -31,7 +28,8 @@ MOTION_SERIES = {
 
 
 def plot_motion(name: str, rec: MotionRecord, path: Path) -> Path:
-    fig, ax = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    """Pose (translations, attitudes), leg lengths and pressure differences of a run, as PNG."""
+    fig, ax = pyplot().subplots(4, 1, figsize=(10, 11), sharex=True)
     for k, d in enumerate(DOF_NAMES[:3]):
         ax[0].plot(rec.t, rec.pose[:, k], label=d)
         ax[0].plot(rec.t, rec.pose_cmd[:, k], "k:", lw=0.8)
@@ -50,11 +48,7 @@ def plot_motion(name: str, rec: MotionRecord, path: Path) -> Path:
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(fontsize=7, ncol=6)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=100)
 
 
 def _signals(rec: MotionRecord) -> dict[str, np.ndarray]:
@@ -88,7 +82,7 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
         metrics = profile_metrics(profile, rec, mb.config.geometry, bottom) if len(rec.t) > 1 else {}
         if failure is not None:
             metrics["failure"] = str(failure)
-        files["csv"] = str(write_csv(out / f"{profile.name}.csv", rec.columns(), tuple(rec.columns())))
+        files["csv"] = str(write_csv(out / f"{profile.name}.csv", rec.columns()))
         files["log"] = str(log.save(out / f"{profile.name}.npz"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import json
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,6 +12,7 @@ from ffstwin.sim.recording import LoadedLog
 from ffstwin.sim.scenarios.part_a import (
     CSV_COLUMNS, EXPERIMENTS, experiment_metrics, experiment_table, run_experiment,
 )
+from ffstwin.sim.tables import write_csv
 from ffstwin.visualization import plots
 
 __all__ = ["reproduce_part_a", "write_csv", "SERIES_GROUPS"]
@@ -24,17 +24,6 @@ SERIES_GROUPS = {
     "current [A]": ("current",),
     "piston [m, m/s]": ("piston_position", "piston_velocity", "reference"),
 }
-
-
-def write_csv(path: Path, table: dict[str, np.ndarray], columns: Sequence[str] = CSV_COLUMNS) -> Path:
-    """Write ``columns`` of ``table`` with a header, full float precision."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    data = np.column_stack([table[c] for c in columns])
-    with path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(columns)
-        w.writerows([[repr(float(v)) for v in row] for row in data])
-    return path
 
 
 def reproduce_part_a(out: str | Path, names: Sequence[str] | None = None, rerun_path: str | Path | None = None,
@@ -59,7 +48,7 @@ def reproduce_part_a(out: str | Path, names: Sequence[str] | None = None, rerun_
         tab = experiment_table(log)
         tables[name] = tab
         metrics[name] = experiment_metrics(exp, tab)
-        files[f"{name}.csv"] = str(write_csv(out / f"{name}.csv", tab))
+        files[f"{name}.csv"] = str(write_csv(out / f"{name}.csv", tab, CSV_COLUMNS))
         files[f"logs/{name}.npz"] = str(out / "logs" / f"{name}.npz")
         if exp.kind == "open_loop":
             files[f"{name}.png"] = str(plots.plot_open_loop(name, tab, out / f"{name}.png"))

@@ -1,17 +1,18 @@
-"""Matplotlib figures of the Part A reproduction (thesis Figs 12-16), written as PNG."""
+"""Matplotlib figures of the Part A reproduction (thesis Figs 12-16), written as PNG.
+
+matplotlib is imported on the first plot (:func:`pyplot`), not with the module, so runs
+that write no plots (``--no-plots``, the tests) do not pay for it.
+"""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-__all__ = ["plot_open_loop", "plot_comparison", "plot_ehv_step_response"]
+__all__ = ["pyplot", "save_figure", "plot_open_loop", "plot_comparison", "plot_ehv_step_response"]
 
 Table = Mapping[str, np.ndarray]
 MS = 1e3
@@ -19,18 +20,33 @@ MPA = 1e-6
 LPM = 6e4  # m^3/s -> L/min
 
 
-def _save(fig, path: Path) -> Path:
+def pyplot():
+    """``matplotlib.pyplot``, imported on first use on the headless Agg backend.
+
+    A pyplot the caller imported before (with its own backend) is used as it is.
+    """
+    if "matplotlib.pyplot" not in sys.modules:
+        import matplotlib
+
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, path: Path, dpi: int = 110) -> Path:
+    """Lay out ``fig``, write it to ``path`` (directory created) and close it."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
     return path
 
 
 def plot_open_loop(name: str, tab: Table, path: Path) -> Path:
     """Current, spool, flows, pressures and piston motion of one open-loop step."""
     t = tab["t"] * MS
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    fig, ax = pyplot().subplots(2, 2, figsize=(11, 7), sharex=True)
     a = ax[0, 0]
     a.plot(t, tab["spool_position"] * MS, label="spool position [mm]")
     a.plot(t, tab["current"] * MS / 100, "--", label="coil current [100 mA]")
@@ -55,13 +71,13 @@ def plot_open_loop(name: str, tab: Table, path: Path) -> Path:
     a.legend()
     for x in ax.flat:
         x.grid(alpha=0.3)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_comparison(title: str, runs: Mapping[str, Table], path: Path,
                     reference: tuple[np.ndarray, np.ndarray] | None = None) -> Path:
     """Piston position of several closed-loop runs (Figs 14-16), with the reference."""
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    fig, ax = pyplot().subplots(2, 1, figsize=(9, 6.5), sharex=True)
     if reference is not None:
         ax[0].plot(reference[0] * MS, reference[1] * MS, "k:", label="reference")
     for name, tab in runs.items():
@@ -74,12 +90,12 @@ def plot_comparison(title: str, runs: Mapping[str, Table], path: Path,
     for a in ax:
         a.grid(alpha=0.3)
         a.legend()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_ehv_step_response(runs: Mapping[str, Table], path: Path) -> Path:
     """Spool, flow (Fig 12) and chamber pressures (Fig 13) in the closed-loop step."""
-    fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+    fig, ax = pyplot().subplots(3, 1, figsize=(9, 9), sharex=True)
     for name, tab in runs.items():
         t = tab["t"] * MS
         ax[0].plot(t, tab["spool_position"] * MS, label=name)
@@ -94,4 +110,4 @@ def plot_ehv_step_response(runs: Mapping[str, Table], path: Path) -> Path:
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -5,18 +5,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from ffstwin.qtg.motion_tests import FREQUENCIES, FrequencyResponse, frequency_response, repeatability, turn_around  # noqa: E402
+from ffstwin.qtg.motion_tests import FREQUENCIES, FrequencyResponse, frequency_response, repeatability, turn_around
+from ffstwin.visualization.plots import pyplot, save_figure
 
 __all__ = ["plot_bode", "run_motion_qtg"]
 
 
 def plot_bode(fr: FrequencyResponse, path: Path) -> Path:
-    fig, ax = plt.subplots(2, 1, figsize=(9, 8), sharex=True)
+    """Gain and phase of actual vs commanded pose over frequency, per DOF, as PNG."""
+    fig, ax = pyplot().subplots(2, 1, figsize=(9, 8), sharex=True)
     for dof, f in fr.frequencies.items():
         ax[0].semilogx(f, fr.gain_db[dof], "o-", label=dof)
         ax[1].semilogx(f, fr.phase_deg[dof], "o-", label=dof)
@@ -29,11 +26,7 @@ def plot_bode(fr: FrequencyResponse, path: Path) -> Path:
     for a in ax:
         a.grid(alpha=0.3, which="both")
         a.legend(fontsize=8)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def run_motion_qtg(out: str | Path, dofs=None, frequencies=None) -> dict:
