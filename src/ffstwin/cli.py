@@ -20,7 +20,8 @@ def _part_a(args: argparse.Namespace) -> int:
         if n not in EXPERIMENTS:
             raise FfstwinError(f"--experiments: unknown experiment {n!r}; known: {', '.join(EXPERIMENTS)}")
     result = reproduce_part_a(args.out, names, rerun_path=args.rerun, video_path=args.video,
-                              video_experiment=args.video_experiment, video_slowdown=args.video_slowdown)
+                              video_experiment=args.video_experiment, video_slowdown=args.video_slowdown,
+                              plots=not args.no_plots)
     m = result["metrics"]
     print(f"Part A reproduction -> {Path(args.out).resolve()}")
     print(f"{'experiment':24s} {'rise [ms]':>9s} {'settle [ms]':>11s} {'overshoot':>9s} {'lag [deg]':>9s} "
@@ -37,7 +38,8 @@ def _part_a(args: argparse.Namespace) -> int:
               f"{(f'{ov:8.2f}%' if ov is not None else '-'):>9s} {(f'{lag:9.2f}' if lag is not None else '-'):>9s} "
               f"{ms(spool):>15s}")
     files = result["files"]
-    print(f"plots:   {Path(args.out).resolve()}/*.png")
+    if not args.no_plots:
+        print(f"plots:   {Path(args.out).resolve()}/*.png")
     print(f"csv:     {Path(args.out).resolve()}/<experiment>.csv, metrics.json, logs/*.npz")
     if "rrd" in files:
         print(f"rerun:   {Path(files['rrd']).resolve()}  (view: rerun {files['rrd']})")
@@ -74,7 +76,7 @@ def _motion(args: argparse.Namespace) -> int:
     from ffstwin.visualization.motion_report import run_motion
 
     result = run_motion(args.profile, args.out, amplitude=args.amplitude, frequency=args.frequency,
-                        rerun_path=args.rerun, video_path=args.video)
+                        rerun_path=args.rerun, video_path=args.video, plots=not args.no_plots)
     m = result["metrics"]
     print(f"motion base, profile {args.profile} -> {Path(args.out).resolve()}")
     print(f"  loop-closure gap max {m['loop_gap_max_m'] * 1e3:.3f} mm, chamber pressures "
@@ -158,7 +160,7 @@ def _column(args: argparse.Namespace) -> int:
     from ffstwin.visualization.column_report import run_column
 
     r = run_column(args.scheme, args.input, args.linkage, args.out, rerun_path=args.rerun, video_path=args.video,
-                   feel=args.feel)
+                   feel=args.feel, plots=not args.no_plots)
     m = r["metrics"]
     print(f"control loading, {args.scheme} follower, {args.input}, {args.linkage} linkage -> {Path(args.out).resolve()}")
     if "loadcell_ring_hz" in m:
@@ -177,7 +179,7 @@ def _feel_study(args: argparse.Namespace) -> int:
 
     from ffstwin.visualization.feel_study_report import run_end_stop_study
 
-    r = run_end_stop_study(args.sweep, args.out, scheme=args.scheme)
+    r = run_end_stop_study(args.sweep, args.out, scheme=args.scheme, plots=not args.no_plots)
     print(f"end-stop feel study, sweep {r['sweep']} -> {Path(args.out).resolve()}")
     print(f"  {'setting':>14s} {'stop':>8s} {'peak load cell [N]':>19s} {'penetration [deg]':>18s} {'rebound [deg]':>14s}")
     for row in r["summary"]:
@@ -214,6 +216,10 @@ def _analyze_linkage(args: argparse.Namespace) -> int:
     return 0
 
 
+def _no_plots_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--no-plots", action="store_true", help="write no PNG plots (CSV, metrics, logs only: for sweeps)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ffstwin", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
@@ -224,6 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--video", help="write a headless MP4 replay")
     a.add_argument("--video-experiment", default="position_step_pid")
     a.add_argument("--video-slowdown", type=float, default=10.0, help="video seconds per simulated second")
+    _no_plots_option(a)
     a.set_defaults(func=_part_a)
     mo = sub.add_parser("motion", help="run the hydraulic motion base on a profile")
     mo.add_argument("--profile", required=True,
@@ -233,6 +240,7 @@ def build_parser() -> argparse.ArgumentParser:
     mo.add_argument("--frequency", type=float, help="sine frequency [Hz] (default 0.5)")
     mo.add_argument("--rerun")
     mo.add_argument("--video")
+    _no_plots_option(mo)
     mo.set_defaults(func=_motion)
     q = sub.add_parser("qtg", help="qualification-style tests")
     qsub = q.add_subparsers(dest="qtg_command", required=True)
@@ -255,6 +263,7 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--out", required=True)
     co.add_argument("--rerun")
     co.add_argument("--video")
+    _no_plots_option(co)
     co.set_defaults(func=_column)
     fs = sub.add_parser("feel-study", help="control-feel studies on the column twin")
     fssub = fs.add_subparsers(dest="study", required=True)
@@ -264,6 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "or model-stop (hard_stop_stiffness, hard_stop_damping, hard_stop_angle) parameter")
     es.add_argument("--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity")
     es.add_argument("--out", required=True)
+    _no_plots_option(es)
     es.set_defaults(func=_feel_study)
     an = sub.add_parser("analyze", help="linear analyses")
     ansub = an.add_subparsers(dest="analyze_command", required=True)

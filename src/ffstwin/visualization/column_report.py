@@ -44,7 +44,20 @@ def plot_column(rec: ColumnRecord, title: str, path: Path) -> Path:
 
 
 def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, rerun_path=None, video_path=None,
-               feel: str = "eq24") -> dict:
+               feel: str = "eq24", plots: bool = True) -> dict:
+    """Run a follower ``scheme`` on an input with a linkage and write its outputs into ``out``.
+
+    Args:
+        scheme: follower (``SCHEMES``). input_name: ``trim-step``, ``pilot-step`` or ``release``.
+        linkage: ``compliant`` or ``rigid``. feel: ``eq24`` or ``forward-aft``.
+        out: output directory (created).
+        rerun_path, video_path: also write a rerun recording / an MP4 replay there.
+        plots: write the PNG plot (False for sweeps).
+
+    Returns:
+        {"metrics", "files"}. On a failure the CSV, log and metrics up to it are still written
+        and the :class:`SimulationError` is re-raised with ``recording`` set.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = ColumnConfig(scheme=scheme, linkage=linkage)
@@ -75,8 +88,9 @@ def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, reru
         files["log"] = str(log.save(out / f"{name}.npz"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
-        files["plot"] = str(plot_column(rec, f"{scheme} follower, {input_name}, {linkage} linkage",
-                                        out / f"{name}.png"))
+        if plots:
+            files["plot"] = str(plot_column(rec, f"{scheme} follower, {input_name}, {linkage} linkage",
+                                            out / f"{name}.png"))
         loaded = LoadedLog(model=cs.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta)
     if failure is not None:
         failure.recording = files["log"]

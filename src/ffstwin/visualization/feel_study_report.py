@@ -32,13 +32,26 @@ def plot_end_stop_loops(name: str, results: list[dict], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def run_end_stop_study(sweep: str, out: str | Path, scheme: str = "velocity") -> dict:
+def run_end_stop_study(sweep: str, out: str | Path, scheme: str = "velocity", plots: bool = True) -> dict:
+    """Run the end-stop study of a ``NAME=v1,v2,...`` sweep and write its outputs into ``out``.
+
+    Args:
+        sweep: the swept parameter and its values (:func:`parse_sweep`).
+        out: output directory (created).
+        scheme: the follower.
+        plots: write the PNG of the force-position loops (False for sweeps).
+
+    Returns:
+        {"sweep": name, "summary": per-setting results without the loops, "files"}.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     name, values = parse_sweep(sweep)
     results = end_stop_study(name, values, scheme=scheme)
-    plot_end_stop_loops(name, results, out / "end_stop_loops.png")
+    files = {}
     summary = [{k: v for k, v in r.items() if k != "loop"} for r in results]
     (out / "end_stop_study.json").write_text(json.dumps({"sweep": name, "results": results}, indent=1))
-    return {"sweep": name, "summary": summary, "files": {"json": str(out / "end_stop_study.json"),
-                                                         "plot": str(out / "end_stop_loops.png")}}
+    files["json"] = str(out / "end_stop_study.json")
+    if plots:
+        files["plot"] = str(plot_end_stop_loops(name, results, out / "end_stop_loops.png"))
+    return {"sweep": name, "summary": summary, "files": files}

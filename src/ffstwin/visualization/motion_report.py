@@ -61,11 +61,18 @@ def _signals(rec: MotionRecord) -> dict[str, np.ndarray]:
 
 def run_motion(profile_name: str, out: str | Path, amplitude: float | None = None, frequency: float | None = None,
                rerun_path: str | Path | None = None, video_path: str | Path | None = None,
-               config: MotionBaseConfig | None = None) -> dict:
+               config: MotionBaseConfig | None = None, plots: bool = True) -> dict:
     """Run one profile and write its outputs into ``out``; returns {"metrics", "files"}.
 
-    On a failure the CSV, log and metrics up to the failure are still written and the
-    :class:`SimulationError` is re-raised with ``recording`` set.
+    Args:
+        profile_name, amplitude, frequency: the profile (:func:`make_profile`).
+        out: output directory (created).
+        rerun_path, video_path: also write a rerun recording / an MP4 replay there.
+        config: the motion base (default ``MotionBaseConfig()``).
+        plots: write the PNG plot (False for sweeps).
+
+    On a failure the CSV, log and metrics (and plot) up to the failure are still written and
+    the :class:`SimulationError` is re-raised with ``recording`` set.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -86,7 +93,8 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
         files["log"] = str(log.save(out / f"{profile.name}.npz"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
-        files["plot"] = str(plot_motion(profile.name, rec, out / f"{profile.name}.png"))
+        if plots:
+            files["plot"] = str(plot_motion(profile.name, rec, out / f"{profile.name}.png"))
         loaded = LoadedLog(model=mb.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta)
     if failure is not None:
         failure.recording = files["log"]

@@ -13,7 +13,7 @@ from ffstwin.sim.scenarios.part_a import (
     CSV_COLUMNS, EXPERIMENTS, experiment_metrics, experiment_table, run_experiment,
 )
 from ffstwin.sim.tables import write_csv
-from ffstwin.visualization import plots
+from ffstwin.visualization.plots import plot_comparison, plot_ehv_step_response, plot_open_loop
 
 __all__ = ["reproduce_part_a", "write_csv", "SERIES_GROUPS"]
 
@@ -26,10 +26,43 @@ SERIES_GROUPS = {
 }
 
 
+def _write_figures(out: Path, tables: dict[str, dict[str, np.ndarray]]) -> dict[str, str]:
+    """The open-loop step plots and the Fig 12-16 comparisons of the runs in ``tables``."""
+    files = {}
+    for name, tab in tables.items():
+        if EXPERIMENTS[name].kind == "open_loop":
+            files[f"{name}.png"] = str(plot_open_loop(name, tab, out / f"{name}.png"))
+    figures = (
+        ("fig14_position_step.png", "Cylinder position step, 10 mm (Fig 14)", ("position_step_simple", "position_step_pid")),
+        ("fig15_pulse.png", "Pulse response, 10 mm for 100 ms (Fig 15)", ("pulse_simple", "pulse_pid")),
+        ("fig16_sine.png", "Sinusoidal response, 5 mm at 5 Hz (Fig 16)", ("sine_simple", "sine_pid")),
+    )
+    for fname, title, pair in figures:
+        have = [n for n in pair if n in tables]
+        if have:
+            exp = EXPERIMENTS[have[0]]
+            t = tables[have[0]]["t"]
+            ref = (t, np.array([exp.reference(s) for s in t]))
+            files[fname] = str(plot_comparison(title, {n: tables[n] for n in have}, out / fname, ref))
+    steps = [n for n in ("position_step_simple", "position_step_pid") if n in tables]
+    if steps:
+        files["fig12_13_ehv_step.png"] = str(plot_ehv_step_response(
+            {n: tables[n] for n in steps}, out / "fig12_13_ehv_step.png"))
+    return files
+
+
 def reproduce_part_a(out: str | Path, names: Sequence[str] | None = None, rerun_path: str | Path | None = None,
                      video_path: str | Path | None = None, video_experiment: str = "position_step_pid",
-                     video_slowdown: float = 10.0) -> dict:
+                     video_slowdown: float = 10.0, plots: bool = True) -> dict:
     """Run the Part A experiments and write everything into ``out``.
+
+    Args:
+        out: output directory (created).
+        names: experiments to run (default: all of ``EXPERIMENTS``).
+        rerun_path, video_path: also write a rerun recording / an MP4 replay there.
+        video_experiment: the experiment the MP4 shows (the first one run if it was not run).
+        video_slowdown: video seconds per simulated second.
+        plots: write the PNG figures (False for sweeps: CSV, metrics and logs only).
 
     Returns:
         {"metrics": per-experiment metrics, "files": written paths}.
@@ -50,26 +83,10 @@ def reproduce_part_a(out: str | Path, names: Sequence[str] | None = None, rerun_
         metrics[name] = experiment_metrics(exp, tab)
         files[f"{name}.csv"] = str(write_csv(out / f"{name}.csv", tab, CSV_COLUMNS))
         files[f"logs/{name}.npz"] = str(out / "logs" / f"{name}.npz")
-        if exp.kind == "open_loop":
-            files[f"{name}.png"] = str(plots.plot_open_loop(name, tab, out / f"{name}.png"))
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
     files["metrics.json"] = str(out / "metrics.json")
-    figures = (
-        ("fig14_position_step.png", "Cylinder position step, 10 mm (Fig 14)", ("position_step_simple", "position_step_pid")),
-        ("fig15_pulse.png", "Pulse response, 10 mm for 100 ms (Fig 15)", ("pulse_simple", "pulse_pid")),
-        ("fig16_sine.png", "Sinusoidal response, 5 mm at 5 Hz (Fig 16)", ("sine_simple", "sine_pid")),
-    )
-    for fname, title, pair in figures:
-        have = [n for n in pair if n in tables]
-        if have:
-            exp = EXPERIMENTS[have[0]]
-            t = tables[have[0]]["t"]
-            ref = (t, np.array([exp.reference(s) for s in t]))
-            files[fname] = str(plots.plot_comparison(title, {n: tables[n] for n in have}, out / fname, ref))
-    steps = [n for n in ("position_step_simple", "position_step_pid") if n in tables]
-    if steps:
-        files["fig12_13_ehv_step.png"] = str(plots.plot_ehv_step_response(
-            {n: tables[n] for n in steps}, out / "fig12_13_ehv_step.png"))
+    if plots:
+        files.update(_write_figures(out, tables))
     if rerun_path is not None:
         from ffstwin.visualization.rerun_stream import write_rrd
 
