@@ -37,3 +37,20 @@ def test_too_little_data():
     t = np.arange(4000) / 2000.0
     with pytest.raises(FfstwinError, match="coherent frequency points"):
         identify_linkage(t, np.sin(t), np.random.default_rng(0).standard_normal(4000), 4.2, 0.59, 0.254)
+
+
+def test_chirp_scenario_returns_and_writes_the_result(tmp_path):
+    import json
+
+    from ffstwin.errors import ParameterError
+    from ffstwin.sim.scenarios.linkage import MIN_DURATION, identify_linkage_from_chirp
+
+    r = identify_linkage_from_chirp(tmp_path, duration=MIN_DURATION)
+    assert abs(r["stiffness_error_percent"]) < 5.0 and abs(r["damping_error_percent"]) < 5.0
+    assert r["duration"] == MIN_DURATION and r["model_stiffness"] == pytest.approx(1.0695e6)
+    saved = json.loads((tmp_path / "linkage_identification.json").read_text())
+    assert saved["stiffness"] == r["stiffness"] and "files" not in saved
+    assert (tmp_path / "chirp.csv").read_text().startswith("t,model_angle,column_position,piston_position")
+    for bad in (1.9, float("nan"), float("inf"), 121.0):
+        with pytest.raises(ParameterError, match="duration must be >= 2 s and <= 120 s"):
+            identify_linkage_from_chirp(tmp_path, duration=bad)

@@ -192,27 +192,15 @@ def _feel_study(args: argparse.Namespace) -> int:
 
 
 def _analyze_linkage(args: argparse.Namespace) -> int:
-    import json
+    from ffstwin.sim.scenarios.linkage import identify_linkage_from_chirp
 
-    from ffstwin.mjcf.column import ColumnGeometry
-    from ffstwin.sim.column_run import linkage_chirp_run
-    from ffstwin.sim.identification import identify_linkage
-    from ffstwin.visualization.part_a_report import write_csv
-
-    g = ColumnGeometry()
-    rec = linkage_chirp_run(duration=args.duration)
-    r = identify_linkage(rec.t, rec.piston_position, rec.loadcell_force, g.column_inertia, g.gear_ratio, g.base_lever)
-    r["model_stiffness"], r["model_damping"] = g.linkage_stiffness, g.linkage_damping
-    r["stiffness_error_percent"] = 100 * (r["stiffness"] / g.linkage_stiffness - 1)
-    r["damping_error_percent"] = 100 * (r["damping"] / g.linkage_damping - 1)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "linkage_identification.json").write_text(json.dumps(r, indent=2))
-    write_csv(out / "chirp.csv", rec.columns(), tuple(rec.columns()))
-    print(f"linkage identification from a {args.duration:g} s valve chirp -> {out.resolve()}")
-    print(f"  k = {r['stiffness']:.4g} N/m (model {g.linkage_stiffness:.4g}, {r['stiffness_error_percent']:+.2f} %)")
-    print(f"  c = {r['damping']:.4g} N s/m (model {g.linkage_damping:.4g}, {r['damping_error_percent']:+.2f} %)")
+    r = identify_linkage_from_chirp(args.out, duration=args.duration)
+    print(f"linkage identification from a {r['duration']:g} s valve chirp -> {Path(args.out).resolve()}")
+    print(f"  k = {r['stiffness']:.4g} N/m (model {r['model_stiffness']:.4g}, {r['stiffness_error_percent']:+.2f} %)")
+    print(f"  c = {r['damping']:.4g} N s/m (model {r['model_damping']:.4g}, {r['damping_error_percent']:+.2f} %)")
     print(f"  resonance {r['resonance_hz']:.2f} Hz, damping ratio {r['damping_ratio']:.3f}, {r['points']} coherent points")
+    for key, path in r["files"].items():
+        print(f"  {key:6s} {Path(path).resolve()}")
     return 0
 
 
