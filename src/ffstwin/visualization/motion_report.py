@@ -71,8 +71,8 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
         config: the motion base (default ``MotionBaseConfig()``).
         plots: write the PNG plot (False for sweeps).
 
-    On a failure the CSV, log and metrics (and plot) up to the failure are still written and
-    the :class:`SimulationError` is re-raised with ``recording`` set.
+    On a failure the CSV, log and plot up to the failure and metrics.json with the failure are
+    still written, and the :class:`SimulationError` is re-raised with ``recording`` set.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -86,9 +86,10 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
         except SimulationError as err:
             failure, rec = err, err.partial
         bottom = mb.config.control.stop_margin - mb.config.geometry.jack_stroke / 2
-        metrics = profile_metrics(profile, rec, mb.config.geometry, bottom) if len(rec.t) > 1 else {}
-        if failure is not None:
-            metrics["failure"] = str(failure)
+        # a record cut short by a failure may lack what the profile's figures need (a sine fit
+        # needs whole periods after the fade): then the metrics are the failure, as for the column
+        metrics = profile_metrics(profile, rec, mb.config.geometry, bottom) if failure is None else {
+            "failure": str(failure)}
         files["csv"] = str(write_csv(out / f"{profile.name}.csv", rec.columns()))
         files["log"] = str(log.save(out / f"{profile.name}.npz"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
