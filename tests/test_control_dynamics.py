@@ -105,3 +105,15 @@ def test_bad_files_are_clear_errors(tmp_path, capsys):
     assert main(["qtg", "control-dynamics", "--reference", str(tmp_path / "missing.csv"),
                  "--response", str(tmp_path / "e.csv")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_files_that_are_not_utf8_csv_text(tmp_path):
+    t, x = free(0.15, 2 * math.pi * 2)
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + _write(tmp_path / "plain.csv", t, x).read_bytes())
+    assert np.array_equal(read_response_csv(bom)[1], x)  # a spreadsheet's byte-order mark is fine
+    (tmp_path / "bin.csv").write_bytes(b"t,position\n\x00\xff\xfe\n")
+    with pytest.raises(ScenarioError, match=r"is not UTF-8 text \(it holds the byte 0xff\)"):
+        read_response_csv(tmp_path / "bin.csv")
+    with pytest.raises(ScenarioError, match="is a directory, not a CSV file"):
+        read_response_csv(tmp_path)

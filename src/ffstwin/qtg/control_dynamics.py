@@ -65,45 +65,64 @@ class FreeResponse:
 
 
 def read_response_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read ``t,position`` columns (header required, other columns ignored).
+    """Read ``t,position`` columns of a UTF-8 CSV (header required, other columns ignored).
 
     Raises:
-        ScenarioError: missing file or columns, a non-numeric or non-finite value (row named),
+        ScenarioError: missing or unreadable file, not a regular file, not UTF-8 text (a BOM
+            is allowed) or not CSV, missing columns, a non-numeric or non-finite value (row named),
             unsorted or repeated times, fewer than ``MIN_SAMPLES`` samples.
     """
     path = Path(path)
+    name = repr(str(path))
+    if not path.exists():
+        raise ScenarioError(f"{name} does not exist")
     if not path.is_file():
-        raise ScenarioError(f"{str(path)!r} does not exist")
-    with path.open(newline="") as f:
-        reader = csv.reader(f)
-        try:
-            header = [h.strip() for h in next(reader)]
-        except StopIteration:
-            raise ScenarioError(f"{str(path)!r} is empty") from None
-        missing = [c for c in ("t", "position") if c not in header]
-        if missing:
-            raise ScenarioError(f"{str(path)!r} lacks column(s) {missing}; header is {header}")
-        it, ip = header.index("t"), header.index("position")
-        t, x = [], []
-        for row_no, row in enumerate(reader, start=2):
-            if not row or all(not c.strip() for c in row):
-                continue
-            try:
-                tv, xv = float(row[it]), float(row[ip])
-            except (ValueError, IndexError):
-                raise ScenarioError(f"{str(path)!r} row {row_no}: t/position not numeric: {row}") from None
-            if not (math.isfinite(tv) and math.isfinite(xv)):
-                raise ScenarioError(f"{str(path)!r} row {row_no}: non-finite value t={tv}, position={xv}")
-            t.append(tv)
-            x.append(xv)
-    t, x = np.array(t), np.array(x)
+        raise ScenarioError(f"{name} is a directory, not a CSV file" if path.is_dir() else
+                            f"{name} is not a regular file")
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as f:
+            t, x = _read_columns(csv.reader(f), name)
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{name} is not UTF-8 text (it holds the byte 0x{exc.object[exc.start]:02x}): "
+                            f"expected a t,position CSV") from None
+    except csv.Error as exc:
+        raise ScenarioError(f"{name} is not a readable CSV: {exc}") from None
+    except OSError as exc:
+        raise ScenarioError(f"cannot read {name}: {exc.strerror or exc}") from None
     if len(t) < MIN_SAMPLES:
-        raise ScenarioError(f"{str(path)!r} has {len(t)} samples; a free response needs >= {MIN_SAMPLES}")
+        raise ScenarioError(f"{name} has {len(t)} samples; a free response needs >= {MIN_SAMPLES}")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
-        raise ScenarioError(f"{str(path)!r}: time is not strictly increasing at row {bad[0] + 3} "
+        raise ScenarioError(f"{name}: time is not strictly increasing at row {bad[0] + 3} "
                             f"(t={t[bad[0]]} then {t[bad[0] + 1]})")
     return t, x
+
+
+def _read_columns(reader, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """The t and position columns of a CSV reader's rows (``name`` for the messages)."""
+    try:
+        header = [h.strip() for h in next(reader)]
+    except StopIteration:
+        raise ScenarioError(f"{name} is empty") from None
+    missing = [c for c in ("t", "position") if c not in header]
+    if missing:
+        shown = header if len(repr(header)) <= 120 else f"{repr(header)[:120]}..."
+        raise ScenarioError(f"{name} lacks column(s) {missing}; header is {shown}")
+    it, ip = header.index("t"), header.index("position")
+    t, x = [], []
+    for row_no, row in enumerate(reader, start=2):
+        if not row or all(not c.strip() for c in row):
+            continue
+        try:
+            tv, xv = float(row[it]), float(row[ip])
+        except (ValueError, IndexError):
+            shown = row if len(repr(row)) <= 120 else f"{repr(row)[:120]}..."
+            raise ScenarioError(f"{name} row {row_no}: t/position not numeric: {shown}") from None
+        if not (math.isfinite(tv) and math.isfinite(xv)):
+            raise ScenarioError(f"{name} row {row_no}: non-finite value t={tv}, position={xv}")
+        t.append(tv)
+        x.append(xv)
+    return np.array(t), np.array(x)
 
 
 def _crossing(t, y, i):
