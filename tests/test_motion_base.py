@@ -97,6 +97,23 @@ def test_rated_velocity_and_acceleration_in_heave(base):
     assert abs(r["gain_db"]) < 1.0 and r["phase_lag_deg"] < 10.0
 
 
+def test_profile_arguments_are_checked_before_a_run():
+    from ffstwin.sim.scenarios.motion_profiles import check_profile_args
+
+    check_profile_args("sine-roll", -0.3, 0.05)  # either sign, the lowest frequency
+    assert make_profile("sine-heave", frequency=0.05).duration == pytest.approx(102.0)  # 2 s + 5 periods
+    for args, msg in ((("sine-heave", None, 1e-3), r"\[0.05, 50\] Hz .* 102 s at 0.05 Hz.*got 0.001"),
+                      (("sine-heave", None, math.nan), "got nan"), (("sine-heave", math.inf, None), "got inf"),
+                      (("sine-heave", 0.0, None), "nonzero"),
+                      (("envelope", 0.1, None), "--profile envelope takes no --amplitude:"),
+                      (("power-loss", 0.1, 1.0), "takes no --amplitude or --frequency:"),
+                      (("engage", None, 0.5), "takes no --frequency:")):
+        with pytest.raises(FfstwinError, match=msg):
+            check_profile_args(*args)
+        with pytest.raises(FfstwinError, match=msg):
+            make_profile(*args)
+
+
 def test_bad_inputs(base):
     with pytest.raises(FfstwinError, match="unknown DOF 'twist'"):
         make_profile("sine-twist")
