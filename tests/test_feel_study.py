@@ -12,7 +12,14 @@ from ffstwin.sim.feel_study import end_stop_study, parse_sweep
 def test_parse_sweep_errors():
     assert parse_sweep("stop_timeconst=0.002,0.01") == ("stop_timeconst", [0.002, 0.01])
     for bad, msg in (("stop_timeconst", "NAME=v1"), ("color=1", "not sweepable"), ("stop_timeconst=a,b", "numbers"),
-                     ("hard_stop_stiffness=-5", "positive")):
+                     ("hard_stop_stiffness=-5", "positive"),
+                     # each value as the run would build it, before any run
+                     ("stop_timeconst=0.01,5", r"stop_timeconst=5: ColumnGeometry.stop_timeconst must be >= 0.001 s"),
+                     ("stop_width=2", r"ColumnGeometry.stop_solimp\[2\] must be > 0 m and <= 1 m, got 2"),
+                     ("hard_stop_stiffness=1e300", r"must be <= 8e\+06 N m/rad \(half the explicit stability"),
+                     ("hard_stop_damping=2001", r"must be <= 2000 N m s/rad"),
+                     ("hard_stop_angle=0.3", r"<= 0.261799 rad \(beyond the contact stop"),
+                     ("stop_dampratio=" + ",".join(["1"] * 21), "at most 20 values")):
         with pytest.raises(FfstwinError, match=msg):
             parse_sweep(bad)
 

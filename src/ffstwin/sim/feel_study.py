@@ -17,20 +17,29 @@ import math
 import numpy as np
 
 from ffstwin.controllers.feel import FeelParams, ForwardAftFeel, NonlinearForces
-from ffstwin.errors import FfstwinError
+from ffstwin.errors import FfstwinError, ParameterError
 from ffstwin.mjcf.column import ColumnGeometry
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 
-__all__ = ["SWEEPABLE", "parse_sweep", "end_stop_study"]
+__all__ = ["SWEEPABLE", "MAX_SETTINGS", "parse_sweep", "end_stop_study"]
 
 CONTACT = {"stop_timeconst": "s", "stop_dampratio": "-", "stop_width": "m"}
 MODEL = {"hard_stop_stiffness": "N m/rad", "hard_stop_damping": "N m s/rad", "hard_stop_angle": "rad"}
 SWEEPABLE = {**CONTACT, **MODEL}
 PUSH_FORCE = 700.0  # N at the grip: 1.3x the spring torque at the 15 deg stop
+MAX_SETTINGS = 20  # values per sweep: each is a 2 s run of the column twin
+FORWARD_INERTIA = 1.0  # N m s^2, the forward mass of the model-stop runs
 
 
 def parse_sweep(text: str) -> tuple[str, list[float]]:
-    """``NAME=v1,v2,...`` -> (name, values); raises FfstwinError naming what is wrong."""
+    """``NAME=v1,v2,...`` -> (name, values), every value checked as the run will use it.
+
+    Raises:
+        FfstwinError: naming what is wrong: the form, the name, a value that is not a positive
+            number, more than ``MAX_SETTINGS`` values, or a value the stop's parameters reject
+            (the :class:`~ffstwin.errors.ParameterError` of ``ColumnGeometry`` or
+            ``NonlinearForces``, with its allowed range).
+    """
     if "=" not in text:
         raise FfstwinError(f"--sweep must be NAME=v1,v2,... with NAME in {sorted(SWEEPABLE)}, got {text!r}")
     name, _, values = text.partition("=")
@@ -43,7 +52,51 @@ def parse_sweep(text: str) -> tuple[str, list[float]]:
         raise FfstwinError(f"--sweep {name}: values must be numbers [{SWEEPABLE[name]}], got {values!r}") from None
     if not vals or any(not math.isfinite(v) or v <= 0 for v in vals):
         raise FfstwinError(f"--sweep {name}: give positive values [{SWEEPABLE[name]}], got {values!r}")
+    if len(vals) > MAX_SETTINGS:
+        raise FfstwinError(f"--sweep {name}: at most {MAX_SETTINGS} values (one column run each), got {len(vals)}")
+    for v in vals:
+        try:
+            _setting(name, v)
+        except ParameterError as err:
+            raise FfstwinError(f"--sweep {name}={v:g}: {err}") from None
     return name, vals
+
+
+def _model_stop_limit(name: str, geometry: ColumnGeometry) -> tuple[float, str]:
+    """Upper bound of a model-stop parameter and why.
+
+    The forward mass (``FORWARD_INERTIA`` I, stepped every physics step dt) is integrated
+    implicitly in its cable only: the stop's spring and damper are explicit, stable for
+    k < 4 I / dt^2 (1.6e7 N m/rad at 0.5 ms) and c < 2 I / dt (4000 N m s/rad); half of each
+    is allowed. Measured on the default column: the peak angle converges (14.00 deg) up to
+    1e7 N m/rad, grows again at 1.5e7 and the run fails (cavitation) at 5e7; with 1e4
+    N m s/rad it fails too. A model stop beyond the contact stop is never reached.
+    """
+    i, dt = FORWARD_INERTIA, geometry.timestep
+    if name == "hard_stop_stiffness":
+        return 2 * i / dt ** 2, f"half the explicit stability limit 4 I/dt^2 of the {i:g} N m s^2 forward mass"
+    if name == "hard_stop_damping":
+        return i / dt, f"half the explicit stability limit 2 I/dt of the {i:g} N m s^2 forward mass"
+    return geometry.stop_angle, "beyond the contact stop the model stop is never reached"
+
+
+def _setting(name: str, value: float) -> tuple[ColumnGeometry, NonlinearForces | None]:
+    """The column geometry and (for a model stop) the feel model's forces with ``name`` = ``value``.
+
+    Raises:
+        ParameterError: ``value`` out of the parameter's range.
+    """
+    geometry = ColumnGeometry()
+    if name == "stop_width":
+        return dataclasses.replace(geometry, stop_solimp=(*geometry.stop_solimp[:2], value)), None
+    if name in CONTACT:
+        return dataclasses.replace(geometry, **{name: value}), None
+    high, why = _model_stop_limit(name, geometry)
+    if not value <= high:
+        raise ParameterError(f"{name} must be <= {high:g} {MODEL[name]} ({why}), got {value:g}")
+    kw = {"hard_stop_stiffness": 2e4, "hard_stop_damping": 50.0, "hard_stop_angle": math.radians(12.0),
+          "soft_stop_angle": math.radians(11.0), name: value}
+    return geometry, NonlinearForces(**kw)
 
 
 def _pilot(push: float):
@@ -54,22 +107,12 @@ def end_stop_study(name: str, values: list[float], scheme: str = "velocity", pus
     """One run per value of ``name``; returns per-setting results (with the loop arrays)."""
     results = []
     for v in values:
-        geometry = ColumnGeometry()
-        feel = None
-        stop_angle = geometry.stop_angle
-        if name in CONTACT:
-            if name == "stop_width":
-                geometry = dataclasses.replace(geometry, stop_solimp=(*geometry.stop_solimp[:2], v))
-            else:
-                geometry = dataclasses.replace(geometry, **{name: v})
-            kind = "contact"
+        geometry, forces = _setting(name, v)
+        if forces is None:
+            feel, stop_angle, kind = None, geometry.stop_angle, "contact"
         else:
-            kw = {"hard_stop_stiffness": 2e4, "hard_stop_damping": 50.0, "hard_stop_angle": math.radians(12.0),
-                  "soft_stop_angle": math.radians(11.0), name: v}
-            forces = NonlinearForces(**kw)
-            feel = ForwardAftFeel(FeelParams(), forward_inertia=1.0, forces=forces, aft_every=40)
-            stop_angle = forces.hard_stop_angle
-            kind = "model"
+            feel = ForwardAftFeel(FeelParams(), forward_inertia=FORWARD_INERTIA, forces=forces, aft_every=40)
+            stop_angle, kind = forces.hard_stop_angle, "model"
         cfg = ColumnConfig(geometry=geometry, scheme=scheme)
         with ColumnSimulation(cfg) as cs:
             rec = cs.run_custom(_pilot(push_force), lambda t: 0.0, 2.0, feel=feel)
