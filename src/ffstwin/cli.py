@@ -1,4 +1,13 @@
-"""The ``ffstwin`` command."""
+"""The ``ffstwin`` command.
+
+Exit status: 0 the command ran (and its test passed); 1 it ran and its test failed
+(``qtg control-dynamics``, ``qtg motion``'s repeatability); 2 it could not run: a bad
+argument, an unreadable input, an unwritable output or a run that left the model's domain,
+told in one ``ffstwin: error: ...`` line; 130 interrupted (Ctrl-C).
+
+Every argument is checked (:mod:`ffstwin.cli_args`) before anything simulates, and the
+output places are created and probed for writing first.
+"""
 
 from __future__ import annotations
 
@@ -6,30 +15,65 @@ import argparse
 import sys
 from pathlib import Path
 
-from ffstwin.errors import FfstwinError
+from ffstwin import cli_args as check
+from ffstwin.cli_args import ArgumentError, only_with
+from ffstwin.errors import FfstwinError, ScenarioError
 
-__all__ = ["main"]
+__all__ = ["main", "build_parser"]
+
+VIDEO = (".mp4",)
+DEFAULT_VIDEO_SLOWDOWN = 10.0  # video seconds per simulated second
+MAX_VIDEO_LENGTH = 1800.0  # s of video (30 min at 30 frames/s: 54 000 rendered frames)
+MAX_QTG_FREQUENCIES = 25  # each frequency is one sine run per DOF
+
+
+def _video_slowdown(slowdown: float | None, span: float, what: str) -> float:
+    """``--video-slowdown`` (default 10), checked against the length of video it makes of ``span`` [s]."""
+    if slowdown is None:
+        slowdown = DEFAULT_VIDEO_SLOWDOWN
+    s = check.number("--video-slowdown", slowdown, "", 0.0, None, low_open=True,
+                     why="video seconds per simulated second")
+    if s * span > MAX_VIDEO_LENGTH * (1 + 1e-9):  # (the tolerance: a span of summed time steps)
+        raise ArgumentError(f"--video-slowdown {s:g} makes {s * span / 60:.4g} min of video of the {span:g} s {what}; "
+                            f"at most {MAX_VIDEO_LENGTH / 60:g} min, so at most {MAX_VIDEO_LENGTH / span:.6g}")
+    return s
+
+
+def _outputs(args: argparse.Namespace) -> None:
+    """Check ``--out`` (a directory) and the optional ``--rerun`` / ``--video`` files of ``args``."""
+    check.output_dir("--out", args.out)
+    if getattr(args, "rerun", None) is not None:
+        check.output_file("--rerun", args.rerun)
+    if getattr(args, "video", None) is not None:
+        check.output_file("--video", args.video, VIDEO)
 
 
 def _part_a(args: argparse.Namespace) -> int:
     from ffstwin.sim.scenarios.part_a import EXPERIMENTS
     from ffstwin.visualization.part_a_report import reproduce_part_a
 
-    names = args.experiments.split(",") if args.experiments else None
-    for n in names or ():
-        if n not in EXPERIMENTS:
-            raise FfstwinError(f"--experiments: unknown experiment {n!r}; known: {', '.join(EXPERIMENTS)}")
-    result = reproduce_part_a(args.out, names, rerun_path=args.rerun, video_path=args.video,
-                              video_experiment=args.video_experiment, video_slowdown=args.video_slowdown,
-                              plots=not args.no_plots)
-    m = result["metrics"]
-    print(f"Part A reproduction -> {Path(args.out).resolve()}")
+    names = list(EXPERIMENTS) if args.experiments is None else \
+        check.names("--experiments", args.experiments, EXPERIMENTS, "experiment")
+    only_with("--video-experiment", args.video_experiment, "--video", args.video)
+    only_with("--video-slowdown", args.video_slowdown, "--video", args.video)
+    shown = args.video_experiment or ("position_step_pid" if "position_step_pid" in names else names[0])
+    if shown not in names:
+        check.names("--video-experiment", shown, EXPERIMENTS, "experiment")
+        raise ArgumentError(f"--video-experiment {shown!r} is not among the experiments run ({', '.join(names)})")
+    slowdown = _video_slowdown(args.video_slowdown, EXPERIMENTS[shown].duration, f"experiment {shown}") \
+        if args.video is not None else DEFAULT_VIDEO_SLOWDOWN
+    _outputs(args)
+    result = reproduce_part_a(args.out, names, rerun_path=args.rerun, video_path=args.video, video_experiment=shown,
+                              video_slowdown=slowdown, plots=not args.no_plots)
+    out = Path(args.out).resolve()
+    print(f"Part A reproduction -> {out}")
     print(f"{'experiment':24s} {'rise [ms]':>9s} {'settle [ms]':>11s} {'overshoot':>9s} {'lag [deg]':>9s} "
           f"{'spool peak [ms]':>15s}")
+
     def ms(x):
         return f"{x * 1e3:9.2f}" if isinstance(x, float) else f"{'-':>9s}"
 
-    for name, v in m.items():
+    for name, v in result["metrics"].items():
         ov = v.get("overshoot_percent")
         lag = v.get("phase_lag_deg")
         # the spool's time to its peak is an EHV step-response figure (thesis: about 10 ms)
@@ -39,8 +83,8 @@ def _part_a(args: argparse.Namespace) -> int:
               f"{ms(spool):>15s}")
     files = result["files"]
     if not args.no_plots:
-        print(f"plots:   {Path(args.out).resolve()}/*.png")
-    print(f"csv:     {Path(args.out).resolve()}/<experiment>.csv, metrics.json, logs/*.npz")
+        print(f"plots:   {out}/*.png")
+    print(f"csv:     {out}/<experiment>.csv, metrics.json, logs/*.npz")
     if "rrd" in files:
         print(f"rerun:   {Path(files['rrd']).resolve()}  (view: rerun {files['rrd']})")
     if "mp4" in files:
@@ -48,13 +92,54 @@ def _part_a(args: argparse.Namespace) -> int:
     return 0
 
 
-def _replay(args: argparse.Namespace) -> int:
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 200 else text[:200] + "..."
+
+
+def _load_state_log(path: str):
+    import zipfile
+
+    import numpy as np
+
     from ffstwin.sim.recording import load_log
 
-    log = load_log(args.log)
+    check.input_file("state log", path)
+    if not zipfile.is_zipfile(path):
+        raise ScenarioError(f"{path!r} is not an ffstwin state log (.npz): not a zip archive")
+    try:
+        log = load_log(path)
+    except FfstwinError:
+        raise
+    except Exception as exc:  # a damaged archive, a model MuJoCo cannot compile: the file, not ffstwin
+        raise ScenarioError(f"{path!r} is not a readable ffstwin state log: {_one_line(exc)}") from None
+    if len(log.states) == 0:
+        raise ScenarioError(f"state log {path!r} holds no samples")
+    t = log.time
+    if not (np.all(np.isfinite(t)) and np.all(np.diff(t) >= 0)):
+        raise ScenarioError(f"state log {path!r}: its time is not finite and increasing")
+    return log
+
+
+def _replay(args: argparse.Namespace) -> int:
     if args.rerun is None and args.video is None:
-        raise FfstwinError("replay: give --rerun FILE.rrd and/or --video FILE.mp4")
+        raise ArgumentError("replay: give --rerun FILE.rrd and/or --video FILE.mp4")
+    only_with("--camera", args.camera, "--video", args.video)
+    only_with("--video-slowdown", args.video_slowdown, "--video", args.video)
+    log = _load_state_log(args.log)
     name = log.meta.get("experiment", Path(args.log).stem)
+    if args.video is not None:
+        cameras = [log.model.cam(i).name for i in range(log.model.ncam)]
+        if not cameras:
+            raise ScenarioError(f"state log {args.log!r}: its model has no camera to render a video from")
+        camera = args.camera if args.camera is not None else cameras[0]
+        if camera not in cameras:
+            raise ArgumentError(f"--camera {camera!r}: the logged model's cameras are {', '.join(cameras)}")
+        slowdown = _video_slowdown(args.video_slowdown, float(log.time[-1] - log.time[0]), "log")
+        check.output_file("--video", args.video, VIDEO)
+    if args.rerun is not None:
+        check.output_file("--rerun", args.rerun)
+    # every argument checked: write
     if args.rerun is not None:
         from ffstwin.visualization.rerun_stream import write_rrd
 
@@ -67,14 +152,16 @@ def _replay(args: argparse.Namespace) -> int:
     if args.video is not None:
         from ffstwin.visualization.video import render_mp4
 
-        camera = args.camera or log.model.cam(0).name
-        print(f"video: {render_mp4(log, args.video, camera=camera, slowdown=args.video_slowdown).resolve()}")
+        print(f"video: {render_mp4(log, args.video, camera=camera, slowdown=slowdown).resolve()}")
     return 0
 
 
 def _motion(args: argparse.Namespace) -> int:
+    from ffstwin.sim.scenarios.motion_profiles import check_profile_args
     from ffstwin.visualization.motion_report import run_motion
 
+    check_profile_args(args.profile, args.amplitude, args.frequency)
+    _outputs(args)
     result = run_motion(args.profile, args.out, amplitude=args.amplitude, frequency=args.frequency,
                         rerun_path=args.rerun, video_path=args.video, plots=not args.no_plots)
     m = result["metrics"]
@@ -94,18 +181,16 @@ def _motion(args: argparse.Namespace) -> int:
 
 def _qtg_motion(args: argparse.Namespace) -> int:
     from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+    from ffstwin.sim.scenarios.motion_profiles import MAX_FREQUENCY, MIN_FREQUENCY
     from ffstwin.visualization.qtg_report import run_motion_qtg
 
-    dofs = args.dofs.split(",") if args.dofs else None
-    for d in dofs or ():
-        if d not in DOF_NAMES:
-            raise FfstwinError(f"--dofs: unknown DOF {d!r}; use {', '.join(DOF_NAMES)}")
-    try:
-        freqs = [float(x) for x in args.frequencies.split(",")] if args.frequencies else None
-    except ValueError as exc:
-        raise FfstwinError(f"--frequencies must be comma-separated numbers in Hz: {exc}") from exc
-    if freqs and any(not 0 < f <= 50 for f in freqs):
-        raise FfstwinError(f"--frequencies must lie in (0, 50] Hz, got {freqs}")
+    dofs = None if args.dofs is None else check.names("--dofs", args.dofs, DOF_NAMES, "DOF")
+    freqs = None
+    if args.frequencies is not None:
+        freqs = check.number_list("--frequencies", args.frequencies, "Hz", MIN_FREQUENCY, MAX_FREQUENCY,
+                                  MAX_QTG_FREQUENCIES, why=f"each is a sine run of 3.5 periods per DOF, "
+                                  f"{3.5 / MIN_FREQUENCY:g} s at {MIN_FREQUENCY:g} Hz")
+    check.output_dir("--out", args.out)
     r = run_motion_qtg(args.out, dofs, freqs)
     fr = r["frequency_response"]
     print(f"motion QTG -> {Path(args.out).resolve()}/motion_qtg.json, motion_frequency_response.png")
@@ -119,12 +204,13 @@ def _qtg_motion(args: argparse.Namespace) -> int:
           f"{ta['unit']} at the reversals, rms {ta['rms_noise']:.3f}")
     print(f"  repeatability ({rp['dof']} {rp['frequency_hz']:g} Hz x{rp['repeats']}): max PRP deviation "
           f"{rp['max_deviation_g']:.4f} g (tolerance 0.05 g): {'PASS' if rp['passed'] else 'FAIL'}")
-    return 0
+    return 0 if rp["passed"] else 1
 
 
 def _analyze_column(args: argparse.Namespace) -> int:
     from ffstwin.visualization.column_analysis_report import analyze_column
 
+    check.output_dir("--out", args.out)
     r = analyze_column(args.out)
     print(f"control-loading linear analysis (Appendix B) -> {Path(args.out).resolve()}")
     for name, ms in r["modes"].items():
@@ -140,17 +226,28 @@ def _analyze_column(args: argparse.Namespace) -> int:
     return 0
 
 
+def _free_response(option: str, path: str):
+    from ffstwin.qtg.control_dynamics import analyse_free_response, read_response_csv
+
+    try:
+        return analyse_free_response(*read_response_csv(path))
+    except ScenarioError as err:
+        raise ScenarioError(f"{option}: {err}") from None
+
+
 def _qtg_control_dynamics(args: argparse.Namespace) -> int:
     import json
 
-    from ffstwin.qtg.control_dynamics import analyse_free_response, compare_free_responses, read_response_csv
+    from ffstwin.qtg.control_dynamics import compare_free_responses
 
-    ref = analyse_free_response(*read_response_csv(args.reference))
-    resp = analyse_free_response(*read_response_csv(args.response))
-    result = compare_free_responses(ref, resp)
+    check.input_file("--reference", args.reference)
+    check.input_file("--response", args.response)
+    if args.json is not None:
+        check.output_file("--json", args.json)
+    result = compare_free_responses(_free_response("--reference", args.reference),
+                                    _free_response("--response", args.response))
     print(result.table())
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+    if args.json is not None:
         Path(args.json).write_text(json.dumps(result.to_json(), indent=2))
         print(f"json: {Path(args.json).resolve()}")
     return 0 if result.passed else 1
@@ -159,6 +256,7 @@ def _qtg_control_dynamics(args: argparse.Namespace) -> int:
 def _column(args: argparse.Namespace) -> int:
     from ffstwin.visualization.column_report import run_column
 
+    _outputs(args)
     r = run_column(args.scheme, args.input, args.linkage, args.out, rerun_path=args.rerun, video_path=args.video,
                    feel=args.feel, plots=not args.no_plots)
     m = r["metrics"]
@@ -177,8 +275,11 @@ def _column(args: argparse.Namespace) -> int:
 def _feel_study(args: argparse.Namespace) -> int:
     import math
 
+    from ffstwin.sim.feel_study import parse_sweep
     from ffstwin.visualization.feel_study_report import run_end_stop_study
 
+    parse_sweep(args.sweep)
+    check.output_dir("--out", args.out)
     r = run_end_stop_study(args.sweep, args.out, scheme=args.scheme, plots=not args.no_plots)
     print(f"end-stop feel study, sweep {r['sweep']} -> {Path(args.out).resolve()}")
     print(f"  {'setting':>14s} {'stop':>8s} {'peak load cell [N]':>19s} {'penetration [deg]':>18s} {'rebound [deg]':>14s}")
@@ -192,9 +293,13 @@ def _feel_study(args: argparse.Namespace) -> int:
 
 
 def _analyze_linkage(args: argparse.Namespace) -> int:
-    from ffstwin.sim.scenarios.linkage import identify_linkage_from_chirp
+    from ffstwin.sim.scenarios.linkage import MAX_DURATION, MIN_DURATION, identify_linkage_from_chirp
 
-    r = identify_linkage_from_chirp(args.out, duration=args.duration)
+    duration = check.number("--duration", args.duration, "s", MIN_DURATION, MAX_DURATION,
+                            why=f"a shorter chirp gives too few coherent points to fit, a longer one no finer "
+                                f"spectrum")
+    check.output_dir("--out", args.out)
+    r = identify_linkage_from_chirp(args.out, duration=duration)
     print(f"linkage identification from a {r['duration']:g} s valve chirp -> {Path(args.out).resolve()}")
     print(f"  k = {r['stiffness']:.4g} N/m (model {r['model_stiffness']:.4g}, {r['stiffness_error_percent']:+.2f} %)")
     print(f"  c = {r['damping']:.4g} N s/m (model {r['model_damping']:.4g}, {r['damping_error_percent']:+.2f} %)")
@@ -204,38 +309,45 @@ def _analyze_linkage(args: argparse.Namespace) -> int:
     return 0
 
 
-def _no_plots_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--no-plots", action="store_true", help="write no PNG plots (CSV, metrics, logs only: for sweeps)")
+def _common(p: argparse.ArgumentParser, video: bool = True, plots: bool = True) -> None:
+    """``--rerun``, ``--video`` and ``--no-plots`` of the run commands."""
+    if video:
+        p.add_argument("--rerun", help="also write a rerun recording (.rrd) here")
+        p.add_argument("--video", help="also write a headless MP4 replay (.mp4) here")
+    if plots:
+        p.add_argument("--no-plots", action="store_true",
+                       help="write no PNG plots (CSV, metrics, logs only: for sweeps)")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="ffstwin", description=__doc__)
+    """The ``ffstwin`` argument parser; its usage errors raise :class:`~ffstwin.cli_args.ArgumentError`."""
+    p = check.Parser(prog="ffstwin", description="MuJoCo digital twin of a flight simulator's hydraulic motion "
+                     "base and control-loading column. Exit status: 0 ran, 1 ran and the test failed, "
+                     "2 could not run (one 'ffstwin: error:' line), 130 interrupted.")
     sub = p.add_subparsers(dest="command", required=True)
     a = sub.add_parser("part-a", help="reproduce thesis Part A (EHV + position servo, Figs 12-16)")
     a.add_argument("--out", required=True, help="output directory")
     a.add_argument("--experiments", help="comma-separated subset (default: all)")
-    a.add_argument("--rerun", help="write a rerun recording (.rrd)")
-    a.add_argument("--video", help="write a headless MP4 replay")
-    a.add_argument("--video-experiment", default="position_step_pid")
-    a.add_argument("--video-slowdown", type=float, default=10.0, help="video seconds per simulated second")
-    _no_plots_option(a)
+    _common(a)
+    a.add_argument("--video-experiment", help="the experiment the video shows (default position_step_pid)")
+    a.add_argument("--video-slowdown", type=float,
+                   help=f"video seconds per simulated second (default {DEFAULT_VIDEO_SLOWDOWN:g})")
     a.set_defaults(func=_part_a)
     mo = sub.add_parser("motion", help="run the hydraulic motion base on a profile")
     mo.add_argument("--profile", required=True,
                     help="engage, sine-<dof> (surge/sway/heave/roll/pitch/yaw), envelope, power-loss")
     mo.add_argument("--out", required=True)
-    mo.add_argument("--amplitude", type=float, help="sine amplitude [m or rad] (default 10 %% of the excursion)")
-    mo.add_argument("--frequency", type=float, help="sine frequency [Hz] (default 0.5)")
-    mo.add_argument("--rerun")
-    mo.add_argument("--video")
-    _no_plots_option(mo)
+    mo.add_argument("--amplitude", type=float,
+                    help="sine-<dof> only: amplitude [m or rad] (default 10 %% of the excursion)")
+    mo.add_argument("--frequency", type=float, help="sine-<dof> only: frequency in [0.05, 50] Hz (default 0.5)")
+    _common(mo)
     mo.set_defaults(func=_motion)
     q = sub.add_parser("qtg", help="qualification-style tests")
     qsub = q.add_subparsers(dest="qtg_command", required=True)
     qm = qsub.add_parser("motion", help="motion system frequency response, turn-around, repeatability")
     qm.add_argument("--out", required=True)
     qm.add_argument("--dofs", help="comma-separated DOFs (default all six)")
-    qm.add_argument("--frequencies", help="comma-separated frequencies in Hz (default 0.1-20 Hz, 11 points)")
+    qm.add_argument("--frequencies", help="comma-separated frequencies in [0.05, 50] Hz (default 0.1-20 Hz, 11 points)")
     qm.set_defaults(func=_qtg_motion)
     qc = qsub.add_parser("control-dynamics", help="Part 60 free-response check of a control against reference data")
     qc.add_argument("--reference", required=True, help="CSV with columns t,position (airplane or model)")
@@ -249,9 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--feel", choices=("eq24", "forward-aft"), default="eq24",
                     help="Eq 24/25 model, or the forward/aft-mass model with breakout, friction and stops")
     co.add_argument("--out", required=True)
-    co.add_argument("--rerun")
-    co.add_argument("--video")
-    _no_plots_option(co)
+    _common(co)
     co.set_defaults(func=_column)
     fs = sub.add_parser("feel-study", help="control-feel studies on the column twin")
     fssub = fs.add_subparsers(dest="study", required=True)
@@ -261,7 +371,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "or model-stop (hard_stop_stiffness, hard_stop_damping, hard_stop_angle) parameter")
     es.add_argument("--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity")
     es.add_argument("--out", required=True)
-    _no_plots_option(es)
+    _common(es, video=False)
     es.set_defaults(func=_feel_study)
     an = sub.add_parser("analyze", help="linear analyses")
     ansub = an.add_subparsers(dest="analyze_command", required=True)
@@ -270,28 +380,53 @@ def build_parser() -> argparse.ArgumentParser:
     ac.set_defaults(func=_analyze_column)
     al = ansub.add_parser("linkage", help="identify the linkage k and c from a chirp run of the column twin")
     al.add_argument("--out", required=True)
-    al.add_argument("--duration", type=float, default=8.0)
+    al.add_argument("--duration", type=float, default=8.0, help="chirp length in [2, 120] s (default 8)")
     al.set_defaults(func=_analyze_linkage)
     r = sub.add_parser("replay", help="replay a state log (.npz) to rerun and/or MP4 without re-simulating")
     r.add_argument("log")
-    r.add_argument("--rerun")
-    r.add_argument("--video")
-    r.add_argument("--camera")
-    r.add_argument("--video-slowdown", type=float, default=10.0)
+    _common(r, plots=False)
+    r.add_argument("--camera", help="camera of the logged model for the video (default its first)")
+    r.add_argument("--video-slowdown", type=float,
+                   help=f"video seconds per simulated second (default {DEFAULT_VIDEO_SLOWDOWN:g})")
     r.set_defaults(func=_replay)
+    for subparsers in (sub, qsub, fssub, ansub):  # "required: {column,linkage}" rather than the dest name
+        subparsers.metavar = "{" + ",".join(subparsers.choices) + "}"
     return p
 
 
+def _error_line(err: BaseException) -> str:
+    if isinstance(err, OSError):
+        where = f" on {err.filename!r}" if err.filename is not None else ""
+        return f"file system error{where}: {err.strerror or err}"
+    text = " ".join(str(err).split())
+    recording = getattr(err, "recording", None)
+    return f"{text} (the state log up to the failure is in {recording})" if recording else text
+
+
+def _tolerant_output() -> None:
+    """Print paths that are not valid text (undecodable bytes in a file name) escaped, not as a crash."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):
+            pass
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    """Run ``ffstwin`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status (module doc)."""
+    _tolerant_output()
     try:
+        try:
+            args = build_parser().parse_args(argv)
+        except SystemExit as exc:  # --help printed the help
+            return exc.code if isinstance(exc.code, int) else 0
         return args.func(args)
-    except FfstwinError as err:
-        print(f"ffstwin: error: {err}", file=sys.stderr)
-        rec = getattr(err, "recording", None)
-        if rec:
-            print(f"ffstwin: the state log up to the failure is in {rec}", file=sys.stderr)
+    except (FfstwinError, OSError) as err:
+        print(f"ffstwin: error: {_error_line(err)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("ffstwin: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":
