@@ -1,0 +1,398 @@
+"""Property: whatever the arguments, ``ffstwin`` exits 0, 1 or 2, prints no traceback, and an
+exit 2 comes with exactly one ``ffstwin: error:`` line.
+
+Every subcommand is driven in-process (``ffstwin.cli.main``) with generated arguments: numbers
+(nan, inf, negative, huge, not numbers), random names, unwritable and odd paths, files of
+random bytes. The heavy run functions cli.py calls after its checks are replaced by fakes that
+bind their arguments to the real signature, assert what the checks promise (finite, in range,
+an output directory that exists) and return a result of the real shape, so this file tests
+the validation layer in seconds; tests/test_cli_errors.py runs the concrete faults for real.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import inspect
+import io
+import itertools
+import math
+import zipfile
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ffstwin import cli
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+from ffstwin.sim.feel_study import SWEEPABLE, parse_sweep
+from ffstwin.sim.recording import StateLog
+from ffstwin.sim.scenarios.linkage import MAX_DURATION, MIN_DURATION
+from ffstwin.sim.scenarios.motion_profiles import PROFILE_NAMES, make_profile
+from ffstwin.sim.scenarios.part_a import EXPERIMENTS
+
+SETTINGS = settings(max_examples=80, deadline=None, database=None,
+                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+
+CALLS: list[tuple[str, dict]] = []
+
+
+def _fake(module: str, name: str, body):
+    """A stand-in for ``module.name``: binds the call to the real signature, records it, runs ``body``."""
+    import importlib
+
+    real = getattr(importlib.import_module(module), name)
+    signature = inspect.signature(real)
+
+    def fake(*args, **kwargs):
+        bound = signature.bind(*args, **kwargs)
+        bound.apply_defaults()
+        CALLS.append((name, dict(bound.arguments)))
+        return body(**bound.arguments)
+
+    return module, name, fake
+
+
+def _is_out_dir(out) -> None:
+    assert Path(out).is_dir(), out
+
+
+def _part_a(out, names, rerun_path, video_path, video_experiment, video_slowdown, plots):
+    _is_out_dir(out)
+    assert names and set(names) <= set(EXPERIMENTS) and len(set(names)) == len(names)
+    assert video_experiment in names and math.isfinite(video_slowdown) and video_slowdown > 0
+    assert video_path is None or Path(video_path).suffix.lower() == ".mp4"
+    return {"metrics": {n: {"figure": "", "spool_time_to_peak": 1e-3, "rise_time": 0.02} for n in names},
+            "files": {} if rerun_path is None else {"rrd": str(rerun_path)}}
+
+
+def _motion(profile_name, out, amplitude, frequency, rerun_path, video_path, config, plots):
+    _is_out_dir(out)
+    make_profile(profile_name, amplitude, frequency)  # the checks let through only what runs
+    duration = make_profile(profile_name, amplitude, frequency).duration
+    assert duration <= 110.0, duration
+    return {"metrics": {"loop_gap_max_m": 0.0, "pressure_min_pa": 1e6, "pressure_max_pa": 2e7, "final_mode": "neutral"},
+            "files": {"csv": str(Path(out) / "x.csv")}}
+
+
+def _qtg(out, dofs, frequencies):
+    _is_out_dir(out)
+    dofs = dofs or DOF_NAMES
+    freqs = frequencies or [1.0]
+    assert all(0.05 <= f <= 50.0 for f in freqs) and len(freqs) <= 25 and set(dofs) <= set(DOF_NAMES)
+    per = {d: list(freqs) for d in dofs}
+    return {"frequency_response": {"frequencies_hz": per, "gain_db": {d: [0.0] * len(freqs) for d in dofs},
+                                   "phase_deg": {d: [-10.0] * len(freqs) for d in dofs},
+                                   "phase_90_frequency_hz": {d: None for d in dofs}},
+            "turn_around": {"dof": "surge", "frequency_hz": 0.5, "turnaround_peak_noise": 0.1, "unit": "m/s^2",
+                            "rms_noise": 0.01},
+            "repeatability": {"dof": "surge", "frequency_hz": 1.0, "repeats": 3, "max_deviation_g": 0.01,
+                              "passed": len(freqs) % 2 == 1}}
+
+
+def _analyze_column(out, params):
+    _is_out_dir(out)
+    margin = {"gain_margin_db": 10.0, "phase_crossover_hz": 20.0}
+    return {"modes": {"rigid_closed": [(11.5, 0.1)]},
+            "margins": {"linkage_frequency_hz": 12.0, "rigid_open": margin, "compliant_open": margin}, "files": {}}
+
+
+def _column(scheme, input_name, linkage, out, rerun_path, video_path, feel, plots):
+    _is_out_dir(out)
+    return {"metrics": {}, "files": {}}
+
+
+def _feel(sweep, out, scheme, plots):
+    _is_out_dir(out)
+    name, values = parse_sweep(sweep)
+    return {"sweep": name, "files": {},
+            "summary": [{"setting": {name: v}, "stop": "contact", "peak_loadcell_n": 1.0, "penetration_rad": 0.0,
+                         "rebound_rad": 0.0} for v in values]}
+
+
+def _linkage(out, duration, config):
+    _is_out_dir(out)
+    assert MIN_DURATION <= duration <= MAX_DURATION
+    return {"duration": duration, "stiffness": 1e6, "model_stiffness": 1e6, "stiffness_error_percent": 0.0,
+            "damping": 2800.0, "model_damping": 2800.0, "damping_error_percent": 0.0, "resonance_hz": 12.0,
+            "damping_ratio": 0.1, "points": 20, "files": {}}
+
+
+def _rrd(path, runs, pose_rate=2000.0, series_groups=None):
+    return Path(path)
+
+
+def _mp4(log, path, camera, fps=30, slowdown=1.0, width=640, height=480):
+    assert camera in [log.model.cam(i).name for i in range(log.model.ncam)]
+    assert math.isfinite(slowdown) and slowdown > 0 and slowdown * (log.time[-1] - log.time[0]) <= 1800.0 * (1 + 1e-9)
+    assert Path(path).suffix.lower() == ".mp4"
+    return Path(path)
+
+
+FAKES = [
+    _fake("ffstwin.visualization.part_a_report", "reproduce_part_a", _part_a),
+    _fake("ffstwin.visualization.motion_report", "run_motion", _motion),
+    _fake("ffstwin.visualization.qtg_report", "run_motion_qtg", _qtg),
+    _fake("ffstwin.visualization.column_analysis_report", "analyze_column", _analyze_column),
+    _fake("ffstwin.visualization.column_report", "run_column", _column),
+    _fake("ffstwin.visualization.feel_study_report", "run_end_stop_study", _feel),
+    _fake("ffstwin.sim.scenarios.linkage", "identify_linkage_from_chirp", _linkage),
+    _fake("ffstwin.visualization.rerun_stream", "write_rrd", _rrd),
+    _fake("ffstwin.visualization.video", "render_mp4", _mp4),
+]
+
+
+@pytest.fixture(scope="module")
+def ws(tmp_path_factory):
+    """A workspace: a file, a directory, two free-response CSVs, a tiny state log; the fakes installed."""
+    root = tmp_path_factory.mktemp("cli-properties")
+    (root / "file").write_text("a regular file\n")
+    (root / "dir").mkdir()
+    t = np.arange(0.0, 4.0, 1e-3)
+    for name, wn in (("ref.csv", 12.0), ("resp.csv", 15.0)):
+        x = np.where(t < 0.1, 1.0, np.exp(-1.0 * (t - 0.1)) * np.cos(wn * (t - 0.1)))
+        (root / name).write_text("t,position\n" + "\n".join(f"{a!r},{b!r}" for a, b in zip(t, x)) + "\n")
+    xml = ('<mujoco><worldbody><camera name="cam" pos="0 -1 0.3" xyaxes="1 0 0 0 0.3 1"/>'
+           '<body><joint type="slide" axis="0 0 1"/><geom size="0.05"/></body></worldbody></mujoco>')
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    log = StateLog(model, xml, {"experiment": "tiny"})
+    for _ in range(11):
+        log.append(data)
+        mujoco.mj_step(model, data)
+    log.save(root / "tiny.npz")
+    with zipfile.ZipFile(root / "junk.npz", "w") as z:
+        z.writestr("states.npy", b"not an array")
+    with pytest.MonkeyPatch.context() as mp:
+        for module, name, fake in FAKES:
+            mp.setattr(f"{module}.{name}", fake)
+        yield root
+
+
+_counter = itertools.count()
+
+NUMBER_TEXT = st.one_of(
+    st.floats(min_value=0.01, max_value=130.0).map(repr),  # often inside the ranges, to reach the runs
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.floats(min_value=-200.0, max_value=200.0).map(lambda x: f"{x:.6g}"),
+    st.integers(-10 ** 6, 10 ** 6).map(str),
+    st.sampled_from(["nan", "-nan", "NaN", "inf", "-inf", "Infinity", "1e309", "-1e309", "0", "-0", "1e-300",
+                     "1e300", "abc", "", " ", "1,2", "0x10", "1_000", "5e-324"]),
+)
+WORD = st.text(alphabet=st.characters(whitelist_categories=("L", "N"), whitelist_characters=" _-.,=é"),
+               max_size=12)
+PART = WORD.filter(lambda s: s not in ("", ".", "..") and "/" not in s)
+
+
+SWEEP_RANGES = {"stop_timeconst": (1e-3, 1.0), "stop_dampratio": (1e-3, 10.0), "stop_width": (1e-6, 1.0),
+                "hard_stop_stiffness": (1e-3, 8e6), "hard_stop_damping": (1e-3, 2000.0),
+                "hard_stop_angle": (0.192, 0.2617)}  # inside the documented limits
+
+
+def _out_dir(ws):
+    """Output directories: fresh ones under the workspace, and the odd places."""
+    return st.one_of(
+        st.lists(PART, min_size=1, max_size=3).map(lambda parts: str(ws.joinpath("out", *parts))),
+        st.sampled_from([str(ws / "file"), str(ws / "file" / "sub"), "/proc/ffstwin-x", "/proc/ffstwin-x/y",
+                         str(ws / "dir"), "", "a\0b", str(ws / ("x" * 300)), str(ws / "out" / "plain")]),
+    )
+
+
+def _out_file(ws, suffixes=(".rrd", ".mp4", ".MP4", ".json", ".txt", "")):
+    return st.one_of(
+        st.tuples(st.lists(PART, min_size=1, max_size=2), st.sampled_from(suffixes)).map(
+            lambda ps: str(ws.joinpath("files", *ps[0][:-1], ps[0][-1] + ps[1]))),
+        st.sampled_from([str(ws / "file"), str(ws / "dir"), str(ws / "file" / "x.mp4"), "/proc/ffstwin-x.mp4",
+                         "/proc/x/y.rrd", "", str(ws / ("y" * 300 + ".mp4"))]),
+    )
+
+
+def _opt(draw, name, values, p_absent=0.3):
+    """``[]``, ``[name, v]`` or ``[name=v]`` (the last lets values start with '-')."""
+    if draw(st.floats(0, 1)) < p_absent:
+        return []
+    v = draw(values)
+    return [f"{name}={v}"] if draw(st.booleans()) else [name, v]
+
+
+def _names(known):
+    return st.lists(st.one_of(st.sampled_from(known), WORD), min_size=0, max_size=4).map(",".join)
+
+
+def _random_file(draw, ws):
+    """A file of random bytes (sometimes valid-looking text, sometimes a zip of junk)."""
+    path = ws / "rand" / f"{next(_counter)}.bin"
+    path.parent.mkdir(exist_ok=True)
+    kind = draw(st.sampled_from(["bytes", "text", "csvish", "zip"]))
+    if kind == "bytes":
+        path.write_bytes(draw(st.binary(max_size=600)))
+    elif kind == "text":
+        path.write_text(draw(st.text(max_size=300)), encoding="utf-8", errors="surrogatepass")
+    elif kind == "csvish":
+        rows = draw(st.lists(st.tuples(NUMBER_TEXT, NUMBER_TEXT), max_size=40))
+        path.write_text("t,position\n" + "\n".join(f"{a},{b}" for a, b in rows))
+    else:
+        with zipfile.ZipFile(path, "w") as z:
+            z.writestr(draw(st.sampled_from(["states.npy", "meta.npy", "x"])), draw(st.binary(max_size=200)))
+    return str(path)
+
+
+def _input_file(draw, ws, valid):
+    choice = draw(st.sampled_from(["valid", "random", "odd"]))
+    if choice == "valid":
+        return draw(st.sampled_from(valid))
+    if choice == "random":
+        return _random_file(draw, ws)
+    return draw(st.sampled_from([str(ws / "dir"), str(ws / "missing.csv"), "/dev/null", "", str(ws / "file"),
+                                 "/proc/ffstwin-missing", "a\0b"]))
+
+
+def _check(argv: list[str]) -> int:
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        rc = cli.main(argv)
+    text = err.getvalue()
+    assert rc in (0, 1, 2), (argv, rc, text)
+    assert "Traceback" not in text, (argv, text)
+    error_lines = [line for line in text.splitlines() if "ffstwin: error:" in line]
+    if rc == 2:
+        assert len(error_lines) == 1 and error_lines[0].startswith("ffstwin: error: "), (argv, text)
+        assert text.strip() == error_lines[0], (argv, text)  # nothing else on stderr: one line
+    else:
+        assert not error_lines, (argv, text)
+    return rc
+
+
+@SETTINGS
+@given(data=st.data())
+def test_part_a(ws, data):
+    d = data.draw
+    argv = ["part-a", *_opt(d, "--out", _out_dir(ws), 0.05), *_opt(d, "--experiments", _names(tuple(EXPERIMENTS))),
+            *_opt(d, "--rerun", _out_file(ws), 0.6), *_opt(d, "--video", _out_file(ws), 0.5),
+            *_opt(d, "--video-experiment", st.one_of(st.sampled_from(tuple(EXPERIMENTS)), WORD), 0.6),
+            *_opt(d, "--video-slowdown", NUMBER_TEXT, 0.5)]
+    if d(st.booleans()):
+        argv.append("--no-plots")
+    _check(argv)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_motion(ws, data):
+    d = data.draw
+    profile = st.one_of(st.sampled_from(PROFILE_NAMES), WORD, WORD.map(lambda w: f"sine-{w}"))
+    argv = ["motion", *_opt(d, "--profile", profile, 0.05), *_opt(d, "--out", _out_dir(ws), 0.05),
+            *_opt(d, "--amplitude", NUMBER_TEXT, 0.4), *_opt(d, "--frequency", NUMBER_TEXT, 0.4),
+            *_opt(d, "--rerun", _out_file(ws), 0.7), *_opt(d, "--video", _out_file(ws), 0.7)]
+    _check(argv)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_qtg_motion(ws, data):
+    d = data.draw
+    numbers = st.lists(NUMBER_TEXT, min_size=0, max_size=30).map(",".join)
+    argv = ["qtg", "motion", *_opt(d, "--out", _out_dir(ws), 0.05), *_opt(d, "--dofs", _names(DOF_NAMES)),
+            *_opt(d, "--frequencies", numbers)]
+    _check(argv)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_qtg_control_dynamics(ws, data):
+    d = data.draw
+    valid = [str(ws / "ref.csv"), str(ws / "resp.csv")]
+    argv = ["qtg", "control-dynamics", "--reference", _input_file(d, ws, valid),
+            "--response", _input_file(d, ws, valid), *_opt(d, "--json", _out_file(ws), 0.4)]
+    _check(argv)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_column(ws, data):
+    d = data.draw
+
+    def choice(values):
+        return st.one_of(st.sampled_from(values), WORD)
+
+    argv = ["column", *_opt(d, "--scheme", choice(("position", "velocity", "digital", "lqr"))),
+            *_opt(d, "--input", choice(("trim-step", "pilot-step", "release"))),
+            *_opt(d, "--linkage", choice(("compliant", "rigid"))), *_opt(d, "--feel", choice(("eq24", "forward-aft"))),
+            *_opt(d, "--out", _out_dir(ws), 0.05), *_opt(d, "--rerun", _out_file(ws), 0.6),
+            *_opt(d, "--video", _out_file(ws), 0.6)]
+    if d(st.booleans()):
+        argv.append("--no-plots")
+    _check(argv)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_feel_study_end_stop(ws, data):
+    d = data.draw
+    name = st.one_of(st.sampled_from(sorted(SWEEPABLE)), WORD)
+    values = st.lists(st.one_of(NUMBER_TEXT, st.floats(1e-4, 1e8).map(repr)), max_size=22).map(",".join)
+    inside = st.sampled_from(sorted(SWEEP_RANGES)).flatmap(lambda n: st.lists(
+        st.floats(*SWEEP_RANGES[n]).map(repr), min_size=1, max_size=4).map(lambda vs: f"{n}={','.join(vs)}"))
+    sweep = st.one_of(st.tuples(name, values).map("=".join), WORD, inside)
+    argv = ["feel-study", "end-stop", *_opt(d, "--sweep", sweep, 0.05), *_opt(d, "--out", _out_dir(ws), 0.05),
+            *_opt(d, "--scheme", st.one_of(st.sampled_from(("position", "velocity", "lqr")), WORD))]
+    if d(st.booleans()):
+        argv.append("--no-plots")
+    _check(argv)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_analyze(ws, data):
+    d = data.draw
+    if d(st.booleans()):
+        argv = ["analyze", "column", *_opt(d, "--out", _out_dir(ws), 0.05)]
+    else:
+        argv = ["analyze", "linkage", *_opt(d, "--out", _out_dir(ws), 0.05), *_opt(d, "--duration", NUMBER_TEXT)]
+    _check(argv)
+
+
+@SETTINGS
+@given(data=st.data())
+def test_replay(ws, data):
+    d = data.draw
+    log = _input_file(d, ws, [str(ws / "tiny.npz"), str(ws / "junk.npz")])
+    argv = ["replay", log, *_opt(d, "--rerun", _out_file(ws), 0.4), *_opt(d, "--video", _out_file(ws), 0.4),
+            *_opt(d, "--camera", st.one_of(st.just("cam"), WORD), 0.6),
+            *_opt(d, "--video-slowdown", NUMBER_TEXT, 0.5)]
+    _check(argv)
+
+
+@SETTINGS
+@given(argv=st.lists(st.one_of(st.sampled_from(["part-a", "motion", "qtg", "motion", "control-dynamics", "column",
+                                                "feel-study", "end-stop", "analyze", "linkage", "replay", "--out",
+                                                "--help-me", "-x", "--duration", "--", "-"]), WORD, NUMBER_TEXT),
+                    max_size=6))
+def test_any_tokens(ws, argv):
+    if "--help" in argv or "-h" in argv:
+        return
+    _check(argv)
+
+
+@pytest.mark.parametrize("argv, reached", [
+    (["part-a", "--out", "{ws}/ok/a", "--experiments", "step_10mA", "--video", "{ws}/ok/a.mp4",
+      "--video-slowdown", "100"], "reproduce_part_a"),
+    (["motion", "--profile", "sine-pitch", "--amplitude=-0.1", "--frequency", "0.05", "--out", "{ws}/ok/m"],
+     "run_motion"),
+    (["qtg", "motion", "--out", "{ws}/ok/q", "--dofs", "heave,roll", "--frequencies", "0.05,1,50"],
+     "run_motion_qtg"),
+    (["analyze", "column", "--out", "{ws}/ok/c"], "analyze_column"),
+    (["column", "--scheme", "lqr", "--out", "{ws}/ok/co", "--rerun", "{ws}/ok/co.rrd"], "run_column"),
+    (["feel-study", "end-stop", "--sweep", "hard_stop_stiffness=8e6,2e4", "--out", "{ws}/ok/f", "--no-plots"],
+     "run_end_stop_study"),
+    (["analyze", "linkage", "--duration", "120", "--out", "{ws}/ok/l"], "identify_linkage_from_chirp"),
+    (["replay", "{ws}/tiny.npz", "--video", "{ws}/ok/r.MP4", "--camera", "cam", "--video-slowdown", "9e4"],
+     "render_mp4"),
+])
+def test_valid_arguments_reach_the_run(ws, argv, reached):
+    """The checks let valid arguments (here at the edges of their ranges) through to the run."""
+    before = len(CALLS)
+    assert _check([a.replace("{ws}", str(ws)) for a in argv]) == 0
+    assert [name for name, _ in CALLS[before:]] == [reached]
