@@ -153,7 +153,8 @@ def ws(tmp_path_factory):
     t = np.arange(0.0, 4.0, 1e-3)
     for name, wn in (("ref.csv", 12.0), ("resp.csv", 15.0)):
         x = np.where(t < 0.1, 1.0, np.exp(-1.0 * (t - 0.1)) * np.cos(wn * (t - 0.1)))
-        (root / name).write_text("t,position\n" + "\n".join(f"{a!r},{b!r}" for a, b in zip(t, x)) + "\n")
+        rows = (f"{a!r},{b!r}" for a, b in zip(t.tolist(), x.tolist()))
+        (root / name).write_text("t,position\n" + "\n".join(rows) + "\n")
     xml = ('<mujoco><worldbody><camera name="cam" pos="0 -1 0.3" xyaxes="1 0 0 0 0.3 1"/>'
            '<body><joint type="slide" axis="0 0 1"/><geom size="0.05"/></body></worldbody></mujoco>')
     model = mujoco.MjModel.from_xml_string(xml)
@@ -396,3 +397,11 @@ def test_valid_arguments_reach_the_run(ws, argv, reached):
     before = len(CALLS)
     assert _check([a.replace("{ws}", str(ws)) for a in argv]) == 0
     assert [name for name, _ in CALLS[before:]] == [reached]
+
+
+def test_the_workspace_csvs_are_free_responses(ws):
+    """The valid inputs of test_qtg_control_dynamics are: the same response passes, the other fails."""
+    cd = ["qtg", "control-dynamics", "--reference", str(ws / "ref.csv"), "--response"]
+    assert _check([*cd, str(ws / "ref.csv")]) == 0
+    assert _check([*cd, str(ws / "resp.csv"), "--json", str(ws / "ok" / "cd.json")]) == 1
+    assert (ws / "ok" / "cd.json").exists()

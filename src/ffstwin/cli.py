@@ -296,8 +296,7 @@ def _analyze_linkage(args: argparse.Namespace) -> int:
     from ffstwin.sim.scenarios.linkage import MAX_DURATION, MIN_DURATION, identify_linkage_from_chirp
 
     duration = check.number("--duration", args.duration, "s", MIN_DURATION, MAX_DURATION,
-                            why=f"a shorter chirp gives too few coherent points to fit, a longer one no finer "
-                                f"spectrum")
+                            why="a shorter chirp gives too few coherent points to fit, a longer one no finer spectrum")
     check.output_dir("--out", args.out)
     r = identify_linkage_from_chirp(args.out, duration=duration)
     print(f"linkage identification from a {r['duration']:g} s valve chirp -> {Path(args.out).resolve()}")

@@ -67,7 +67,7 @@ def number(option: str, value: float, unit: str, low: float | None = None, high:
 
 
 def number_list(option: str, text: str, unit: str, low: float, high: float, max_count: int, *,
-                low_open: bool = False, why: str = "") -> list[float]:
+                why: str = "") -> list[float]:
     """Comma-separated numbers, each checked as by :func:`number`, at most ``max_count`` of them."""
     if not text.strip():
         raise ArgumentError(f"{option}: give one or more comma-separated numbers [{unit}], got {text!r}")
@@ -80,7 +80,7 @@ def number_list(option: str, text: str, unit: str, low: float, high: float, max_
             v = float(item)
         except ValueError:
             raise ArgumentError(f"{option} must be comma-separated numbers [{unit}], got {item!r} in {text!r}") from None
-        values.append(number(option, v, unit, low, high, low_open=low_open, why=why))
+        values.append(number(option, v, unit, low, high, why=why))
     return values
 
 
