@@ -5,19 +5,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ffstwin.errors import SimulationError  # noqa: E402
-from ffstwin.mjcf.stewart_kinematics import DOF_NAMES  # noqa: E402
-from ffstwin.sim.motion_metrics import profile_metrics  # noqa: E402
-from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionRecord  # noqa: E402
-from ffstwin.sim.recording import LoadedLog, StateLog  # noqa: E402
-from ffstwin.sim.scenarios.motion_profiles import make_profile  # noqa: E402
-from ffstwin.visualization.part_a_report import write_csv  # noqa: E402
+from ffstwin.errors import SimulationError
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+from ffstwin.sim.motion_metrics import profile_metrics
+from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionRecord
+from ffstwin.sim.recording import LoadedLog, StateLog
+from ffstwin.sim.scenarios.motion_profiles import make_profile
+from ffstwin.sim.tables import write_csv
+from ffstwin.visualization.plots import pyplot, save_figure
 
 __all__ = ["run_motion", "plot_motion", "MOTION_SERIES"]
 
@@ -31,7 +28,8 @@ MOTION_SERIES = {
 
 
 def plot_motion(name: str, rec: MotionRecord, path: Path) -> Path:
-    fig, ax = plt.subplots(4, 1, figsize=(10, 11), sharex=True)
+    """Pose (translations, attitudes), leg lengths and pressure differences of a run, as PNG."""
+    fig, ax = pyplot().subplots(4, 1, figsize=(10, 11), sharex=True)
     for k, d in enumerate(DOF_NAMES[:3]):
         ax[0].plot(rec.t, rec.pose[:, k], label=d)
         ax[0].plot(rec.t, rec.pose_cmd[:, k], "k:", lw=0.8)
@@ -50,11 +48,7 @@ def plot_motion(name: str, rec: MotionRecord, path: Path) -> Path:
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(fontsize=7, ncol=6)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=100)
 
 
 def _signals(rec: MotionRecord) -> dict[str, np.ndarray]:
@@ -67,11 +61,18 @@ def _signals(rec: MotionRecord) -> dict[str, np.ndarray]:
 
 def run_motion(profile_name: str, out: str | Path, amplitude: float | None = None, frequency: float | None = None,
                rerun_path: str | Path | None = None, video_path: str | Path | None = None,
-               config: MotionBaseConfig | None = None) -> dict:
+               config: MotionBaseConfig | None = None, plots: bool = True) -> dict:
     """Run one profile and write its outputs into ``out``; returns {"metrics", "files"}.
 
-    On a failure the CSV, log and metrics up to the failure are still written and the
-    :class:`SimulationError` is re-raised with ``recording`` set.
+    Args:
+        profile_name, amplitude, frequency: the profile (:func:`make_profile`).
+        out: output directory (created).
+        rerun_path, video_path: also write a rerun recording / an MP4 replay there.
+        config: the motion base (default ``MotionBaseConfig()``).
+        plots: write the PNG plot (False for sweeps).
+
+    On a failure the CSV, log and plot up to the failure and metrics.json with the failure are
+    still written, and the :class:`SimulationError` is re-raised with ``recording`` set.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -85,14 +86,16 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
         except SimulationError as err:
             failure, rec = err, err.partial
         bottom = mb.config.control.stop_margin - mb.config.geometry.jack_stroke / 2
-        metrics = profile_metrics(profile, rec, mb.config.geometry, bottom) if len(rec.t) > 1 else {}
-        if failure is not None:
-            metrics["failure"] = str(failure)
-        files["csv"] = str(write_csv(out / f"{profile.name}.csv", rec.columns(), tuple(rec.columns())))
+        # a record cut short by a failure may lack what the profile's figures need (a sine fit
+        # needs whole periods after the fade): then the metrics are the failure, as for the column
+        metrics = profile_metrics(profile, rec, mb.config.geometry, bottom) if failure is None else {
+            "failure": str(failure)}
+        files["csv"] = str(write_csv(out / f"{profile.name}.csv", rec.columns()))
         files["log"] = str(log.save(out / f"{profile.name}.npz"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
-        files["plot"] = str(plot_motion(profile.name, rec, out / f"{profile.name}.png"))
+        if plots:
+            files["plot"] = str(plot_motion(profile.name, rec, out / f"{profile.name}.png"))
         loaded = LoadedLog(model=mb.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta)
     if failure is not None:
         failure.recording = files["log"]
