@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficients
-from ffstwin.controllers.linear import ColumnLinearParams
+from ffstwin.controllers.appendix_b import ColumnLinearParams
 from ffstwin.validation import check_range
 
 __all__ = ["FollowerGeometry", "PositionFollower", "VelocityFollower", "DigitalServo", "LqrFollower", "Biquad",
