@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import tempfile
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -70,9 +71,18 @@ class StateLog:
         """Write the log (states, the compiled model as MJB, its XML, meta) to ``path``."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(path, states=self.states, state_spec=int(STATE_SPEC), model_mjb=model_to_mjb(self.model),
-                            model_xml=np.array(self.model_xml), meta=np.array(json.dumps(self.meta)))
+        save_npz(path, states=self.states, state_spec=np.array(int(STATE_SPEC)), model_mjb=model_to_mjb(self.model),
+                 model_xml=np.array(self.model_xml), meta=np.array(json.dumps(self.meta)))
         return path
+
+
+def save_npz(path: Path, compresslevel: int = 1, **arrays: np.ndarray) -> None:
+    """``numpy.savez_compressed`` at a chosen zlib level (1: a third of the time of the
+    default for ~10 % more bytes on state logs); ``numpy.load`` reads it as usual."""
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=compresslevel) as z:
+        for name, value in arrays.items():
+            with z.open(f"{name}.npy", "w", force_zip64=True) as f:
+                np.lib.format.write_array(f, np.asanyarray(value), allow_pickle=False)
 
 
 def model_to_mjb(model: mujoco.MjModel) -> np.ndarray:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 
@@ -14,9 +15,9 @@ from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, Motio
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.scenarios.motion_profiles import make_profile
 from ffstwin.sim.tables import write_csv
-from ffstwin.visualization.plots import pyplot, save_figure
+from ffstwin.visualization.plot_worker import PlotWorker
 
-__all__ = ["run_motion", "plot_motion", "MOTION_SERIES"]
+__all__ = ["run_motion", "MOTION_SERIES"]
 
 MOTION_SERIES = {
     "pose error [m, rad]": tuple(f"{d}_error" for d in DOF_NAMES),
@@ -25,30 +26,6 @@ MOTION_SERIES = {
     "pressures B [Pa]": tuple(f"pressure_b_{k}" for k in range(6)),
     "valve currents [A]": tuple(f"current_{k}" for k in range(6)),
 }
-
-
-def plot_motion(name: str, rec: MotionRecord, path: Path) -> Path:
-    """Pose (translations, attitudes), leg lengths and pressure differences of a run, as PNG."""
-    fig, ax = pyplot().subplots(4, 1, figsize=(10, 11), sharex=True)
-    for k, d in enumerate(DOF_NAMES[:3]):
-        ax[0].plot(rec.t, rec.pose[:, k], label=d)
-        ax[0].plot(rec.t, rec.pose_cmd[:, k], "k:", lw=0.8)
-    for k, d in enumerate(DOF_NAMES[3:]):
-        ax[1].plot(rec.t, np.degrees(rec.pose[:, 3 + k]), label=d)
-        ax[1].plot(rec.t, np.degrees(rec.pose_cmd[:, 3 + k]), "k:", lw=0.8)
-    for k in range(6):
-        ax[2].plot(rec.t, rec.leg_length[:, k], label=f"leg {k + 1}")
-        ax[3].plot(rec.t, (rec.pressure_a[:, k] - rec.pressure_b[:, k]) * 1e-6, label=f"leg {k + 1}")
-    ax[0].set_ylabel("position [m]")
-    ax[1].set_ylabel("attitude [deg]")
-    ax[2].set_ylabel("leg length [m]")
-    ax[3].set_ylabel("p_A - p_B [MPa]")
-    ax[3].set_xlabel("t [s]")
-    ax[0].set_title(f"motion base: {name} (dotted: commanded)")
-    for a in ax:
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7, ncol=6)
-    return save_figure(fig, path, dpi=100)
 
 
 def _signals(rec: MotionRecord) -> dict[str, np.ndarray]:
@@ -69,7 +46,8 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
         out: output directory (created).
         rerun_path, video_path: also write a rerun recording / an MP4 replay there.
         config: the motion base (default ``MotionBaseConfig()``).
-        plots: write the PNG plot (False for sweeps).
+        plots: write the PNG plot (False for sweeps); it is drawn by a :class:`PlotWorker`
+            started now, which loads matplotlib on another core while the base runs.
 
     On a failure the CSV, log and plot up to the failure and metrics.json with the failure are
     still written, and the :class:`SimulationError` is re-raised with ``recording`` set.
@@ -78,7 +56,7 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
     out.mkdir(parents=True, exist_ok=True)
     profile = make_profile(profile_name, amplitude, frequency)
     files = {}
-    with MotionBaseSimulation(config) as mb:
+    with PlotWorker() if plots else contextlib.nullcontext() as worker, MotionBaseSimulation(config) as mb:
         log = StateLog(mb.model, mb.spec.to_xml(), {"profile": profile.name, "ehv_actuators": list(mb.sim.coupling.names)})
         failure = None
         try:
@@ -90,12 +68,15 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
         # needs whole periods after the fade): then the metrics are the failure, as for the column
         metrics = profile_metrics(profile, rec, mb.config.geometry, bottom) if failure is None else {
             "failure": str(failure)}
+        if worker is not None:  # drawn in the worker while the CSV and the log are written here
+            worker.submit("ffstwin.visualization.motion_plots:plot_motion", profile.name, DOF_NAMES, rec.t, rec.pose,
+                          rec.pose_cmd, rec.leg_length, rec.pressure_a - rec.pressure_b, out / f"{profile.name}.png")
         files["csv"] = str(write_csv(out / f"{profile.name}.csv", rec.columns()))
         files["log"] = str(log.save(out / f"{profile.name}.npz"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
-        if plots:
-            files["plot"] = str(plot_motion(profile.name, rec, out / f"{profile.name}.png"))
+        if worker is not None:
+            files["plot"] = str(worker.wait()[0])
         loaded = LoadedLog(model=mb.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta)
     if failure is not None:
         failure.recording = files["log"]

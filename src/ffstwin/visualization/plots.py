@@ -1,18 +1,19 @@
 """Matplotlib figures of the Part A reproduction (thesis Figs 12-16), written as PNG.
 
 matplotlib is imported on the first plot (:func:`pyplot`), not with the module, so runs
-that write no plots (``--no-plots``, the tests) do not pay for it.
+that write no plots (``--no-plots``, the tests) do not pay for it; and only its object API
+(``Figure`` on an Agg canvas), not ``matplotlib.pyplot``, whose import alone costs about as
+much as a short run. Lines are drawn from at most ``MAX_POINTS`` samples each.
 """
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["pyplot", "save_figure", "plot_open_loop", "plot_comparison", "plot_ehv_step_response"]
+__all__ = ["pyplot", "save_figure", "decimate", "plot_open_loop", "plot_comparison", "plot_ehv_step_response"]
 
 Table = Mapping[str, np.ndarray]
 MS = 1e3
@@ -20,24 +21,45 @@ MPA = 1e-6
 LPM = 6e4  # m^3/s -> L/min
 
 
-def pyplot():
-    """``matplotlib.pyplot``, imported on first use on the headless Agg backend.
-
-    A pyplot the caller imported before (with its own backend) is used as it is.
-    """
-    if "matplotlib.pyplot" not in sys.modules:
-        import matplotlib
-
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+MAX_POINTS = 2000  # per line: a PNG a few hundred pixels wide shows no more
 
 
-def save_figure(fig, path: Path, dpi: int = 110) -> Path:
-    """Lay out ``fig``, write it to ``path`` (directory created) and close it."""
+class _Figures:
+    """The two pyplot calls the plots make (``subplots``, ``close``), on matplotlib's object
+    API: a ``Figure`` on a headless Agg canvas, no global figure registry."""
+
+    @staticmethod
+    def subplots(nrows: int = 1, ncols: int = 1, figsize=None, **kw):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=figsize)
+        FigureCanvasAgg(fig)
+        return fig, fig.subplots(nrows, ncols, **kw)
+
+    @staticmethod
+    def close(fig) -> None:
+        fig.clear()
+
+
+def pyplot() -> _Figures:
+    """The figure factory the plots use (``subplots``/``close``, as pyplot's)."""
+    return _Figures()
+
+
+def decimate(*arrays: np.ndarray, limit: int = MAX_POINTS) -> tuple[np.ndarray, ...]:
+    """Every k-th sample of each array (same k), so that at most ``limit`` are drawn."""
+    n = len(arrays[0])
+    step = max(1, -(-n // limit))
+    return tuple(np.asarray(a)[::step] for a in arrays)
+
+
+def save_figure(fig, path: Path, dpi: int = 110, tight: bool = True) -> Path:
+    """Lay out ``fig`` (``tight``: by matplotlib's tight layout, which draws it once more),
+    write it to ``path`` (directory created) and release it."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
+    if tight:
+        fig.tight_layout()
     fig.savefig(path, dpi=dpi)
     pyplot().close(fig)
     return path
