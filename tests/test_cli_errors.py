@@ -278,7 +278,7 @@ def test_usage_errors_are_one_line(capsys, tmp_path):
 
 
 def test_os_errors_interrupts_and_failed_runs(capsys, tmp_path, monkeypatch):
-    import ffstwin.visualization.column_report as column_report
+    import ffstwin.cli.column as column_report
     from ffstwin.errors import SimulationError
 
     def full_disk(*args, **kwargs):
@@ -302,7 +302,7 @@ def test_os_errors_interrupts_and_failed_runs(capsys, tmp_path, monkeypatch):
 
 
 def test_qtg_motion_exits_1_when_repeatability_fails(capsys, tmp_path, monkeypatch):
-    import ffstwin.visualization.qtg_report as qtg_report
+    import ffstwin.cli.qtg_motion as qtg_report
 
     def run(out, dofs=None, frequencies=None):
         return {"frequency_response": {"frequencies_hz": {"heave": [1.0]}, "gain_db": {"heave": [0.0]},

@@ -132,12 +132,12 @@ def _mp4(log, path, camera, fps=30, slowdown=1.0, width=640, height=480):
 
 
 FAKES = [
-    _fake("ffstwin.visualization.part_a_report", "reproduce_part_a", _part_a),
-    _fake("ffstwin.visualization.motion_report", "run_motion", _motion),
-    _fake("ffstwin.visualization.qtg_report", "run_motion_qtg", _qtg),
-    _fake("ffstwin.visualization.column_analysis_report", "analyze_column", _analyze_column),
-    _fake("ffstwin.visualization.column_report", "run_column", _column),
-    _fake("ffstwin.visualization.feel_study_report", "run_end_stop_study", _feel),
+    _fake("ffstwin.cli.part_a", "reproduce_part_a", _part_a),
+    _fake("ffstwin.cli.motion", "run_motion", _motion),
+    _fake("ffstwin.cli.qtg_motion", "run_motion_qtg", _qtg),
+    _fake("ffstwin.cli.analyze_column", "analyze_column", _analyze_column),
+    _fake("ffstwin.cli.column", "run_column", _column),
+    _fake("ffstwin.cli.feel_study", "run_end_stop_study", _feel),
     _fake("ffstwin.sim.scenarios.linkage", "identify_linkage_from_chirp", _linkage),
     _fake("ffstwin.visualization.rerun_stream", "write_rrd", _rrd),
     _fake("ffstwin.visualization.video", "render_mp4", _mp4),

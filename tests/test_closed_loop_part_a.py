@@ -2,7 +2,8 @@
 
 import pytest
 
-from ffstwin.sim.scenarios.part_a import EXPERIMENTS, experiment_metrics, experiment_table, run_experiment
+from ffstwin.qtg.part_a_metrics import experiment_metrics
+from ffstwin.sim.scenarios.part_a import EXPERIMENTS, experiment_table, run_experiment
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from ffstwin.sim.column_metrics import column_metrics
+from ffstwin.qtg.column_metrics import column_metrics
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 
 DT = 5e-4
@@ -67,7 +67,7 @@ def test_lqr_follower_passes_part60_without_the_12_hz_ring():
     import numpy as np
 
     from ffstwin.controllers.followers import LqrFollower
-    from ffstwin.sim.column_metrics import ring_frequency
+    from ffstwin.qtg.column_metrics import ring_frequency
 
     f = LqrFollower()
     assert np.all(np.real(f.closed_loop_poles) < 0)

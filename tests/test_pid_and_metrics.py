@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ffstwin.controllers.pid import SIMPLE_FEEDBACK, TUNED_PID, PidController, PidGains
-from ffstwin.sim.response_metrics import sine_fit, step_metrics, time_to_peak
+from ffstwin.qtg.response_metrics import sine_fit, step_metrics, time_to_peak
 
 
 def test_output_saturates_at_isat_and_integrator_does_not_wind_up():

@@ -27,9 +27,9 @@ def test_csv_round_trips_float64_exactly(tmp_path):
 
 
 def test_report_modules_import_no_matplotlib_or_scipy_signal():
-    code = ("import sys, ffstwin.cli, ffstwin.visualization.part_a_report, ffstwin.visualization.motion_report, "
-            "ffstwin.visualization.column_report, ffstwin.visualization.feel_study_report, "
-            "ffstwin.visualization.qtg_report, ffstwin.sim.column_metrics; "
+    code = ("import sys, ffstwin.cli, ffstwin.cli.part_a, ffstwin.cli.motion, "
+            "ffstwin.cli.column, ffstwin.cli.feel_study, "
+            "ffstwin.cli.qtg_motion, ffstwin.qtg.column_metrics; "
             "print(sorted(m for m in ('matplotlib', 'scipy.signal') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.sim.motion_metrics import sine_tracking
+from ffstwin.qtg.motion_metrics import sine_tracking
+from ffstwin.qtg.response_metrics import sine_fit
 from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
-from ffstwin.sim.response_metrics import sine_fit
 from ffstwin.sim.scenarios.motion_profiles import rated_amplitude
 
 __all__ = ["FREQUENCIES", "FrequencyResponse", "frequency_response", "turn_around", "repeatability",

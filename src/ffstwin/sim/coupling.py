@@ -38,7 +38,7 @@ from ffstwin.controllers.pid import PidGains
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.sim import _native, struct_offsets
 from ffstwin.sim.actuators import layout
-from ffstwin.sim.hydraulics import N_STATE, PARAM, STATE, EhvActuatorParams, initial_state, status_message
+from ffstwin.sim.hydraulics import N_STATE, PARAM, STATE, EhvActuatorParams, status_message
 
 __all__ = ["make_ehv_actuator", "pack_row", "HydraulicCoupling", "CouplingError", "CallbackLease",
            "controller_kind", "ActuatorBlock", "actuator_block", "ffstwin_actuators"]

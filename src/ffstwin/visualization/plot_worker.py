@@ -92,12 +92,13 @@ class PlotWorker:
         return results
 
     def close(self) -> None:
+        """End the worker: it exits on its own once its input is closed (not waited for:
+        every figure asked for has been written when :meth:`wait` returned)."""
         if self._proc is not None:
             try:
                 self._proc.stdin.close()
             except OSError:
                 pass
-            self._proc.wait(timeout=60)
             self._proc = None
 
     def __enter__(self) -> PlotWorker:

@@ -5,16 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
 from ffstwin.errors import SimulationError
-from ffstwin.sim.column_metrics import column_metrics
-from ffstwin.sim.column_run import ColumnConfig, ColumnRecord, ColumnSimulation
+from ffstwin.qtg.column_metrics import column_metrics
+from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.tables import write_csv
-from ffstwin.visualization.plots import pyplot, save_figure
+from ffstwin.visualization.column_plots import plot_column
 
-__all__ = ["run_column", "plot_column"]
+__all__ = ["run_column"]
 
 COLUMN_SERIES = {
     "model vs column [rad]": ("model_angle", "column_position"),
@@ -22,25 +20,6 @@ COLUMN_SERIES = {
     "pressure difference [Pa]": ("pressure_difference",),
     "valve current [A]": ("valve_current",),
 }
-
-
-def plot_column(rec: ColumnRecord, title: str, path: Path) -> Path:
-    """Model and column angle, load cell and pilot force, pressure difference of a run, as PNG."""
-    fig, ax = pyplot().subplots(3, 1, figsize=(9, 8), sharex=True)
-    ax[0].plot(rec.t, np.degrees(rec.model_angle), "k:", label="feel model")
-    ax[0].plot(rec.t, np.degrees(rec.column_position), label="column")
-    ax[0].set_ylabel("angle [deg]")
-    ax[0].set_title(f"control loading: {title}")
-    ax[1].plot(rec.t, rec.loadcell_force, label="load cell")
-    ax[1].plot(rec.t, rec.pilot_force, label="pilot force")
-    ax[1].set_ylabel("force [N]")
-    ax[2].plot(rec.t, rec.pressure_difference * 1e-6, label="p_A - p_B")
-    ax[2].set_ylabel("[MPa]")
-    ax[2].set_xlabel("t [s]")
-    for a in ax:
-        a.grid(alpha=0.3)
-        a.legend()
-    return save_figure(fig, path, dpi=100)
 
 
 def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, rerun_path=None, video_path=None,

@@ -3,33 +3,12 @@
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
-import numpy as np
-
 from ffstwin.sim.feel_study import end_stop_study, parse_sweep
-from ffstwin.visualization.plots import pyplot, save_figure
+from ffstwin.visualization.feel_plots import plot_end_stop_loops
 
-__all__ = ["run_end_stop_study", "plot_end_stop_loops"]
-
-
-def plot_end_stop_loops(name: str, results: list[dict], path: Path) -> Path:
-    """Pilot-force and load-cell loops over the column angle, one curve per setting, as PNG."""
-    fig, ax = pyplot().subplots(1, 2, figsize=(12, 5))
-    for r in results:
-        label = f"{name}={r['setting'][name]:g}"
-        a = np.degrees(np.array(r["loop"]["angle"]))
-        ax[0].plot(a, r["loop"]["pilot_force"], label=label)
-        ax[1].plot(a, r["loop"]["loadcell_force"], label=label)
-    for a, ylabel in zip(ax, ("pilot force [N]", "load cell [N]")):
-        a.axvline(math.degrees(results[0]["stop_angle_rad"]), color="k", ls=":", lw=0.8)
-        a.set_xlabel("column angle [deg]")
-        a.set_ylabel(ylabel)
-        a.grid(alpha=0.3)
-        a.legend(fontsize=8)
-    ax[0].set_title(f"end-stop feel ({results[0]['stop']} stop): force-position loops")
-    return save_figure(fig, path)
+__all__ = ["run_end_stop_study"]
 
 
 def run_end_stop_study(sweep: str, out: str | Path, scheme: str = "velocity", plots: bool = True) -> dict:

@@ -1,43 +1,31 @@
-"""``ffstwin analyze column``: modes, Bode/margins, step responses and root locus of the
-Appendix B control-loading models (thesis Figs 38, 41-44)."""
+"""The figures of ``ffstwin analyze column``: open-loop Bode (Fig 38), step responses (Figs
+41-44) and the root locus over the spring rate G, of the Appendix B models it is handed."""
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import control as ct
 import numpy as np
 
-from ffstwin.controllers.linear import (
-    MODELS, ColumnLinearParams, linkage_frequency, model_only, modes, root_locus_over_spring_rate,
-)
+from ffstwin.controllers.linear import ColumnLinearParams, model_only, root_locus_over_spring_rate
 from ffstwin.visualization.plots import pyplot, save_figure
 
-__all__ = ["analyze_column"]
+__all__ = ["plot_column_analysis"]
 
 
-def analyze_column(out: str | Path, params: ColumnLinearParams | None = None) -> dict:
-    """Write modes.json, margins.json and the plots into ``out``; returns the JSON content."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    p = params or ColumnLinearParams()
-    systems = {name: build(p) for name, build in MODELS.items()}
-    mode_table = {name: modes(s) for name, s in systems.items()}
-    (out / "modes.json").write_text(json.dumps(mode_table, indent=2))
-    margins = {}
-    for name in ("rigid_open", "compliant_open"):
-        # python-control: (gm, pm, sm, w at phase crossover, w at gain crossover, w of sm)
-        gm, pm, _, w_180, w_0db, _ = ct.stability_margins(systems[name])
-        margins[name] = {"gain_margin_db": float(20 * math.log10(gm)) if np.isfinite(gm) else None,
-                         "phase_crossover_hz": float(w_180 / (2 * math.pi)) if np.isfinite(w_180) else None,
-                         "phase_margin_deg": float(pm) if np.isfinite(pm) else None,
-                         "gain_crossover_hz": float(w_0db / (2 * math.pi)) if np.isfinite(w_0db) else None}
-    margins["linkage_frequency_hz"] = linkage_frequency(p) / (2 * math.pi)
-    (out / "margins.json").write_text(json.dumps(margins, indent=2))
-    files = {"modes": str(out / "modes.json"), "margins": str(out / "margins.json")}
+def plot_column_analysis(systems: dict, p: ColumnLinearParams, out: Path) -> dict[str, str]:
+    """Write bode_open_loop.png, step_responses.png and root_locus_G.png into ``out``.
 
+    Args:
+        systems: the models of :data:`ffstwin.controllers.linear.MODELS`, built.
+        p: their parameters (the spring rate swept for the root locus is about theirs).
+
+    Returns:
+        figure name -> path written.
+    """
+    files: dict[str, str] = {}
     plt = pyplot()
     w = np.logspace(0, math.log10(2 * math.pi * 200), 600)
     fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
@@ -91,4 +79,4 @@ def analyze_column(out: str | Path, params: ColumnLinearParams | None = None) ->
         a.set_title(f"closed-loop poles over G, {'compliant' if compliant else 'rigid'} linkage")
         fig.colorbar(sc, ax=a, label="G [N m/rad]")
     files["root_locus"] = str(save_figure(fig, out / "root_locus_G.png"))
-    return {"modes": mode_table, "margins": margins, "files": files}
+    return files

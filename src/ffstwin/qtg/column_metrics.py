@@ -15,7 +15,9 @@ RELEASE_TIME = 1.0  # s, the pilot lets go in the "release" input
 def ring_frequency(t: np.ndarray, y: np.ndarray, start: float, stop: float, band=(5.0, 200.0)) -> tuple[float, float]:
     """Dominant oscillation [Hz] of ``y`` in [start, stop] after removing a smooth trend, and its
     peak-to-peak amplitude; the trend is a degree-7 polynomial fit (the response itself)."""
-    from scipy.signal import periodogram  # here, not at module top: scipy.signal takes ~1 s to import
+    from scipy.signal import (
+        periodogram,  # here, not at module top: scipy.signal takes ~1 s to import
+    )
 
     sel = (t >= start) & (t <= stop)
     tt, yy = t[sel], y[sel]

@@ -1,4 +1,5 @@
-"""The Part A reproduction report: CSV per experiment, metrics.json, PNG plots, .rrd, .mp4."""
+"""``ffstwin part-a``: run the experiments (sim), judge them (qtg), write CSV per experiment,
+metrics.json, PNG plots, .rrd, .mp4 (visualization)."""
 
 from __future__ import annotations
 
@@ -8,14 +9,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ffstwin.qtg.part_a_metrics import experiment_metrics
 from ffstwin.sim.recording import LoadedLog
-from ffstwin.sim.scenarios.part_a import (
-    CSV_COLUMNS, EXPERIMENTS, experiment_metrics, experiment_table, run_experiment,
-)
+from ffstwin.sim.scenarios.part_a import CSV_COLUMNS, EXPERIMENTS, experiment_table, run_experiment
 from ffstwin.sim.tables import write_csv
 from ffstwin.visualization.plots import plot_comparison, plot_ehv_step_response, plot_open_loop
 
-__all__ = ["reproduce_part_a", "write_csv", "SERIES_GROUPS"]
+__all__ = ["reproduce_part_a", "SERIES_GROUPS"]
 
 SERIES_GROUPS = {
     "pressures [Pa]": ("pressure_a", "pressure_b"),

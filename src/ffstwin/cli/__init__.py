@@ -5,8 +5,13 @@ Exit status: 0 the command ran (and its test passed); 1 it ran and its test fail
 argument, an unreadable input, an unwritable output or a run that left the model's domain,
 told in one ``ffstwin: error: ...`` line; 130 interrupted (Ctrl-C).
 
-Every argument is checked (:mod:`ffstwin.cli_args`) before anything simulates, and the
+Every argument is checked (:mod:`ffstwin.cli.args`) before anything simulates, and the
 output places are created and probed for writing first.
+
+The commands' jobs live beside this module, one each (``part_a``, ``motion``, ``column``,
+``feel_study``, ``qtg_motion``, ``analyze_column``): each runs a scenario (``ffstwin.sim``),
+judges it (``ffstwin.qtg``) and hands the results to ``ffstwin.visualization`` to draw and
+write; no simulation runs from ``visualization``.
 """
 
 from __future__ import annotations
@@ -15,8 +20,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from ffstwin import cli_args as check
-from ffstwin.cli_args import ArgumentError, only_with
+from ffstwin.cli import args as check
+from ffstwin.cli.args import ArgumentError, only_with
 from ffstwin.errors import FfstwinError, ScenarioError
 
 __all__ = ["main", "build_parser"]
@@ -49,8 +54,8 @@ def _outputs(args: argparse.Namespace) -> None:
 
 
 def _part_a(args: argparse.Namespace) -> int:
+    from ffstwin.cli.part_a import reproduce_part_a
     from ffstwin.sim.scenarios.part_a import EXPERIMENTS
-    from ffstwin.visualization.part_a_report import reproduce_part_a
 
     names = list(EXPERIMENTS) if args.experiments is None else \
         check.names("--experiments", args.experiments, EXPERIMENTS, "experiment")
@@ -157,8 +162,8 @@ def _replay(args: argparse.Namespace) -> int:
 
 
 def _motion(args: argparse.Namespace) -> int:
+    from ffstwin.cli.motion import run_motion
     from ffstwin.sim.scenarios.motion_profiles import check_profile_args
-    from ffstwin.visualization.motion_report import run_motion
 
     check_profile_args(args.profile, args.amplitude, args.frequency)
     _outputs(args)
@@ -180,9 +185,9 @@ def _motion(args: argparse.Namespace) -> int:
 
 
 def _qtg_motion(args: argparse.Namespace) -> int:
+    from ffstwin.cli.qtg_motion import run_motion_qtg
     from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
     from ffstwin.sim.scenarios.motion_profiles import MAX_FREQUENCY, MIN_FREQUENCY
-    from ffstwin.visualization.qtg_report import run_motion_qtg
 
     dofs = None if args.dofs is None else check.names("--dofs", args.dofs, DOF_NAMES, "DOF")
     freqs = None
@@ -208,7 +213,7 @@ def _qtg_motion(args: argparse.Namespace) -> int:
 
 
 def _analyze_column(args: argparse.Namespace) -> int:
-    from ffstwin.visualization.column_analysis_report import analyze_column
+    from ffstwin.cli.analyze_column import analyze_column
 
     check.output_dir("--out", args.out)
     r = analyze_column(args.out)
@@ -254,7 +259,7 @@ def _qtg_control_dynamics(args: argparse.Namespace) -> int:
 
 
 def _column(args: argparse.Namespace) -> int:
-    from ffstwin.visualization.column_report import run_column
+    from ffstwin.cli.column import run_column
 
     _outputs(args)
     r = run_column(args.scheme, args.input, args.linkage, args.out, rerun_path=args.rerun, video_path=args.video,
@@ -275,8 +280,8 @@ def _column(args: argparse.Namespace) -> int:
 def _feel_study(args: argparse.Namespace) -> int:
     import math
 
+    from ffstwin.cli.feel_study import run_end_stop_study
     from ffstwin.sim.feel_study import parse_sweep
-    from ffstwin.visualization.feel_study_report import run_end_stop_study
 
     parse_sweep(args.sweep)
     check.output_dir("--out", args.out)
@@ -293,7 +298,11 @@ def _feel_study(args: argparse.Namespace) -> int:
 
 
 def _analyze_linkage(args: argparse.Namespace) -> int:
-    from ffstwin.sim.scenarios.linkage import MAX_DURATION, MIN_DURATION, identify_linkage_from_chirp
+    from ffstwin.sim.scenarios.linkage import (
+        MAX_DURATION,
+        MIN_DURATION,
+        identify_linkage_from_chirp,
+    )
 
     duration = check.number("--duration", args.duration, "s", MIN_DURATION, MAX_DURATION,
                             why="a shorter chirp gives too few coherent points to fit, a longer one no finer spectrum")
@@ -319,7 +328,7 @@ def _common(p: argparse.ArgumentParser, video: bool = True, plots: bool = True) 
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``ffstwin`` argument parser; its usage errors raise :class:`~ffstwin.cli_args.ArgumentError`."""
+    """The ``ffstwin`` argument parser; its usage errors raise :class:`~ffstwin.cli.args.ArgumentError`."""
     p = check.Parser(prog="ffstwin", description="MuJoCo digital twin of a flight simulator's hydraulic motion "
                      "base and control-loading column. Exit status: 0 ran, 1 ran and the test failed, "
                      "2 could not run (one 'ffstwin: error:' line), 130 interrupted.")

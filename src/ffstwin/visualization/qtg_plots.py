@@ -1,14 +1,16 @@
-"""``ffstwin qtg motion``: frequency response (Bode), turn-around and repeatability, as JSON + PNG."""
+"""The motion-system frequency response plot (Bode, per DOF)."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ffstwin.qtg.motion_tests import FREQUENCIES, FrequencyResponse, frequency_response, repeatability, turn_around
 from ffstwin.visualization.plots import pyplot, save_figure
 
-__all__ = ["plot_bode", "run_motion_qtg"]
+if TYPE_CHECKING:
+    from ffstwin.qtg.motion_tests import FrequencyResponse
+
+__all__ = ["plot_bode"]
 
 
 def plot_bode(fr: FrequencyResponse, path: Path) -> Path:
@@ -28,14 +30,3 @@ def plot_bode(fr: FrequencyResponse, path: Path) -> Path:
         a.legend(fontsize=8)
     return save_figure(fig, path)
 
-
-def run_motion_qtg(out: str | Path, dofs=None, frequencies=None) -> dict:
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-
-    fr = frequency_response(dofs or DOF_NAMES, frequencies or FREQUENCIES)
-    result = {"frequency_response": fr.to_json(), "turn_around": turn_around(), "repeatability": repeatability()}
-    (out / "motion_qtg.json").write_text(json.dumps(result, indent=2))
-    plot_bode(fr, out / "motion_frequency_response.png")
-    return result

@@ -1,0 +1,31 @@
+"""The end-stop feel study plot: force-position loops per setting."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ffstwin.visualization.plots import pyplot, save_figure
+
+__all__ = ["plot_end_stop_loops"]
+
+
+def plot_end_stop_loops(name: str, results: list[dict], path: Path) -> Path:
+    """Pilot-force and load-cell loops over the column angle, one curve per setting, as PNG."""
+    fig, ax = pyplot().subplots(1, 2, figsize=(12, 5))
+    for r in results:
+        label = f"{name}={r['setting'][name]:g}"
+        a = np.degrees(np.array(r["loop"]["angle"]))
+        ax[0].plot(a, r["loop"]["pilot_force"], label=label)
+        ax[1].plot(a, r["loop"]["loadcell_force"], label=label)
+    for a, ylabel in zip(ax, ("pilot force [N]", "load cell [N]")):
+        a.axvline(math.degrees(results[0]["stop_angle_rad"]), color="k", ls=":", lw=0.8)
+        a.set_xlabel("column angle [deg]")
+        a.set_ylabel(ylabel)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    ax[0].set_title(f"end-stop feel ({results[0]['stop']} stop): force-position loops")
+    return save_figure(fig, path)
+
