@@ -30,7 +30,9 @@ def _stepper(sim: Simulation, actuator: int, amplitude: float, seconds: float):
         d = sim.data
         start = time.perf_counter()
         for k in range(n):
-            d.ctrl[actuator] = amplitude * math.sin(2 * math.pi * 1.0 * k * 10 * sim.model.opt.timestep)
+            d.ctrl[actuator] = amplitude * math.sin(
+                2 * math.pi * 1.0 * k * 10 * sim.model.opt.timestep
+            )
             mujoco.mj_step(sim.model, d, 10)
         elapsed = time.perf_counter() - start
         sim.check()
@@ -46,9 +48,15 @@ def run(seconds: float = 5.0, pairs: int = 5) -> dict:
     dt = builtin.opt.timestep
     with Simulation(builtin, keyframe="neutral") as sim, ColumnSimulation(ColumnConfig()) as cs:
         # the twin's cylinder ctrl is the trim torque [N m]: a 1 Hz trim sine drives the loop
-        physics = interleave({"builtin_position": _stepper(sim, builtin.actuator("cylinder").id, 0.005, seconds),
-                              "ehv_native_loop": _stepper(cs.sim, cs.model.actuator("cylinder").id, 60.0, seconds)},
-                             pairs)
+        physics = interleave(
+            {
+                "builtin_position": _stepper(sim, builtin.actuator("cylinder").id, 0.005, seconds),
+                "ehv_native_loop": _stepper(
+                    cs.sim, cs.model.actuator("cylinder").id, 60.0, seconds
+                ),
+            },
+            pairs,
+        )
         cs.run("release")
         walls = []
         for _ in range(pairs):
@@ -56,10 +64,18 @@ def run(seconds: float = 5.0, pairs: int = 5) -> dict:
             cs.run("release")
             walls.append(time.perf_counter() - start)
     first = first_step_seconds(ffstwin_command("column", "--out", "{tmp}"))
-    return {"model": "elevator_column", "timestep_s": dt, "physics": physics, "machine": machine(),
-            "full_loop_release": {"sim_seconds": 3.0, "wall_s": statistics.median(walls),
-                                  "real_time_factor": 3.0 / statistics.median(walls)},
-            "time_to_first_step": first}
+    return {
+        "model": "elevator_column",
+        "timestep_s": dt,
+        "physics": physics,
+        "machine": machine(),
+        "full_loop_release": {
+            "sim_seconds": 3.0,
+            "wall_s": statistics.median(walls),
+            "real_time_factor": 3.0 / statistics.median(walls),
+        },
+        "time_to_first_step": first,
+    }
 
 
 def main() -> None:
@@ -71,10 +87,14 @@ def main() -> None:
     r = run(a.seconds, a.pairs)
     print(f"elevator column, physics step {r['timestep_s'] * 1e3:.2f} ms")
     print_rows(r["physics"], r["timestep_s"])
-    print(f"full loop, release (load cell, feel model, follower natively at 2 kHz, every step logged): "
-          f"{r['full_loop_release']['real_time_factor']:.1f}x real time")
+    print(
+        f"full loop, release (load cell, feel model, follower natively at 2 kHz, every step logged): "
+        f"{r['full_loop_release']['real_time_factor']:.1f}x real time"
+    )
     f = r["time_to_first_step"]
-    print(f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s (run {f['total_s']:.2f} s)")
+    print(
+        f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s (run {f['total_s']:.2f} s)"
+    )
     write_json(a.json, r)
 
 

@@ -47,28 +47,49 @@ def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
     dt = builtin.opt.timestep
     with Simulation(builtin, keyframe="neutral") as sim, MotionBaseSimulation() as mb:
         jacks = mb.sim.coupling.actuator_ids
-        physics = interleave({
-            "builtin_position": _stepper(sim_seconds, sim.reset, builtin, sim.data, slice(None), sim.check),
-            "ehv_jacks_native_servo": _stepper(sim_seconds, lambda: mb.start("neutral"), mb.model, mb.data, jacks,
-                                               mb.sim.check)}, pairs)
-        profile = MotionProfile("bench", 10.0, sine_cue("heave", 0.05, 0.5), events=((0.0, "fade_in"),))
+        physics = interleave(
+            {
+                "builtin_position": _stepper(
+                    sim_seconds, sim.reset, builtin, sim.data, slice(None), sim.check
+                ),
+                "ehv_jacks_native_servo": _stepper(
+                    sim_seconds, lambda: mb.start("neutral"), mb.model, mb.data, jacks, mb.sim.check
+                ),
+            },
+            pairs,
+        )
+        profile = MotionProfile(
+            "bench", 10.0, sine_cue("heave", 0.05, 0.5), events=((0.0, "fade_in"),)
+        )
         mb.run(profile)
         walls = []
         for _ in range(pairs):
             start = time.perf_counter()
             mb.run(profile)
             walls.append(time.perf_counter() - start)
-    cli = first_step_seconds(ffstwin_command("motion", "--profile", "sine-heave", "--frequency", "1",
-                                             "--out", "{tmp}"))
+    cli = first_step_seconds(
+        ffstwin_command("motion", "--profile", "sine-heave", "--frequency", "1", "--out", "{tmp}")
+    )
     from ffstwin.sim.scenarios.motion_profiles import make_profile
 
     cli_seconds = make_profile("sine-heave", None, 1.0).duration
-    return {"model": "motion_base", "timestep_s": dt, "sim_seconds": sim_seconds, "physics": physics,
-            "closed_loop": {"sim_seconds": profile.duration, "wall_s": statistics.median(walls),
-                            "real_time_factor": profile.duration / statistics.median(walls)},
-            "cli_sine_heave_1hz": {**cli, "sim_seconds": cli_seconds,
-                                   "end_to_end_real_time_factor": cli_seconds / cli["total_s"]},
-            "machine": machine()}
+    return {
+        "model": "motion_base",
+        "timestep_s": dt,
+        "sim_seconds": sim_seconds,
+        "physics": physics,
+        "closed_loop": {
+            "sim_seconds": profile.duration,
+            "wall_s": statistics.median(walls),
+            "real_time_factor": profile.duration / statistics.median(walls),
+        },
+        "cli_sine_heave_1hz": {
+            **cli,
+            "sim_seconds": cli_seconds,
+            "end_to_end_real_time_factor": cli_seconds / cli["total_s"],
+        },
+        "machine": machine(),
+    }
 
 
 def main() -> None:
@@ -80,11 +101,15 @@ def main() -> None:
     r = run(a.seconds, a.pairs)
     print(f"motion base, physics step {r['timestep_s'] * 1e3:.2f} ms")
     print_rows(r["physics"], r["timestep_s"])
-    print(f"full closed loop (native motion control at 500 Hz, every tick logged): "
-          f"{r['closed_loop']['real_time_factor']:.1f}x real time")
+    print(
+        f"full closed loop (native motion control at 500 Hz, every tick logged): "
+        f"{r['closed_loop']['real_time_factor']:.1f}x real time"
+    )
     c = r["cli_sine_heave_1hz"]
-    print(f"`{c['command']}`: first physics step after {c['first_step_s']:.3f} s, {c['sim_seconds']:g} s simulated in "
-          f"{c['total_s']:.2f} s end to end ({c['end_to_end_real_time_factor']:.1f}x real time)")
+    print(
+        f"`{c['command']}`: first physics step after {c['first_step_s']:.3f} s, {c['sim_seconds']:g} s simulated in "
+        f"{c['total_s']:.2f} s end to end ({c['end_to_end_real_time_factor']:.1f}x real time)"
+    )
     write_json(a.json, r)
 
 

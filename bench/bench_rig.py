@@ -46,9 +46,17 @@ def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
     _, ehv_model = build_rig_model()
     builtin_model = build_rig_spec(actuator="position").compile()
     dt = ehv_model.opt.timestep
-    with Simulation(builtin_model, keyframe="mid_stroke") as b, Simulation(ehv_model, keyframe="mid_stroke") as e:
-        physics = interleave({"builtin_position": _stepper(b, 0.005, sim_seconds),
-                              "ehv": _stepper(e, 0.02, sim_seconds)}, pairs)
+    with (
+        Simulation(builtin_model, keyframe="mid_stroke") as b,
+        Simulation(ehv_model, keyframe="mid_stroke") as e,
+    ):
+        physics = interleave(
+            {
+                "builtin_position": _stepper(b, 0.005, sim_seconds),
+                "ehv": _stepper(e, 0.02, sim_seconds),
+            },
+            pairs,
+        )
     exp = EXPERIMENTS["sine_pid"]
     run_experiment(exp)
     walls = []
@@ -56,13 +64,24 @@ def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
         start = time.perf_counter()
         run_experiment(exp)
         walls.append(time.perf_counter() - start)
-    first = first_step_seconds(ffstwin_command("part-a", "--experiments", "step_10mA", "--out", "{tmp}"))
-    return {"model": "part_a_rig", "timestep_s": dt, "substeps": EhvActuatorParams().substeps,
-            "sim_seconds": sim_seconds, "physics": physics,
-            "closed_loop_sine_pid": {"sim_seconds": exp.duration, "wall_s": statistics.median(walls),
-                                     "real_time_factor": exp.duration / statistics.median(walls),
-                                     "what": "native PID at 10 kHz, every step logged (model build included)"},
-            "time_to_first_step": first, "machine": machine()}
+    first = first_step_seconds(
+        ffstwin_command("part-a", "--experiments", "step_10mA", "--out", "{tmp}")
+    )
+    return {
+        "model": "part_a_rig",
+        "timestep_s": dt,
+        "substeps": EhvActuatorParams().substeps,
+        "sim_seconds": sim_seconds,
+        "physics": physics,
+        "closed_loop_sine_pid": {
+            "sim_seconds": exp.duration,
+            "wall_s": statistics.median(walls),
+            "real_time_factor": exp.duration / statistics.median(walls),
+            "what": "native PID at 10 kHz, every step logged (model build included)",
+        },
+        "time_to_first_step": first,
+        "machine": machine(),
+    }
 
 
 def main() -> None:
@@ -72,12 +91,16 @@ def main() -> None:
     ap.add_argument("--pairs", type=int, default=5)
     a = ap.parse_args()
     r = run(a.seconds, a.pairs)
-    print(f"Part A rig, physics step {r['timestep_s'] * 1e3:.2f} ms, {r['substeps']} hydraulic sub-steps")
+    print(
+        f"Part A rig, physics step {r['timestep_s'] * 1e3:.2f} ms, {r['substeps']} hydraulic sub-steps"
+    )
     print_rows(r["physics"], r["timestep_s"])
     c = r["closed_loop_sine_pid"]
     print(f"closed loop sine_pid ({c['what']}): {c['real_time_factor']:.1f}x real time")
     f = r["time_to_first_step"]
-    print(f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s (run {f['total_s']:.2f} s)")
+    print(
+        f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s (run {f['total_s']:.2f} s)"
+    )
     write_json(a.json, r)
 
 

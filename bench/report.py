@@ -21,12 +21,24 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-__all__ = ["machine", "interleave", "first_step_seconds", "ffstwin_command", "print_rows", "write_json"]
+__all__ = [
+    "machine",
+    "interleave",
+    "first_step_seconds",
+    "ffstwin_command",
+    "print_rows",
+    "write_json",
+]
 
 
 def machine() -> dict:
-    return {"python": platform.python_version(), "mujoco": mujoco.__version__, "numpy": np.__version__,
-            "processor": platform.processor() or platform.machine(), "cpus": os.cpu_count()}
+    return {
+        "python": platform.python_version(),
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+        "processor": platform.processor() or platform.machine(),
+        "cpus": os.cpu_count(),
+    }
 
 
 def interleave(variants: dict[str, Callable[[], float]], pairs: int = 5) -> dict:
@@ -45,11 +57,18 @@ def interleave(variants: dict[str, Callable[[], float]], pairs: int = 5) -> dict
     out = {"pairs": pairs, "variants": {}}
     for name in names:
         med = statistics.median(samples[name])
-        out["variants"][name] = {"us_per_step": med * 1e6, "samples_us": [s * 1e6 for s in samples[name]]}
+        out["variants"][name] = {
+            "us_per_step": med * 1e6,
+            "samples_us": [s * 1e6 for s in samples[name]],
+        }
     if len(names) >= 2:
         ratios = [b / a for a, b in zip(samples[names[0]], samples[names[1]])]
-        out["ratio"] = {"of": f"{names[1]} / {names[0]}", "median": statistics.median(ratios),
-                        "min": min(ratios), "max": max(ratios)}
+        out["ratio"] = {
+            "of": f"{names[1]} / {names[0]}",
+            "median": statistics.median(ratios),
+            "min": min(ratios),
+            "max": max(ratios),
+        }
     return out
 
 
@@ -70,8 +89,12 @@ def first_step_seconds(argv: list[str], repeats: int = 3) -> dict:
             if k:  # the first launch fills the caches
                 firsts.append(float(mark.read_text()) - start)
                 totals.append(total)
-    return {"command": " ".join(argv), "first_step_s": statistics.median(firsts), "samples_s": firsts,
-            "total_s": statistics.median(totals)}
+    return {
+        "command": " ".join(argv),
+        "first_step_s": statistics.median(firsts),
+        "samples_s": firsts,
+        "total_s": statistics.median(totals),
+    }
 
 
 def ffstwin_command(*args: str) -> list[str]:
@@ -83,13 +106,17 @@ def print_rows(result: dict, dt: float) -> None:
     """One line per variant: median us/step, steps/s, real-time factor; then the ratio."""
     rows = result["variants"]
     width = max(len(n) for n in rows) + 2
-    print(f"{'variant':{width}s} {'us/step':>9s} {'steps/s':>10s} {'x real time':>12s}   (median of {result['pairs']})")
+    print(
+        f"{'variant':{width}s} {'us/step':>9s} {'steps/s':>10s} {'x real time':>12s}   (median of {result['pairs']})"
+    )
     for name, row in rows.items():
         us = row["us_per_step"]
         print(f"{name:{width}s} {us:9.3f} {1e6 / us:10.0f} {dt / (us * 1e-6):12.1f}")
     if "ratio" in result:
         r = result["ratio"]
-        print(f"cost ratio {r['of']}: median {r['median']:.3f} (pairs {r['min']:.3f}..{r['max']:.3f})")
+        print(
+            f"cost ratio {r['of']}: median {r['median']:.3f} (pairs {r['min']:.3f}..{r['max']:.3f})"
+        )
 
 
 def write_json(path: Path | None, result: dict) -> None:

@@ -53,21 +53,42 @@ def python_loop(config, pilot, trim, duration, feel=None):
             inertia_term = g.loadcell_mass * g.gear_ratio * g.base_lever * acceleration
             if link >= 0:
                 b = m.actuator_biasprm[link]
-                force = b[0] + b[1] * d.actuator_length[link] + b[2] * d.actuator_velocity[link] - inertia_term
+                force = (
+                    b[0]
+                    + b[1] * d.actuator_length[link]
+                    + b[2] * d.actuator_velocity[link]
+                    - inertia_term
+                )
             else:
-                force = g.piston_mass * m.actuator_gear[cs._cyl, 0] * acceleration - applied - inertia_term
+                force = (
+                    g.piston_mass * m.actuator_gear[cs._cyl, 0] * acceleration
+                    - applied
+                    - inertia_term
+                )
             loadcell_torque = lever * force
             if filt is not None:
                 loadcell_torque = filt(loadcell_torque)
             angle, rate, acc = feel.step(loadcell_torque, dt)
             extra = {}
             if getattr(follower, "needs_state", False):
-                extra["state"] = (d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]],
-                                  flow_per_spool * d.act[adr + STATE["spool_position"]],
-                                  flow_per_spool * d.act[adr + STATE["spool_velocity"]],
-                                  d.qpos[cs._col_q], d.qvel[cs._col_v])
-            current = follower.current(angle, rate, acc, d.actuator_length[cs._cyl], d.actuator_velocity[cs._cyl],
-                                       loadcell_torque, inertia * acc, dt, **extra)
+                extra["state"] = (
+                    d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]],
+                    flow_per_spool * d.act[adr + STATE["spool_position"]],
+                    flow_per_spool * d.act[adr + STATE["spool_velocity"]],
+                    d.qpos[cs._col_q],
+                    d.qvel[cs._col_v],
+                )
+            current = follower.current(
+                angle,
+                rate,
+                acc,
+                d.actuator_length[cs._cyl],
+                d.actuator_velocity[cs._cyl],
+                loadcell_torque,
+                inertia * acc,
+                dt,
+                **extra,
+            )
             d.ctrl[cs._cyl] = current
             mujoco.mj_step(m, d)
             out[k] = (d.time, angle, d.qpos[cs._col_q], current)

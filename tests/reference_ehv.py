@@ -12,9 +12,25 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 THESIS = dict(
-    Ps=2e7, Pr=0.0, beta=1.5e9, rho=867.0, Cd=0.611, w=2e-3, c=1e-6, Ap=645e-6, Vc=32.25e-6,
-    Ri=1e20, Re=1e20, Mp=9.0, BL=2000.0, KL=2000.0, wn=534.0, zeta=0.48, Isat=6.66 * 20e-3,
-    Xlim=1e-3, p_cr=1e5,
+    Ps=2e7,
+    Pr=0.0,
+    beta=1.5e9,
+    rho=867.0,
+    Cd=0.611,
+    w=2e-3,
+    c=1e-6,
+    Ap=645e-6,
+    Vc=32.25e-6,
+    Ri=1e20,
+    Re=1e20,
+    Mp=9.0,
+    BL=2000.0,
+    KL=2000.0,
+    wn=534.0,
+    zeta=0.48,
+    Isat=6.66 * 20e-3,
+    Xlim=1e-3,
+    p_cr=1e5,
 )
 
 
@@ -25,21 +41,21 @@ def _q(area, dp, k):
 def rhs(t, y, current, k, spool_stopped=0):
     """y = [xv, vv, pA, pB, xp, vp]; current [A] constant; spool_stopped = +1/-1 at a stop."""
     xv, vv, pa, pb, xp, vp = y
-    u = k["Xlim"] * current / k["Isat"]                       # Eq 2 input, I* scaled to travel
+    u = k["Xlim"] * current / k["Isat"]  # Eq 2 input, I* scaled to travel
     av = k["wn"] ** 2 * (u - xv) - 2 * k["zeta"] * k["wn"] * vv
     if spool_stopped:
         vv, av = 0.0, 0.0
-    open_ = k["w"] * np.sqrt(xv * xv + k["c"] ** 2)            # Eq 6-7
+    open_ = k["w"] * np.sqrt(xv * xv + k["c"] ** 2)  # Eq 6-7
     shut = k["w"] * k["c"]
     aa, ab = (open_, shut) if xv >= 0 else (shut, open_)
     qa, qb = _q(aa, k["Ps"] - pa, k), _q(ab, pa - k["Pr"], k)  # Eq 4
     qc, qd = _q(aa, pb - k["Pr"], k), _q(ab, k["Ps"] - pb, k)
-    QA, QB = qa - qb, qc - qd                                  # Eq 5
+    QA, QB = qa - qb, qc - qd  # Eq 5
     qli = (pa - pb) / k["Ri"]
     dpa = k["beta"] / (k["Vc"] + k["Ap"] * xp) * (QA - k["Ap"] * vp - qli - pa / k["Re"])  # Eq 8
     dpb = k["beta"] / (k["Vc"] - k["Ap"] * xp) * (-QB + k["Ap"] * vp + qli - pb / k["Re"])  # Eq 9
-    force = k["Ap"] * (pa - pb)                                # Eq 10
-    ap = (force - k["BL"] * vp - k["KL"] * xp) / k["Mp"]       # Eq 11
+    force = k["Ap"] * (pa - pb)  # Eq 10
+    ap = (force - k["BL"] * vp - k["KL"] * xp) / k["Mp"]  # Eq 11
     return [vv, av, dpa, dpb, vp, ap]
 
 
@@ -56,8 +72,10 @@ def open_loop(current, t_end=0.05, dt_out=1e-4, k=THESIS, rtol=1e-10, atol=None)
     ts, ys = [], []
     t0, stopped = 0.0, 0
     while t0 < t_end:
+
         def hit(t, y, *a, stopped=stopped):
             return abs(y[0]) - k["Xlim"] if not stopped else 1.0
+
         hit.terminal = True
         hit.direction = 1
 
@@ -67,11 +85,22 @@ def open_loop(current, t_end=0.05, dt_out=1e-4, k=THESIS, rtol=1e-10, atol=None)
                 return 1.0
             u = k["Xlim"] * current / k["Isat"]
             return stopped * (u - y[0])
+
         leave.terminal = True
         leave.direction = -1
         sel = t_out[(t_out >= t0) & (t_out <= t_end)]
-        sol = solve_ivp(rhs, (t0, t_end), y0, method="Radau", t_eval=sel, rtol=rtol, atol=atol,
-                        args=(current, k, stopped), events=(hit, leave), dense_output=False)
+        sol = solve_ivp(
+            rhs,
+            (t0, t_end),
+            y0,
+            method="Radau",
+            t_eval=sel,
+            rtol=rtol,
+            atol=atol,
+            args=(current, k, stopped),
+            events=(hit, leave),
+            dense_output=False,
+        )
         ts.append(sol.t)
         ys.append(sol.y.T)
         if sol.status == 1:

@@ -23,8 +23,19 @@ def _rrd_entities(path):
 
 def test_part_a_cli_writes_everything(tmp_path, capsys):
     out = tmp_path / "part-a"
-    rc = main(["part-a", "--out", str(out), "--experiments", "step_10mA,position_step_pid",
-               "--rerun", str(tmp_path / "a.rrd"), "--video", str(tmp_path / "a.mp4")])
+    rc = main(
+        [
+            "part-a",
+            "--out",
+            str(out),
+            "--experiments",
+            "step_10mA,position_step_pid",
+            "--rerun",
+            str(tmp_path / "a.rrd"),
+            "--video",
+            str(tmp_path / "a.mp4"),
+        ]
+    )
     assert rc == 0
     printed = capsys.readouterr().out
     assert "a.rrd" in printed and "a.mp4" in printed and "plots" in printed
@@ -43,8 +54,16 @@ def test_part_a_cli_writes_everything(tmp_path, capsys):
     frames = imageio.mimread(tmp_path / "a.mp4", memtest=False)
     assert len(frames) > 50 and np.mean(frames[0]) > 5  # rendered, not black
 
-    rc = main(["replay", str(out / "logs" / "step_10mA.npz"), "--rerun", str(tmp_path / "r.rrd"),
-               "--video", str(tmp_path / "r.mp4")])
+    rc = main(
+        [
+            "replay",
+            str(out / "logs" / "step_10mA.npz"),
+            "--rerun",
+            str(tmp_path / "r.rrd"),
+            "--video",
+            str(tmp_path / "r.mp4"),
+        ]
+    )
     assert rc == 0
     assert "/step_10mA/world/piston" in _rrd_entities(tmp_path / "r.rrd")
     assert (tmp_path / "r.mp4").stat().st_size > 1000

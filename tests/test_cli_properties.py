@@ -33,8 +33,12 @@ from ffstwin.sim.scenarios.linkage import MAX_DURATION, MIN_DURATION
 from ffstwin.sim.scenarios.motion_profiles import PROFILE_NAMES, make_profile
 from ffstwin.sim.scenarios.part_a import EXPERIMENTS
 
-SETTINGS = settings(max_examples=80, deadline=None, database=None,
-                    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=80,
+    deadline=None,
+    database=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 
 CALLS: list[tuple[str, dict]] = []
 
@@ -64,8 +68,12 @@ def _part_a(out, names, rerun_path, video_path, video_experiment, video_slowdown
     assert names and set(names) <= set(EXPERIMENTS) and len(set(names)) == len(names)
     assert video_experiment in names and math.isfinite(video_slowdown) and video_slowdown > 0
     assert video_path is None or Path(video_path).suffix.lower() == ".mp4"
-    return {"metrics": {n: {"figure": "", "spool_time_to_peak": 1e-3, "rise_time": 0.02} for n in names},
-            "files": {} if rerun_path is None else {"rrd": str(rerun_path)}}
+    return {
+        "metrics": {
+            n: {"figure": "", "spool_time_to_peak": 1e-3, "rise_time": 0.02} for n in names
+        },
+        "files": {} if rerun_path is None else {"rrd": str(rerun_path)},
+    }
 
 
 def _motion(profile_name, out, amplitude, frequency, rerun_path, video_path, config, plots):
@@ -73,30 +81,57 @@ def _motion(profile_name, out, amplitude, frequency, rerun_path, video_path, con
     make_profile(profile_name, amplitude, frequency)  # the checks let through only what runs
     duration = make_profile(profile_name, amplitude, frequency).duration
     assert duration <= 110.0, duration
-    return {"metrics": {"loop_gap_max_m": 0.0, "pressure_min_pa": 1e6, "pressure_max_pa": 2e7, "final_mode": "neutral"},
-            "files": {"csv": str(Path(out) / "x.csv")}}
+    return {
+        "metrics": {
+            "loop_gap_max_m": 0.0,
+            "pressure_min_pa": 1e6,
+            "pressure_max_pa": 2e7,
+            "final_mode": "neutral",
+        },
+        "files": {"csv": str(Path(out) / "x.csv")},
+    }
 
 
 def _qtg(out, dofs, frequencies):
     _is_out_dir(out)
     dofs = dofs or DOF_NAMES
     freqs = frequencies or [1.0]
-    assert all(0.05 <= f <= 50.0 for f in freqs) and len(freqs) <= 25 and set(dofs) <= set(DOF_NAMES)
+    assert (
+        all(0.05 <= f <= 50.0 for f in freqs) and len(freqs) <= 25 and set(dofs) <= set(DOF_NAMES)
+    )
     per = {d: list(freqs) for d in dofs}
-    return {"frequency_response": {"frequencies_hz": per, "gain_db": {d: [0.0] * len(freqs) for d in dofs},
-                                   "phase_deg": {d: [-10.0] * len(freqs) for d in dofs},
-                                   "phase_90_frequency_hz": {d: None for d in dofs}},
-            "turn_around": {"dof": "surge", "frequency_hz": 0.5, "turnaround_peak_noise": 0.1, "unit": "m/s^2",
-                            "rms_noise": 0.01},
-            "repeatability": {"dof": "surge", "frequency_hz": 1.0, "repeats": 3, "max_deviation_g": 0.01,
-                              "passed": len(freqs) % 2 == 1}}
+    return {
+        "frequency_response": {
+            "frequencies_hz": per,
+            "gain_db": {d: [0.0] * len(freqs) for d in dofs},
+            "phase_deg": {d: [-10.0] * len(freqs) for d in dofs},
+            "phase_90_frequency_hz": {d: None for d in dofs},
+        },
+        "turn_around": {
+            "dof": "surge",
+            "frequency_hz": 0.5,
+            "turnaround_peak_noise": 0.1,
+            "unit": "m/s^2",
+            "rms_noise": 0.01,
+        },
+        "repeatability": {
+            "dof": "surge",
+            "frequency_hz": 1.0,
+            "repeats": 3,
+            "max_deviation_g": 0.01,
+            "passed": len(freqs) % 2 == 1,
+        },
+    }
 
 
 def _analyze_column(out, params):
     _is_out_dir(out)
     margin = {"gain_margin_db": 10.0, "phase_crossover_hz": 20.0}
-    return {"modes": {"rigid_closed": [(11.5, 0.1)]},
-            "margins": {"linkage_frequency_hz": 12.0, "rigid_open": margin, "compliant_open": margin}, "files": {}}
+    return {
+        "modes": {"rigid_closed": [(11.5, 0.1)]},
+        "margins": {"linkage_frequency_hz": 12.0, "rigid_open": margin, "compliant_open": margin},
+        "files": {},
+    }
 
 
 def _column(scheme, input_name, linkage, out, rerun_path, video_path, feel, plots):
@@ -107,17 +142,38 @@ def _column(scheme, input_name, linkage, out, rerun_path, video_path, feel, plot
 def _feel(sweep, out, scheme, plots):
     _is_out_dir(out)
     name, values = parse_sweep(sweep)
-    return {"sweep": name, "files": {},
-            "summary": [{"setting": {name: v}, "stop": "contact", "peak_loadcell_n": 1.0, "penetration_rad": 0.0,
-                         "rebound_rad": 0.0} for v in values]}
+    return {
+        "sweep": name,
+        "files": {},
+        "summary": [
+            {
+                "setting": {name: v},
+                "stop": "contact",
+                "peak_loadcell_n": 1.0,
+                "penetration_rad": 0.0,
+                "rebound_rad": 0.0,
+            }
+            for v in values
+        ],
+    }
 
 
 def _linkage(out, duration, config):
     _is_out_dir(out)
     assert MIN_DURATION <= duration <= MAX_DURATION
-    return {"duration": duration, "stiffness": 1e6, "model_stiffness": 1e6, "stiffness_error_percent": 0.0,
-            "damping": 2800.0, "model_damping": 2800.0, "damping_error_percent": 0.0, "resonance_hz": 12.0,
-            "damping_ratio": 0.1, "points": 20, "files": {}}
+    return {
+        "duration": duration,
+        "stiffness": 1e6,
+        "model_stiffness": 1e6,
+        "stiffness_error_percent": 0.0,
+        "damping": 2800.0,
+        "model_damping": 2800.0,
+        "damping_error_percent": 0.0,
+        "resonance_hz": 12.0,
+        "damping_ratio": 0.1,
+        "points": 20,
+        "files": {},
+    }
 
 
 def _rrd(path, runs, pose_rate=2000.0, series_groups=None):
@@ -126,7 +182,11 @@ def _rrd(path, runs, pose_rate=2000.0, series_groups=None):
 
 def _mp4(log, path, camera, fps=30, slowdown=1.0, width=640, height=480):
     assert camera in [log.model.cam(i).name for i in range(log.model.ncam)]
-    assert math.isfinite(slowdown) and slowdown > 0 and slowdown * (log.time[-1] - log.time[0]) <= 1800.0 * (1 + 1e-9)
+    assert (
+        math.isfinite(slowdown)
+        and slowdown > 0
+        and slowdown * (log.time[-1] - log.time[0]) <= 1800.0 * (1 + 1e-9)
+    )
     assert Path(path).suffix.lower() == ".mp4"
     return Path(path)
 
@@ -155,8 +215,10 @@ def ws(tmp_path_factory):
         x = np.where(t < 0.1, 1.0, np.exp(-1.0 * (t - 0.1)) * np.cos(wn * (t - 0.1)))
         rows = (f"{a!r},{b!r}" for a, b in zip(t.tolist(), x.tolist()))
         (root / name).write_text("t,position\n" + "\n".join(rows) + "\n")
-    xml = ('<mujoco><worldbody><camera name="cam" pos="0 -1 0.3" xyaxes="1 0 0 0 0.3 1"/>'
-           '<body><joint type="slide" axis="0 0 1"/><geom size="0.05"/></body></worldbody></mujoco>')
+    xml = (
+        '<mujoco><worldbody><camera name="cam" pos="0 -1 0.3" xyaxes="1 0 0 0 0.3 1"/>'
+        '<body><joint type="slide" axis="0 0 1"/><geom size="0.05"/></body></worldbody></mujoco>'
+    )
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     log = StateLog(model, xml, {"experiment": "tiny"})
@@ -175,38 +237,89 @@ def ws(tmp_path_factory):
 _counter = itertools.count()
 
 NUMBER_TEXT = st.one_of(
-    st.floats(min_value=0.01, max_value=130.0).map(repr),  # often inside the ranges, to reach the runs
+    st.floats(min_value=0.01, max_value=130.0).map(
+        repr
+    ),  # often inside the ranges, to reach the runs
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
     st.floats(min_value=-200.0, max_value=200.0).map(lambda x: f"{x:.6g}"),
-    st.integers(-10 ** 6, 10 ** 6).map(str),
-    st.sampled_from(["nan", "-nan", "NaN", "inf", "-inf", "Infinity", "1e309", "-1e309", "0", "-0", "1e-300",
-                     "1e300", "abc", "", " ", "1,2", "0x10", "1_000", "5e-324"]),
+    st.integers(-(10**6), 10**6).map(str),
+    st.sampled_from(
+        [
+            "nan",
+            "-nan",
+            "NaN",
+            "inf",
+            "-inf",
+            "Infinity",
+            "1e309",
+            "-1e309",
+            "0",
+            "-0",
+            "1e-300",
+            "1e300",
+            "abc",
+            "",
+            " ",
+            "1,2",
+            "0x10",
+            "1_000",
+            "5e-324",
+        ]
+    ),
 )
-WORD = st.text(alphabet=st.characters(whitelist_categories=("L", "N"), whitelist_characters=" _-.,=é"),
-               max_size=12)
+WORD = st.text(
+    alphabet=st.characters(whitelist_categories=("L", "N"), whitelist_characters=" _-.,=é"),
+    max_size=12,
+)
 PART = WORD.filter(lambda s: s not in ("", ".", "..") and "/" not in s)
 
 
-SWEEP_RANGES = {"stop_timeconst": (1e-3, 1.0), "stop_dampratio": (1e-3, 10.0), "stop_width": (1e-6, 1.0),
-                "hard_stop_stiffness": (1e-3, 8e6), "hard_stop_damping": (1e-3, 2000.0),
-                "hard_stop_angle": (0.192, 0.2617)}  # inside the documented limits
+SWEEP_RANGES = {
+    "stop_timeconst": (1e-3, 1.0),
+    "stop_dampratio": (1e-3, 10.0),
+    "stop_width": (1e-6, 1.0),
+    "hard_stop_stiffness": (1e-3, 8e6),
+    "hard_stop_damping": (1e-3, 2000.0),
+    "hard_stop_angle": (0.192, 0.2617),
+}  # inside the documented limits
 
 
 def _out_dir(ws):
     """Output directories: fresh ones under the workspace, and the odd places."""
     return st.one_of(
         st.lists(PART, min_size=1, max_size=3).map(lambda parts: str(ws.joinpath("out", *parts))),
-        st.sampled_from([str(ws / "file"), str(ws / "file" / "sub"), "/proc/ffstwin-x", "/proc/ffstwin-x/y",
-                         str(ws / "dir"), "", "a\0b", str(ws / ("x" * 300)), str(ws / "out" / "plain")]),
+        st.sampled_from(
+            [
+                str(ws / "file"),
+                str(ws / "file" / "sub"),
+                "/proc/ffstwin-x",
+                "/proc/ffstwin-x/y",
+                str(ws / "dir"),
+                "",
+                "a\0b",
+                str(ws / ("x" * 300)),
+                str(ws / "out" / "plain"),
+            ]
+        ),
     )
 
 
 def _out_file(ws, suffixes=(".rrd", ".mp4", ".MP4", ".json", ".txt", "")):
     return st.one_of(
         st.tuples(st.lists(PART, min_size=1, max_size=2), st.sampled_from(suffixes)).map(
-            lambda ps: str(ws.joinpath("files", *ps[0][:-1], ps[0][-1] + ps[1]))),
-        st.sampled_from([str(ws / "file"), str(ws / "dir"), str(ws / "file" / "x.mp4"), "/proc/ffstwin-x.mp4",
-                         "/proc/x/y.rrd", "", str(ws / ("y" * 300 + ".mp4"))]),
+            lambda ps: str(ws.joinpath("files", *ps[0][:-1], ps[0][-1] + ps[1]))
+        ),
+        st.sampled_from(
+            [
+                str(ws / "file"),
+                str(ws / "dir"),
+                str(ws / "file" / "x.mp4"),
+                "/proc/ffstwin-x.mp4",
+                "/proc/x/y.rrd",
+                "",
+                str(ws / ("y" * 300 + ".mp4")),
+            ]
+        ),
     )
 
 
@@ -236,7 +349,10 @@ def _random_file(draw, ws):
         path.write_text("t,position\n" + "\n".join(f"{a},{b}" for a, b in rows))
     else:
         with zipfile.ZipFile(path, "w") as z:
-            z.writestr(draw(st.sampled_from(["states.npy", "meta.npy", "x"])), draw(st.binary(max_size=200)))
+            z.writestr(
+                draw(st.sampled_from(["states.npy", "meta.npy", "x"])),
+                draw(st.binary(max_size=200)),
+            )
     return str(path)
 
 
@@ -246,8 +362,19 @@ def _input_file(draw, ws, valid):
         return draw(st.sampled_from(valid))
     if choice == "random":
         return _random_file(draw, ws)
-    return draw(st.sampled_from([str(ws / "dir"), str(ws / "missing.csv"), "/dev/null", "", str(ws / "file"),
-                                 "/proc/ffstwin-missing", "a\0b"]))
+    return draw(
+        st.sampled_from(
+            [
+                str(ws / "dir"),
+                str(ws / "missing.csv"),
+                "/dev/null",
+                "",
+                str(ws / "file"),
+                "/proc/ffstwin-missing",
+                "a\0b",
+            ]
+        )
+    )
 
 
 def _check(argv: list[str]) -> int:
@@ -270,10 +397,15 @@ def _check(argv: list[str]) -> int:
 @given(data=st.data())
 def test_part_a(ws, data):
     d = data.draw
-    argv = ["part-a", *_opt(d, "--out", _out_dir(ws), 0.05), *_opt(d, "--experiments", _names(tuple(EXPERIMENTS))),
-            *_opt(d, "--rerun", _out_file(ws), 0.6), *_opt(d, "--video", _out_file(ws), 0.5),
-            *_opt(d, "--video-experiment", st.one_of(st.sampled_from(tuple(EXPERIMENTS)), WORD), 0.6),
-            *_opt(d, "--video-slowdown", NUMBER_TEXT, 0.5)]
+    argv = [
+        "part-a",
+        *_opt(d, "--out", _out_dir(ws), 0.05),
+        *_opt(d, "--experiments", _names(tuple(EXPERIMENTS))),
+        *_opt(d, "--rerun", _out_file(ws), 0.6),
+        *_opt(d, "--video", _out_file(ws), 0.5),
+        *_opt(d, "--video-experiment", st.one_of(st.sampled_from(tuple(EXPERIMENTS)), WORD), 0.6),
+        *_opt(d, "--video-slowdown", NUMBER_TEXT, 0.5),
+    ]
     if d(st.booleans()):
         argv.append("--no-plots")
     _check(argv)
@@ -284,9 +416,15 @@ def test_part_a(ws, data):
 def test_motion(ws, data):
     d = data.draw
     profile = st.one_of(st.sampled_from(PROFILE_NAMES), WORD, WORD.map(lambda w: f"sine-{w}"))
-    argv = ["motion", *_opt(d, "--profile", profile, 0.05), *_opt(d, "--out", _out_dir(ws), 0.05),
-            *_opt(d, "--amplitude", NUMBER_TEXT, 0.4), *_opt(d, "--frequency", NUMBER_TEXT, 0.4),
-            *_opt(d, "--rerun", _out_file(ws), 0.7), *_opt(d, "--video", _out_file(ws), 0.7)]
+    argv = [
+        "motion",
+        *_opt(d, "--profile", profile, 0.05),
+        *_opt(d, "--out", _out_dir(ws), 0.05),
+        *_opt(d, "--amplitude", NUMBER_TEXT, 0.4),
+        *_opt(d, "--frequency", NUMBER_TEXT, 0.4),
+        *_opt(d, "--rerun", _out_file(ws), 0.7),
+        *_opt(d, "--video", _out_file(ws), 0.7),
+    ]
     _check(argv)
 
 
@@ -295,8 +433,13 @@ def test_motion(ws, data):
 def test_qtg_motion(ws, data):
     d = data.draw
     numbers = st.lists(NUMBER_TEXT, min_size=0, max_size=30).map(",".join)
-    argv = ["qtg", "motion", *_opt(d, "--out", _out_dir(ws), 0.05), *_opt(d, "--dofs", _names(DOF_NAMES)),
-            *_opt(d, "--frequencies", numbers)]
+    argv = [
+        "qtg",
+        "motion",
+        *_opt(d, "--out", _out_dir(ws), 0.05),
+        *_opt(d, "--dofs", _names(DOF_NAMES)),
+        *_opt(d, "--frequencies", numbers),
+    ]
     _check(argv)
 
 
@@ -305,8 +448,15 @@ def test_qtg_motion(ws, data):
 def test_qtg_control_dynamics(ws, data):
     d = data.draw
     valid = [str(ws / "ref.csv"), str(ws / "resp.csv")]
-    argv = ["qtg", "control-dynamics", "--reference", _input_file(d, ws, valid),
-            "--response", _input_file(d, ws, valid), *_opt(d, "--json", _out_file(ws), 0.4)]
+    argv = [
+        "qtg",
+        "control-dynamics",
+        "--reference",
+        _input_file(d, ws, valid),
+        "--response",
+        _input_file(d, ws, valid),
+        *_opt(d, "--json", _out_file(ws), 0.4),
+    ]
     _check(argv)
 
 
@@ -318,11 +468,16 @@ def test_column(ws, data):
     def choice(values):
         return st.one_of(st.sampled_from(values), WORD)
 
-    argv = ["column", *_opt(d, "--scheme", choice(("position", "velocity", "digital", "lqr"))),
-            *_opt(d, "--input", choice(("trim-step", "pilot-step", "release"))),
-            *_opt(d, "--linkage", choice(("compliant", "rigid"))), *_opt(d, "--feel", choice(("eq24", "forward-aft"))),
-            *_opt(d, "--out", _out_dir(ws), 0.05), *_opt(d, "--rerun", _out_file(ws), 0.6),
-            *_opt(d, "--video", _out_file(ws), 0.6)]
+    argv = [
+        "column",
+        *_opt(d, "--scheme", choice(("position", "velocity", "digital", "lqr"))),
+        *_opt(d, "--input", choice(("trim-step", "pilot-step", "release"))),
+        *_opt(d, "--linkage", choice(("compliant", "rigid"))),
+        *_opt(d, "--feel", choice(("eq24", "forward-aft"))),
+        *_opt(d, "--out", _out_dir(ws), 0.05),
+        *_opt(d, "--rerun", _out_file(ws), 0.6),
+        *_opt(d, "--video", _out_file(ws), 0.6),
+    ]
     if d(st.booleans()):
         argv.append("--no-plots")
     _check(argv)
@@ -333,12 +488,22 @@ def test_column(ws, data):
 def test_feel_study_end_stop(ws, data):
     d = data.draw
     name = st.one_of(st.sampled_from(sorted(SWEEPABLE)), WORD)
-    values = st.lists(st.one_of(NUMBER_TEXT, st.floats(1e-4, 1e8).map(repr)), max_size=22).map(",".join)
-    inside = st.sampled_from(sorted(SWEEP_RANGES)).flatmap(lambda n: st.lists(
-        st.floats(*SWEEP_RANGES[n]).map(repr), min_size=1, max_size=4).map(lambda vs: f"{n}={','.join(vs)}"))
+    values = st.lists(st.one_of(NUMBER_TEXT, st.floats(1e-4, 1e8).map(repr)), max_size=22).map(
+        ",".join
+    )
+    inside = st.sampled_from(sorted(SWEEP_RANGES)).flatmap(
+        lambda n: st.lists(st.floats(*SWEEP_RANGES[n]).map(repr), min_size=1, max_size=4).map(
+            lambda vs: f"{n}={','.join(vs)}"
+        )
+    )
     sweep = st.one_of(st.tuples(name, values).map("=".join), WORD, inside)
-    argv = ["feel-study", "end-stop", *_opt(d, "--sweep", sweep, 0.05), *_opt(d, "--out", _out_dir(ws), 0.05),
-            *_opt(d, "--scheme", st.one_of(st.sampled_from(("position", "velocity", "lqr")), WORD))]
+    argv = [
+        "feel-study",
+        "end-stop",
+        *_opt(d, "--sweep", sweep, 0.05),
+        *_opt(d, "--out", _out_dir(ws), 0.05),
+        *_opt(d, "--scheme", st.one_of(st.sampled_from(("position", "velocity", "lqr")), WORD)),
+    ]
     if d(st.booleans()):
         argv.append("--no-plots")
     _check(argv)
@@ -351,7 +516,12 @@ def test_analyze(ws, data):
     if d(st.booleans()):
         argv = ["analyze", "column", *_opt(d, "--out", _out_dir(ws), 0.05)]
     else:
-        argv = ["analyze", "linkage", *_opt(d, "--out", _out_dir(ws), 0.05), *_opt(d, "--duration", NUMBER_TEXT)]
+        argv = [
+            "analyze",
+            "linkage",
+            *_opt(d, "--out", _out_dir(ws), 0.05),
+            *_opt(d, "--duration", NUMBER_TEXT),
+        ]
     _check(argv)
 
 
@@ -360,38 +530,133 @@ def test_analyze(ws, data):
 def test_replay(ws, data):
     d = data.draw
     log = _input_file(d, ws, [str(ws / "tiny.npz"), str(ws / "junk.npz")])
-    argv = ["replay", log, *_opt(d, "--rerun", _out_file(ws), 0.4), *_opt(d, "--video", _out_file(ws), 0.4),
-            *_opt(d, "--camera", st.one_of(st.just("cam"), WORD), 0.6),
-            *_opt(d, "--video-slowdown", NUMBER_TEXT, 0.5)]
+    argv = [
+        "replay",
+        log,
+        *_opt(d, "--rerun", _out_file(ws), 0.4),
+        *_opt(d, "--video", _out_file(ws), 0.4),
+        *_opt(d, "--camera", st.one_of(st.just("cam"), WORD), 0.6),
+        *_opt(d, "--video-slowdown", NUMBER_TEXT, 0.5),
+    ]
     _check(argv)
 
 
 @SETTINGS
-@given(argv=st.lists(st.one_of(st.sampled_from(["part-a", "motion", "qtg", "motion", "control-dynamics", "column",
-                                                "feel-study", "end-stop", "analyze", "linkage", "replay", "--out",
-                                                "--help-me", "-x", "--duration", "--", "-"]), WORD, NUMBER_TEXT),
-                    max_size=6))
+@given(
+    argv=st.lists(
+        st.one_of(
+            st.sampled_from(
+                [
+                    "part-a",
+                    "motion",
+                    "qtg",
+                    "motion",
+                    "control-dynamics",
+                    "column",
+                    "feel-study",
+                    "end-stop",
+                    "analyze",
+                    "linkage",
+                    "replay",
+                    "--out",
+                    "--help-me",
+                    "-x",
+                    "--duration",
+                    "--",
+                    "-",
+                ]
+            ),
+            WORD,
+            NUMBER_TEXT,
+        ),
+        max_size=6,
+    )
+)
 def test_any_tokens(ws, argv):
     if "--help" in argv or "-h" in argv:
         return
     _check(argv)
 
 
-@pytest.mark.parametrize("argv, reached", [
-    (["part-a", "--out", "{ws}/ok/a", "--experiments", "step_10mA", "--video", "{ws}/ok/a.mp4",
-      "--video-slowdown", "100"], "reproduce_part_a"),
-    (["motion", "--profile", "sine-pitch", "--amplitude=-0.1", "--frequency", "0.05", "--out", "{ws}/ok/m"],
-     "run_motion"),
-    (["qtg", "motion", "--out", "{ws}/ok/q", "--dofs", "heave,roll", "--frequencies", "0.05,1,50"],
-     "run_motion_qtg"),
-    (["analyze", "column", "--out", "{ws}/ok/c"], "analyze_column"),
-    (["column", "--scheme", "lqr", "--out", "{ws}/ok/co", "--rerun", "{ws}/ok/co.rrd"], "run_column"),
-    (["feel-study", "end-stop", "--sweep", "hard_stop_stiffness=8e6,2e4", "--out", "{ws}/ok/f", "--no-plots"],
-     "run_end_stop_study"),
-    (["analyze", "linkage", "--duration", "120", "--out", "{ws}/ok/l"], "identify_linkage_from_chirp"),
-    (["replay", "{ws}/tiny.npz", "--video", "{ws}/ok/r.MP4", "--camera", "cam", "--video-slowdown", "9e4"],
-     "render_mp4"),
-])
+@pytest.mark.parametrize(
+    "argv, reached",
+    [
+        (
+            [
+                "part-a",
+                "--out",
+                "{ws}/ok/a",
+                "--experiments",
+                "step_10mA",
+                "--video",
+                "{ws}/ok/a.mp4",
+                "--video-slowdown",
+                "100",
+            ],
+            "reproduce_part_a",
+        ),
+        (
+            [
+                "motion",
+                "--profile",
+                "sine-pitch",
+                "--amplitude=-0.1",
+                "--frequency",
+                "0.05",
+                "--out",
+                "{ws}/ok/m",
+            ],
+            "run_motion",
+        ),
+        (
+            [
+                "qtg",
+                "motion",
+                "--out",
+                "{ws}/ok/q",
+                "--dofs",
+                "heave,roll",
+                "--frequencies",
+                "0.05,1,50",
+            ],
+            "run_motion_qtg",
+        ),
+        (["analyze", "column", "--out", "{ws}/ok/c"], "analyze_column"),
+        (
+            ["column", "--scheme", "lqr", "--out", "{ws}/ok/co", "--rerun", "{ws}/ok/co.rrd"],
+            "run_column",
+        ),
+        (
+            [
+                "feel-study",
+                "end-stop",
+                "--sweep",
+                "hard_stop_stiffness=8e6,2e4",
+                "--out",
+                "{ws}/ok/f",
+                "--no-plots",
+            ],
+            "run_end_stop_study",
+        ),
+        (
+            ["analyze", "linkage", "--duration", "120", "--out", "{ws}/ok/l"],
+            "identify_linkage_from_chirp",
+        ),
+        (
+            [
+                "replay",
+                "{ws}/tiny.npz",
+                "--video",
+                "{ws}/ok/r.MP4",
+                "--camera",
+                "cam",
+                "--video-slowdown",
+                "9e4",
+            ],
+            "render_mp4",
+        ),
+    ],
+)
 def test_valid_arguments_reach_the_run(ws, argv, reached):
     """The checks let valid arguments (here at the edges of their ranges) through to the run."""
     before = len(CALLS)

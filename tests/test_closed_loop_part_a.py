@@ -8,8 +8,10 @@ from ffstwin.sim.scenarios.part_a import EXPERIMENTS, experiment_table, run_expe
 
 @pytest.fixture(scope="module")
 def metrics():
-    return {n: experiment_metrics(EXPERIMENTS[n], experiment_table(run_experiment(EXPERIMENTS[n])))
-            for n in ("position_step_simple", "position_step_pid", "sine_simple", "sine_pid")}
+    return {
+        n: experiment_metrics(EXPERIMENTS[n], experiment_table(run_experiment(EXPERIMENTS[n])))
+        for n in ("position_step_simple", "position_step_pid", "sine_simple", "sine_pid")
+    }
 
 
 def test_tuned_pid_is_faster_and_settles(metrics):

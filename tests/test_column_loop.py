@@ -34,13 +34,24 @@ def test_native_loop_equals_the_python_loop(scheme, linkage):
 
 
 def test_native_forward_aft_feel_equals_the_python_one():
-    forces = NonlinearForces(breakout=3.0, coulomb=2.0, viscous=5.0, detent_width=0.02, detent_torque=4.0,
-                             soft_stop_angle=math.radians(5.0), soft_stop_stiffness=5e3,
-                             hard_stop_angle=math.radians(6.0), hard_stop_stiffness=5e4, hard_stop_damping=20.0,
-                             shaker_torque=2.0)
+    forces = NonlinearForces(
+        breakout=3.0,
+        coulomb=2.0,
+        viscous=5.0,
+        detent_width=0.02,
+        detent_torque=4.0,
+        soft_stop_angle=math.radians(5.0),
+        soft_stop_stiffness=5e3,
+        hard_stop_angle=math.radians(6.0),
+        hard_stop_stiffness=5e4,
+        hard_stop_damping=20.0,
+        shaker_torque=2.0,
+    )
 
     def feel():
-        f = ForwardAftFeel(FeelParams(), forward_inertia=1.0, backlash=0.002, forces=forces, aft_every=40)
+        f = ForwardAftFeel(
+            FeelParams(), forward_inertia=1.0, backlash=0.002, forces=forces, aft_every=40
+        )
         f.shaker_on = True
         return f
 
@@ -66,7 +77,7 @@ def test_rollout_of_four_column_twins_equals_four_sequential_runs():
             mujoco.mj_getState(m, d, x0, full)
             u = np.zeros((nstep, m.nu))
             u[:, cs._pilot] = 100.0 * (k + 1)  # pilot force [N]
-            u[nstep // 2:, cs._cyl] = 20.0  # a trim torque step [N m]
+            u[nstep // 2 :, cs._cyl] = 20.0  # a trim torque step [N m]
             rows = []
             for j in range(nstep):
                 d.ctrl[:] = u[j]
@@ -79,7 +90,11 @@ def test_rollout_of_four_column_twins_equals_four_sequential_runs():
         seq.append(rows)
     models = [r[0] for r in runs]
     with CallbackLease():
-        states, _ = rollout.rollout(models, [mujoco.MjData(models[0]) for _ in range(4)],
-                                    np.array([r[1] for r in runs]), np.array([r[2] for r in runs]))
+        states, _ = rollout.rollout(
+            models,
+            [mujoco.MjData(models[0]) for _ in range(4)],
+            np.array([r[1] for r in runs]),
+            np.array([r[2] for r in runs]),
+        )
     np.testing.assert_array_equal(states, np.array(seq))
     assert len({s.tobytes() for s in states[:, -1]}) == 4

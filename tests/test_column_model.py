@@ -37,7 +37,7 @@ def test_compliant_link_rings_at_sqrt_k_alpha2_rb2_over_j():
     y = lc - lc[-1]
     z = np.flatnonzero(np.diff(np.sign(y)) != 0)
     f = 1.0 / (2 * np.mean(np.diff(z[:8])) * model.opt.timestep)
-    f_hand = math.sqrt(1.0695e6 * 0.59 ** 2 * 0.254 ** 2 / 4.2256) / (2 * math.pi)  # 12.0 Hz
+    f_hand = math.sqrt(1.0695e6 * 0.59**2 * 0.254**2 / 4.2256) / (2 * math.pi)  # 12.0 Hz
     assert f == pytest.approx(f_hand, rel=0.03)  # damped by c: zeta = c / (2 sqrt(k m_eff)) ~ 0.2
 
 
@@ -48,7 +48,9 @@ def test_loadcell_reads_the_link_force():
         # statics, Eq 35 with no acceleration: loadcell = R_p F_p / (alpha R_b)
         assert lc[-1] == pytest.approx(0.796925 * 100 / (0.59 * 0.254), rel=1e-3)
         if linkage == "compliant":
-            assert th[-1] == pytest.approx(lc[-1] / (1.0695e6 * 0.59 * 0.254), rel=1e-3)  # stretch = force / k
+            assert th[-1] == pytest.approx(
+                lc[-1] / (1.0695e6 * 0.59 * 0.254), rel=1e-3
+            )  # stretch = force / k
 
 
 def test_contact_end_stop_holds_the_column():

@@ -35,13 +35,17 @@ def test_velocity_follower_passes_part60_and_position_follower_lags():
 def test_loadcell_rings_with_the_compliant_linkage_only():
     from ffstwin.controllers.linear import compliant_closed, modes
 
-    f_link = math.sqrt(1.0695e6 * 0.59 ** 2 * 0.254 ** 2 / 4.2256) / (2 * math.pi)  # 12.0 Hz by hand
-    f_linear = [f for f, z in modes(compliant_closed()) if 0.8 * f_link < f < 1.2 * f_link][0]  # 11.50 Hz
+    f_link = math.sqrt(1.0695e6 * 0.59**2 * 0.254**2 / 4.2256) / (2 * math.pi)  # 12.0 Hz by hand
+    f_linear = [f for f, z in modes(compliant_closed()) if 0.8 * f_link < f < 1.2 * f_link][
+        0
+    ]  # 11.50 Hz
     _, compliant = _run("position", "pilot-step", "compliant")
     _, rigid = _run("position", "pilot-step", "rigid")
     # the tolerance: within 5 % of the linear model (measured 12.02 Hz, 4.5 %)
     assert abs(compliant["loadcell_ring_hz"] - f_linear) < 0.05 * f_linear
-    assert abs(rigid["loadcell_ring_hz"] - f_link) > 0.5 * f_link  # the rigid link rings at its oil column
+    assert (
+        abs(rigid["loadcell_ring_hz"] - f_link) > 0.5 * f_link
+    )  # the rigid link rings at its oil column
 
 
 def test_column_cli_writes_csv_and_metrics(tmp_path, capsys):
@@ -50,13 +54,35 @@ def test_column_cli_writes_csv_and_metrics(tmp_path, capsys):
 
     from ffstwin.cli import main
 
-    assert main(["column", "--scheme", "velocity", "--input", "release", "--out", str(tmp_path),
-                 "--rerun", str(tmp_path / "c.rrd")]) == 0
+    assert (
+        main(
+            [
+                "column",
+                "--scheme",
+                "velocity",
+                "--input",
+                "release",
+                "--out",
+                str(tmp_path),
+                "--rerun",
+                str(tmp_path / "c.rrd"),
+            ]
+        )
+        == 0
+    )
     assert "Part 60 free response: PASS" in capsys.readouterr().out
     with (tmp_path / "velocity_release_compliant.csv").open() as f:
         header = next(csv.reader(f))
-    assert header == ["t", "model_angle", "column_position", "piston_position", "pressure_difference",
-                      "loadcell_force", "pilot_force", "valve_current"]
+    assert header == [
+        "t",
+        "model_angle",
+        "column_position",
+        "piston_position",
+        "pressure_difference",
+        "loadcell_force",
+        "pilot_force",
+        "valve_current",
+    ]
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["part60"]["passed"] is True and m["scheme"] == "velocity"
     assert (tmp_path / "c.rrd").stat().st_size > 1000

@@ -8,7 +8,11 @@ import pytest
 
 from ffstwin.cli import main
 from ffstwin.errors import ScenarioError
-from ffstwin.qtg.control_dynamics import analyse_free_response, compare_free_responses, read_response_csv
+from ffstwin.qtg.control_dynamics import (
+    analyse_free_response,
+    compare_free_responses,
+    read_response_csv,
+)
 
 
 def free(zeta, wn, ad=1.0, trim=0.2, t_end=4.0, dt=1e-3, hold=0.1):
@@ -16,13 +20,15 @@ def free(zeta, wn, ad=1.0, trim=0.2, t_end=4.0, dt=1e-3, hold=0.1):
     t = np.arange(0, t_end, dt)
     tau = np.clip(t - hold, 0, None)
     if zeta < 1:
-        wd = wn * math.sqrt(1 - zeta ** 2)
-        y = np.exp(-zeta * wn * tau) * (np.cos(wd * tau) + zeta / math.sqrt(1 - zeta ** 2) * np.sin(wd * tau))
+        wd = wn * math.sqrt(1 - zeta**2)
+        y = np.exp(-zeta * wn * tau) * (
+            np.cos(wd * tau) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * tau)
+        )
     elif zeta == 1:
         y = np.exp(-wn * tau) * (1 + wn * tau)
     else:
-        s1 = -wn * (zeta - math.sqrt(zeta ** 2 - 1))
-        s2 = -wn * (zeta + math.sqrt(zeta ** 2 - 1))
+        s1 = -wn * (zeta - math.sqrt(zeta**2 - 1))
+        s2 = -wn * (zeta + math.sqrt(zeta**2 - 1))
         y = (s2 * np.exp(s1 * tau) - s1 * np.exp(s2 * tau)) / (s2 - s1)
     return t, trim + ad * y
 
@@ -42,15 +48,20 @@ def test_features_match_theory():
     assert f.periods[0] == pytest.approx(2 * math.pi / wd, rel=1e-3)
     assert f.overshoots[0] == pytest.approx(math.exp(-z * math.pi / math.sqrt(1 - z * z)), rel=2e-3)
     # the trim is the mean of the last 10 % of the record, where the ring is down to ~1e-4
-    assert f.initial_displacement == pytest.approx(1.0, rel=1e-3) and f.trim == pytest.approx(0.2, abs=1e-3)
+    assert f.initial_displacement == pytest.approx(1.0, rel=1e-3) and f.trim == pytest.approx(
+        0.2, abs=1e-3
+    )
 
 
-@pytest.mark.parametrize("change, should_pass", [
-    (dict(wn=2 * math.pi * 2 * 1.05), True),   # 5 % shorter period: inside +/-10 %
-    (dict(wn=2 * math.pi * 2 * 1.25), False),  # 25 % shorter period: first zero out of +/-10 %
-    (dict(zeta=0.25), False),                  # smaller overshoots: amplitude and count off
-    (dict(zeta=0.05), False),                  # many more overshoots
-])
+@pytest.mark.parametrize(
+    "change, should_pass",
+    [
+        (dict(wn=2 * math.pi * 2 * 1.05), True),  # 5 % shorter period: inside +/-10 %
+        (dict(wn=2 * math.pi * 2 * 1.25), False),  # 25 % shorter period: first zero out of +/-10 %
+        (dict(zeta=0.25), False),  # smaller overshoots: amplitude and count off
+        (dict(zeta=0.05), False),  # many more overshoots
+    ],
+)
 def test_shifted_responses(change, should_pass):
     base = dict(zeta=0.15, wn=2 * math.pi * 2)
     ref = analyse_free_response(*free(**base))
@@ -67,7 +78,9 @@ def test_overdamped_uses_90_to_10_time():
 
 
 def _write(path, t, x, header="t,position"):
-    path.write_text(header + "\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, x)) + "\n")
+    path.write_text(
+        header + "\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, x)) + "\n"
+    )
     return path
 
 
@@ -75,8 +88,21 @@ def test_cli_table_json_and_exit_code(tmp_path, capsys):
     ref = _write(tmp_path / "ref.csv", *free(0.15, 2 * math.pi * 2))
     good = _write(tmp_path / "good.csv", *free(0.15, 2 * math.pi * 2 * 1.03))
     bad = _write(tmp_path / "bad.csv", *free(0.15, 2 * math.pi * 2 * 1.4))
-    assert main(["qtg", "control-dynamics", "--reference", str(ref), "--response", str(good),
-                 "--json", str(tmp_path / "r.json")]) == 0
+    assert (
+        main(
+            [
+                "qtg",
+                "control-dynamics",
+                "--reference",
+                str(ref),
+                "--response",
+                str(good),
+                "--json",
+                str(tmp_path / "r.json"),
+            ]
+        )
+        == 0
+    )
     assert "overall (underdamped): PASS" in capsys.readouterr().out
     assert json.loads((tmp_path / "r.json").read_text())["passed"] is True
     assert main(["qtg", "control-dynamics", "--reference", str(ref), "--response", str(bad)]) == 1
@@ -102,8 +128,19 @@ def test_bad_files_are_clear_errors(tmp_path, capsys):
         read_response_csv(tmp_path / "e.csv")
     with pytest.raises(ScenarioError, match="no initial displacement"):
         analyse_free_response(t, np.full_like(t, 0.3))
-    assert main(["qtg", "control-dynamics", "--reference", str(tmp_path / "missing.csv"),
-                 "--response", str(tmp_path / "e.csv")]) == 2
+    assert (
+        main(
+            [
+                "qtg",
+                "control-dynamics",
+                "--reference",
+                str(tmp_path / "missing.csv"),
+                "--response",
+                str(tmp_path / "e.csv"),
+            ]
+        )
+        == 2
+    )
     assert "does not exist" in capsys.readouterr().err
 
 

@@ -178,7 +178,7 @@ def test_rollout_of_four_motion_bases_equals_four_sequential_runs():
             mb.sim.step(4 * k + 1)  # four different servo and filter states
             starts.append(_state(m, d))
             u = np.tile(d.ctrl, (nstep, 1))
-            u[nstep // 2:, jacks] -= 0.02 * (k + 1)  # a new command half-way
+            u[nstep // 2 :, jacks] -= 0.02 * (k + 1)  # a new command half-way
             controls.append(u)
         sequential = []
         for x0, u in zip(starts, controls):
@@ -207,8 +207,12 @@ def test_pid_servo_runs_in_rollout_like_in_the_simulation():
             sim.step()
             seq.append(_state(model, sim.data))
     with CallbackLease():
-        states, _ = rollout.rollout(model, [mujoco.MjData(model), mujoco.MjData(model)], np.array([x0, x0]),
-                                    np.array([refs, refs]))
+        states, _ = rollout.rollout(
+            model,
+            [mujoco.MjData(model), mujoco.MjData(model)],
+            np.array([x0, x0]),
+            np.array([refs, refs]),
+        )
     np.testing.assert_array_equal(states[0], np.array(seq))
     np.testing.assert_array_equal(states[1], np.array(seq))
     assert seq[-1][1] > 0.004  # qpos: the servo moved the piston to the reference
@@ -227,7 +231,9 @@ def test_binding_refuses_misbuilt_models():
     with pytest.raises(CouplingError, match="laid out for a pid controller"):
         Simulation(spec.compile())
     with pytest.raises(CouplingError, match="parameters must be EhvActuatorParams"):
-        HydraulicCoupling(build_rig_model()[1], mujoco.MjData(build_rig_model()[1]), {ACTUATOR: "oil"})
+        HydraulicCoupling(
+            build_rig_model()[1], mujoco.MjData(build_rig_model()[1]), {ACTUATOR: "oil"}
+        )
 
 
 def test_a_foreign_callback_is_not_overwritten():

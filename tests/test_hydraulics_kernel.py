@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from ffstwin.sim.hydraulics import (
-    N_STATE, STATE, EhvActuatorParams, ServoValveParams, advance, advance_actuator, initial_state,
+    N_STATE,
+    STATE,
+    EhvActuatorParams,
+    ServoValveParams,
+    advance,
+    advance_actuator,
+    initial_state,
     valve_flows,
 )
 
@@ -64,7 +70,9 @@ def test_initial_pressure_rise_is_beta_over_vc_times_flow():
     s, cmd = held_spool(xv)
     dt = 1e-8
     s1 = run(s, cmd, dt=dt)
-    q = K * W * math.hypot(xv, C) * math.sqrt(PS / 2) - K * W * C * math.sqrt(PS / 2)  # Eq 4-5 at pA = Ps/2
+    q = K * W * math.hypot(xv, C) * math.sqrt(PS / 2) - K * W * C * math.sqrt(
+        PS / 2
+    )  # Eq 4-5 at pA = Ps/2
     assert (s1[STATE["pressure_a"]] - PS / 2) / dt == pytest.approx(BETA / VC * q, rel=1e-4)
     assert (s1[STATE["pressure_b"]] - PS / 2) / dt == pytest.approx(-BETA / VC * q, rel=1e-4)
 
@@ -86,8 +94,9 @@ def test_spool_step_is_second_order_and_limited():
     t_peak = math.pi / (wn * math.sqrt(1 - z * z))
     s = run(s, cmd, dt=dt, n=int(round(t_peak / dt)))
     final = XLIM * cmd / ISAT
-    assert s[STATE["spool_position"]] == pytest.approx(final * (1 + math.exp(-z * math.pi / math.sqrt(1 - z * z))),
-                                                       rel=2e-3)
+    assert s[STATE["spool_position"]] == pytest.approx(
+        final * (1 + math.exp(-z * math.pi / math.sqrt(1 - z * z))), rel=2e-3
+    )
     s = run(initial_state(P), 0.5, n=200)  # 0.5 A >> I_sat
     assert s[STATE["spool_position"]] == XLIM
 
@@ -115,7 +124,9 @@ def test_vectorised_advance_matches_single_and_reports_first_failure():
     params = np.tile(ROW, (n, 1))
     codes = np.zeros(n, dtype=np.int64)
     commands = np.array([0.01, -0.02, 0.0])
-    first = advance(states, out, commands, np.zeros(n), np.array([0.0, 0.0, math.nan]), params, 1e-4, codes)
+    first = advance(
+        states, out, commands, np.zeros(n), np.array([0.0, 0.0, math.nan]), params, 1e-4, codes
+    )
     assert first == 2 and list(codes) == [0, 0, 1]
     single = np.empty(N_STATE)
     advance_actuator(states[0], single, 0.01, 0.0, 0.0, ROW, 1e-4)

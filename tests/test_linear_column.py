@@ -11,7 +11,13 @@ import numpy as np
 import pytest
 
 from ffstwin.controllers.linear import (
-    ColumnLinearParams, compliant_closed, compliant_open, linkage_frequency, modes, rigid_closed, rigid_open,
+    ColumnLinearParams,
+    compliant_closed,
+    compliant_open,
+    linkage_frequency,
+    modes,
+    rigid_closed,
+    rigid_open,
     root_locus_over_spring_rate,
 )
 
@@ -22,27 +28,41 @@ G = Gmax
 I, J, k, K1, K2, K3 = 677.91, 422.56, 10695, 0.0011240, 1.56, 3.0047
 Rb, Rp, VE, alpha, beta, xi, wn, K = 25.4, 79.6925, 191.73, 0.59, 172350, 0.2, 377, 0.2
 
-Ar_cl = np.array([
-    [0, 1, 0, 0, 0, 0, 0],
-    [0, 0, alpha ** 2 * Rb ** 2 * A / J, 0, 0, 0, 0],
-    [0, -4 * A * beta / VE, -4 * beta * Cp / VE, 4 * beta / VE, 0, 0, 0],
-    [0, 0, 0, 0, 1, 0, 0],
-    [-Ci * wn ** 2 * K2 * K3, 0, 0, -wn ** 2, -2 * xi * wn, Ci * wn ** 2 * K2, 0],
-    [0, 0, 0, 0, 0, 0, 1],
-    [0, 0, -K * K1 * G * A / I, 0, 0, -G / I, -B / I]])
+Ar_cl = np.array(
+    [
+        [0, 1, 0, 0, 0, 0, 0],
+        [0, 0, alpha**2 * Rb**2 * A / J, 0, 0, 0, 0],
+        [0, -4 * A * beta / VE, -4 * beta * Cp / VE, 4 * beta / VE, 0, 0, 0],
+        [0, 0, 0, 0, 1, 0, 0],
+        [-Ci * wn**2 * K2 * K3, 0, 0, -(wn**2), -2 * xi * wn, Ci * wn**2 * K2, 0],
+        [0, 0, 0, 0, 0, 0, 1],
+        [0, 0, -K * K1 * G * A / I, 0, 0, -G / I, -B / I],
+    ]
+)
 Ar_op = Ar_cl.copy()
 Ar_op[4, 5] = 0
 Ar_op[6, 2] = K1 * Gmax * A / I
-Ac_cl = np.array([
-    [-k / c, A / c, 0, 0, 0, 0, alpha * k / c, alpha],
-    [4 * A * beta * k / VE / c, -4 * beta * (A ** 2 + Cp * c) / VE / c, 4 * beta / VE, 0, 0, 0,
-     -4 * A * beta * alpha * k / VE / c, -4 * A * beta * alpha / VE],
-    [0, 0, 0, 1, 0, 0, 0, 0],
-    [-Ci * wn ** 2 * K2 * K3, 0, -wn ** 2, -2 * xi * wn, Ci * wn ** 2 * K2, 0, 0, 0],
-    [0, 0, 0, 0, 0, 1, 0, 0],
-    [0, -K * K1 * G * A / I, 0, 0, -G / I, -B / I, 0, 0],
-    [0, 0, 0, 0, 0, 0, 0, 1],
-    [0, alpha * Rb ** 2 * A / J, 0, 0, 0, 0, 0, 0]])
+Ac_cl = np.array(
+    [
+        [-k / c, A / c, 0, 0, 0, 0, alpha * k / c, alpha],
+        [
+            4 * A * beta * k / VE / c,
+            -4 * beta * (A**2 + Cp * c) / VE / c,
+            4 * beta / VE,
+            0,
+            0,
+            0,
+            -4 * A * beta * alpha * k / VE / c,
+            -4 * A * beta * alpha / VE,
+        ],
+        [0, 0, 0, 1, 0, 0, 0, 0],
+        [-Ci * wn**2 * K2 * K3, 0, -(wn**2), -2 * xi * wn, Ci * wn**2 * K2, 0, 0, 0],
+        [0, 0, 0, 0, 0, 1, 0, 0],
+        [0, -K * K1 * G * A / I, 0, 0, -G / I, -B / I, 0, 0],
+        [0, 0, 0, 0, 0, 0, 0, 1],
+        [0, alpha * Rb**2 * A / J, 0, 0, 0, 0, 0, 0],
+    ]
+)
 Ac_op = Ac_cl.copy()
 Ac_op[3, 4] = 0
 Ac_op[5, 1] = K1 * Gmax * A / I
@@ -52,9 +72,16 @@ def _eig(m):
     return np.sort_complex(np.linalg.eigvals(m))
 
 
-@pytest.mark.parametrize("build, reference", [(rigid_closed, Ar_cl), (rigid_open, Ar_op), (compliant_closed, Ac_cl),
-                                              (compliant_open, Ac_op)], ids=["rigid_closed", "rigid_open",
-                                                                             "compliant_closed", "compliant_open"])
+@pytest.mark.parametrize(
+    "build, reference",
+    [
+        (rigid_closed, Ar_cl),
+        (rigid_open, Ar_op),
+        (compliant_closed, Ac_cl),
+        (compliant_open, Ac_op),
+    ],
+    ids=["rigid_closed", "rigid_open", "compliant_closed", "compliant_open"],
+)
 def test_si_models_have_the_thesis_eigenvalues(build, reference):
     np.testing.assert_allclose(_eig(build().A), _eig(reference), rtol=1e-9, atol=1e-9)
 

@@ -19,7 +19,9 @@ def test_fit_recovers_a_synthetic_frf():
     h = link_frf(f, 1.0e6, 3000.0, jr)
     force = np.fft.irfft(np.fft.rfft(x) * h, n)
     r = identify_linkage(t, x, force, 4.2256, 0.59, 0.254)
-    assert r["stiffness"] == pytest.approx(1.0e6, rel=0.02) and r["damping"] == pytest.approx(3000.0, rel=0.05)
+    assert r["stiffness"] == pytest.approx(1.0e6, rel=0.02) and r["damping"] == pytest.approx(
+        3000.0, rel=0.05
+    )
 
 
 @pytest.mark.slow
@@ -36,7 +38,9 @@ def test_too_little_data():
         identify_linkage(np.arange(10.0), np.zeros(10), np.zeros(10), 4.2, 0.59, 0.254)
     t = np.arange(4000) / 2000.0
     with pytest.raises(FfstwinError, match="coherent frequency points"):
-        identify_linkage(t, np.sin(t), np.random.default_rng(0).standard_normal(4000), 4.2, 0.59, 0.254)
+        identify_linkage(
+            t, np.sin(t), np.random.default_rng(0).standard_normal(4000), 4.2, 0.59, 0.254
+        )
 
 
 def test_chirp_scenario_returns_and_writes_the_result(tmp_path):
@@ -50,7 +54,11 @@ def test_chirp_scenario_returns_and_writes_the_result(tmp_path):
     assert r["duration"] == MIN_DURATION and r["model_stiffness"] == pytest.approx(1.0695e6)
     saved = json.loads((tmp_path / "linkage_identification.json").read_text())
     assert saved["stiffness"] == r["stiffness"] and "files" not in saved
-    assert (tmp_path / "chirp.csv").read_text().startswith("t,model_angle,column_position,piston_position")
+    assert (
+        (tmp_path / "chirp.csv")
+        .read_text()
+        .startswith("t,model_angle,column_position,piston_position")
+    )
     for bad in (1.9, float("nan"), float("inf"), 121.0):
         with pytest.raises(ParameterError, match="duration must be >= 2 s and <= 120 s"):
             identify_linkage_from_chirp(tmp_path, duration=bad)

@@ -32,7 +32,7 @@ def test_jack_sizing_rules():
     p = jack_params(G)
     modes = oil_column_modes(G, p)
     # heave is decoupled (CG on the axis): sqrt(sum k_h cos^2 / M) by hand
-    k_h = 2 * 1.5e9 * G.piston_area ** 2 / p.cylinder.chamber_volume
+    k_h = 2 * 1.5e9 * G.piston_area**2 / p.cylinder.chamber_volume
     v = G.neutral_leg_vectors
     cos2 = (v[:, 2] / np.linalg.norm(v, axis=1)) ** 2
     heave = math.sqrt(k_h * cos2.sum() / G.moving_mass)
@@ -40,7 +40,9 @@ def test_jack_sizing_rules():
     assert p.valve.spool_natural_frequency >= 3 * modes.max()  # valve -90 deg >= 3x load resonance
     # static load: six equal jacks carry the weight (J^T f = W)
     f = static_leg_forces(G)
-    assert np.ptp(f) < 1e-6 and np.sum(f * cos2 ** 0.5) == pytest.approx(G.moving_mass * 9.81, rel=1e-9)
+    assert np.ptp(f) < 1e-6 and np.sum(f * cos2**0.5) == pytest.approx(
+        G.moving_mass * 9.81, rel=1e-9
+    )
 
 
 @pytest.mark.slow
@@ -90,8 +92,14 @@ def test_rated_velocity_and_acceleration_in_heave(base):
     w = 9.81
     f = w / (2 * math.pi)
     a = 0.6 / w
-    rec = base.run(MotionProfile("rated", 2.0 + 3.0 / f + 2.0 / f, sine_cue("heave", a, f, start=2.0),
-                                 events=((0.0, "fade_in"),)))
+    rec = base.run(
+        MotionProfile(
+            "rated",
+            2.0 + 3.0 / f + 2.0 / f,
+            sine_cue("heave", a, f, start=2.0),
+            events=((0.0, "fade_in"),),
+        )
+    )
     r = sine_tracking(rec, "heave", f, 2.0 + 3.0 / f)
     assert abs(r["gain_db"]) < 1.0 and r["phase_lag_deg"] < 10.0
 
@@ -100,13 +108,18 @@ def test_profile_arguments_are_checked_before_a_run():
     from ffstwin.sim.scenarios.motion_profiles import check_profile_args
 
     check_profile_args("sine-roll", -0.3, 0.05)  # either sign, the lowest frequency
-    assert make_profile("sine-heave", frequency=0.05).duration == pytest.approx(102.0)  # 2 s + 5 periods
-    for args, msg in ((("sine-heave", None, 1e-3), r"\[0.05, 50\] Hz .* 102 s at 0.05 Hz.*got 0.001"),
-                      (("sine-heave", None, math.nan), "got nan"), (("sine-heave", math.inf, None), "got inf"),
-                      (("sine-heave", 0.0, None), "nonzero"),
-                      (("envelope", 0.1, None), "--profile envelope takes no --amplitude:"),
-                      (("power-loss", 0.1, 1.0), "takes no --amplitude or --frequency:"),
-                      (("engage", None, 0.5), "takes no --frequency:")):
+    assert make_profile("sine-heave", frequency=0.05).duration == pytest.approx(
+        102.0
+    )  # 2 s + 5 periods
+    for args, msg in (
+        (("sine-heave", None, 1e-3), r"\[0.05, 50\] Hz .* 102 s at 0.05 Hz.*got 0.001"),
+        (("sine-heave", None, math.nan), "got nan"),
+        (("sine-heave", math.inf, None), "got inf"),
+        (("sine-heave", 0.0, None), "nonzero"),
+        (("envelope", 0.1, None), "--profile envelope takes no --amplitude:"),
+        (("power-loss", 0.1, 1.0), "takes no --amplitude or --frequency:"),
+        (("engage", None, 0.5), "takes no --frequency:"),
+    ):
         with pytest.raises(FfstwinError, match=msg):
             check_profile_args(*args)
         with pytest.raises(FfstwinError, match=msg):
@@ -124,8 +137,12 @@ def test_bad_inputs(base):
         MotionProfile("x", 1.0, lambda t: np.zeros(6), events=((0.5, "jump"),))
     with pytest.raises(FfstwinError, match="not an integer divisor"):
         MotionBaseSimulation(MotionBaseConfig(motion_rate=300.0))
-    nan_profile = MotionProfile("nan", 1.0, lambda t: np.array([0, 0, math.nan if t > 0.2 else 0, 0, 0, 0]),
-                                events=((0.0, "fade_in"),))
+    nan_profile = MotionProfile(
+        "nan",
+        1.0,
+        lambda t: np.array([0, 0, math.nan if t > 0.2 else 0, 0, 0, 0]),
+        events=((0.0, "fade_in"),),
+    )
     with pytest.raises(FfstwinError, match=r"bad: \['heave'\]"):
         base.run(nan_profile)
 
@@ -133,5 +150,7 @@ def test_bad_inputs(base):
 def test_engage_from_the_stops_is_smooth(base):
     # resting on the hard stops, the first command must be where the jacks are: no jump
     rec = base.run(make_profile("engage"))
-    assert np.abs(rec.leg_velocity).max() < 0.25  # the quintic lift's own peak is 1.875 x 0.6 m / 5 s
+    assert (
+        np.abs(rec.leg_velocity).max() < 0.25
+    )  # the quintic lift's own peak is 1.875 x 0.6 m / 5 s
     assert np.abs(rec.current).max() < 0.05

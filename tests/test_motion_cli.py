@@ -12,8 +12,19 @@ pytestmark = pytest.mark.slow
 
 def test_motion_cli_engage_writes_everything(tmp_path, capsys):
     out = tmp_path / "engage"
-    rc = main(["motion", "--profile", "engage", "--out", str(out), "--rerun", str(tmp_path / "m.rrd"),
-               "--video", str(tmp_path / "m.mp4")])
+    rc = main(
+        [
+            "motion",
+            "--profile",
+            "engage",
+            "--out",
+            str(out),
+            "--rerun",
+            str(tmp_path / "m.rrd"),
+            "--video",
+            str(tmp_path / "m.mp4"),
+        ]
+    )
     assert rc == 0
     text = capsys.readouterr().out
     assert "loop-closure gap" in text and "m.mp4" in text
@@ -21,12 +32,22 @@ def test_motion_cli_engage_writes_everything(tmp_path, capsys):
     assert m["final_mode"] == "neutral" and m["loop_gap_max_m"] < 1e-3
     with (out / "engage.csv").open() as f:
         header = next(csv.reader(f))
-    for col in ("t", "heave_cmd", "heave", "leg_length_cmd_0", "leg_length_5", "pressure_a_3", "pressure_b_3",
-                "current_2"):
+    for col in (
+        "t",
+        "heave_cmd",
+        "heave",
+        "leg_length_cmd_0",
+        "leg_length_5",
+        "pressure_a_3",
+        "pressure_b_3",
+        "current_2",
+    ):
         assert col in header
     from rerun.chunk import RrdReader
 
-    ents = {str(c.entity_path) for c in RrdReader(str(tmp_path / "m.rrd")).store().stream().to_chunks()}
+    ents = {
+        str(c.entity_path) for c in RrdReader(str(tmp_path / "m.rrd")).store().stream().to_chunks()
+    }
     assert "/engage/world/platform/cab" in ents and "/engage/signals/pressure_a_0" in ents
     assert (tmp_path / "m.mp4").stat().st_size > 10_000
 

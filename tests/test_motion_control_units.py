@@ -44,8 +44,9 @@ def test_cushion_never_passes_the_soft_limit_and_is_identity_inside():
     soft = G.jack_stroke / 2 - p.stop_margin
     out = mc._cushion(np.array([-5.0, -0.5, -0.1, 0.1, 0.3, 5.0]))
     assert np.all(np.abs(out) <= soft)
-    np.testing.assert_array_equal(mc._cushion(np.array([0.1, -0.2, 0.3, 0.0, 0.05, -0.4])),
-                                  [0.1, -0.2, 0.3, 0.0, 0.05, -0.4])
+    np.testing.assert_array_equal(
+        mc._cushion(np.array([0.1, -0.2, 0.3, 0.0, 0.05, -0.4])), [0.1, -0.2, 0.3, 0.0, 0.05, -0.4]
+    )
 
 
 def test_fade_in_and_power_loss_park():
@@ -73,19 +74,33 @@ def test_non_finite_cue_is_rejected_with_the_dof():
 def test_servo_notch_and_pressure_highpass_frequency_response():
     dt = 5e-4
     w0 = 2 * math.pi * 8.0
-    row = JackServoParams(notch_frequency=w0, notch_damping_zero=0.0, notch_damping_pole=0.5).packed(dt)
+    row = JackServoParams(
+        notch_frequency=w0, notch_damping_zero=0.0, notch_damping_pole=0.5
+    ).packed(dt)
     b, a = row[5:8], np.array([1.0, row[8], row[9]])
     w, h = signal.freqz(b, a, worN=[w0 * dt, 2 * math.pi * 0.5 * dt, 2 * math.pi * 80 * dt])
     assert abs(h[0]) < 1e-6  # a zero-damping notch nulls its frequency (prewarped)
     assert abs(h[1]) == pytest.approx(1.0, abs=0.01) and abs(h[2]) == pytest.approx(1.0, abs=0.05)
     hp = JackServoParams(pressure_highpass=2 * math.pi * 0.5).packed(dt)
-    w, h = signal.freqz([hp[4], -hp[4]], [1.0, -hp[3]], worN=[0.0, 2 * math.pi * 0.5 * dt, 2 * math.pi * 20 * dt])
-    assert abs(h[0]) < 1e-12 and abs(h[1]) == pytest.approx(1 / math.sqrt(2), rel=0.01) and abs(h[2]) > 0.99
+    w, h = signal.freqz(
+        [hp[4], -hp[4]], [1.0, -hp[3]], worN=[0.0, 2 * math.pi * 0.5 * dt, 2 * math.pi * 20 * dt]
+    )
+    assert (
+        abs(h[0]) < 1e-12
+        and abs(h[1]) == pytest.approx(1 / math.sqrt(2), rel=0.01)
+        and abs(h[2]) > 0.99
+    )
 
 
 def test_servo_terms_and_saturation():
-    p = JackServoParams(position_gain=4.0, velocity_feedforward=0.1, pressure_gain=0.0, current_limit=0.1,
-                        valve_null_offset=0.002, position_offset=0.001)
+    p = JackServoParams(
+        position_gain=4.0,
+        velocity_feedforward=0.1,
+        pressure_gain=0.0,
+        current_limit=0.1,
+        valve_null_offset=0.002,
+        position_offset=0.001,
+    )
     dt = 5e-4
     s = JackServo(dataclasses.replace(p, interpolation_steps=2), 2, dt)
     raw = np.full(2, -0.001)  # reads 0 m once calibrated (position_offset 1 mm)
@@ -111,6 +126,12 @@ def test_compiled_leg_extensions_match_the_kinematics():
     rng = np.random.default_rng(5)
     out = np.zeros(6)
     for pose in rng.uniform(-0.3, 0.3, size=(50, 6)):
-        leg_extensions(pose, np.ascontiguousarray(G.platform_anchors), np.ascontiguousarray(G.base_anchors),
-                       G.neutral_height, np.ascontiguousarray(G.neutral_leg_length), out)
+        leg_extensions(
+            pose,
+            np.ascontiguousarray(G.platform_anchors),
+            np.ascontiguousarray(G.base_anchors),
+            G.neutral_height,
+            np.ascontiguousarray(G.neutral_leg_length),
+            out,
+        )
         np.testing.assert_allclose(out, leg_lengths(G, pose) - G.neutral_leg_length, atol=1e-12)

@@ -2,14 +2,22 @@
 
 import pytest
 
-from ffstwin.qtg.motion_tests import FrequencyResponse, frequency_response, repeatability, turn_around
+from ffstwin.qtg.motion_tests import (
+    FrequencyResponse,
+    frequency_response,
+    repeatability,
+    turn_around,
+)
 
 
 def test_phase_90_interpolation():
-    fr = FrequencyResponse(frequencies={"heave": [1.0, 10.0, 100.0]}, gain_db={"heave": [0, 0, 0]},
-                           phase_deg={"heave": [-10.0, -80.0, -100.0]})
+    fr = FrequencyResponse(
+        frequencies={"heave": [1.0, 10.0, 100.0]},
+        gain_db={"heave": [0, 0, 0]},
+        phase_deg={"heave": [-10.0, -80.0, -100.0]},
+    )
     # -90 deg lies halfway (in log f) between 10 and 100 Hz
-    assert fr.phase_90_frequency("heave") == pytest.approx(10 ** 1.5)
+    assert fr.phase_90_frequency("heave") == pytest.approx(10**1.5)
     fr.phase_deg["heave"] = [-10.0, -20.0, -30.0]
     assert fr.phase_90_frequency("heave") is None
 

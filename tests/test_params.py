@@ -8,7 +8,10 @@ from ffstwin.controllers.pid import PidController, PidGains
 from ffstwin.errors import ParameterError
 from ffstwin.mjcf.rig import RigParams
 from ffstwin.sim.hydraulics import (
-    CylinderParams, EhvActuatorParams, HydraulicSupplyParams, ServoValveParams,
+    CylinderParams,
+    EhvActuatorParams,
+    HydraulicSupplyParams,
+    ServoValveParams,
 )
 
 CASES = [
@@ -42,7 +45,9 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("cls, field, value, unit", CASES, ids=[f"{c.__name__}.{f}" for c, f, *_ in CASES])
+@pytest.mark.parametrize(
+    "cls, field, value, unit", CASES, ids=[f"{c.__name__}.{f}" for c, f, *_ in CASES]
+)
 def test_invalid_parameter_names_field_value_unit(cls, field, value, unit):
     kwargs = {"kp": 1.0} if cls is PidGains and field != "kp" else {}
     with pytest.raises(ParameterError) as info:
@@ -54,7 +59,9 @@ def test_invalid_parameter_names_field_value_unit(cls, field, value, unit):
 
 
 def test_error_is_a_value_error_with_readable_message():
-    with pytest.raises(ValueError, match=r"HydraulicSupplyParams.supply_pressure must be > 0 Pa .*got -2e\+07"):
+    with pytest.raises(
+        ValueError, match=r"HydraulicSupplyParams.supply_pressure must be > 0 Pa .*got -2e\+07"
+    ):
         HydraulicSupplyParams(supply_pressure=-2e7)
 
 

@@ -16,19 +16,27 @@ PS = 2e7
 
 @pytest.fixture(scope="module")
 def runs():
-    return {name: experiment_table(run_experiment(EXPERIMENTS[name]))
-            for name in ("step_10mA", "step_200mA", "step_minus_50mA")}
+    return {
+        name: experiment_table(run_experiment(EXPERIMENTS[name]))
+        for name in ("step_10mA", "step_200mA", "step_minus_50mA")
+    }
 
 
-@pytest.mark.parametrize("name, current", [("step_10mA", 10e-3), ("step_200mA", 200e-3),
-                                           ("step_minus_50mA", -50e-3)])
+@pytest.mark.parametrize(
+    "name, current", [("step_10mA", 10e-3), ("step_200mA", 200e-3), ("step_minus_50mA", -50e-3)]
+)
 def test_open_loop_matches_radau(runs, name, current):
     tab = runs[name]
     t_ref, y = open_loop(current, t_end=0.05, dt_out=1e-4)
     assert len(t_ref) == len(tab["t"]) == 501
     np.testing.assert_allclose(tab["t"], t_ref, atol=1e-12)
     x_err = np.max(np.abs(tab["piston_position"] - y[:, 4])) / abs(y[-1, 4])
-    p_err = max(np.max(np.abs(tab["pressure_a"] - y[:, 2])), np.max(np.abs(tab["pressure_b"] - y[:, 3]))) / PS
+    p_err = (
+        max(
+            np.max(np.abs(tab["pressure_a"] - y[:, 2])), np.max(np.abs(tab["pressure_b"] - y[:, 3]))
+        )
+        / PS
+    )
     spool_err = np.max(np.abs(tab["spool_position"] - y[:, 0])) / 1e-3
     assert x_err < 0.01, f"piston error {x_err:.3%} of final excursion"
     assert p_err < 0.002, f"pressure error {p_err:.4%} of Ps"
@@ -54,7 +62,9 @@ def test_no_load_velocity_matches_orifice_equation(runs):
     for _ in range(50):
         pl = (2000.0 * v + 2000.0 * x) / ap
         pa = (PS + pl) / 2
-        q = cd * w * np.hypot(xlim, c) * np.sqrt((PS - pl) / rho) - cd * w * c * np.sqrt(2 * pa / rho)
+        q = cd * w * np.hypot(xlim, c) * np.sqrt((PS - pl) / rho) - cd * w * c * np.sqrt(
+            2 * pa / rho
+        )
         v = q / ap
     assert v_sim == pytest.approx(v, rel=5e-3)
 
@@ -63,7 +73,9 @@ def test_reversing_current_mirrors_response():
     a = experiment_table(run_experiment(EXPERIMENTS["step_minus_50mA"]))
     from ffstwin.sim.scenarios.part_a import Experiment
 
-    b = experiment_table(run_experiment(Experiment("step_plus_50mA", 0.05, current=50e-3, kind="open_loop")))
+    b = experiment_table(
+        run_experiment(Experiment("step_plus_50mA", 0.05, current=50e-3, kind="open_loop"))
+    )
     np.testing.assert_array_equal(b["piston_position"], -a["piston_position"])
     np.testing.assert_allclose(b["pressure_a"], a["pressure_b"], rtol=1e-12)
     np.testing.assert_allclose(b["flow_a"], -a["flow_b"], rtol=1e-12)  # flow into A <-> out of B

@@ -40,7 +40,9 @@ def test_step_metrics_overshoot_of_second_order():
     t = np.arange(0, 0.3, 1e-5)
     y = 1 - np.exp(-z * wn * t) * (np.cos(wd * t) + z / math.sqrt(1 - z * z) * np.sin(wd * t))
     m = step_metrics(t, y, 1.0)
-    assert m["overshoot_percent"] == pytest.approx(100 * math.exp(-z * math.pi / math.sqrt(1 - z * z)), rel=1e-3)
+    assert m["overshoot_percent"] == pytest.approx(
+        100 * math.exp(-z * math.pi / math.sqrt(1 - z * z)), rel=1e-3
+    )
     assert m["peak_time"] == pytest.approx(math.pi / wd, rel=1e-3)
 
 
@@ -49,7 +51,9 @@ def test_sine_fit_and_time_to_peak():
     amp, ph = sine_fit(t, 0.3 * np.sin(2 * np.pi * 5 * t - 0.4) + 0.1, 5.0, 0.2)
     assert amp == pytest.approx(0.3, rel=1e-9) and ph == pytest.approx(-0.4, abs=1e-9)
     # first time within 0.1 % of the peak: 0.25 - acos(0.999) / (2 pi)
-    assert time_to_peak(t, np.sin(2 * np.pi * t)) == pytest.approx(0.25 - math.acos(0.999) / (2 * math.pi), abs=2e-4)
+    assert time_to_peak(t, np.sin(2 * np.pi * t)) == pytest.approx(
+        0.25 - math.acos(0.999) / (2 * math.pi), abs=2e-4
+    )
 
 
 def test_presets_match_documented_design():

@@ -82,7 +82,7 @@ def test_state_save_restore_is_bit_for_bit(rig):
 def test_hydraulic_natural_frequency_at_mid_stroke(rig):
     # Both chambers hold Vc at mid-stroke: k_h = 2 beta Ap^2 / Vc, w_h = sqrt(k_h / Mp) = 2074 rad/s.
     _, model = rig
-    w_h = math.sqrt(2 * 1.5e9 * 645e-6 ** 2 / (32.25e-6 * 9.0))
+    w_h = math.sqrt(2 * 1.5e9 * 645e-6**2 / (32.25e-6 * 9.0))
     with Simulation(model, EHV, keyframe="mid_stroke") as sim:
         sim.data.qvel[0] = 0.01  # kick with the spool at null
         v = []
@@ -112,8 +112,11 @@ def test_blow_up_names_time_actuator_state_and_keeps_log(tmp_path):
     bad = RigParams(half_stroke=0.06)
     path = tmp_path / "failed.npz"
     with pytest.raises(SimulationError) as info:
-        run_experiment(EXPERIMENTS["step_200mA"].__class__("overrun", 0.5, current=0.2, kind="open_loop"),
-                       rig=bad, log_path=path)
+        run_experiment(
+            EXPERIMENTS["step_200mA"].__class__("overrun", 0.5, current=0.2, kind="open_loop"),
+            rig=bad,
+            log_path=path,
+        )
     err = info.value
     msg = str(err)
     assert "'cylinder'" in msg and "chamber volume collapsed" in msg and "t=0." in msg

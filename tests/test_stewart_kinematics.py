@@ -10,12 +10,24 @@ from ffstwin.errors import ParameterError
 from ffstwin.mjcf.stewart import build_stewart_spec, hinge_angles, pose_qpos
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import (
-    DOF_NAMES, WorkspaceError, check_workspace, forward_kinematics, leg_jacobian, leg_lengths, rotation,
+    DOF_NAMES,
+    WorkspaceError,
+    check_workspace,
+    forward_kinematics,
+    leg_jacobian,
+    leg_lengths,
+    rotation,
 )
 
 G = StewartGeometry()
-REQUIRED = {"surge": 0.8, "sway": 0.8, "heave": 0.5, "roll": math.radians(20), "pitch": math.radians(20),
-            "yaw": math.radians(25)}
+REQUIRED = {
+    "surge": 0.8,
+    "sway": 0.8,
+    "heave": 0.5,
+    "roll": math.radians(20),
+    "pitch": math.radians(20),
+    "yaw": math.radians(25),
+}
 
 
 def random_poses(rng, n):
@@ -61,8 +73,9 @@ def test_jacobian_matches_finite_differences():
     for k in range(3):
         d = np.zeros(6)
         d[k] = eps
-        np.testing.assert_allclose((leg_lengths(G, pose + d) - leg_lengths(G, pose - d)) / (2 * eps), jac[:, k],
-                                   atol=1e-7)
+        np.testing.assert_allclose(
+            (leg_lengths(G, pose + d) - leg_lengths(G, pose - d)) / (2 * eps), jac[:, k], atol=1e-7
+        )
     for k in range(3):  # small world-frame rotation about axis k
         w = np.zeros(3)
         w[k] = eps
@@ -112,5 +125,8 @@ def test_hinge_angles_zero_at_neutral_and_settled_keyframe_consistent():
     mujoco.mj_kinematics(model, data)
     jacks = [data.joint(f"jack{i}").qpos[0] for i in range(6)]
     np.testing.assert_allclose(jacks, -G.jack_stroke / 2, atol=1e-9)
-    gaps = [np.linalg.norm(data.site(f"leg{i}_top").xpos - data.site(f"platform_joint{i}").xpos) for i in range(6)]
+    gaps = [
+        np.linalg.norm(data.site(f"leg{i}_top").xpos - data.site(f"platform_joint{i}").xpos)
+        for i in range(6)
+    ]
     assert max(gaps) < 1e-9

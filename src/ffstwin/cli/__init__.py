@@ -36,11 +36,20 @@ def _video_slowdown(slowdown: float | None, span: float, what: str) -> float:
     """``--video-slowdown`` (default 10), checked against the length of video it makes of ``span`` [s]."""
     if slowdown is None:
         slowdown = DEFAULT_VIDEO_SLOWDOWN
-    s = check.number("--video-slowdown", slowdown, "", 0.0, None, low_open=True,
-                     why="video seconds per simulated second")
+    s = check.number(
+        "--video-slowdown",
+        slowdown,
+        "",
+        0.0,
+        None,
+        low_open=True,
+        why="video seconds per simulated second",
+    )
     if s * span > MAX_VIDEO_LENGTH * (1 + 1e-9):  # (the tolerance: a span of summed time steps)
-        raise ArgumentError(f"--video-slowdown {s:g} makes {s * span / 60:.4g} min of video of the {span:g} s {what}; "
-                            f"at most {MAX_VIDEO_LENGTH / 60:g} min, so at most {MAX_VIDEO_LENGTH / span:.6g}")
+        raise ArgumentError(
+            f"--video-slowdown {s:g} makes {s * span / 60:.4g} min of video of the {span:g} s {what}; "
+            f"at most {MAX_VIDEO_LENGTH / 60:g} min, so at most {MAX_VIDEO_LENGTH / span:.6g}"
+        )
     return s
 
 
@@ -57,23 +66,42 @@ def _part_a(args: argparse.Namespace) -> int:
     from ffstwin.cli.part_a import reproduce_part_a
     from ffstwin.sim.scenarios.part_a import EXPERIMENTS
 
-    names = list(EXPERIMENTS) if args.experiments is None else \
-        check.names("--experiments", args.experiments, EXPERIMENTS, "experiment")
+    names = (
+        list(EXPERIMENTS)
+        if args.experiments is None
+        else check.names("--experiments", args.experiments, EXPERIMENTS, "experiment")
+    )
     only_with("--video-experiment", args.video_experiment, "--video", args.video)
     only_with("--video-slowdown", args.video_slowdown, "--video", args.video)
-    shown = args.video_experiment or ("position_step_pid" if "position_step_pid" in names else names[0])
+    shown = args.video_experiment or (
+        "position_step_pid" if "position_step_pid" in names else names[0]
+    )
     if shown not in names:
         check.names("--video-experiment", shown, EXPERIMENTS, "experiment")
-        raise ArgumentError(f"--video-experiment {shown!r} is not among the experiments run ({', '.join(names)})")
-    slowdown = _video_slowdown(args.video_slowdown, EXPERIMENTS[shown].duration, f"experiment {shown}") \
-        if args.video is not None else DEFAULT_VIDEO_SLOWDOWN
+        raise ArgumentError(
+            f"--video-experiment {shown!r} is not among the experiments run ({', '.join(names)})"
+        )
+    slowdown = (
+        _video_slowdown(args.video_slowdown, EXPERIMENTS[shown].duration, f"experiment {shown}")
+        if args.video is not None
+        else DEFAULT_VIDEO_SLOWDOWN
+    )
     _outputs(args)
-    result = reproduce_part_a(args.out, names, rerun_path=args.rerun, video_path=args.video, video_experiment=shown,
-                              video_slowdown=slowdown, plots=not args.no_plots)
+    result = reproduce_part_a(
+        args.out,
+        names,
+        rerun_path=args.rerun,
+        video_path=args.video,
+        video_experiment=shown,
+        video_slowdown=slowdown,
+        plots=not args.no_plots,
+    )
     out = Path(args.out).resolve()
     print(f"Part A reproduction -> {out}")
-    print(f"{'experiment':24s} {'rise [ms]':>9s} {'settle [ms]':>11s} {'overshoot':>9s} {'lag [deg]':>9s} "
-          f"{'spool peak [ms]':>15s}")
+    print(
+        f"{'experiment':24s} {'rise [ms]':>9s} {'settle [ms]':>11s} {'overshoot':>9s} {'lag [deg]':>9s} "
+        f"{'spool peak [ms]':>15s}"
+    )
 
     def ms(x):
         return f"{x * 1e3:9.2f}" if isinstance(x, float) else f"{'-':>9s}"
@@ -83,9 +111,11 @@ def _part_a(args: argparse.Namespace) -> int:
         lag = v.get("phase_lag_deg")
         # the spool's time to its peak is an EHV step-response figure (thesis: about 10 ms)
         spool = v["spool_time_to_peak"] if ("current" in v or "rise_time" in v) else None
-        print(f"{name:24s} {ms(v.get('rise_time'))} {ms(v.get('settling_time')):>11s} "
-              f"{(f'{ov:8.2f}%' if ov is not None else '-'):>9s} {(f'{lag:9.2f}' if lag is not None else '-'):>9s} "
-              f"{ms(spool):>15s}")
+        print(
+            f"{name:24s} {ms(v.get('rise_time'))} {ms(v.get('settling_time')):>11s} "
+            f"{(f'{ov:8.2f}%' if ov is not None else '-'):>9s} {(f'{lag:9.2f}' if lag is not None else '-'):>9s} "
+            f"{ms(spool):>15s}"
+        )
     files = result["files"]
     if not args.no_plots:
         print(f"plots:   {out}/*.png")
@@ -116,8 +146,12 @@ def _load_state_log(path: str):
         log = load_log(path)
     except FfstwinError:
         raise
-    except Exception as exc:  # a damaged archive, a model MuJoCo cannot compile: the file, not ffstwin
-        raise ScenarioError(f"{path!r} is not a readable ffstwin state log: {_one_line(exc)}") from None
+    except (
+        Exception
+    ) as exc:  # a damaged archive, a model MuJoCo cannot compile: the file, not ffstwin
+        raise ScenarioError(
+            f"{path!r} is not a readable ffstwin state log: {_one_line(exc)}"
+        ) from None
     if len(log.states) == 0:
         raise ScenarioError(f"state log {path!r} holds no samples")
     t = log.time
@@ -136,10 +170,14 @@ def _replay(args: argparse.Namespace) -> int:
     if args.video is not None:
         cameras = [log.model.cam(i).name for i in range(log.model.ncam)]
         if not cameras:
-            raise ScenarioError(f"state log {args.log!r}: its model has no camera to render a video from")
+            raise ScenarioError(
+                f"state log {args.log!r}: its model has no camera to render a video from"
+            )
         camera = args.camera if args.camera is not None else cameras[0]
         if camera not in cameras:
-            raise ArgumentError(f"--camera {camera!r}: the logged model's cameras are {', '.join(cameras)}")
+            raise ArgumentError(
+                f"--camera {camera!r}: the logged model's cameras are {', '.join(cameras)}"
+            )
         slowdown = _video_slowdown(args.video_slowdown, float(log.time[-1] - log.time[0]), "log")
         check.output_file("--video", args.video, VIDEO)
     if args.rerun is not None:
@@ -167,18 +205,31 @@ def _motion(args: argparse.Namespace) -> int:
 
     check_profile_args(args.profile, args.amplitude, args.frequency)
     _outputs(args)
-    result = run_motion(args.profile, args.out, amplitude=args.amplitude, frequency=args.frequency,
-                        rerun_path=args.rerun, video_path=args.video, plots=not args.no_plots)
+    result = run_motion(
+        args.profile,
+        args.out,
+        amplitude=args.amplitude,
+        frequency=args.frequency,
+        rerun_path=args.rerun,
+        video_path=args.video,
+        plots=not args.no_plots,
+    )
     m = result["metrics"]
     print(f"motion base, profile {args.profile} -> {Path(args.out).resolve()}")
-    print(f"  loop-closure gap max {m['loop_gap_max_m'] * 1e3:.3f} mm, chamber pressures "
-          f"{m['pressure_min_pa'] / 1e6:.2f}..{m['pressure_max_pa'] / 1e6:.2f} MPa, final mode {m['final_mode']}")
+    print(
+        f"  loop-closure gap max {m['loop_gap_max_m'] * 1e3:.3f} mm, chamber pressures "
+        f"{m['pressure_min_pa'] / 1e6:.2f}..{m['pressure_max_pa'] / 1e6:.2f} MPa, final mode {m['final_mode']}"
+    )
     if "gain_db" in m:
-        print(f"  {m['dof']} {m['frequency_hz']:g} Hz: gain {m['gain_db']:+.2f} dB, phase lag {m['phase_lag_deg']:.2f} deg, "
-              f"tracking error {m['tracking_error_percent']:.2f} % of amplitude")
+        print(
+            f"  {m['dof']} {m['frequency_hz']:g} Hz: gain {m['gain_db']:+.2f} dB, phase lag {m['phase_lag_deg']:.2f} deg, "
+            f"tracking error {m['tracking_error_percent']:.2f} % of amplitude"
+        )
     if "park_time" in m:
-        print(f"  parked {m['park_time']:.2f} s after the power loss, landing speed {m['landing_speed_max']:.3f} m/s, "
-              f"supply >= {m['supply_pressure_min_pa'] / 1e6:.2f} MPa")
+        print(
+            f"  parked {m['park_time']:.2f} s after the power loss, landing speed {m['landing_speed_max']:.3f} m/s, "
+            f"supply >= {m['supply_pressure_min_pa'] / 1e6:.2f} MPa"
+        )
     for key, path in result["files"].items():
         print(f"  {key:8s} {Path(path).resolve()}")
     return 0
@@ -192,23 +243,38 @@ def _qtg_motion(args: argparse.Namespace) -> int:
     dofs = None if args.dofs is None else check.names("--dofs", args.dofs, DOF_NAMES, "DOF")
     freqs = None
     if args.frequencies is not None:
-        freqs = check.number_list("--frequencies", args.frequencies, "Hz", MIN_FREQUENCY, MAX_FREQUENCY,
-                                  MAX_QTG_FREQUENCIES, why=f"each is a sine run of 3.5 periods per DOF, "
-                                  f"{3.5 / MIN_FREQUENCY:g} s at {MIN_FREQUENCY:g} Hz")
+        freqs = check.number_list(
+            "--frequencies",
+            args.frequencies,
+            "Hz",
+            MIN_FREQUENCY,
+            MAX_FREQUENCY,
+            MAX_QTG_FREQUENCIES,
+            why=f"each is a sine run of 3.5 periods per DOF, "
+            f"{3.5 / MIN_FREQUENCY:g} s at {MIN_FREQUENCY:g} Hz",
+        )
     check.output_dir("--out", args.out)
     r = run_motion_qtg(args.out, dofs, freqs)
     fr = r["frequency_response"]
-    print(f"motion QTG -> {Path(args.out).resolve()}/motion_qtg.json, motion_frequency_response.png")
+    print(
+        f"motion QTG -> {Path(args.out).resolve()}/motion_qtg.json, motion_frequency_response.png"
+    )
     for dof in fr["gain_db"]:
-        gains = ", ".join(f"{f:g} Hz {g:+.1f} dB/{p:.0f} deg" for f, g, p in
-                          zip(fr["frequencies_hz"][dof], fr["gain_db"][dof], fr["phase_deg"][dof]))
+        gains = ", ".join(
+            f"{f:g} Hz {g:+.1f} dB/{p:.0f} deg"
+            for f, g, p in zip(fr["frequencies_hz"][dof], fr["gain_db"][dof], fr["phase_deg"][dof])
+        )
         f90 = fr["phase_90_frequency_hz"][dof]
         print(f"  {dof:6s} -90 deg at {f90:.2f} Hz | {gains}" if f90 else f"  {dof:6s} | {gains}")
     ta, rp = r["turn_around"], r["repeatability"]
-    print(f"  turn-around ({ta['dof']} {ta['frequency_hz']:g} Hz): peak acceleration noise {ta['turnaround_peak_noise']:.3f} "
-          f"{ta['unit']} at the reversals, rms {ta['rms_noise']:.3f}")
-    print(f"  repeatability ({rp['dof']} {rp['frequency_hz']:g} Hz x{rp['repeats']}): max PRP deviation "
-          f"{rp['max_deviation_g']:.4f} g (tolerance 0.05 g): {'PASS' if rp['passed'] else 'FAIL'}")
+    print(
+        f"  turn-around ({ta['dof']} {ta['frequency_hz']:g} Hz): peak acceleration noise {ta['turnaround_peak_noise']:.3f} "
+        f"{ta['unit']} at the reversals, rms {ta['rms_noise']:.3f}"
+    )
+    print(
+        f"  repeatability ({rp['dof']} {rp['frequency_hz']:g} Hz x{rp['repeats']}): max PRP deviation "
+        f"{rp['max_deviation_g']:.4f} g (tolerance 0.05 g): {'PASS' if rp['passed'] else 'FAIL'}"
+    )
     return 0 if rp["passed"] else 1
 
 
@@ -224,8 +290,10 @@ def _analyze_column(args: argparse.Namespace) -> int:
     print(f"  linkage resonance sqrt(k a^2 Rb^2 / J): {mg['linkage_frequency_hz']:.2f} Hz")
     for name in ("rigid_open", "compliant_open"):
         m = mg[name]
-        print(f"  {name:17s} gain margin {m['gain_margin_db']:.1f} dB at the -180 deg crossing, "
-              f"{m['phase_crossover_hz']:.1f} Hz")
+        print(
+            f"  {name:17s} gain margin {m['gain_margin_db']:.1f} dB at the -180 deg crossing, "
+            f"{m['phase_crossover_hz']:.1f} Hz"
+        )
     for key, path in r["files"].items():
         print(f"  {key:10s} {Path(path).resolve()}")
     return 0
@@ -249,8 +317,9 @@ def _qtg_control_dynamics(args: argparse.Namespace) -> int:
     check.input_file("--response", args.response)
     if args.json is not None:
         check.output_file("--json", args.json)
-    result = compare_free_responses(_free_response("--reference", args.reference),
-                                    _free_response("--response", args.response))
+    result = compare_free_responses(
+        _free_response("--reference", args.reference), _free_response("--response", args.response)
+    )
     print(result.table())
     if args.json is not None:
         Path(args.json).write_text(json.dumps(result.to_json(), indent=2))
@@ -262,16 +331,30 @@ def _column(args: argparse.Namespace) -> int:
     from ffstwin.cli.column import run_column
 
     _outputs(args)
-    r = run_column(args.scheme, args.input, args.linkage, args.out, rerun_path=args.rerun, video_path=args.video,
-                   feel=args.feel, plots=not args.no_plots)
+    r = run_column(
+        args.scheme,
+        args.input,
+        args.linkage,
+        args.out,
+        rerun_path=args.rerun,
+        video_path=args.video,
+        feel=args.feel,
+        plots=not args.no_plots,
+    )
     m = r["metrics"]
-    print(f"control loading, {args.scheme} follower, {args.input}, {args.linkage} linkage -> {Path(args.out).resolve()}")
+    print(
+        f"control loading, {args.scheme} follower, {args.input}, {args.linkage} linkage -> {Path(args.out).resolve()}"
+    )
     if "loadcell_ring_hz" in m:
-        print(f"  load cell rings at {m['loadcell_ring_hz']:.2f} Hz ({m['loadcell_ring_peak_to_peak_n']:.1f} N p-p)")
+        print(
+            f"  load cell rings at {m['loadcell_ring_hz']:.2f} Hz ({m['loadcell_ring_peak_to_peak_n']:.1f} N p-p)"
+        )
     if "part60" in m:
-        print(f"  time to first zero: model {m['time_to_first_zero_model_s']:.4f} s, column "
-              f"{m['time_to_first_zero_column_s']:.4f} s; Part 60 free response: "
-              f"{'PASS' if m['part60']['passed'] else 'FAIL'}")
+        print(
+            f"  time to first zero: model {m['time_to_first_zero_model_s']:.4f} s, column "
+            f"{m['time_to_first_zero_column_s']:.4f} s; Part 60 free response: "
+            f"{'PASS' if m['part60']['passed'] else 'FAIL'}"
+        )
     for key, path in r["files"].items():
         print(f"  {key:8s} {Path(path).resolve()}")
     return 0
@@ -287,11 +370,15 @@ def _feel_study(args: argparse.Namespace) -> int:
     check.output_dir("--out", args.out)
     r = run_end_stop_study(args.sweep, args.out, scheme=args.scheme, plots=not args.no_plots)
     print(f"end-stop feel study, sweep {r['sweep']} -> {Path(args.out).resolve()}")
-    print(f"  {'setting':>14s} {'stop':>8s} {'peak load cell [N]':>19s} {'penetration [deg]':>18s} {'rebound [deg]':>14s}")
+    print(
+        f"  {'setting':>14s} {'stop':>8s} {'peak load cell [N]':>19s} {'penetration [deg]':>18s} {'rebound [deg]':>14s}"
+    )
     for row in r["summary"]:
         v = row["setting"][r["sweep"]]
-        print(f"  {v:14.5g} {row['stop']:>8s} {row['peak_loadcell_n']:19.1f} {math.degrees(row['penetration_rad']):18.3f} "
-              f"{math.degrees(row['rebound_rad']):14.3f}")
+        print(
+            f"  {v:14.5g} {row['stop']:>8s} {row['peak_loadcell_n']:19.1f} {math.degrees(row['penetration_rad']):18.3f} "
+            f"{math.degrees(row['rebound_rad']):14.3f}"
+        )
     for key, path in r["files"].items():
         print(f"  {key:6s} {Path(path).resolve()}")
     return 0
@@ -304,14 +391,28 @@ def _analyze_linkage(args: argparse.Namespace) -> int:
         identify_linkage_from_chirp,
     )
 
-    duration = check.number("--duration", args.duration, "s", MIN_DURATION, MAX_DURATION,
-                            why="a shorter chirp gives too few coherent points to fit, a longer one no finer spectrum")
+    duration = check.number(
+        "--duration",
+        args.duration,
+        "s",
+        MIN_DURATION,
+        MAX_DURATION,
+        why="a shorter chirp gives too few coherent points to fit, a longer one no finer spectrum",
+    )
     check.output_dir("--out", args.out)
     r = identify_linkage_from_chirp(args.out, duration=duration)
-    print(f"linkage identification from a {r['duration']:g} s valve chirp -> {Path(args.out).resolve()}")
-    print(f"  k = {r['stiffness']:.4g} N/m (model {r['model_stiffness']:.4g}, {r['stiffness_error_percent']:+.2f} %)")
-    print(f"  c = {r['damping']:.4g} N s/m (model {r['model_damping']:.4g}, {r['damping_error_percent']:+.2f} %)")
-    print(f"  resonance {r['resonance_hz']:.2f} Hz, damping ratio {r['damping_ratio']:.3f}, {r['points']} coherent points")
+    print(
+        f"linkage identification from a {r['duration']:g} s valve chirp -> {Path(args.out).resolve()}"
+    )
+    print(
+        f"  k = {r['stiffness']:.4g} N/m (model {r['model_stiffness']:.4g}, {r['stiffness_error_percent']:+.2f} %)"
+    )
+    print(
+        f"  c = {r['damping']:.4g} N s/m (model {r['model_damping']:.4g}, {r['damping_error_percent']:+.2f} %)"
+    )
+    print(
+        f"  resonance {r['resonance_hz']:.2f} Hz, damping ratio {r['damping_ratio']:.3f}, {r['points']} coherent points"
+    )
     for key, path in r["files"].items():
         print(f"  {key:6s} {Path(path).resolve()}")
     return 0
@@ -323,81 +424,136 @@ def _common(p: argparse.ArgumentParser, video: bool = True, plots: bool = True) 
         p.add_argument("--rerun", help="also write a rerun recording (.rrd) here")
         p.add_argument("--video", help="also write a headless MP4 replay (.mp4) here")
     if plots:
-        p.add_argument("--no-plots", action="store_true",
-                       help="write no PNG plots (CSV, metrics, logs only: for sweeps)")
+        p.add_argument(
+            "--no-plots",
+            action="store_true",
+            help="write no PNG plots (CSV, metrics, logs only: for sweeps)",
+        )
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``ffstwin`` argument parser; its usage errors raise :class:`~ffstwin.cli.args.ArgumentError`."""
-    p = check.Parser(prog="ffstwin", description="MuJoCo digital twin of a flight simulator's hydraulic motion "
-                     "base and control-loading column. Exit status: 0 ran, 1 ran and the test failed, "
-                     "2 could not run (one 'ffstwin: error:' line), 130 interrupted.")
+    p = check.Parser(
+        prog="ffstwin",
+        description="MuJoCo digital twin of a flight simulator's hydraulic motion "
+        "base and control-loading column. Exit status: 0 ran, 1 ran and the test failed, "
+        "2 could not run (one 'ffstwin: error:' line), 130 interrupted.",
+    )
     sub = p.add_subparsers(dest="command", required=True)
     a = sub.add_parser("part-a", help="reproduce thesis Part A (EHV + position servo, Figs 12-16)")
     a.add_argument("--out", required=True, help="output directory")
     a.add_argument("--experiments", help="comma-separated subset (default: all)")
     _common(a)
-    a.add_argument("--video-experiment", help="the experiment the video shows (default position_step_pid)")
-    a.add_argument("--video-slowdown", type=float,
-                   help=f"video seconds per simulated second (default {DEFAULT_VIDEO_SLOWDOWN:g})")
+    a.add_argument(
+        "--video-experiment", help="the experiment the video shows (default position_step_pid)"
+    )
+    a.add_argument(
+        "--video-slowdown",
+        type=float,
+        help=f"video seconds per simulated second (default {DEFAULT_VIDEO_SLOWDOWN:g})",
+    )
     a.set_defaults(func=_part_a)
     mo = sub.add_parser("motion", help="run the hydraulic motion base on a profile")
-    mo.add_argument("--profile", required=True,
-                    help="engage, sine-<dof> (surge/sway/heave/roll/pitch/yaw), envelope, power-loss")
+    mo.add_argument(
+        "--profile",
+        required=True,
+        help="engage, sine-<dof> (surge/sway/heave/roll/pitch/yaw), envelope, power-loss",
+    )
     mo.add_argument("--out", required=True)
-    mo.add_argument("--amplitude", type=float,
-                    help="sine-<dof> only: amplitude [m or rad] (default 10 %% of the excursion)")
-    mo.add_argument("--frequency", type=float, help="sine-<dof> only: frequency in [0.05, 50] Hz (default 0.5)")
+    mo.add_argument(
+        "--amplitude",
+        type=float,
+        help="sine-<dof> only: amplitude [m or rad] (default 10 %% of the excursion)",
+    )
+    mo.add_argument(
+        "--frequency", type=float, help="sine-<dof> only: frequency in [0.05, 50] Hz (default 0.5)"
+    )
     _common(mo)
     mo.set_defaults(func=_motion)
     q = sub.add_parser("qtg", help="qualification-style tests")
     qsub = q.add_subparsers(dest="qtg_command", required=True)
-    qm = qsub.add_parser("motion", help="motion system frequency response, turn-around, repeatability")
+    qm = qsub.add_parser(
+        "motion", help="motion system frequency response, turn-around, repeatability"
+    )
     qm.add_argument("--out", required=True)
     qm.add_argument("--dofs", help="comma-separated DOFs (default all six)")
-    qm.add_argument("--frequencies", help="comma-separated frequencies in [0.05, 50] Hz (default 0.1-20 Hz, 11 points)")
+    qm.add_argument(
+        "--frequencies",
+        help="comma-separated frequencies in [0.05, 50] Hz (default 0.1-20 Hz, 11 points)",
+    )
     qm.set_defaults(func=_qtg_motion)
-    qc = qsub.add_parser("control-dynamics", help="Part 60 free-response check of a control against reference data")
-    qc.add_argument("--reference", required=True, help="CSV with columns t,position (airplane or model)")
+    qc = qsub.add_parser(
+        "control-dynamics", help="Part 60 free-response check of a control against reference data"
+    )
+    qc.add_argument(
+        "--reference", required=True, help="CSV with columns t,position (airplane or model)"
+    )
     qc.add_argument("--response", required=True, help="CSV with columns t,position (simulator)")
     qc.add_argument("--json", help="write the result (with an overall boolean 'passed') here")
     qc.set_defaults(func=_qtg_control_dynamics)
     co = sub.add_parser("column", help="run the elevator control-loading twin")
-    co.add_argument("--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity")
+    co.add_argument(
+        "--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity"
+    )
     co.add_argument("--input", choices=("trim-step", "pilot-step", "release"), default="release")
     co.add_argument("--linkage", choices=("compliant", "rigid"), default="compliant")
-    co.add_argument("--feel", choices=("eq24", "forward-aft"), default="eq24",
-                    help="Eq 24/25 model, or the forward/aft-mass model with breakout, friction and stops")
+    co.add_argument(
+        "--feel",
+        choices=("eq24", "forward-aft"),
+        default="eq24",
+        help="Eq 24/25 model, or the forward/aft-mass model with breakout, friction and stops",
+    )
     co.add_argument("--out", required=True)
     _common(co)
     co.set_defaults(func=_column)
     fs = sub.add_parser("feel-study", help="control-feel studies on the column twin")
     fssub = fs.add_subparsers(dest="study", required=True)
     es = fssub.add_parser("end-stop", help="push the column into its end stop, per setting")
-    es.add_argument("--sweep", required=True,
-                    help="NAME=v1,v2,... with NAME a contact-stop (stop_timeconst, stop_dampratio, stop_width) "
-                         "or model-stop (hard_stop_stiffness, hard_stop_damping, hard_stop_angle) parameter")
-    es.add_argument("--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity")
+    es.add_argument(
+        "--sweep",
+        required=True,
+        help="NAME=v1,v2,... with NAME a contact-stop (stop_timeconst, stop_dampratio, stop_width) "
+        "or model-stop (hard_stop_stiffness, hard_stop_damping, hard_stop_angle) parameter",
+    )
+    es.add_argument(
+        "--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity"
+    )
     es.add_argument("--out", required=True)
     _common(es, video=False)
     es.set_defaults(func=_feel_study)
     an = sub.add_parser("analyze", help="linear analyses")
     ansub = an.add_subparsers(dest="analyze_command", required=True)
-    ac = ansub.add_parser("column", help="Appendix B state-space models of the elevator control-loading channel")
+    ac = ansub.add_parser(
+        "column", help="Appendix B state-space models of the elevator control-loading channel"
+    )
     ac.add_argument("--out", required=True)
     ac.set_defaults(func=_analyze_column)
-    al = ansub.add_parser("linkage", help="identify the linkage k and c from a chirp run of the column twin")
+    al = ansub.add_parser(
+        "linkage", help="identify the linkage k and c from a chirp run of the column twin"
+    )
     al.add_argument("--out", required=True)
-    al.add_argument("--duration", type=float, default=8.0, help="chirp length in [2, 120] s (default 8)")
+    al.add_argument(
+        "--duration", type=float, default=8.0, help="chirp length in [2, 120] s (default 8)"
+    )
     al.set_defaults(func=_analyze_linkage)
-    r = sub.add_parser("replay", help="replay a state log (.npz) to rerun and/or MP4 without re-simulating")
+    r = sub.add_parser(
+        "replay", help="replay a state log (.npz) to rerun and/or MP4 without re-simulating"
+    )
     r.add_argument("log")
     _common(r, plots=False)
     r.add_argument("--camera", help="camera of the logged model for the video (default its first)")
-    r.add_argument("--video-slowdown", type=float,
-                   help=f"video seconds per simulated second (default {DEFAULT_VIDEO_SLOWDOWN:g})")
+    r.add_argument(
+        "--video-slowdown",
+        type=float,
+        help=f"video seconds per simulated second (default {DEFAULT_VIDEO_SLOWDOWN:g})",
+    )
     r.set_defaults(func=_replay)
-    for subparsers in (sub, qsub, fssub, ansub):  # "required: {column,linkage}" rather than the dest name
+    for subparsers in (
+        sub,
+        qsub,
+        fssub,
+        ansub,
+    ):  # "required: {column,linkage}" rather than the dest name
         subparsers.metavar = "{" + ",".join(subparsers.choices) + "}"
     return p
 

@@ -28,10 +28,12 @@ def analyze_column(out: str | Path, params: ColumnLinearParams | None = None) ->
     for name in ("rigid_open", "compliant_open"):
         # python-control: (gm, pm, sm, w at phase crossover, w at gain crossover, w of sm)
         gm, pm, _, w_180, w_0db, _ = ct.stability_margins(systems[name])
-        margins[name] = {"gain_margin_db": float(20 * math.log10(gm)) if np.isfinite(gm) else None,
-                         "phase_crossover_hz": float(w_180 / (2 * math.pi)) if np.isfinite(w_180) else None,
-                         "phase_margin_deg": float(pm) if np.isfinite(pm) else None,
-                         "gain_crossover_hz": float(w_0db / (2 * math.pi)) if np.isfinite(w_0db) else None}
+        margins[name] = {
+            "gain_margin_db": float(20 * math.log10(gm)) if np.isfinite(gm) else None,
+            "phase_crossover_hz": float(w_180 / (2 * math.pi)) if np.isfinite(w_180) else None,
+            "phase_margin_deg": float(pm) if np.isfinite(pm) else None,
+            "gain_crossover_hz": float(w_0db / (2 * math.pi)) if np.isfinite(w_0db) else None,
+        }
     margins["linkage_frequency_hz"] = linkage_frequency(p) / (2 * math.pi)
     (out / "margins.json").write_text(json.dumps(margins, indent=2))
     files = {"modes": str(out / "modes.json"), "margins": str(out / "margins.json")}

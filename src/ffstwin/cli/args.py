@@ -19,8 +19,17 @@ from pathlib import Path
 
 from ffstwin.errors import FfstwinError
 
-__all__ = ["ArgumentError", "Parser", "number", "number_list", "names", "output_dir", "output_file", "input_file",
-           "only_with"]
+__all__ = [
+    "ArgumentError",
+    "Parser",
+    "number",
+    "number_list",
+    "names",
+    "output_dir",
+    "output_file",
+    "input_file",
+    "only_with",
+]
 
 
 class ArgumentError(FfstwinError):
@@ -46,8 +55,16 @@ def _range_text(low: float | None, high: float | None, unit: str, low_open: bool
     return f"in {'(' if low_open else '['}{low:g}, {high:g}]{u}"
 
 
-def number(option: str, value: float, unit: str, low: float | None = None, high: float | None = None, *,
-           low_open: bool = False, why: str = "") -> float:
+def number(
+    option: str,
+    value: float,
+    unit: str,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    low_open: bool = False,
+    why: str = "",
+) -> float:
     """Check that ``value`` is finite and in [low, high] (``(low, high]`` with ``low_open``).
 
     Args:
@@ -59,18 +76,27 @@ def number(option: str, value: float, unit: str, low: float | None = None, high:
         ``value`` as float.
     """
     v = float(value)
-    if math.isfinite(v) and (low is None or v > low or (v == low and not low_open)) and (high is None or v <= high):
+    if (
+        math.isfinite(v)
+        and (low is None or v > low or (v == low and not low_open))
+        and (high is None or v <= high)
+    ):
         return v
     reason = f" ({why})" if why else ""
-    raise ArgumentError(f"{option} must be a finite number {_range_text(low, high, unit, low_open)}{reason}, "
-                        f"got {v:g}")
+    raise ArgumentError(
+        f"{option} must be a finite number {_range_text(low, high, unit, low_open)}{reason}, "
+        f"got {v:g}"
+    )
 
 
-def number_list(option: str, text: str, unit: str, low: float, high: float, max_count: int, *,
-                why: str = "") -> list[float]:
+def number_list(
+    option: str, text: str, unit: str, low: float, high: float, max_count: int, *, why: str = ""
+) -> list[float]:
     """Comma-separated numbers, each checked as by :func:`number`, at most ``max_count`` of them."""
     if not text.strip():
-        raise ArgumentError(f"{option}: give one or more comma-separated numbers [{unit}], got {text!r}")
+        raise ArgumentError(
+            f"{option}: give one or more comma-separated numbers [{unit}], got {text!r}"
+        )
     items = text.split(",")
     if len(items) > max_count:
         raise ArgumentError(f"{option}: at most {max_count} values, got {len(items)}")
@@ -79,7 +105,9 @@ def number_list(option: str, text: str, unit: str, low: float, high: float, max_
         try:
             v = float(item)
         except ValueError:
-            raise ArgumentError(f"{option} must be comma-separated numbers [{unit}], got {item!r} in {text!r}") from None
+            raise ArgumentError(
+                f"{option} must be comma-separated numbers [{unit}], got {item!r} in {text!r}"
+            ) from None
         values.append(number(option, v, unit, low, high, why=why))
     return values
 
@@ -88,7 +116,9 @@ def names(option: str, text: str, known: Iterable[str], what: str) -> list[str]:
     """Comma-separated names, each one of ``known``, none twice (``what``: "experiment", "DOF")."""
     known = tuple(known)
     if not text.strip():
-        raise ArgumentError(f"{option}: give one or more comma-separated names ({', '.join(known)}), got {text!r}")
+        raise ArgumentError(
+            f"{option}: give one or more comma-separated names ({', '.join(known)}), got {text!r}"
+        )
     out = []
     for n in text.split(","):
         if n not in known:
@@ -102,7 +132,9 @@ def names(option: str, text: str, known: Iterable[str], what: str) -> list[str]:
 def only_with(option: str, value: object, needed: str, given: object) -> None:
     """Reject ``option`` (given as ``value``, not None) when ``needed`` was not ``given``."""
     if value is not None and given is None:
-        raise ArgumentError(f"{option} is used only with {needed}; give {needed} too or leave {option} out")
+        raise ArgumentError(
+            f"{option} is used only with {needed}; give {needed} too or leave {option} out"
+        )
 
 
 @contextmanager
@@ -128,18 +160,24 @@ def _probe(option: str, directory: Path, path: str) -> None:
     for parent in (directory, *directory.parents):
         if parent.exists():
             if not parent.is_dir():
-                raise ArgumentError(f"{option} {path!r}: {str(parent)!r} is a file, not a directory")
+                raise ArgumentError(
+                    f"{option} {path!r}: {str(parent)!r} is a file, not a directory"
+                )
             break
     try:
         directory.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ArgumentError(f"{option} {path!r}: cannot create the directory {str(directory)!r} "
-                            f"({exc.strerror or exc})") from None
+        raise ArgumentError(
+            f"{option} {path!r}: cannot create the directory {str(directory)!r} "
+            f"({exc.strerror or exc})"
+        ) from None
     try:
         with tempfile.TemporaryFile(dir=directory):
             pass
     except OSError as exc:
-        raise ArgumentError(f"{option} {path!r}: cannot write in {str(directory)!r} ({exc.strerror or exc})") from None
+        raise ArgumentError(
+            f"{option} {path!r}: cannot write in {str(directory)!r} ({exc.strerror or exc})"
+        ) from None
 
 
 def output_dir(option: str, path: str) -> Path:

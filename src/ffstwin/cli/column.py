@@ -22,8 +22,16 @@ COLUMN_SERIES = {
 }
 
 
-def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, rerun_path=None, video_path=None,
-               feel: str = "eq24", plots: bool = True) -> dict:
+def run_column(
+    scheme: str,
+    input_name: str,
+    linkage: str,
+    out: str | Path,
+    rerun_path=None,
+    video_path=None,
+    feel: str = "eq24",
+    plots: bool = True,
+) -> dict:
     """Run a follower ``scheme`` on an input with a linkage and write its outputs into ``out``.
 
     Args:
@@ -51,16 +59,26 @@ def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, reru
                 from ffstwin.sim.column_run import _input_profile
 
                 pilot, trim, duration = _input_profile(input_name, cfg)
-                model = ForwardAftFeel(cfg.feel, forces=NonlinearForces(coulomb=2.0, viscous=5.0, breakout=3.0,
-                                                                         soft_stop_stiffness=5e3,
-                                                                         hard_stop_stiffness=5e4))
+                model = ForwardAftFeel(
+                    cfg.feel,
+                    forces=NonlinearForces(
+                        coulomb=2.0,
+                        viscous=5.0,
+                        breakout=3.0,
+                        soft_stop_stiffness=5e3,
+                        hard_stop_stiffness=5e4,
+                    ),
+                )
                 rec = cs.run_custom(pilot, trim, duration, feel=model, log=log)
             else:
                 rec = cs.run(input_name, log=log)
         except SimulationError as err:
             failure, rec = err, err.partial
-        metrics = column_metrics(input_name, rec, cfg, cs.model.opt.timestep) if failure is None else {
-            "failure": str(failure)}
+        metrics = (
+            column_metrics(input_name, rec, cfg, cs.model.opt.timestep)
+            if failure is None
+            else {"failure": str(failure)}
+        )
         metrics["feel"] = feel
         cols = rec.columns()
         files["csv"] = str(write_csv(out / f"{name}.csv", cols))
@@ -68,16 +86,25 @@ def run_column(scheme: str, input_name: str, linkage: str, out: str | Path, reru
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
         if plots:
-            files["plot"] = str(plot_column(rec, f"{scheme} follower, {input_name}, {linkage} linkage",
-                                            out / f"{name}.png"))
-        loaded = LoadedLog(model=cs.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta)
+            files["plot"] = str(
+                plot_column(
+                    rec, f"{scheme} follower, {input_name}, {linkage} linkage", out / f"{name}.png"
+                )
+            )
+        loaded = LoadedLog(
+            model=cs.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta
+        )
     if failure is not None:
         failure.recording = files["log"]
         raise failure
     if rerun_path is not None:
         from ffstwin.visualization.rerun_stream import write_rrd
 
-        files["rrd"] = str(write_rrd(rerun_path, {name: (loaded, cols)}, pose_rate=200.0, series_groups=COLUMN_SERIES))
+        files["rrd"] = str(
+            write_rrd(
+                rerun_path, {name: (loaded, cols)}, pose_rate=200.0, series_groups=COLUMN_SERIES
+            )
+        )
     if video_path is not None:
         from ffstwin.visualization.video import render_mp4
 

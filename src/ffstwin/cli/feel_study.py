@@ -11,7 +11,9 @@ from ffstwin.visualization.feel_plots import plot_end_stop_loops
 __all__ = ["run_end_stop_study"]
 
 
-def run_end_stop_study(sweep: str, out: str | Path, scheme: str = "velocity", plots: bool = True) -> dict:
+def run_end_stop_study(
+    sweep: str, out: str | Path, scheme: str = "velocity", plots: bool = True
+) -> dict:
     """Run the end-stop study of a ``NAME=v1,v2,...`` sweep and write its outputs into ``out``.
 
     Args:
@@ -29,7 +31,9 @@ def run_end_stop_study(sweep: str, out: str | Path, scheme: str = "velocity", pl
     results = end_stop_study(name, values, scheme=scheme)
     files = {}
     summary = [{k: v for k, v in r.items() if k != "loop"} for r in results]
-    (out / "end_stop_study.json").write_text(json.dumps({"sweep": name, "results": results}, indent=1))
+    (out / "end_stop_study.json").write_text(
+        json.dumps({"sweep": name, "results": results}, indent=1)
+    )
     files["json"] = str(out / "end_stop_study.json")
     if plots:
         files["plot"] = str(plot_end_stop_loops(name, results, out / "end_stop_loops.png"))

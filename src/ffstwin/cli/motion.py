@@ -36,9 +36,16 @@ def _signals(rec: MotionRecord) -> dict[str, np.ndarray]:
     return cols
 
 
-def run_motion(profile_name: str, out: str | Path, amplitude: float | None = None, frequency: float | None = None,
-               rerun_path: str | Path | None = None, video_path: str | Path | None = None,
-               config: MotionBaseConfig | None = None, plots: bool = True) -> dict:
+def run_motion(
+    profile_name: str,
+    out: str | Path,
+    amplitude: float | None = None,
+    frequency: float | None = None,
+    rerun_path: str | Path | None = None,
+    video_path: str | Path | None = None,
+    config: MotionBaseConfig | None = None,
+    plots: bool = True,
+) -> dict:
     """Run one profile and write its outputs into ``out``; returns {"metrics", "files"}.
 
     Args:
@@ -56,8 +63,15 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
     out.mkdir(parents=True, exist_ok=True)
     profile = make_profile(profile_name, amplitude, frequency)
     files = {}
-    with PlotWorker() if plots else contextlib.nullcontext() as worker, MotionBaseSimulation(config) as mb:
-        log = StateLog(mb.model, mb.spec.to_xml(), {"profile": profile.name, "ehv_actuators": list(mb.sim.coupling.names)})
+    with (
+        PlotWorker() if plots else contextlib.nullcontext() as worker,
+        MotionBaseSimulation(config) as mb,
+    ):
+        log = StateLog(
+            mb.model,
+            mb.spec.to_xml(),
+            {"profile": profile.name, "ehv_actuators": list(mb.sim.coupling.names)},
+        )
         failure = None
         try:
             rec = mb.run(profile, log=log)
@@ -66,26 +80,46 @@ def run_motion(profile_name: str, out: str | Path, amplitude: float | None = Non
         bottom = mb.config.control.stop_margin - mb.config.geometry.jack_stroke / 2
         # a record cut short by a failure may lack what the profile's figures need (a sine fit
         # needs whole periods after the fade): then the metrics are the failure, as for the column
-        metrics = profile_metrics(profile, rec, mb.config.geometry, bottom) if failure is None else {
-            "failure": str(failure)}
+        metrics = (
+            profile_metrics(profile, rec, mb.config.geometry, bottom)
+            if failure is None
+            else {"failure": str(failure)}
+        )
         if worker is not None:  # drawn in the worker while the CSV and the log are written here
-            worker.submit("ffstwin.visualization.motion_plots:plot_motion", profile.name, DOF_NAMES, rec.t, rec.pose,
-                          rec.pose_cmd, rec.leg_length, rec.pressure_a - rec.pressure_b, out / f"{profile.name}.png")
+            worker.submit(
+                "ffstwin.visualization.motion_plots:plot_motion",
+                profile.name,
+                DOF_NAMES,
+                rec.t,
+                rec.pose,
+                rec.pose_cmd,
+                rec.leg_length,
+                rec.pressure_a - rec.pressure_b,
+                out / f"{profile.name}.png",
+            )
         files["csv"] = str(write_csv(out / f"{profile.name}.csv", rec.columns()))
         files["log"] = str(log.save(out / f"{profile.name}.npz"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
         if worker is not None:
             files["plot"] = str(worker.wait()[0])
-        loaded = LoadedLog(model=mb.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta)
+        loaded = LoadedLog(
+            model=mb.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta
+        )
     if failure is not None:
         failure.recording = files["log"]
         raise failure
     if rerun_path is not None:
         from ffstwin.visualization.rerun_stream import write_rrd
 
-        files["rrd"] = str(write_rrd(rerun_path, {profile.name: (loaded, _signals(rec))}, pose_rate=60.0,
-                                     series_groups=MOTION_SERIES))
+        files["rrd"] = str(
+            write_rrd(
+                rerun_path,
+                {profile.name: (loaded, _signals(rec))},
+                pose_rate=60.0,
+                series_groups=MOTION_SERIES,
+            )
+        )
     if video_path is not None:
         from ffstwin.visualization.video import render_mp4
 

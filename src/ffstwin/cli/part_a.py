@@ -33,9 +33,21 @@ def _write_figures(out: Path, tables: dict[str, dict[str, np.ndarray]]) -> dict[
         if EXPERIMENTS[name].kind == "open_loop":
             files[f"{name}.png"] = str(plot_open_loop(name, tab, out / f"{name}.png"))
     figures = (
-        ("fig14_position_step.png", "Cylinder position step, 10 mm (Fig 14)", ("position_step_simple", "position_step_pid")),
-        ("fig15_pulse.png", "Pulse response, 10 mm for 100 ms (Fig 15)", ("pulse_simple", "pulse_pid")),
-        ("fig16_sine.png", "Sinusoidal response, 5 mm at 5 Hz (Fig 16)", ("sine_simple", "sine_pid")),
+        (
+            "fig14_position_step.png",
+            "Cylinder position step, 10 mm (Fig 14)",
+            ("position_step_simple", "position_step_pid"),
+        ),
+        (
+            "fig15_pulse.png",
+            "Pulse response, 10 mm for 100 ms (Fig 15)",
+            ("pulse_simple", "pulse_pid"),
+        ),
+        (
+            "fig16_sine.png",
+            "Sinusoidal response, 5 mm at 5 Hz (Fig 16)",
+            ("sine_simple", "sine_pid"),
+        ),
     )
     for fname, title, pair in figures:
         have = [n for n in pair if n in tables]
@@ -43,17 +55,26 @@ def _write_figures(out: Path, tables: dict[str, dict[str, np.ndarray]]) -> dict[
             exp = EXPERIMENTS[have[0]]
             t = tables[have[0]]["t"]
             ref = (t, np.array([exp.reference(s) for s in t]))
-            files[fname] = str(plot_comparison(title, {n: tables[n] for n in have}, out / fname, ref))
+            files[fname] = str(
+                plot_comparison(title, {n: tables[n] for n in have}, out / fname, ref)
+            )
     steps = [n for n in ("position_step_simple", "position_step_pid") if n in tables]
     if steps:
-        files["fig12_13_ehv_step.png"] = str(plot_ehv_step_response(
-            {n: tables[n] for n in steps}, out / "fig12_13_ehv_step.png"))
+        files["fig12_13_ehv_step.png"] = str(
+            plot_ehv_step_response({n: tables[n] for n in steps}, out / "fig12_13_ehv_step.png")
+        )
     return files
 
 
-def reproduce_part_a(out: str | Path, names: Sequence[str] | None = None, rerun_path: str | Path | None = None,
-                     video_path: str | Path | None = None, video_experiment: str = "position_step_pid",
-                     video_slowdown: float = 10.0, plots: bool = True) -> dict:
+def reproduce_part_a(
+    out: str | Path,
+    names: Sequence[str] | None = None,
+    rerun_path: str | Path | None = None,
+    video_path: str | Path | None = None,
+    video_experiment: str = "position_step_pid",
+    video_slowdown: float = 10.0,
+    plots: bool = True,
+) -> dict:
     """Run the Part A experiments and write everything into ``out``.
 
     Args:
@@ -101,5 +122,7 @@ def reproduce_part_a(out: str | Path, names: Sequence[str] | None = None, rerun_
         from ffstwin.visualization.video import render_mp4
 
         chosen = video_experiment if video_experiment in logs else names[0]
-        files["mp4"] = str(render_mp4(logs[chosen], video_path, camera="side", slowdown=video_slowdown))
+        files["mp4"] = str(
+            render_mp4(logs[chosen], video_path, camera="side", slowdown=video_slowdown)
+        )
     return {"metrics": metrics, "files": files}

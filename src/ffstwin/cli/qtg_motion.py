@@ -22,7 +22,11 @@ def run_motion_qtg(out: str | Path, dofs=None, frequencies=None) -> dict:
     from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 
     fr = frequency_response(dofs or DOF_NAMES, frequencies or FREQUENCIES)
-    result = {"frequency_response": fr.to_json(), "turn_around": turn_around(), "repeatability": repeatability()}
+    result = {
+        "frequency_response": fr.to_json(),
+        "turn_around": turn_around(),
+        "repeatability": repeatability(),
+    }
     (out / "motion_qtg.json").write_text(json.dumps(result, indent=2))
     plot_bode(fr, out / "motion_frequency_response.png")
     return result

@@ -31,40 +31,109 @@ from numba import njit
 
 from ffstwin.controllers.feel import ForwardAftFeel, SecondOrderFeel
 
-__all__ = ["ColumnLoop", "column_sample", "COLUMN_STATE", "COLUMN_PARAM", "FEELS", "FOLLOWERS", "LOADCELLS"]
+__all__ = [
+    "ColumnLoop",
+    "column_sample",
+    "COLUMN_STATE",
+    "COLUMN_PARAM",
+    "FEELS",
+    "FOLLOWERS",
+    "LOADCELLS",
+]
 
-COLUMN_STATE = {name: i for i, name in enumerate((
-    "valve_command",      # the follower's output [A]
-    "loadcell_force",     # the raw load-cell reading the step used [N]
-    "feel_angle", "feel_rate", "feel_acceleration",  # the model (forward mass) [rad, rad/s, rad/s^2]
-    "aft_angle", "aft_rate",  # the aft mass (forward/aft model) [rad, rad/s]
-    "aft_count",          # forward steps since the last aft step [-]
-    "feel_time",          # the model's clock (stick shaker) [s]
-    "cable_torque",       # the last cable torque [N m]
-    "filter_z1", "filter_z2",  # compensation filter memories (direct form II transposed)
-    "last_column_rate",   # the column rate at the last step start [rad/s]
-))}
+COLUMN_STATE = {
+    name: i
+    for i, name in enumerate(
+        (
+            "valve_command",  # the follower's output [A]
+            "loadcell_force",  # the raw load-cell reading the step used [N]
+            "feel_angle",
+            "feel_rate",
+            "feel_acceleration",  # the model (forward mass) [rad, rad/s, rad/s^2]
+            "aft_angle",
+            "aft_rate",  # the aft mass (forward/aft model) [rad, rad/s]
+            "aft_count",  # forward steps since the last aft step [-]
+            "feel_time",  # the model's clock (stick shaker) [s]
+            "cable_torque",  # the last cable torque [N m]
+            "filter_z1",
+            "filter_z2",  # compensation filter memories (direct form II transposed)
+            "last_column_rate",  # the column rate at the last step start [rad/s]
+        )
+    )
+}
 
-COLUMN_PARAM = {name: i for i, name in enumerate((
-    "feel", "follower", "loadcell", "filter_on",
-    # load cell
-    "linkage_actuator", "linkage_bias0", "linkage_bias1", "linkage_bias2", "column_dof", "column_qpos",
-    "piston_mass_gear", "loadcell_inertial", "lever",
-    # feel: Eq 24/25 (the aft mass of the forward/aft model)
-    "inertia", "damping", "spring_rate",
-    # forward/aft model
-    "forward_inertia", "cable_stiffness", "cable_damping", "backlash", "aft_every",
-    "breakout", "coulomb", "coulomb_velocity", "viscous", "detent_angle", "detent_width", "detent_torque",
-    "soft_stop_angle", "soft_stop_stiffness", "hard_stop_angle", "hard_stop_stiffness", "hard_stop_damping",
-    "shaker_torque", "shaker_frequency", "shaker_on",
-    # followers
-    "piston_per_angle", "current_limit", "position_gain_only", "flow_gain", "position_gain", "rate_gain",
-    "acceleration_gain", "force_gain", "model_inertia",
-    "lqr_k0", "lqr_k1", "lqr_k2", "lqr_k3", "lqr_k4", "lqr_k5", "lqr_area", "base_lever", "gear_ratio",
-    "flow_per_spool",
-    # compensation filter
-    "filter_b0", "filter_b1", "filter_b2", "filter_a1", "filter_a2",
-))}
+COLUMN_PARAM = {
+    name: i
+    for i, name in enumerate(
+        (
+            "feel",
+            "follower",
+            "loadcell",
+            "filter_on",
+            # load cell
+            "linkage_actuator",
+            "linkage_bias0",
+            "linkage_bias1",
+            "linkage_bias2",
+            "column_dof",
+            "column_qpos",
+            "piston_mass_gear",
+            "loadcell_inertial",
+            "lever",
+            # feel: Eq 24/25 (the aft mass of the forward/aft model)
+            "inertia",
+            "damping",
+            "spring_rate",
+            # forward/aft model
+            "forward_inertia",
+            "cable_stiffness",
+            "cable_damping",
+            "backlash",
+            "aft_every",
+            "breakout",
+            "coulomb",
+            "coulomb_velocity",
+            "viscous",
+            "detent_angle",
+            "detent_width",
+            "detent_torque",
+            "soft_stop_angle",
+            "soft_stop_stiffness",
+            "hard_stop_angle",
+            "hard_stop_stiffness",
+            "hard_stop_damping",
+            "shaker_torque",
+            "shaker_frequency",
+            "shaker_on",
+            # followers
+            "piston_per_angle",
+            "current_limit",
+            "position_gain_only",
+            "flow_gain",
+            "position_gain",
+            "rate_gain",
+            "acceleration_gain",
+            "force_gain",
+            "model_inertia",
+            "lqr_k0",
+            "lqr_k1",
+            "lqr_k2",
+            "lqr_k3",
+            "lqr_k4",
+            "lqr_k5",
+            "lqr_area",
+            "base_lever",
+            "gear_ratio",
+            "flow_per_spool",
+            # compensation filter
+            "filter_b0",
+            "filter_b1",
+            "filter_b2",
+            "filter_a1",
+            "filter_a2",
+        )
+    )
+}
 
 FEELS = {"eq24": 0, "forward-aft": 1}
 FOLLOWERS = {"position": 0, "velocity": 1, "digital": 2, "lqr": 3}
@@ -117,8 +186,15 @@ class ColumnLoop:
         g = fo.geometry
         put("follower", FOLLOWERS[fo.name])
         put("loadcell", LOADCELLS[self.loadcell])
-        for name in ("linkage_actuator", "column_dof", "column_qpos", "piston_mass_gear", "loadcell_inertial",
-                     "lever", "flow_per_spool"):
+        for name in (
+            "linkage_actuator",
+            "column_dof",
+            "column_qpos",
+            "piston_mass_gear",
+            "loadcell_inertial",
+            "lever",
+            "flow_per_spool",
+        ):
             put(name, getattr(self, name))
         for j in range(3):
             put(f"linkage_bias{j}", self.linkage_bias[j])
@@ -129,12 +205,31 @@ class ColumnLoop:
         put("spring_rate", aft.scheduled_spring_rate)
         if isinstance(feel, ForwardAftFeel):
             put("feel", FEELS["forward-aft"])
-            for name in ("forward_inertia", "cable_stiffness", "cable_damping", "backlash", "aft_every"):
+            for name in (
+                "forward_inertia",
+                "cable_stiffness",
+                "cable_damping",
+                "backlash",
+                "aft_every",
+            ):
                 put(name, getattr(feel, name))
             f = feel.forces
-            for name in ("breakout", "coulomb", "coulomb_velocity", "viscous", "detent_angle", "detent_width",
-                         "detent_torque", "soft_stop_angle", "soft_stop_stiffness", "hard_stop_angle",
-                         "hard_stop_stiffness", "hard_stop_damping", "shaker_torque", "shaker_frequency"):
+            for name in (
+                "breakout",
+                "coulomb",
+                "coulomb_velocity",
+                "viscous",
+                "detent_angle",
+                "detent_width",
+                "detent_torque",
+                "soft_stop_angle",
+                "soft_stop_stiffness",
+                "hard_stop_angle",
+                "hard_stop_stiffness",
+                "hard_stop_damping",
+                "shaker_torque",
+                "shaker_frequency",
+            ):
                 put(name, getattr(f, name))
             put("shaker_on", feel.shaker_on)
             put("model_inertia", feel.forward_inertia)
@@ -160,7 +255,10 @@ class ColumnLoop:
             put("lqr_area", fo.area)
         if self.loadcell_filter is not None:
             put("filter_on", 1.0)
-            for name, v in zip(("filter_b0", "filter_b1", "filter_b2", "filter_a1", "filter_a2"), self.loadcell_filter):
+            for name, v in zip(
+                ("filter_b0", "filter_b1", "filter_b2", "filter_a1", "filter_a2"),
+                self.loadcell_filter,
+            ):
                 put(name, v)
         return row
 
@@ -182,8 +280,10 @@ def _nonlinear_torque(p, angle, rate, time):
     if a > p[_P.soft_stop_angle]:
         tau += math.copysign(p[_P.soft_stop_stiffness] * (a - p[_P.soft_stop_angle]), angle)
     if a > p[_P.hard_stop_angle]:
-        tau += math.copysign(p[_P.hard_stop_stiffness] * (a - p[_P.hard_stop_angle]), angle) \
+        tau += (
+            math.copysign(p[_P.hard_stop_stiffness] * (a - p[_P.hard_stop_angle]), angle)
             + p[_P.hard_stop_damping] * rate
+        )
     if p[_P.shaker_on] != 0.0 and p[_P.shaker_torque] > 0.0:
         tau += p[_P.shaker_torque] * math.sin(p[_P.shaker_frequency] * time)
     return tau
@@ -195,7 +295,8 @@ def _second_order(p, s, ia, ir, applied, trim, dt):
     g, b, inertia = p[_P.spring_rate], p[_P.damping], p[_P.inertia]
     acc = (trim + applied - g * s[ia] - b * s[ir]) / inertia
     s[ir] = (s[ir] + dt * (trim + applied - g * s[ia]) / inertia) / (
-        1.0 + dt * b / inertia + dt * dt * g / inertia)
+        1.0 + dt * b / inertia + dt * dt * g / inertia
+    )
     s[ia] += dt * s[ir]
     return acc
 
@@ -223,7 +324,9 @@ def _forward_aft(p, s, applied, trim, dt):
     engaged = abs(s[x] - s[xa]) > p[_P.backlash] / 2.0
     k = p[_P.cable_stiffness] if engaged else 0.0
     c = p[_P.cable_damping] if engaged else 0.0
-    s[v] = (s[v] * (1.0 + dt * c / i_f) + dt * (other - cable) / i_f) / (1.0 + dt * c / i_f + dt * dt * k / i_f)
+    s[v] = (s[v] * (1.0 + dt * c / i_f) + dt * (other - cable) / i_f) / (
+        1.0 + dt * c / i_f + dt * dt * k / i_f
+    )
     s[x] += dt * s[v]
     s[_S.feel_acceleration] = acc
     s[_S.feel_time] += dt
@@ -237,8 +340,22 @@ def _forward_aft(p, s, applied, trim, dt):
 
 
 @njit(cache=True)
-def column_sample(p, s, trim, piston, piston_rate, pressure_difference, spool_position, spool_velocity,
-                  qpos, qvel, lengths, velocities, cylinder_force, dt):
+def column_sample(
+    p,
+    s,
+    trim,
+    piston,
+    piston_rate,
+    pressure_difference,
+    spool_position,
+    spool_velocity,
+    qpos,
+    qvel,
+    lengths,
+    velocities,
+    cylinder_force,
+    dt,
+):
     """One step of the loop (module doc); updates the states ``s``, returns the valve current [A].
 
     Args:
@@ -254,8 +371,12 @@ def column_sample(p, s, trim, piston, piston_rate, pressure_difference, spool_po
     inertia_term = p[_P.loadcell_inertial] * acceleration
     if p[_P.loadcell] == 1.0:
         j = int(p[_P.linkage_actuator])
-        raw = p[_P.linkage_bias0] + p[_P.linkage_bias1] * lengths[j] + p[_P.linkage_bias2] * velocities[j] \
+        raw = (
+            p[_P.linkage_bias0]
+            + p[_P.linkage_bias1] * lengths[j]
+            + p[_P.linkage_bias2] * velocities[j]
             - inertia_term
+        )
     else:
         raw = p[_P.piston_mass_gear] * acceleration - cylinder_force - inertia_term
     s[_S.loadcell_force] = raw
@@ -291,15 +412,31 @@ def column_sample(p, s, trim, piston, piston_rate, pressure_difference, spool_po
         e4 = rb * theta - xb_ref
         e5 = rb * dtheta - vb_ref
         k = _P.lqr_k0
-        feedback = (p[k] * e0 + p[k + 1] * e1 + p[k + 2] * e2 + p[k + 3] * e3 + p[k + 4] * e4 + p[k + 5] * e5)
+        feedback = (
+            p[k] * e0
+            + p[k + 1] * e1
+            + p[k + 2] * e2
+            + p[k + 3] * e3
+            + p[k + 4] * e4
+            + p[k + 5] * e5
+        )
         i = _sat(ppa * rate / p[_P.flow_gain] - feedback, limit)
     else:
         x_cmd = ppa * angle
         v_cmd = ppa * rate
-        i = _sat(v_cmd / p[_P.flow_gain] + p[_P.position_gain] * (x_cmd - piston)
-                 + p[_P.rate_gain] * (v_cmd - piston_rate), limit)
+        i = _sat(
+            v_cmd / p[_P.flow_gain]
+            + p[_P.position_gain] * (x_cmd - piston)
+            + p[_P.rate_gain] * (v_cmd - piston_rate),
+            limit,
+        )
         if follower == 2.0:
             model_torque = p[_P.model_inertia] * acc
-            i = _sat(i + p[_P.acceleration_gain] * ppa * acc + p[_P.force_gain] * (model_torque - torque), limit)
+            i = _sat(
+                i
+                + p[_P.acceleration_gain] * ppa * acc
+                + p[_P.force_gain] * (model_torque - torque),
+                limit,
+            )
     s[_S.valve_command] = i
     return i

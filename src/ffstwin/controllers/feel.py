@@ -74,16 +74,31 @@ class NonlinearForces:
 
     def __post_init__(self) -> None:
         o = type(self).__name__
-        for name in ("breakout", "coulomb", "viscous", "detent_width", "detent_torque", "soft_stop_stiffness",
-                     "hard_stop_stiffness", "hard_stop_damping", "shaker_torque"):
+        for name in (
+            "breakout",
+            "coulomb",
+            "viscous",
+            "detent_width",
+            "detent_torque",
+            "soft_stop_stiffness",
+            "hard_stop_stiffness",
+            "hard_stop_damping",
+            "shaker_torque",
+        ):
             check_range(o, name, getattr(self, name), "SI", 0.0, None)
         check_range(o, "coulomb_velocity", self.coulomb_velocity, "rad/s", 0.0, None, low_open=True)
-        check_range(o, "soft_stop_angle", self.soft_stop_angle, "rad", 0.0, math.pi / 2, low_open=True)
-        check_range(o, "hard_stop_angle", self.hard_stop_angle, "rad", self.soft_stop_angle, math.pi / 2)
+        check_range(
+            o, "soft_stop_angle", self.soft_stop_angle, "rad", 0.0, math.pi / 2, low_open=True
+        )
+        check_range(
+            o, "hard_stop_angle", self.hard_stop_angle, "rad", self.soft_stop_angle, math.pi / 2
+        )
         check_range(o, "shaker_frequency", self.shaker_frequency, "rad/s", 0.0, None, low_open=True)
 
 
-def nonlinear_torque(f: NonlinearForces, angle: float, rate: float, time: float, shaker_on: bool) -> float:
+def nonlinear_torque(
+    f: NonlinearForces, angle: float, rate: float, time: float, shaker_on: bool
+) -> float:
     """Sum of the forward-mass nonlinear torques opposing the pilot [N m] (breakout excluded)."""
     tau = f.viscous * rate + f.coulomb * math.tanh(rate / f.coulomb_velocity)
     if f.detent_width > 0.0:
@@ -94,7 +109,10 @@ def nonlinear_torque(f: NonlinearForces, angle: float, rate: float, time: float,
     if a > f.soft_stop_angle:
         tau += math.copysign(f.soft_stop_stiffness * (a - f.soft_stop_angle), angle)
     if a > f.hard_stop_angle:
-        tau += math.copysign(f.hard_stop_stiffness * (a - f.hard_stop_angle), angle) + f.hard_stop_damping * rate
+        tau += (
+            math.copysign(f.hard_stop_stiffness * (a - f.hard_stop_angle), angle)
+            + f.hard_stop_damping * rate
+        )
     if shaker_on and f.shaker_torque > 0.0:
         tau += f.shaker_torque * math.sin(f.shaker_frequency * time)
     return tau
@@ -117,7 +135,8 @@ class SecondOrderFeel:
         acc = (self.trim + applied_torque - g * self.angle - b * self.rate) / p.inertia
         # implicit in damping and spring for stability at any rate
         self.rate = (self.rate + dt * (self.trim + applied_torque - g * self.angle) / p.inertia) / (
-            1.0 + dt * b / p.inertia + dt * dt * g / p.inertia)
+            1.0 + dt * b / p.inertia + dt * dt * g / p.inertia
+        )
         self.angle += dt * self.rate
         self.acceleration = acc
         return self.angle, self.rate, self.acceleration
@@ -133,12 +152,26 @@ class ForwardAftFeel:
         aft_every: the aft mass is advanced every ``aft_every`` forward steps (host rate).
     """
 
-    def __init__(self, aft: FeelParams | None = None, forward_inertia: float = 1.0, cable_stiffness: float = 2.0e4,
-                 cable_damping: float = 200.0, backlash: float = 0.0, forces: NonlinearForces | None = None,
-                 aft_every: int = 40):
+    def __init__(
+        self,
+        aft: FeelParams | None = None,
+        forward_inertia: float = 1.0,
+        cable_stiffness: float = 2.0e4,
+        cable_damping: float = 200.0,
+        backlash: float = 0.0,
+        forces: NonlinearForces | None = None,
+        aft_every: int = 40,
+    ):
         self.aft = SecondOrderFeel(aft)
-        self.forward_inertia = check_range("ForwardAftFeel", "forward_inertia", forward_inertia, "N m s^2", 0.0, None,
-                                           low_open=True)
+        self.forward_inertia = check_range(
+            "ForwardAftFeel",
+            "forward_inertia",
+            forward_inertia,
+            "N m s^2",
+            0.0,
+            None,
+            low_open=True,
+        )
         self.cable_stiffness = cable_stiffness
         self.cable_damping = cable_damping
         self.backlash = backlash
@@ -174,8 +207,11 @@ class ForwardAftFeel:
         f = self.forces
         tau_in = applied_torque
         if f.breakout > 0.0 and abs(self.rate) < 1e-6:
-            tau_in = 0.0 if abs(applied_torque) <= f.breakout else applied_torque - math.copysign(f.breakout,
-                                                                                                   applied_torque)
+            tau_in = (
+                0.0
+                if abs(applied_torque) <= f.breakout
+                else applied_torque - math.copysign(f.breakout, applied_torque)
+            )
         cable = self._cable_torque()
         self._cable = cable
         other = tau_in - nonlinear_torque(f, self.angle, self.rate, self.time, self.shaker_on)
@@ -187,7 +223,8 @@ class ForwardAftFeel:
         i_f = self.forward_inertia
         # w' (1 + dt c/I + dt^2 k/I) = w (1 + dt c/I) + dt (tau - cable)/I
         self.rate = (self.rate * (1.0 + dt * c / i_f) + dt * (other - cable) / i_f) / (
-            1.0 + dt * c / i_f + dt * dt * k / i_f)
+            1.0 + dt * c / i_f + dt * dt * k / i_f
+        )
         self.angle += dt * self.rate
         self.acceleration = acc
         self.time += dt

@@ -16,8 +16,9 @@ __all__ = ["notch_coefficients", "lowpass2_coefficients", "highpass1_coefficient
 IDENTITY = (1.0, 0.0, 0.0, 0.0, 0.0)
 
 
-def notch_coefficients(frequency: float, dt: float, damping_zero: float,
-                       damping_pole: float) -> tuple[float, float, float, float, float]:
+def notch_coefficients(
+    frequency: float, dt: float, damping_zero: float, damping_pole: float
+) -> tuple[float, float, float, float, float]:
     """Notch (s^2 + 2 zz w s + w^2) / (s^2 + 2 zp w s + w^2), prewarped at ``frequency``.
 
     Args:
@@ -28,19 +29,29 @@ def notch_coefficients(frequency: float, dt: float, damping_zero: float,
     c = w / math.tan(w * dt / 2)
     a0 = c * c + 2 * damping_pole * w * c + w * w
     a1 = 2 * (w * w - c * c) / a0
-    return ((c * c + 2 * damping_zero * w * c + w * w) / a0, a1,
-            (c * c - 2 * damping_zero * w * c + w * w) / a0, a1,
-            (c * c - 2 * damping_pole * w * c + w * w) / a0)
+    return (
+        (c * c + 2 * damping_zero * w * c + w * w) / a0,
+        a1,
+        (c * c - 2 * damping_zero * w * c + w * w) / a0,
+        a1,
+        (c * c - 2 * damping_pole * w * c + w * w) / a0,
+    )
 
 
-def lowpass2_coefficients(frequency: float, dt: float,
-                          damping: float = 0.7) -> tuple[float, float, float, float, float]:
+def lowpass2_coefficients(
+    frequency: float, dt: float, damping: float = 0.7
+) -> tuple[float, float, float, float, float]:
     """2nd-order low-pass w^2 / (s^2 + 2 z w s + w^2), unit DC gain, prewarped [rad/s, s]."""
     w = frequency
     c = w / math.tan(w * dt / 2)
     a0 = c * c + 2 * damping * w * c + w * w
-    return (w * w / a0, 2 * w * w / a0, w * w / a0, 2 * (w * w - c * c) / a0,
-            (c * c - 2 * damping * w * c + w * w) / a0)
+    return (
+        w * w / a0,
+        2 * w * w / a0,
+        w * w / a0,
+        2 * (w * w - c * c) / a0,
+        (c * c - 2 * damping * w * c + w * w) / a0,
+    )
 
 
 def highpass1_coefficients(corner: float, dt: float) -> tuple[float, float]:

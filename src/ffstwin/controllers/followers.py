@@ -23,8 +23,16 @@ from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficient
 from ffstwin.controllers.appendix_b import ColumnLinearParams
 from ffstwin.validation import check_range
 
-__all__ = ["FollowerGeometry", "PositionFollower", "VelocityFollower", "DigitalServo", "LqrFollower", "Biquad",
-           "NotchFilter", "LowPass2"]
+__all__ = [
+    "FollowerGeometry",
+    "PositionFollower",
+    "VelocityFollower",
+    "DigitalServo",
+    "LqrFollower",
+    "Biquad",
+    "NotchFilter",
+    "LowPass2",
+]
 
 
 _APPENDIX_B = ColumnLinearParams()  # the Appendix B constants, from their parameter object
@@ -53,15 +61,20 @@ class PositionFollower:
 
     name = "position"
 
-    def __init__(self, geometry: FollowerGeometry | None = None,
-                 gain: float = _APPENDIX_B.valve_admittance * _APPENDIX_B.position_gain):
+    def __init__(
+        self,
+        geometry: FollowerGeometry | None = None,
+        gain: float = _APPENDIX_B.valve_admittance * _APPENDIX_B.position_gain,
+    ):
         self.geometry = geometry or FollowerGeometry()
         self.gain = check_range(type(self).__name__, "gain", gain, "A/m", 0.0, None, low_open=True)
 
     def reset(self) -> None:
         pass
 
-    def current(self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt) -> float:
+    def current(
+        self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt
+    ) -> float:
         g = self.geometry
         return _sat(self.gain * (g.piston_per_angle * angle - piston), g.current_limit)
 
@@ -74,10 +87,13 @@ class VelocityFollower:
 
     name = "velocity"
 
-    def __init__(self, geometry: FollowerGeometry | None = None,
-                 flow_gain: float = _APPENDIX_B.valve_flow_gain / _APPENDIX_B.piston_area,
-                 position_gain: float = _APPENDIX_B.valve_admittance * _APPENDIX_B.position_gain,
-                 rate_gain: float = 0.005):
+    def __init__(
+        self,
+        geometry: FollowerGeometry | None = None,
+        flow_gain: float = _APPENDIX_B.valve_flow_gain / _APPENDIX_B.piston_area,
+        position_gain: float = _APPENDIX_B.valve_admittance * _APPENDIX_B.position_gain,
+        rate_gain: float = 0.005,
+    ):
         self.geometry = geometry or FollowerGeometry()
         self.flow_gain = flow_gain
         self.position_gain = position_gain
@@ -86,11 +102,17 @@ class VelocityFollower:
     def reset(self) -> None:
         pass
 
-    def current(self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt) -> float:
+    def current(
+        self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt
+    ) -> float:
         g = self.geometry
         x_cmd = g.piston_per_angle * angle
         v_cmd = g.piston_per_angle * rate
-        i = v_cmd / self.flow_gain + self.position_gain * (x_cmd - piston) + self.rate_gain * (v_cmd - piston_rate)
+        i = (
+            v_cmd / self.flow_gain
+            + self.position_gain * (x_cmd - piston)
+            + self.rate_gain * (v_cmd - piston_rate)
+        )
         return _sat(i, g.current_limit)
 
 
@@ -111,7 +133,9 @@ class Biquad:
 class NotchFilter(Biquad):
     """Bilinear (prewarped) notch (s^2 + 2 zz w s + w^2)/(s^2 + 2 zp w s + w^2) [rad/s, s]."""
 
-    def __init__(self, frequency: float, dt: float, damping_zero: float = 0.02, damping_pole: float = 0.7):
+    def __init__(
+        self, frequency: float, dt: float, damping_zero: float = 0.02, damping_pole: float = 0.7
+    ):
         super().__init__(notch_coefficients(frequency, dt, damping_zero, damping_pole))
 
 
@@ -132,8 +156,14 @@ class DigitalServo(VelocityFollower):
 
     name = "digital"
 
-    def __init__(self, geometry: FollowerGeometry | None = None, acceleration_gain: float = 5.0e-5,
-                 force_gain: float = 0.0, loadcell_lowpass: float = 2 * math.pi * 30.0, **kw):
+    def __init__(
+        self,
+        geometry: FollowerGeometry | None = None,
+        acceleration_gain: float = 5.0e-5,
+        force_gain: float = 0.0,
+        loadcell_lowpass: float = 2 * math.pi * 30.0,
+        **kw,
+    ):
         super().__init__(geometry, **kw)
         self.acceleration_gain = acceleration_gain
         self.force_gain = force_gain
@@ -143,7 +173,9 @@ class DigitalServo(VelocityFollower):
     def configure_filter(self, dt: float, linkage_frequency: float | None) -> None:
         """Notch at the linkage resonance (compliant link), else the oil-column low-pass."""
         if linkage_frequency:
-            self._filters = [NotchFilter(linkage_frequency, dt, damping_zero=0.02, damping_pole=0.2)]
+            self._filters = [
+                NotchFilter(linkage_frequency, dt, damping_zero=0.02, damping_pole=0.2)
+            ]
         else:
             self._filters = [LowPass2(self.loadcell_lowpass, dt)]
 
@@ -152,11 +184,18 @@ class DigitalServo(VelocityFollower):
             torque = f(torque)
         return torque
 
-    def current(self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt) -> float:
+    def current(
+        self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt
+    ) -> float:
         g = self.geometry
-        base = super().current(angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt)
-        i = base + self.acceleration_gain * g.piston_per_angle * acceleration \
+        base = super().current(
+            angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt
+        )
+        i = (
+            base
+            + self.acceleration_gain * g.piston_per_angle * acceleration
             + self.force_gain * (model_torque - loadcell_torque)
+        )
         return _sat(i, g.current_limit)
 
 
@@ -175,36 +214,66 @@ class LqrFollower(VelocityFollower):
     name = "lqr"
     needs_state = True
 
-    def __init__(self, geometry: FollowerGeometry | None = None, linear=None,
-                 scales=(1e-2, 2e6, 1e-3, 1.0, 3e-3, 0.5), **kw):
+    def __init__(
+        self,
+        geometry: FollowerGeometry | None = None,
+        linear=None,
+        scales=(1e-2, 2e6, 1e-3, 1.0, 3e-3, 0.5),
+        **kw,
+    ):
         import control as ct
         import numpy as np
 
         super().__init__(geometry, **kw)
         p = linear or ColumnLinearParams()
-        k, c, a, beta, ve, cp = (p.linkage_stiffness, p.linkage_damping, p.piston_area, p.bulk_modulus,
-                                 p.effective_volume, p.valve_pressure_gain)
+        k, c, a, beta, ve, cp = (
+            p.linkage_stiffness,
+            p.linkage_damping,
+            p.piston_area,
+            p.bulk_modulus,
+            p.effective_volume,
+            p.valve_pressure_gain,
+        )
         ci, wn, xi = p.valve_flow_gain, p.valve_natural_frequency, p.valve_damping_ratio
         al, rb, j = p.gear_ratio, p.base_lever, p.column_inertia
-        amat = np.array([
-            [-k / c, a / c, 0, 0, al * k / c, al],
-            [4 * a * beta * k / (ve * c), -4 * beta * (a * a + cp * c) / (ve * c), 4 * beta / ve, 0,
-             -4 * a * beta * al * k / (ve * c), -4 * a * beta * al / ve],
-            [0, 0, 0, 1, 0, 0],
-            [0, 0, -wn ** 2, -2 * xi * wn, 0, 0],
-            [0, 0, 0, 0, 0, 1],
-            [0, al * rb ** 2 * a / j, 0, 0, 0, 0]])
-        bmat = np.array([[0.0], [0.0], [0.0], [ci * wn ** 2], [0.0], [0.0]])
-        q = np.diag([1.0 / s ** 2 for s in scales])
-        r = np.array([[1.0 / self.geometry.current_limit ** 2]])
+        amat = np.array(
+            [
+                [-k / c, a / c, 0, 0, al * k / c, al],
+                [
+                    4 * a * beta * k / (ve * c),
+                    -4 * beta * (a * a + cp * c) / (ve * c),
+                    4 * beta / ve,
+                    0,
+                    -4 * a * beta * al * k / (ve * c),
+                    -4 * a * beta * al / ve,
+                ],
+                [0, 0, 0, 1, 0, 0],
+                [0, 0, -(wn**2), -2 * xi * wn, 0, 0],
+                [0, 0, 0, 0, 0, 1],
+                [0, al * rb**2 * a / j, 0, 0, 0, 0],
+            ]
+        )
+        bmat = np.array([[0.0], [0.0], [0.0], [ci * wn**2], [0.0], [0.0]])
+        q = np.diag([1.0 / s**2 for s in scales])
+        r = np.array([[1.0 / self.geometry.current_limit**2]])
         gain, _, poles = ct.lqr(amat, bmat, q, r)
         self.gain = np.asarray(gain).ravel()
         self.closed_loop_poles = poles
         self.valve_flow_gain = ci
         self.area = a
 
-    def current(self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt,
-                state=None) -> float:
+    def current(
+        self,
+        angle,
+        rate,
+        acceleration,
+        piston,
+        piston_rate,
+        loadcell_torque,
+        model_torque,
+        dt,
+        state=None,
+    ) -> float:
         """``state``: (p [Pa], q_i [m^3/s], q_i' [m^3/s^2], theta [rad], theta' [rad/s]) measured."""
         g = self.geometry
         p, qi, dqi, theta, dtheta = state
@@ -212,8 +281,14 @@ class LqrFollower(VelocityFollower):
         xb_ref, vb_ref = rb * angle, rb * rate
         # the pressure that statically carries the link force (the load cell) is not an error
         p_ref = -loadcell_torque / (g.piston_per_angle * self.area)
-        e = (piston - al * xb_ref, p - p_ref, qi - self.area * al * vb_ref, dqi - self.area * al * rb * acceleration,
-             rb * theta - xb_ref, rb * dtheta - vb_ref)
+        e = (
+            piston - al * xb_ref,
+            p - p_ref,
+            qi - self.area * al * vb_ref,
+            dqi - self.area * al * rb * acceleration,
+            rb * theta - xb_ref,
+            rb * dtheta - vb_ref,
+        )
         feedback = 0.0
         for k_j, e_j in zip(self.gain, e):  # left to right, as the native loop sums
             feedback = feedback + float(k_j) * e_j

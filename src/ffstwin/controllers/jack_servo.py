@@ -46,38 +46,86 @@ from numba import njit
 from ffstwin.controllers.filters import IDENTITY, highpass1_coefficients, notch_coefficients
 from ffstwin.validation import check_int_range, check_range
 
-__all__ = ["JackServoParams", "JackServo", "servo_sample", "servo_initial_state", "SERVO_STATE",
-           "SERVO_PARAM"]
+__all__ = [
+    "JackServoParams",
+    "JackServo",
+    "servo_sample",
+    "servo_initial_state",
+    "SERVO_STATE",
+    "SERVO_PARAM",
+]
 
 # Activations of one jack servo, ahead of the EHV's status and hydraulic states.
-SERVO_STATE = {name: i for i, name in enumerate((
-    "valve_command",       # last output current [A] (held for recording)
-    "interpolated_command",  # the interpolated extension command [m]
-    "command_increment",   # its change per physics step [m]
-    "remaining_steps",     # steps left in the present interpolation [-]
-    "last_target",         # the ctrl last seen [m]
-    "highpass_input",      # pressure high-pass memory: last input [Pa]
-    "highpass_output",     # ... and last output [Pa]
-    "notch_z1", "notch_z2",  # notch memories (direct form II transposed)
-))}
+SERVO_STATE = {
+    name: i
+    for i, name in enumerate(
+        (
+            "valve_command",  # last output current [A] (held for recording)
+            "interpolated_command",  # the interpolated extension command [m]
+            "command_increment",  # its change per physics step [m]
+            "remaining_steps",  # steps left in the present interpolation [-]
+            "last_target",  # the ctrl last seen [m]
+            "highpass_input",  # pressure high-pass memory: last input [Pa]
+            "highpass_output",  # ... and last output [Pa]
+            "notch_z1",
+            "notch_z2",  # notch memories (direct form II transposed)
+        )
+    )
+}
 
 # Packed parameters (one row per jack), see JackServoParams.packed.
-SERVO_PARAM = {name: i for i, name in enumerate((
-    "position_gain", "velocity_feedforward", "pressure_gain", "highpass_pole", "highpass_gain",
-    "notch_b0", "notch_b1", "notch_b2", "notch_a1", "notch_a2", "current_limit", "position_scale",
-    "pressure_scale", "current_scale", "position_offset", "pressure_offset", "valve_null_offset",
-    "interpolation_steps", "timestep",
-))}
+SERVO_PARAM = {
+    name: i
+    for i, name in enumerate(
+        (
+            "position_gain",
+            "velocity_feedforward",
+            "pressure_gain",
+            "highpass_pole",
+            "highpass_gain",
+            "notch_b0",
+            "notch_b1",
+            "notch_b2",
+            "notch_a1",
+            "notch_a2",
+            "current_limit",
+            "position_scale",
+            "pressure_scale",
+            "current_scale",
+            "position_offset",
+            "pressure_offset",
+            "valve_null_offset",
+            "interpolation_steps",
+            "timestep",
+        )
+    )
+}
 
 _S = SERVO_STATE
 _P = SERVO_PARAM
-_U, _X, _DX, _N, _T = (_S["valve_command"], _S["interpolated_command"], _S["command_increment"],
-                       _S["remaining_steps"], _S["last_target"])
+_U, _X, _DX, _N, _T = (
+    _S["valve_command"],
+    _S["interpolated_command"],
+    _S["command_increment"],
+    _S["remaining_steps"],
+    _S["last_target"],
+)
 _HX, _HY, _Z = _S["highpass_input"], _S["highpass_output"], _S["notch_z1"]
 _KP, _KFF, _KDP = _P["position_gain"], _P["velocity_feedforward"], _P["pressure_gain"]
 _HPA, _HPG = _P["highpass_pole"], _P["highpass_gain"]
-_B0, _B1, _B2, _A1, _A2 = _P["notch_b0"], _P["notch_b1"], _P["notch_b2"], _P["notch_a1"], _P["notch_a2"]
-_LIM, _XS, _PSC, _ISC = _P["current_limit"], _P["position_scale"], _P["pressure_scale"], _P["current_scale"]
+_B0, _B1, _B2, _A1, _A2 = (
+    _P["notch_b0"],
+    _P["notch_b1"],
+    _P["notch_b2"],
+    _P["notch_a1"],
+    _P["notch_a2"],
+)
+_LIM, _XS, _PSC, _ISC = (
+    _P["current_limit"],
+    _P["position_scale"],
+    _P["pressure_scale"],
+    _P["current_scale"],
+)
 _XOFF, _POFF, _IOFF = _P["position_offset"], _P["pressure_offset"], _P["valve_null_offset"]
 _NINT, _DT = _P["interpolation_steps"], _P["timestep"]
 
@@ -107,7 +155,9 @@ class JackServoParams:
         check_range(o, "position_gain", self.position_gain, "A/m", 0.0, 1e4)
         check_range(o, "velocity_feedforward", self.velocity_feedforward, "A s/m", 0.0, 1e3)
         check_range(o, "pressure_gain", self.pressure_gain, "A/Pa", 0.0, 1e-3)
-        check_range(o, "pressure_highpass", self.pressure_highpass, "rad/s", 0.0, 1e4, low_open=True)
+        check_range(
+            o, "pressure_highpass", self.pressure_highpass, "rad/s", 0.0, 1e4, low_open=True
+        )
         check_range(o, "notch_frequency", self.notch_frequency, "rad/s", 0.0, 1e5)
         check_range(o, "notch_damping_zero", self.notch_damping_zero, "-", 0.0, 10.0)
         check_range(o, "notch_damping_pole", self.notch_damping_pole, "-", 0.0, 10.0, low_open=True)
@@ -123,16 +173,34 @@ class JackServoParams:
         """Parameter row (``SERVO_PARAM``) with the filters discretised for ``dt`` [s]."""
         row = np.zeros(len(SERVO_PARAM))
         hp_pole, hp_gain = highpass1_coefficients(self.pressure_highpass, dt)
-        notch = (notch_coefficients(self.notch_frequency, dt, self.notch_damping_zero, self.notch_damping_pole)
-                 if self.notch_frequency > 0 else IDENTITY)
-        values = dict(position_gain=self.position_gain, velocity_feedforward=self.velocity_feedforward,
-                      pressure_gain=self.pressure_gain, highpass_pole=hp_pole, highpass_gain=hp_gain,
-                      notch_b0=notch[0], notch_b1=notch[1], notch_b2=notch[2], notch_a1=notch[3],
-                      notch_a2=notch[4], current_limit=self.current_limit, position_scale=self.position_scale,
-                      pressure_scale=self.pressure_scale, current_scale=self.current_scale,
-                      position_offset=self.position_offset, pressure_offset=self.pressure_offset,
-                      valve_null_offset=self.valve_null_offset,
-                      interpolation_steps=float(self.interpolation_steps), timestep=dt)
+        notch = (
+            notch_coefficients(
+                self.notch_frequency, dt, self.notch_damping_zero, self.notch_damping_pole
+            )
+            if self.notch_frequency > 0
+            else IDENTITY
+        )
+        values = dict(
+            position_gain=self.position_gain,
+            velocity_feedforward=self.velocity_feedforward,
+            pressure_gain=self.pressure_gain,
+            highpass_pole=hp_pole,
+            highpass_gain=hp_gain,
+            notch_b0=notch[0],
+            notch_b1=notch[1],
+            notch_b2=notch[2],
+            notch_a1=notch[3],
+            notch_a2=notch[4],
+            current_limit=self.current_limit,
+            position_scale=self.position_scale,
+            pressure_scale=self.pressure_scale,
+            current_scale=self.current_scale,
+            position_offset=self.position_offset,
+            pressure_offset=self.pressure_offset,
+            valve_null_offset=self.valve_null_offset,
+            interpolation_steps=float(self.interpolation_steps),
+            timestep=dt,
+        )
         for name, v in values.items():
             row[_P[name]] = v
         return row
@@ -142,7 +210,9 @@ class JackServoParams:
         return servo_initial_state(self.packed(1.0), extension, pressure_difference)
 
 
-def servo_initial_state(packed: np.ndarray, extension: float, pressure_difference: float) -> np.ndarray:
+def servo_initial_state(
+    packed: np.ndarray, extension: float, pressure_difference: float
+) -> np.ndarray:
     """Servo activations at rest, from a packed row: commanding where the jack is (the
     calibrated reading of the raw ``extension`` [m], which the host should then command
     as ctrl), the pressure high-pass seeded with the present raw p_A - p_B [Pa], so that
@@ -222,6 +292,11 @@ class JackServo:
 
     def __call__(self, target, length_measured, pressure_difference) -> np.ndarray:
         for k in range(len(self.params)):
-            self.current[k] = servo_sample(self.packed[k], self.states[k], float(target[k]),
-                                           float(length_measured[k]), float(pressure_difference[k]))
+            self.current[k] = servo_sample(
+                self.packed[k],
+                self.states[k],
+                float(target[k]),
+                float(length_measured[k]),
+                float(pressure_difference[k]),
+            )
         return self.current

@@ -26,7 +26,13 @@ import numpy as np
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.controllers.motion_kernels import (
-    EVENT_CODES, MC_PARAM, MC_STATE, MODE_CODES, cushion, motion_event, motion_tick,
+    EVENT_CODES,
+    MC_PARAM,
+    MC_STATE,
+    MODE_CODES,
+    cushion,
+    motion_event,
+    motion_tick,
 )
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.validation import check_range
@@ -55,10 +61,22 @@ class MotionControlParams:
         check_range(o, "engage_time", self.engage_time, "s", 0.0, 600.0, low_open=True)
         check_range(o, "fade_time", self.fade_time, "s", 0.0, 600.0, low_open=True)
         check_range(o, "park_speed", self.park_speed, "m/s", 0.0, 2.0, low_open=True)
-        check_range(o, "lowpass_frequency", self.lowpass_frequency, "rad/s", 0.0, 1e4, low_open=True)
+        check_range(
+            o, "lowpass_frequency", self.lowpass_frequency, "rad/s", 0.0, 1e4, low_open=True
+        )
         check_range(o, "lowpass_damping", self.lowpass_damping, "-", 0.0, 5.0, low_open=True)
-        check_range(o, "leg_velocity_limit", self.leg_velocity_limit, "m/s", 0.0, 10.0, low_open=True)
-        check_range(o, "leg_acceleration_limit", self.leg_acceleration_limit, "m/s^2", 0.0, 1000.0, low_open=True)
+        check_range(
+            o, "leg_velocity_limit", self.leg_velocity_limit, "m/s", 0.0, 10.0, low_open=True
+        )
+        check_range(
+            o,
+            "leg_acceleration_limit",
+            self.leg_acceleration_limit,
+            "m/s^2",
+            0.0,
+            1000.0,
+            low_open=True,
+        )
         check_range(o, "cushion_length", self.cushion_length, "m", 0.0, 1.0, low_open=True)
         check_range(o, "stop_margin", self.stop_margin, "m", 0.0, 1.0)
 
@@ -69,7 +87,9 @@ def quintic(s: float) -> float:
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
-def pack_motion_params(geometry: StewartGeometry, params: MotionControlParams, dt: float) -> np.ndarray:
+def pack_motion_params(
+    geometry: StewartGeometry, params: MotionControlParams, dt: float
+) -> np.ndarray:
     """The parameter vector (``MC_PARAM``) of :func:`motion_tick`."""
     row = np.zeros(len(MC_PARAM))
     for name in MC_PARAM:
@@ -93,10 +113,18 @@ class MotionControl:
         initial_extension: the jacks' present extensions [m] (default: the mode's nominal).
     """
 
-    def __init__(self, geometry: StewartGeometry, params: MotionControlParams | None = None, dt: float = 2e-3,
-                 start_mode: str = "settled", initial_extension=None):
+    def __init__(
+        self,
+        geometry: StewartGeometry,
+        params: MotionControlParams | None = None,
+        dt: float = 2e-3,
+        start_mode: str = "settled",
+        initial_extension=None,
+    ):
         if start_mode not in ("settled", "neutral"):
-            raise FfstwinError(f"MotionControl start_mode must be 'settled' or 'neutral', got {start_mode!r}")
+            raise FfstwinError(
+                f"MotionControl start_mode must be 'settled' or 'neutral', got {start_mode!r}"
+            )
         self.geometry = geometry
         self.params = params or MotionControlParams()
         self.dt = check_range(type(self).__name__, "dt", dt, "s", 0.0, 0.1, low_open=True)
@@ -115,9 +143,9 @@ class MotionControl:
         else:
             ext = np.full(6, self.bottom) if start_mode == "settled" else np.zeros(6)
         e0 = MC_STATE["extension0"]
-        self.state[e0:e0 + 6] = ext
+        self.state[e0 : e0 + 6] = ext
         f0 = MC_STATE["engage_from0"]
-        self.state[f0:f0 + 6] = ext
+        self.state[f0 : f0 + 6] = ext
         self._cue = np.zeros(6)
         self.weight = 0.0
 
@@ -160,18 +188,18 @@ class MotionControl:
     def extension(self) -> np.ndarray:
         """Jack extension commands [m], shape (6,), a view of the state."""
         e0 = MC_STATE["extension0"]
-        return self.state[e0:e0 + 6]
+        return self.state[e0 : e0 + 6]
 
     @property
     def rate(self) -> np.ndarray:
         r0 = MC_STATE["rate0"]
-        return self.state[r0:r0 + 6]
+        return self.state[r0 : r0 + 6]
 
     @property
     def pose_command(self) -> np.ndarray:
         """The faded, low-passed pose the legs are commanded to (before leg limits)."""
         x0 = MC_STATE["lowpass_x0"]
-        return self.state[x0:x0 + 6].copy()
+        return self.state[x0 : x0 + 6].copy()
 
     # -- tick ---------------------------------------------------------------------------------
     def update(self, cue_pose) -> tuple[np.ndarray, np.ndarray]:
@@ -185,9 +213,12 @@ class MotionControl:
         cue = np.asarray(cue_pose, dtype=float)
         if cue.shape != (6,) or not np.all(np.isfinite(cue)):
             bad = [DOF_NAMES[i] for i in range(min(6, cue.size)) if not np.isfinite(cue.ravel()[i])]
-            raise FfstwinError(f"cue pose must be 6 finite numbers, got {cue.tolist()} (bad: {bad})")
-        self.weight = motion_tick(self.packed, self.platform_anchors, self.base_anchors, self.neutral, self.state,
-                                  cue)
+            raise FfstwinError(
+                f"cue pose must be 6 finite numbers, got {cue.tolist()} (bad: {bad})"
+            )
+        self.weight = motion_tick(
+            self.packed, self.platform_anchors, self.base_anchors, self.neutral, self.state, cue
+        )
         return self.extension.copy(), self.rate.copy()
 
     def _cushion(self, e: np.ndarray) -> np.ndarray:

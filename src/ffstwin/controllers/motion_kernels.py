@@ -9,8 +9,18 @@ import math
 
 from numba import njit
 
-__all__ = ["leg_extensions", "cushion", "limit_legs", "motion_tick", "motion_event", "quintic_step", "MC_STATE",
-           "MC_PARAM", "MODE_CODES", "EVENT_CODES"]
+__all__ = [
+    "leg_extensions",
+    "cushion",
+    "limit_legs",
+    "motion_tick",
+    "motion_event",
+    "quintic_step",
+    "MC_STATE",
+    "MC_PARAM",
+    "MODE_CODES",
+    "EVENT_CODES",
+]
 
 
 @njit(cache=True)
@@ -38,7 +48,9 @@ def cushion(e, soft, cushion_length):
     for i in range(e.shape[0]):
         mag = abs(e[i])
         if mag > knee:
-            e[i] = math.copysign(knee + cushion_length * math.tanh((mag - knee) / cushion_length), e[i])
+            e[i] = math.copysign(
+                knee + cushion_length * math.tanh((mag - knee) / cushion_length), e[i]
+            )
 
 
 @njit(cache=True)
@@ -57,18 +69,45 @@ MODE_CODES = {"settled": 0, "engaging": 1, "neutral": 2, "parking": 3}
 EVENT_CODES = {"engage": 0, "fade_in": 1, "fade_out": 2, "park": 3, "power_loss": 4}
 
 # State vector of the module (MotionControl keeps one; the native loop another).
-MC_STATE = {name: i for i, name in enumerate(
-    ("mode", "mode_time", "fade", "fade_target", "power_lost")
-    + tuple(f"lowpass_x{k}" for k in range(6)) + tuple(f"lowpass_v{k}" for k in range(6))
-    + tuple(f"extension{k}" for k in range(6)) + tuple(f"rate{k}" for k in range(6))
-    + tuple(f"engage_from{k}" for k in range(6)) + tuple(f"target{k}" for k in range(6)))}
+MC_STATE = {
+    name: i
+    for i, name in enumerate(
+        ("mode", "mode_time", "fade", "fade_target", "power_lost")
+        + tuple(f"lowpass_x{k}" for k in range(6))
+        + tuple(f"lowpass_v{k}" for k in range(6))
+        + tuple(f"extension{k}" for k in range(6))
+        + tuple(f"rate{k}" for k in range(6))
+        + tuple(f"engage_from{k}" for k in range(6))
+        + tuple(f"target{k}" for k in range(6))
+    )
+}
 # Parameter vector: the limits (MotionControlParams), the tick, the stroke.
-MC_PARAM = {name: i for i, name in enumerate((
-    "engage_time", "fade_time", "park_speed", "lowpass_frequency", "lowpass_damping", "leg_velocity_limit",
-    "leg_acceleration_limit", "cushion_length", "stop_margin", "dt", "half_stroke", "neutral_height"))}
-_LX, _LV, _EXT, _RATE, _FROM, _TGT = (MC_STATE[f"{n}0"] for n in
-                                      ("lowpass_x", "lowpass_v", "extension", "rate", "engage_from", "target"))
-_MODE, _MT, _FADE, _FT, _PL = (MC_STATE[n] for n in ("mode", "mode_time", "fade", "fade_target", "power_lost"))
+MC_PARAM = {
+    name: i
+    for i, name in enumerate(
+        (
+            "engage_time",
+            "fade_time",
+            "park_speed",
+            "lowpass_frequency",
+            "lowpass_damping",
+            "leg_velocity_limit",
+            "leg_acceleration_limit",
+            "cushion_length",
+            "stop_margin",
+            "dt",
+            "half_stroke",
+            "neutral_height",
+        )
+    )
+}
+_LX, _LV, _EXT, _RATE, _FROM, _TGT = (
+    MC_STATE[f"{n}0"]
+    for n in ("lowpass_x", "lowpass_v", "extension", "rate", "engage_from", "target")
+)
+_MODE, _MT, _FADE, _FT, _PL = (
+    MC_STATE[n] for n in ("mode", "mode_time", "fade", "fade_target", "power_lost")
+)
 _ET, _FT_P, _PS, _WN, _Z, _VL, _AL, _CL, _SM, _DT, _HALF, _H0 = range(len(MC_PARAM))
 
 
@@ -118,16 +157,16 @@ def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
     state[_FADE] += max(-step, min(step, goal - state[_FADE]))
     w = quintic_step(state[_FADE])
     wn, z = p[_WN], p[_Z]
-    x = state[_LX:_LX + 6]
-    v = state[_LV:_LV + 6]
+    x = state[_LX : _LX + 6]
+    v = state[_LV : _LV + 6]
     for k in range(6):
         acc = wn * wn * (w * cue[k] - x[k]) - 2 * z * wn * v[k]
         v[k] += dt * acc
         x[k] += dt * v[k]
-    target = state[_TGT:_TGT + 6]
+    target = state[_TGT : _TGT + 6]
     leg_extensions(x, platform_anchors, base_anchors, p[_H0], neutral_length, target)
-    ext = state[_EXT:_EXT + 6]
-    rate = state[_RATE:_RATE + 6]
+    ext = state[_EXT : _EXT + 6]
+    rate = state[_RATE : _RATE + 6]
     if mode == 0.0:
         for i in range(6):
             rate[i] = 0.0

@@ -25,15 +25,31 @@ from numba import njit
 
 from ffstwin.validation import check_range
 
-__all__ = ["PidGains", "PidController", "SIMPLE_FEEDBACK", "TUNED_PID", "pid_sample", "PID_STATE", "PID_PARAM"]
+__all__ = [
+    "PidGains",
+    "PidController",
+    "SIMPLE_FEEDBACK",
+    "TUNED_PID",
+    "pid_sample",
+    "PID_STATE",
+    "PID_PARAM",
+]
 
 # Activations of the PID servo (ahead of the EHV's status and hydraulic states in the twin).
-PID_STATE = {name: i for i, name in enumerate(
-    ("valve_command", "integral", "derivative", "last_measurement", "has_last"))}
-PID_PARAM = {name: i for i, name in enumerate(
-    ("kp", "ki", "kd", "output_limit", "derivative_filter_time", "period"))}
-_U, _I, _D, _L, _H = (PID_STATE[k] for k in ("valve_command", "integral", "derivative", "last_measurement",
-                                             "has_last"))
+PID_STATE = {
+    name: i
+    for i, name in enumerate(
+        ("valve_command", "integral", "derivative", "last_measurement", "has_last")
+    )
+}
+PID_PARAM = {
+    name: i
+    for i, name in enumerate(("kp", "ki", "kd", "output_limit", "derivative_filter_time", "period"))
+}
+_U, _I, _D, _L, _H = (
+    PID_STATE[k]
+    for k in ("valve_command", "integral", "derivative", "last_measurement", "has_last")
+)
 _KP, _KI, _KD, _LIM, _TF, _T = (PID_PARAM[k] for k in PID_PARAM)
 
 
@@ -61,11 +77,15 @@ class PidGains:
         check_range(o, "ki", self.ki, "A/(m s)", 0.0, 1e12)
         check_range(o, "kd", self.kd, "A s/m", 0.0, 1e6)
         check_range(o, "output_limit", self.output_limit, "A", 0.0, 100.0, low_open=True)
-        check_range(o, "derivative_filter_time", self.derivative_filter_time, "s", 0.0, 1.0, low_open=True)
+        check_range(
+            o, "derivative_filter_time", self.derivative_filter_time, "s", 0.0, 1.0, low_open=True
+        )
 
     def packed(self, period: float) -> np.ndarray:
         """Parameter row (``PID_PARAM``) for sample period ``period`` [s]."""
-        return np.array([self.kp, self.ki, self.kd, self.output_limit, self.derivative_filter_time, period])
+        return np.array(
+            [self.kp, self.ki, self.kd, self.output_limit, self.derivative_filter_time, period]
+        )
 
 
 SIMPLE_FEEDBACK = PidGains(kp=20.0)
@@ -95,8 +115,11 @@ def pid_sample(p, s, reference, measurement):
     candidate = s[_I] + error * period
     unsat_next = p[_KP] * error + p[_KI] * candidate + p[_KD] * s[_D]
     limit = p[_LIM]
-    if (-limit <= unsat_next <= limit or (unsat_next > limit and error < 0)
-            or (unsat_next < -limit and error > 0)):
+    if (
+        -limit <= unsat_next <= limit
+        or (unsat_next > limit and error < 0)
+        or (unsat_next < -limit and error > 0)
+    ):
         s[_I] = candidate
         unsat = unsat_next
     output = min(max(unsat, -limit), limit)
@@ -116,7 +139,9 @@ class PidController:
 
     def __init__(self, gains: PidGains, period: float):
         self.gains = gains
-        self.period = check_range(type(self).__name__, "period", period, "s", 0.0, 1.0, low_open=True)
+        self.period = check_range(
+            type(self).__name__, "period", period, "s", 0.0, 1.0, low_open=True
+        )
         self._params = gains.packed(self.period)
         self.state = np.zeros(len(PID_STATE))
         self.saturated = False

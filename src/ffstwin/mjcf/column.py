@@ -68,9 +68,15 @@ class ColumnGeometry:
 
     def __post_init__(self) -> None:
         o = type(self).__name__
-        for name, unit in (("column_inertia", "kg m^2"), ("base_lever", "m"), ("pilot_lever", "m"),
-                           ("gear_ratio", "-"), ("linkage_stiffness", "N/m"), ("linkage_damping", "N s/m"),
-                           ("piston_mass", "kg")):
+        for name, unit in (
+            ("column_inertia", "kg m^2"),
+            ("base_lever", "m"),
+            ("pilot_lever", "m"),
+            ("gear_ratio", "-"),
+            ("linkage_stiffness", "N/m"),
+            ("linkage_damping", "N s/m"),
+            ("piston_mass", "kg"),
+        ):
             check_range(o, name, getattr(self, name), unit, 0.0, None, low_open=True)
         check_range(o, "loadcell_mass", self.loadcell_mass, "kg", 0.0, 100.0)
         check_range(o, "stop_angle", self.stop_angle, "rad", 0.0, math.pi / 3, low_open=True)
@@ -85,10 +91,14 @@ class ColumnGeometry:
     @property
     def linkage_frequency(self) -> float:
         """sqrt(k alpha^2 R_b^2 / J) [rad/s]: the column on the compliant link."""
-        return math.sqrt(self.linkage_stiffness * self.gear_ratio ** 2 * self.base_lever ** 2 / self.column_inertia)
+        return math.sqrt(
+            self.linkage_stiffness * self.gear_ratio**2 * self.base_lever**2 / self.column_inertia
+        )
 
 
-def build_column_spec(geometry: ColumnGeometry | None = None, linkage: str = "compliant") -> mujoco.MjSpec:
+def build_column_spec(
+    geometry: ColumnGeometry | None = None, linkage: str = "compliant"
+) -> mujoco.MjSpec:
     """The control-loading channel as an MjSpec (see module doc)."""
     g = geometry or ColumnGeometry()
     check_choice("build_column_spec", "linkage", linkage, LINKAGES)
@@ -97,7 +107,11 @@ def build_column_spec(geometry: ColumnGeometry | None = None, linkage: str = "co
     spec.compiler.degree = False
     spec.option.timestep = g.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.gravity = [0.0, 0.0, 0.0]  # the thesis' column is balanced (Eq 29 has no weight term)
+    spec.option.gravity = [
+        0.0,
+        0.0,
+        0.0,
+    ]  # the thesis' column is balanced (Eq 29 has no weight term)
 
     visual = add_visual_default(spec)
     stop = spec.add_default("end_stop", spec.default)
@@ -113,57 +127,117 @@ def build_column_spec(geometry: ColumnGeometry | None = None, linkage: str = "co
     spec.add_material(name="steel", rgba=[0.6, 0.62, 0.66, 1])
     spec.add_material(name="spring", rgba=[0.9, 0.6, 0.1, 1])
     w = spec.worldbody
-    w.add_light(name="key", pos=[0.5, -1.5, 1.5], dir=[-0.3, 1, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
-                castshadow=False)
+    w.add_light(
+        name="key",
+        pos=[0.5, -1.5, 1.5],
+        dir=[-0.3, 1, -1],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        castshadow=False,
+    )
     w.add_camera(name="side", pos=[0.25, -2.2, 0.25], xyaxes=[1, 0, 0, 0, 0, 1])
-    w.add_geom(name="floor_plate", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.6, 0.2, 0.01], pos=[0.1, 0, -0.4],
-               material="steel", default=visual)
+    w.add_geom(
+        name="floor_plate",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.6, 0.2, 0.01],
+        pos=[0.1, 0, -0.4],
+        material="steel",
+        default=visual,
+    )
 
     rb, rp = g.base_lever, g.pilot_lever
     col = w.add_body(name="column")
-    col.add_joint(name="column", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0], damping=[0.0, 0.0, 0.0])
+    col.add_joint(
+        name="column", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0], damping=[0.0, 0.0, 0.0]
+    )
     col.mass = 1.0
     col.ipos = [0, 0, 0]
-    j_col = g.column_inertia + (g.piston_mass * (g.gear_ratio * rb) ** 2 if linkage == "rigid" else 0.0)
+    j_col = g.column_inertia + (
+        g.piston_mass * (g.gear_ratio * rb) ** 2 if linkage == "rigid" else 0.0
+    )
     col.inertia = [j_col, j_col, j_col]
     col.explicitinertial = True
-    col.add_geom(name="column_tube", type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, -rb, 0, 0, rp],
-                 size=[0.02, 0, 0], material="column", default=visual)
-    col.add_geom(name="grip", type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, -0.12, rp, 0, 0.12, rp],
-                 size=[0.025, 0, 0], material="grip", default=visual)
+    col.add_geom(
+        name="column_tube",
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=[0, 0, -rb, 0, 0, rp],
+        size=[0.02, 0, 0],
+        material="column",
+        default=visual,
+    )
+    col.add_geom(
+        name="grip",
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=[0, -0.12, rp, 0, 0.12, rp],
+        size=[0.025, 0, 0],
+        material="grip",
+        default=visual,
+    )
     col.add_site(name="grip", pos=[0, 0, rp], size=[0.02, 0, 0])
     col.add_site(name="column_base", pos=[0, 0, -rb], size=[0.015, 0, 0])
     pad_r = 0.5 * rp
-    col.add_geom(name="stop_pad", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.02, 0, 0], pos=[0, 0, pad_r],
-                 default=stop, rgba=[0.8, 0.2, 0.2, 1])
+    col.add_geom(
+        name="stop_pad",
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[0.02, 0, 0],
+        pos=[0, 0, pad_r],
+        default=stop,
+        rgba=[0.8, 0.2, 0.2, 1],
+    )
     # fixed stop blocks at +/- stop_angle along the pad's arc (the pad's surface meets them there)
     for name, sgn in (("forward_stop", 1.0), ("aft_stop", -1.0)):
         a = sgn * (g.stop_angle + 0.02 / pad_r + 0.01 / pad_r)
-        w.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.01, 0.03, 0.03],
-                   pos=[pad_r * math.sin(a), 0, pad_r * math.cos(a)], euler=[0, a, 0], default=stop,
-                   rgba=[0.7, 0.1, 0.1, 1])
+        w.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[0.01, 0.03, 0.03],
+            pos=[pad_r * math.sin(a), 0, pad_r * math.cos(a)],
+            euler=[0, a, 0],
+            default=stop,
+            rgba=[0.7, 0.1, 0.1, 1],
+        )
 
     # actuator piston below the column, moving along x; x_b = R_b theta in the same sense
     cyl = w.add_body(name="cylinder_barrel", pos=[0.35, 0, -rb - 0.05])
-    cyl.add_geom(name="barrel", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.03, 0.12, 0], quat=[0.7071068, 0, 0.7071068, 0],
-                 material="steel", rgba=[0.6, 0.62, 0.66, 0.5], default=visual)
+    cyl.add_geom(
+        name="barrel",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.03, 0.12, 0],
+        quat=[0.7071068, 0, 0.7071068, 0],
+        material="steel",
+        rgba=[0.6, 0.62, 0.66, 0.5],
+        default=visual,
+    )
     piston = cyl.add_body(name="piston")
     if linkage == "compliant":
-        piston.add_joint(name="piston", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[-1, 0, 0],
-                         range=[-0.05, 0.05], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+        piston.add_joint(
+            name="piston",
+            type=mujoco.mjtJoint.mjJNT_SLIDE,
+            axis=[-1, 0, 0],
+            range=[-0.05, 0.05],
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+        )
     piston.mass = g.piston_mass if linkage == "compliant" else 1e-3
     piston.ipos = [0, 0, 0]
     piston.inertia = [0.01, 0.01, 0.01]
     piston.explicitinertial = True
-    piston.add_geom(name="rod", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.01, 0.12, 0], pos=[-0.12, 0, 0],
-                    quat=[0.7071068, 0, 0.7071068, 0], material="steel", default=visual)
+    piston.add_geom(
+        name="rod",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.01, 0.12, 0],
+        pos=[-0.12, 0, 0],
+        quat=[0.7071068, 0, 0.7071068, 0],
+        material="steel",
+        default=visual,
+    )
     piston.add_site(name="rod_end", pos=[-0.24, 0, 0], size=[0.012, 0, 0])
 
     if linkage == "compliant":
         tendon = spec.add_tendon(name="linkage")
         tendon.wrap_joint("piston", 1.0)
         tendon.wrap_joint("column", -g.gear_ratio * rb)
-        link = spec.add_actuator(name="linkage_spring", target="linkage", trntype=mujoco.mjtTrn.mjTRN_TENDON)
+        link = spec.add_actuator(
+            name="linkage_spring", target="linkage", trntype=mujoco.mjtTrn.mjTRN_TENDON
+        )
         link.gaintype = mujoco.mjtGain.mjGAIN_FIXED
         link.gainprm[0] = 0.0
         link.biastype = mujoco.mjtBias.mjBIAS_AFFINE
@@ -171,20 +245,38 @@ def build_column_spec(geometry: ColumnGeometry | None = None, linkage: str = "co
         link.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         spec.add_actuator(name="cylinder", target="piston", trntype=mujoco.mjtTrn.mjTRN_JOINT)
     else:
-        cyl_act = spec.add_actuator(name="cylinder", target="column", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        cyl_act = spec.add_actuator(
+            name="cylinder", target="column", trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
         cyl_act.gear[0] = g.gear_ratio * rb
     pilot = spec.add_actuator(name="pilot", target="column", trntype=mujoco.mjtTrn.mjTRN_JOINT)
     pilot.gear[0] = rp
 
     if linkage == "compliant":
-        spec.add_sensor(name="loadcell", type=mujoco.mjtSensor.mjSENS_ACTUATORFRC, objname="linkage_spring",
-                        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR)
-    spec.add_sensor(name="column_angle", type=mujoco.mjtSensor.mjSENS_JOINTPOS, objname="column",
-                    objtype=mujoco.mjtObj.mjOBJ_JOINT)
-    spec.add_sensor(name="column_rate", type=mujoco.mjtSensor.mjSENS_JOINTVEL, objname="column",
-                    objtype=mujoco.mjtObj.mjOBJ_JOINT)
-    spec.add_sensor(name="piston_position", type=mujoco.mjtSensor.mjSENS_ACTUATORPOS, objname="cylinder",
-                    objtype=mujoco.mjtObj.mjOBJ_ACTUATOR)
+        spec.add_sensor(
+            name="loadcell",
+            type=mujoco.mjtSensor.mjSENS_ACTUATORFRC,
+            objname="linkage_spring",
+            objtype=mujoco.mjtObj.mjOBJ_ACTUATOR,
+        )
+    spec.add_sensor(
+        name="column_angle",
+        type=mujoco.mjtSensor.mjSENS_JOINTPOS,
+        objname="column",
+        objtype=mujoco.mjtObj.mjOBJ_JOINT,
+    )
+    spec.add_sensor(
+        name="column_rate",
+        type=mujoco.mjtSensor.mjSENS_JOINTVEL,
+        objname="column",
+        objtype=mujoco.mjtObj.mjOBJ_JOINT,
+    )
+    spec.add_sensor(
+        name="piston_position",
+        type=mujoco.mjtSensor.mjSENS_ACTUATORPOS,
+        objname="cylinder",
+        objtype=mujoco.mjtObj.mjOBJ_ACTUATOR,
+    )
     spec.add_key(name="neutral", qpos=[0.0] * (2 if linkage == "compliant" else 1))
     return spec
 
@@ -197,13 +289,21 @@ class LinkageForce:
     mass beyond the cell, m_lc alpha x_b'' (Eq 35), from the last step's accelerations.
     """
 
-    def __init__(self, model: mujoco.MjModel, piston_mass: float, loadcell_mass: float = 0.0,
-                 gear_ratio: float = 0.59, base_lever: float = 0.254):
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        piston_mass: float,
+        loadcell_mass: float = 0.0,
+        gear_ratio: float = 0.59,
+        base_lever: float = 0.254,
+    ):
         sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, "loadcell")
         self.sensor = int(model.sensor_adr[sid]) if sid >= 0 else -1
         self.actuator = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "cylinder")
         self.gear = float(model.actuator_gear[self.actuator, 0])
-        self.dof = int(model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "column")])
+        self.dof = int(
+            model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "column")]
+        )
         self.piston_mass = piston_mass
         self.inertial = loadcell_mass * gear_ratio * base_lever  # m_lc alpha R_b [kg m/rad]
 
@@ -212,4 +312,10 @@ class LinkageForce:
         if self.sensor >= 0:
             return float(data.sensordata[self.sensor]) - inertia
         # the piston: m_p x_p'' = F_cylinder + F_link  ->  F_link = m_p x_p'' - F_cylinder
-        return float(self.piston_mass * self.gear * data.qacc[self.dof] - data.actuator_force[self.actuator]) - inertia
+        return (
+            float(
+                self.piston_mass * self.gear * data.qacc[self.dof]
+                - data.actuator_force[self.actuator]
+            )
+            - inertia
+        )

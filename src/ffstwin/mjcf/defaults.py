@@ -20,7 +20,14 @@ def add_visual_default(spec: mujoco.MjSpec) -> mujoco.MjsDefault:
 
 def add_floor_material(spec: mujoco.MjSpec, repeat: float) -> None:
     """Add the ``grid`` checker texture and the ``floor`` material using it (``repeat`` tiles)."""
-    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-                     rgb1=[0.25, 0.27, 0.3], rgb2=[0.3, 0.32, 0.36], width=256, height=256)
+    spec.add_texture(
+        name="grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        rgb1=[0.25, 0.27, 0.3],
+        rgb2=[0.3, 0.32, 0.36],
+        width=256,
+        height=256,
+    )
     floor = spec.add_material(name="floor", texrepeat=[repeat, repeat])
     floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"

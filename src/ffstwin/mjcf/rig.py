@@ -64,8 +64,9 @@ class RigParams:
         check_range(o, "bore_radius", self.bore_radius, "m", 0.0, 1.0, low_open=True)
 
 
-def build_rig_spec(params: RigParams | None = None, actuator: str = "motor",
-                   position_gain: float = 1e5) -> mujoco.MjSpec:
+def build_rig_spec(
+    params: RigParams | None = None, actuator: str = "motor", position_gain: float = 1e5
+) -> mujoco.MjSpec:
     """Build the rig as an ``MjSpec`` with scene (floor, light, camera ``side``).
 
     Args:
@@ -98,35 +99,82 @@ def build_rig_spec(params: RigParams | None = None, actuator: str = "motor",
     add_floor_material(spec, 8)
 
     world = spec.worldbody
-    world.add_light(name="key", pos=[0.2, -0.6, 1.0], dir=[-0.2, 0.6, -1.0],
-                    type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=False)
-    world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.05], pos=[0, 0, -0.1],
-                   material="floor", default=visual)
+    world.add_light(
+        name="key",
+        pos=[0.2, -0.6, 1.0],
+        dir=[-0.2, 0.6, -1.0],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        castshadow=False,
+    )
+    world.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[1, 1, 0.05],
+        pos=[0, 0, -0.1],
+        material="floor",
+        default=visual,
+    )
     world.add_camera(name="side", pos=[0.0, -0.55, 0.12], xyaxes=[1, 0, 0, 0, 0.2, 1])
 
     barrel_len = 2 * p.half_stroke + 0.04
     r = p.bore_radius
     barrel = world.add_body(name="barrel", pos=[0, 0, 0])
-    barrel.add_geom(name="barrel", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[1.6 * r, barrel_len / 2, 0],
-                    quat=[0.7071068, 0, 0.7071068, 0], material="steel", rgba=[0.6, 0.62, 0.66, 0.45],
-                    default=visual)
-    barrel.add_geom(name="mount", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.02, 0.03, 0.045],
-                    pos=[-barrel_len / 2 - 0.02, 0, -0.045 + 0.0], material="steel", default=visual)
+    barrel.add_geom(
+        name="barrel",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[1.6 * r, barrel_len / 2, 0],
+        quat=[0.7071068, 0, 0.7071068, 0],
+        material="steel",
+        rgba=[0.6, 0.62, 0.66, 0.45],
+        default=visual,
+    )
+    barrel.add_geom(
+        name="mount",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.02, 0.03, 0.045],
+        pos=[-barrel_len / 2 - 0.02, 0, -0.045 + 0.0],
+        material="steel",
+        default=visual,
+    )
     barrel.add_site(name="stop_retract", pos=[-p.half_stroke, 0, 0], size=[0.004, 0, 0])
     barrel.add_site(name="stop_extend", pos=[p.half_stroke, 0, 0], size=[0.004, 0, 0])
 
     piston = barrel.add_body(name="piston", pos=[0, 0, 0])
-    piston.add_joint(name=JOINT, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0], default=rig,
-                     range=[-p.half_stroke, p.half_stroke], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+    piston.add_joint(
+        name=JOINT,
+        type=mujoco.mjtJoint.mjJNT_SLIDE,
+        axis=[1, 0, 0],
+        default=rig,
+        range=[-p.half_stroke, p.half_stroke],
+        limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+    )
     # The whole moving mass M_p sits in one inertial; the geoms are drawn only.
-    piston.add_geom(name="piston_head", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[1.5 * r, 0.008, 0],
-                    quat=[0.7071068, 0, 0.7071068, 0], material="chrome", default=visual)
+    piston.add_geom(
+        name="piston_head",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[1.5 * r, 0.008, 0],
+        quat=[0.7071068, 0, 0.7071068, 0],
+        material="chrome",
+        default=visual,
+    )
     rod_len = barrel_len / 2 + 0.1
-    piston.add_geom(name="rod", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.45 * r, rod_len / 2, 0],
-                    pos=[rod_len / 2, 0, 0], quat=[0.7071068, 0, 0.7071068, 0], material="chrome",
-                    default=visual)
-    piston.add_geom(name="load", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.03, 0.04, 0.04],
-                    pos=[rod_len + 0.03, 0, 0], material="load", default=visual)
+    piston.add_geom(
+        name="rod",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.45 * r, rod_len / 2, 0],
+        pos=[rod_len / 2, 0, 0],
+        quat=[0.7071068, 0, 0.7071068, 0],
+        material="chrome",
+        default=visual,
+    )
+    piston.add_geom(
+        name="load",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.03, 0.04, 0.04],
+        pos=[rod_len + 0.03, 0, 0],
+        material="load",
+        default=visual,
+    )
     piston.mass = p.moving_mass
     piston.ipos = [0, 0, 0]
     piston.inertia = [0.01, 0.01, 0.01]
@@ -136,9 +184,17 @@ def build_rig_spec(params: RigParams | None = None, actuator: str = "motor",
     act = spec.add_actuator(name=ACTUATOR, target=JOINT, trntype=mujoco.mjtTrn.mjTRN_JOINT)
     if actuator == "position":
         act.set_to_position(kp=position_gain)
-    spec.add_sensor(name="piston_position", type=mujoco.mjtSensor.mjSENS_JOINTPOS, objname=JOINT,
-                    objtype=mujoco.mjtObj.mjOBJ_JOINT)
-    spec.add_sensor(name="piston_velocity", type=mujoco.mjtSensor.mjSENS_JOINTVEL, objname=JOINT,
-                    objtype=mujoco.mjtObj.mjOBJ_JOINT)
+    spec.add_sensor(
+        name="piston_position",
+        type=mujoco.mjtSensor.mjSENS_JOINTPOS,
+        objname=JOINT,
+        objtype=mujoco.mjtObj.mjOBJ_JOINT,
+    )
+    spec.add_sensor(
+        name="piston_velocity",
+        type=mujoco.mjtSensor.mjSENS_JOINTVEL,
+        objname=JOINT,
+        objtype=mujoco.mjtObj.mjOBJ_JOINT,
+    )
     spec.add_key(name="mid_stroke", qpos=[0.0])
     return spec

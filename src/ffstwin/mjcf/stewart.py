@@ -85,9 +85,13 @@ def pose_qpos(geometry: StewartGeometry, pose) -> np.ndarray:
     return np.concatenate([legs, origin, _quat_from_matrix(rotation(p[3], p[4], p[5]))])
 
 
-def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = "motor",
-                       position_gain: float = 2e7, position_damping: float = 2e5,
-                       timestep: float = TIMESTEP) -> mujoco.MjSpec:
+def build_stewart_spec(
+    geometry: StewartGeometry | None = None,
+    actuator: str = "motor",
+    position_gain: float = 2e7,
+    position_damping: float = 2e5,
+    timestep: float = TIMESTEP,
+) -> mujoco.MjSpec:
     """The motion base with floor, lights and the ``replay`` camera.
 
     Args:
@@ -126,14 +130,37 @@ def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = 
     add_floor_material(spec, 6)
 
     w = spec.worldbody
-    w.add_light(name="key", pos=[4, -6, 10], dir=[-0.4, 0.6, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
-                castshadow=False)
-    w.add_light(name="fill", pos=[-6, 4, 8], dir=[0.6, -0.4, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
-                castshadow=False, diffuse=[0.4, 0.4, 0.4])
-    w.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[8, 8, 0.1], pos=[0, 0, -0.3],
-               material="floor", default=visual)
-    w.add_geom(name="base_plate", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[g.base_radius + 0.3, 0.15, 0],
-               pos=[0, 0, -0.15], material="steel", default=visual)
+    w.add_light(
+        name="key",
+        pos=[4, -6, 10],
+        dir=[-0.4, 0.6, -1.0],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        castshadow=False,
+    )
+    w.add_light(
+        name="fill",
+        pos=[-6, 4, 8],
+        dir=[0.6, -0.4, -1.0],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        castshadow=False,
+        diffuse=[0.4, 0.4, 0.4],
+    )
+    w.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[8, 8, 0.1],
+        pos=[0, 0, -0.3],
+        material="floor",
+        default=visual,
+    )
+    w.add_geom(
+        name="base_plate",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[g.base_radius + 0.3, 0.15, 0],
+        pos=[0, 0, -0.15],
+        material="steel",
+        default=visual,
+    )
     w.add_camera(name="replay", pos=_CAMERA_POS, xyaxes=_look_at(_CAMERA_POS, [0.0, 0.0, 1.9]))
 
     frames = leg_frames(g)
@@ -142,26 +169,56 @@ def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = 
     bore_r = g.bore_diameter / 2
     for i, (b, f) in enumerate(zip(g.base_anchors, frames)):
         base = w.add_body(name=f"leg{i}_base", pos=b, quat=_quat_from_matrix(f))
-        base.add_joint(name=f"leg{i}_u1", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0], default=ujoint,
-                       range=[-g.max_base_joint_angle, g.max_base_joint_angle], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
-        base.add_joint(name=f"leg{i}_u2", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0], default=ujoint,
-                       range=[-g.max_base_joint_angle, g.max_base_joint_angle], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+        base.add_joint(
+            name=f"leg{i}_u1",
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=[1, 0, 0],
+            default=ujoint,
+            range=[-g.max_base_joint_angle, g.max_base_joint_angle],
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+        )
+        base.add_joint(
+            name=f"leg{i}_u2",
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=[0, 1, 0],
+            default=ujoint,
+            range=[-g.max_base_joint_angle, g.max_base_joint_angle],
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+        )
         base.mass = g.cylinder_mass
         base.ipos = [0, 0, barrel_len / 2]
-        base.inertia = [g.cylinder_mass * barrel_len ** 2 / 12] * 2 + [g.cylinder_mass * 0.01]
+        base.inertia = [g.cylinder_mass * barrel_len**2 / 12] * 2 + [g.cylinder_mass * 0.01]
         base.explicitinertial = True
-        base.add_geom(name=f"leg{i}_barrel", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[2.2 * bore_r, barrel_len / 2, 0],
-                      pos=[0, 0, barrel_len / 2], material="steel", default=visual)
+        base.add_geom(
+            name=f"leg{i}_barrel",
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[2.2 * bore_r, barrel_len / 2, 0],
+            pos=[0, 0, barrel_len / 2],
+            material="steel",
+            default=visual,
+        )
         rod = base.add_body(name=f"leg{i}_rod")
-        rod.add_joint(name=JACKS[i], type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1], default=jack,
-                      range=[-g.jack_stroke / 2, g.jack_stroke / 2], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+        rod.add_joint(
+            name=JACKS[i],
+            type=mujoco.mjtJoint.mjJNT_SLIDE,
+            axis=[0, 0, 1],
+            default=jack,
+            range=[-g.jack_stroke / 2, g.jack_stroke / 2],
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+        )
         rod_len = g.jack_stroke + 0.1
         rod.mass = g.rod_mass
         rod.ipos = [0, 0, l0[i] - rod_len / 2]
-        rod.inertia = [g.rod_mass * rod_len ** 2 / 12] * 2 + [g.rod_mass * 0.001]
+        rod.inertia = [g.rod_mass * rod_len**2 / 12] * 2 + [g.rod_mass * 0.001]
         rod.explicitinertial = True
-        rod.add_geom(name=f"leg{i}_rod", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[g.rod_diameter / 2, rod_len / 2, 0],
-                     pos=[0, 0, l0[i] - rod_len / 2], material="chrome", default=visual)
+        rod.add_geom(
+            name=f"leg{i}_rod",
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[g.rod_diameter / 2, rod_len / 2, 0],
+            pos=[0, 0, l0[i] - rod_len / 2],
+            material="chrome",
+            default=visual,
+        )
         rod.add_site(name=f"leg{i}_top", pos=[0, 0, l0[i]], size=[0.03, 0, 0])
         base.add_site(name=f"leg{i}_bottom", pos=[0, 0, 0], size=[0.03, 0, 0])
 
@@ -171,38 +228,82 @@ def build_stewart_spec(geometry: StewartGeometry | None = None, actuator: str = 
     cg = np.array(g.payload_cg) * g.payload_mass / total  # platform structure CG at its origin
     # parallel-axis: payload about the combined CG, plus a plate for the platform structure
     d_pay = np.array(g.payload_cg) - cg
-    plate_i = g.platform_mass * g.platform_radius ** 2 * np.array([0.25, 0.25, 0.5])
-    inertia = (np.array(g.payload_inertia) + g.payload_mass * (d_pay @ d_pay - d_pay ** 2)
-               + plate_i + g.platform_mass * (cg @ cg - cg ** 2))
+    plate_i = g.platform_mass * g.platform_radius**2 * np.array([0.25, 0.25, 0.5])
+    inertia = (
+        np.array(g.payload_inertia)
+        + g.payload_mass * (d_pay @ d_pay - d_pay**2)
+        + plate_i
+        + g.platform_mass * (cg @ cg - cg**2)
+    )
     platform.mass = total
     platform.ipos = cg
     platform.inertia = inertia
     platform.explicitinertial = True
-    platform.add_geom(name="platform_frame", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[g.platform_radius + 0.15, 0.08, 0],
-                      pos=[0, 0, 0.0], material="platform", default=visual)
+    platform.add_geom(
+        name="platform_frame",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[g.platform_radius + 0.15, 0.08, 0],
+        pos=[0, 0, 0.0],
+        material="platform",
+        default=visual,
+    )
     cx, cy, cz = g.cab_size
-    platform.add_geom(name="cab", type=mujoco.mjtGeom.mjGEOM_BOX, size=[cx / 2, cy / 2, cz / 2],
-                      pos=[0.1, 0, 0.08 + cz / 2], material="cab", default=visual)
-    platform.add_geom(name="cab_nose", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.35, cy / 2 - 0.2, cz / 3],
-                      pos=[0.1 + cx / 2 + 0.35, 0, 0.08 + cz / 2], material="cab", default=visual)
+    platform.add_geom(
+        name="cab",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[cx / 2, cy / 2, cz / 2],
+        pos=[0.1, 0, 0.08 + cz / 2],
+        material="cab",
+        default=visual,
+    )
+    platform.add_geom(
+        name="cab_nose",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.35, cy / 2 - 0.2, cz / 3],
+        pos=[0.1 + cx / 2 + 0.35, 0, 0.08 + cz / 2],
+        material="cab",
+        default=visual,
+    )
     platform.add_site(name="pilot_reference_point", pos=g.pilot_reference_point, size=[0.05, 0, 0])
     for i, a in enumerate(g.platform_anchors):
         platform.add_site(name=f"platform_joint{i}", pos=a, size=[0.03, 0, 0])
-        spec.add_equality(name=f"loop{i}", type=mujoco.mjtEq.mjEQ_CONNECT, objtype=mujoco.mjtObj.mjOBJ_SITE,
-                          name1=f"leg{i}_top", name2=f"platform_joint{i}", solref=list(LOOP_SOLREF))
+        spec.add_equality(
+            name=f"loop{i}",
+            type=mujoco.mjtEq.mjEQ_CONNECT,
+            objtype=mujoco.mjtObj.mjOBJ_SITE,
+            name1=f"leg{i}_top",
+            name2=f"platform_joint{i}",
+            solref=list(LOOP_SOLREF),
+        )
 
     for name in JACKS:
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         if actuator == "position":
             act.set_to_position(kp=position_gain, kv=position_damping)
-        spec.add_sensor(name=f"{name}_position", type=mujoco.mjtSensor.mjSENS_JOINTPOS, objname=name,
-                        objtype=mujoco.mjtObj.mjOBJ_JOINT)
-        spec.add_sensor(name=f"{name}_velocity", type=mujoco.mjtSensor.mjSENS_JOINTVEL, objname=name,
-                        objtype=mujoco.mjtObj.mjOBJ_JOINT)
-    spec.add_sensor(name="prp_accelerometer", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
-                    objname="pilot_reference_point", objtype=mujoco.mjtObj.mjOBJ_SITE)
-    spec.add_sensor(name="prp_gyro", type=mujoco.mjtSensor.mjSENS_GYRO, objname="pilot_reference_point",
-                    objtype=mujoco.mjtObj.mjOBJ_SITE)
+        spec.add_sensor(
+            name=f"{name}_position",
+            type=mujoco.mjtSensor.mjSENS_JOINTPOS,
+            objname=name,
+            objtype=mujoco.mjtObj.mjOBJ_JOINT,
+        )
+        spec.add_sensor(
+            name=f"{name}_velocity",
+            type=mujoco.mjtSensor.mjSENS_JOINTVEL,
+            objname=name,
+            objtype=mujoco.mjtObj.mjOBJ_JOINT,
+        )
+    spec.add_sensor(
+        name="prp_accelerometer",
+        type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+        objname="pilot_reference_point",
+        objtype=mujoco.mjtObj.mjOBJ_SITE,
+    )
+    spec.add_sensor(
+        name="prp_gyro",
+        type=mujoco.mjtSensor.mjSENS_GYRO,
+        objname="pilot_reference_point",
+        objtype=mujoco.mjtObj.mjOBJ_SITE,
+    )
 
     spec.add_key(name="neutral", qpos=pose_qpos(g, np.zeros(6)))
     settled = forward_kinematics(g, g.neutral_leg_length - g.jack_stroke / 2)

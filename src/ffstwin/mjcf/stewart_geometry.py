@@ -67,7 +67,11 @@ class StewartGeometry:
     rod_diameter: float = 0.070
     platform_mass: float = 1500.0
     payload_mass: float = 10000.0
-    payload_inertia: tuple[float, float, float] = (12708.0, 15417.0, 17708.0)  # box 3.5 x 3.0 x 2.5 m
+    payload_inertia: tuple[float, float, float] = (
+        12708.0,
+        15417.0,
+        17708.0,
+    )  # box 3.5 x 3.0 x 2.5 m
     payload_cg: tuple[float, float, float] = (0.0, 0.0, 1.2)
     cab_size: tuple[float, float, float] = (3.5, 3.0, 2.5)
     cylinder_mass: float = 150.0
@@ -79,37 +83,78 @@ class StewartGeometry:
     def __post_init__(self) -> None:
         o = type(self).__name__
         check_range(o, "base_radius", self.base_radius, "m", 0.0, 20.0, low_open=True)
-        check_range(o, "base_pair_half_angle", self.base_pair_half_angle, "rad", 0.0, math.pi / 6, high_open=True)
+        check_range(
+            o,
+            "base_pair_half_angle",
+            self.base_pair_half_angle,
+            "rad",
+            0.0,
+            math.pi / 6,
+            high_open=True,
+        )
         check_range(o, "platform_radius", self.platform_radius, "m", 0.0, 20.0, low_open=True)
-        check_range(o, "platform_pair_half_angle", self.platform_pair_half_angle, "rad", 0.0, math.pi / 6,
-                    high_open=True)
+        check_range(
+            o,
+            "platform_pair_half_angle",
+            self.platform_pair_half_angle,
+            "rad",
+            0.0,
+            math.pi / 6,
+            high_open=True,
+        )
         check_range(o, "neutral_height", self.neutral_height, "m", 0.0, 20.0, low_open=True)
         check_range(o, "jack_stroke", self.jack_stroke, "m", 0.0, 10.0, low_open=True)
         check_range(o, "bore_diameter", self.bore_diameter, "m", 0.0, 1.0, low_open=True)
-        check_range(o, "rod_diameter", self.rod_diameter, "m", 0.0, self.bore_diameter, low_open=True,
-                    high_open=True)
+        check_range(
+            o,
+            "rod_diameter",
+            self.rod_diameter,
+            "m",
+            0.0,
+            self.bore_diameter,
+            low_open=True,
+            high_open=True,
+        )
         for name in ("platform_mass", "payload_mass", "cylinder_mass", "rod_mass"):
             check_range(o, name, getattr(self, name), "kg", 0.0, 1e6, low_open=True)
         for k, v in enumerate(self.payload_inertia):
             check_range(o, f"payload_inertia[{k}]", v, "kg m^2", 0.0, 1e8, low_open=True)
         i = self.payload_inertia
         if i[0] + i[1] < i[2] or i[1] + i[2] < i[0] or i[0] + i[2] < i[1]:
-            raise ParameterError(f"{o}.payload_inertia must satisfy the triangle inequality, got {i}")
+            raise ParameterError(
+                f"{o}.payload_inertia must satisfy the triangle inequality, got {i}"
+            )
         for k, v in enumerate(self.payload_cg):
             check_range(o, f"payload_cg[{k}]", v, "m", -10.0, 10.0)
         for k, v in enumerate(self.pilot_reference_point):
             check_range(o, f"pilot_reference_point[{k}]", v, "m", -10.0, 10.0)
         for k, v in enumerate(self.cab_size):
             check_range(o, f"cab_size[{k}]", v, "m", 0.0, 20.0, low_open=True)
-        check_range(o, "max_base_joint_angle", self.max_base_joint_angle, "rad", 0.0, math.pi / 2, low_open=True)
-        check_range(o, "max_platform_joint_angle", self.max_platform_joint_angle, "rad", 0.0, math.pi / 2,
-                    low_open=True)
+        check_range(
+            o,
+            "max_base_joint_angle",
+            self.max_base_joint_angle,
+            "rad",
+            0.0,
+            math.pi / 2,
+            low_open=True,
+        )
+        check_range(
+            o,
+            "max_platform_joint_angle",
+            self.max_platform_joint_angle,
+            "rad",
+            0.0,
+            math.pi / 2,
+            low_open=True,
+        )
         retracted = float(np.min(self.neutral_leg_length)) - self.jack_stroke / 2
         if retracted < self.jack_stroke + JACK_DEAD_LENGTH:
             raise ParameterError(
                 f"{o}: the retracted joint-to-joint length {retracted:.3f} m cannot hold a jack of stroke "
                 f"{self.jack_stroke:g} m (needs >= stroke + {JACK_DEAD_LENGTH:g} m); raise neutral_height "
-                f"or shorten jack_stroke")
+                f"or shorten jack_stroke"
+            )
 
     # -- anchors --------------------------------------------------------------------------
     @cached_property
@@ -120,12 +165,16 @@ class StewartGeometry:
     @cached_property
     def platform_anchors(self) -> np.ndarray:
         """Platform joint centres a_i in the platform frame, shape (6, 3) [m]; a_i pairs with b_i."""
-        return _frozen(_ring(self.platform_radius, (60.0, 180.0, 300.0), self.platform_pair_half_angle, 1))
+        return _frozen(
+            _ring(self.platform_radius, (60.0, 180.0, 300.0), self.platform_pair_half_angle, 1)
+        )
 
     @cached_property
     def neutral_leg_vectors(self) -> np.ndarray:
         """b_i -> platform joint at neutral, shape (6, 3) [m]."""
-        return _frozen(self.platform_anchors + np.array([0.0, 0.0, self.neutral_height]) - self.base_anchors)
+        return _frozen(
+            self.platform_anchors + np.array([0.0, 0.0, self.neutral_height]) - self.base_anchors
+        )
 
     @cached_property
     def neutral_leg_length(self) -> np.ndarray:
@@ -135,7 +184,7 @@ class StewartGeometry:
     @property
     def piston_area(self) -> float:
         """Annulus area of the double-rod jack pi/4 (D^2 - d^2) [m^2]."""
-        return math.pi / 4.0 * (self.bore_diameter ** 2 - self.rod_diameter ** 2)
+        return math.pi / 4.0 * (self.bore_diameter**2 - self.rod_diameter**2)
 
     @property
     def moving_mass(self) -> float:
@@ -148,7 +197,9 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _ring(radius: float, centres_deg: tuple[float, ...], half_angle: float, shift: int) -> np.ndarray:
+def _ring(
+    radius: float, centres_deg: tuple[float, ...], half_angle: float, shift: int
+) -> np.ndarray:
     """Joint pairs on a circle; ``shift`` rotates the order so that a_i sits next to b_i."""
     pts = []
     for c in centres_deg:

@@ -14,8 +14,18 @@ import numpy as np
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 
-__all__ = ["WorkspaceError", "rotation", "leg_vectors", "leg_lengths", "leg_jacobian", "forward_kinematics",
-           "joint_angles", "check_workspace", "euler_from_rotation", "DOF_NAMES"]
+__all__ = [
+    "WorkspaceError",
+    "rotation",
+    "leg_vectors",
+    "leg_lengths",
+    "leg_jacobian",
+    "forward_kinematics",
+    "joint_angles",
+    "check_workspace",
+    "euler_from_rotation",
+    "DOF_NAMES",
+]
 
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
@@ -29,11 +39,13 @@ def rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(pitch), math.sin(pitch)
     cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 def euler_from_rotation(r: np.ndarray) -> tuple[float, float, float]:
@@ -45,7 +57,9 @@ def euler_from_rotation(r: np.ndarray) -> tuple[float, float, float]:
 def _pose_array(pose) -> np.ndarray:
     p = np.asarray(pose, dtype=float)
     if p.shape != (6,):
-        raise WorkspaceError(f"pose must have 6 components (x, y, z, roll, pitch, yaw), got shape {p.shape}")
+        raise WorkspaceError(
+            f"pose must have 6 components (x, y, z, roll, pitch, yaw), got shape {p.shape}"
+        )
     if not np.all(np.isfinite(p)):
         bad = [DOF_NAMES[i] for i in np.flatnonzero(~np.isfinite(p))]
         raise WorkspaceError(f"pose has non-finite {', '.join(bad)}: {p.tolist()}")
@@ -83,8 +97,9 @@ def leg_jacobian(geometry: StewartGeometry, pose) -> np.ndarray:
     return _jacobian(geometry, r, np.array([p[0], p[1], geometry.neutral_height + p[2]]))[0]
 
 
-def forward_kinematics(geometry: StewartGeometry, lengths, guess=None, tol: float = 1e-12,
-                       max_iter: int = 50) -> np.ndarray:
+def forward_kinematics(
+    geometry: StewartGeometry, lengths, guess=None, tol: float = 1e-12, max_iter: int = 50
+) -> np.ndarray:
     """Pose whose leg lengths are ``lengths``, by Newton on (p, R) with R <- exp([dtheta]) R.
 
     Raises:
@@ -93,7 +108,9 @@ def forward_kinematics(geometry: StewartGeometry, lengths, guess=None, tol: floa
     """
     target = np.asarray(lengths, dtype=float)
     if target.shape != (6,) or not np.all(np.isfinite(target)) or np.any(target <= 0):
-        raise WorkspaceError(f"forward_kinematics needs 6 positive finite leg lengths, got {target.tolist()}")
+        raise WorkspaceError(
+            f"forward_kinematics needs 6 positive finite leg lengths, got {target.tolist()}"
+        )
     g = np.zeros(6) if guess is None else _pose_array(guess)
     r = rotation(g[3], g[4], g[5])
     origin = np.array([g[0], g[1], geometry.neutral_height + g[2]])
@@ -102,7 +119,9 @@ def forward_kinematics(geometry: StewartGeometry, lengths, guess=None, tol: floa
         res = length - target
         if np.max(np.abs(res)) < tol:
             roll, pitch, yaw = euler_from_rotation(r)
-            return np.array([origin[0], origin[1], origin[2] - geometry.neutral_height, roll, pitch, yaw])
+            return np.array(
+                [origin[0], origin[1], origin[2] - geometry.neutral_height, roll, pitch, yaw]
+            )
         if np.linalg.cond(jac) > 1e10:
             break
         step = np.linalg.solve(jac, -res)
@@ -115,8 +134,10 @@ def forward_kinematics(geometry: StewartGeometry, lengths, guess=None, tol: floa
             r = (np.eye(3) + math.sin(angle) * kx + (1 - math.cos(angle)) * kx @ kx) @ r
         if np.linalg.norm(step) > 10 * geometry.neutral_height:
             break
-    raise WorkspaceError(f"forward_kinematics did not converge for leg lengths {np.round(target, 6).tolist()} m "
-                         f"(outside the workspace or singular)")
+    raise WorkspaceError(
+        f"forward_kinematics did not converge for leg lengths {np.round(target, 6).tolist()} m "
+        f"(outside the workspace or singular)"
+    )
 
 
 def joint_angles(geometry: StewartGeometry, pose) -> tuple[np.ndarray, np.ndarray]:
@@ -146,18 +167,26 @@ def check_workspace(geometry: StewartGeometry, pose, margin: float = 0.0) -> np.
     txt = ", ".join(f"{n}={v:.4g}" for n, v in zip(DOF_NAMES, p))
     for i, (length, m) in enumerate(zip(lengths, mid)):
         if length > m + half:
-            raise WorkspaceError(f"pose ({txt}) unreachable: leg {i + 1} length {length:.4f} m exceeds the "
-                                 f"extended limit {m + half:.4f} m")
+            raise WorkspaceError(
+                f"pose ({txt}) unreachable: leg {i + 1} length {length:.4f} m exceeds the "
+                f"extended limit {m + half:.4f} m"
+            )
         if length < m - half:
-            raise WorkspaceError(f"pose ({txt}) unreachable: leg {i + 1} length {length:.4f} m is below the "
-                                 f"retracted limit {m - half:.4f} m")
+            raise WorkspaceError(
+                f"pose ({txt}) unreachable: leg {i + 1} length {length:.4f} m is below the "
+                f"retracted limit {m - half:.4f} m"
+            )
     base, plat = joint_angles(geometry, p)
     for i in range(6):
         if base[i] > geometry.max_base_joint_angle:
-            raise WorkspaceError(f"pose ({txt}) unreachable: leg {i + 1} base joint at {math.degrees(base[i]):.1f} deg "
-                                 f"exceeds {math.degrees(geometry.max_base_joint_angle):.1f} deg")
+            raise WorkspaceError(
+                f"pose ({txt}) unreachable: leg {i + 1} base joint at {math.degrees(base[i]):.1f} deg "
+                f"exceeds {math.degrees(geometry.max_base_joint_angle):.1f} deg"
+            )
         if plat[i] > geometry.max_platform_joint_angle:
-            raise WorkspaceError(f"pose ({txt}) unreachable: leg {i + 1} platform joint at "
-                                 f"{math.degrees(plat[i]):.1f} deg exceeds "
-                                 f"{math.degrees(geometry.max_platform_joint_angle):.1f} deg")
+            raise WorkspaceError(
+                f"pose ({txt}) unreachable: leg {i + 1} platform joint at "
+                f"{math.degrees(plat[i]):.1f} deg exceeds "
+                f"{math.degrees(geometry.max_platform_joint_angle):.1f} deg"
+            )
     return lengths

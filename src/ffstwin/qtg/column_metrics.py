@@ -12,7 +12,9 @@ __all__ = ["ring_frequency", "column_metrics", "RELEASE_TIME"]
 RELEASE_TIME = 1.0  # s, the pilot lets go in the "release" input
 
 
-def ring_frequency(t: np.ndarray, y: np.ndarray, start: float, stop: float, band=(5.0, 200.0)) -> tuple[float, float]:
+def ring_frequency(
+    t: np.ndarray, y: np.ndarray, start: float, stop: float, band=(5.0, 200.0)
+) -> tuple[float, float]:
     """Dominant oscillation [Hz] of ``y`` in [start, stop] after removing a smooth trend, and its
     peak-to-peak amplitude; the trend is a degree-7 polynomial fit (the response itself)."""
     from scipy.signal import (
@@ -29,11 +31,19 @@ def ring_frequency(t: np.ndarray, y: np.ndarray, start: float, stop: float, band
 
 
 def column_metrics(input_name: str, record: ColumnRecord, config: ColumnConfig, dt: float) -> dict:
-    out = {"input": input_name, "scheme": config.scheme, "linkage": config.linkage,
-           "valve_current_max_a": float(np.abs(record.valve_current).max()),
-           "pressure_difference_range_pa": [float(record.pressure_difference.min()),
-                                            float(record.pressure_difference.max())],
-           "model_tracking_error_max_rad": float(np.abs(record.column_position - record.model_angle).max())}
+    out = {
+        "input": input_name,
+        "scheme": config.scheme,
+        "linkage": config.linkage,
+        "valve_current_max_a": float(np.abs(record.valve_current).max()),
+        "pressure_difference_range_pa": [
+            float(record.pressure_difference.min()),
+            float(record.pressure_difference.max()),
+        ],
+        "model_tracking_error_max_rad": float(
+            np.abs(record.column_position - record.model_angle).max()
+        ),
+    }
     if input_name in ("pilot-step", "trim-step"):
         f, amp = ring_frequency(record.t, record.loadcell_force, 0.1, 0.7)
         out["loadcell_ring_hz"], out["loadcell_ring_peak_to_peak_n"] = f, amp

@@ -23,8 +23,14 @@ import numpy as np
 
 from ffstwin.errors import ScenarioError
 
-__all__ = ["FreeResponse", "analyse_free_response", "compare_free_responses", "read_response_csv",
-           "MIN_SAMPLES", "SIGNIFICANT"]
+__all__ = [
+    "FreeResponse",
+    "analyse_free_response",
+    "compare_free_responses",
+    "read_response_csv",
+    "MIN_SAMPLES",
+    "SIGNIFICANT",
+]
 
 MIN_SAMPLES = 20
 SIGNIFICANT = 0.05  # an overshoot counts beyond 5 % of A_d
@@ -77,14 +83,19 @@ def read_response_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     if not path.exists():
         raise ScenarioError(f"{name} does not exist")
     if not path.is_file():
-        raise ScenarioError(f"{name} is a directory, not a CSV file" if path.is_dir() else
-                            f"{name} is not a regular file")
+        raise ScenarioError(
+            f"{name} is a directory, not a CSV file"
+            if path.is_dir()
+            else f"{name} is not a regular file"
+        )
     try:
         with path.open(newline="", encoding="utf-8-sig") as f:
             t, x = _read_columns(csv.reader(f), name)
     except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{name} is not UTF-8 text (it holds the byte 0x{exc.object[exc.start]:02x}): "
-                            f"expected a t,position CSV") from None
+        raise ScenarioError(
+            f"{name} is not UTF-8 text (it holds the byte 0x{exc.object[exc.start]:02x}): "
+            f"expected a t,position CSV"
+        ) from None
     except csv.Error as exc:
         raise ScenarioError(f"{name} is not a readable CSV: {exc}") from None
     except OSError as exc:
@@ -93,8 +104,10 @@ def read_response_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         raise ScenarioError(f"{name} has {len(t)} samples; a free response needs >= {MIN_SAMPLES}")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
-        raise ScenarioError(f"{name}: time is not strictly increasing at row {bad[0] + 3} "
-                            f"(t={t[bad[0]]} then {t[bad[0] + 1]})")
+        raise ScenarioError(
+            f"{name}: time is not strictly increasing at row {bad[0] + 3} "
+            f"(t={t[bad[0]]} then {t[bad[0] + 1]})"
+        )
     return t, x
 
 
@@ -141,7 +154,7 @@ def analyse_free_response(t: np.ndarray, x: np.ndarray) -> FreeResponse:
     n = len(t)
     if n < MIN_SAMPLES:
         raise ScenarioError(f"a free response needs >= {MIN_SAMPLES} samples, got {n}")
-    trim = float(np.mean(x[-max(2, n // 10):]))
+    trim = float(np.mean(x[-max(2, n // 10) :]))
     y = x - trim
     k0 = int(np.argmax(np.abs(y[: max(2, n // 2)])))
     ad = float(y[k0])
@@ -151,24 +164,43 @@ def analyse_free_response(t: np.ndarray, x: np.ndarray) -> FreeResponse:
     ts = t[k0:]
     k90 = np.flatnonzero(s <= 0.9)
     if k90.size == 0:
-        raise ScenarioError("the response never comes back to 0.9 A_d: not a free response (record too short?)")
+        raise ScenarioError(
+            "the response never comes back to 0.9 A_d: not a free response (record too short?)"
+        )
     i = k90[0]
-    t90 = float(ts[i - 1] + (0.9 - s[i - 1]) * (ts[i] - ts[i - 1]) / (s[i] - s[i - 1])) if i > 0 else float(ts[0])
+    t90 = (
+        float(ts[i - 1] + (0.9 - s[i - 1]) * (ts[i] - ts[i - 1]) / (s[i] - s[i - 1]))
+        if i > 0
+        else float(ts[0])
+    )
     k10 = np.flatnonzero(np.abs(s) <= 0.1)
     t10 = None
     if k10.size:
         j = k10[0]
-        t10 = float(ts[j - 1] + (0.1 - abs(s[j - 1])) * (ts[j] - ts[j - 1]) / (abs(s[j]) - abs(s[j - 1]))) if j > 0 \
+        t10 = (
+            float(
+                ts[j - 1]
+                + (0.1 - abs(s[j - 1])) * (ts[j] - ts[j - 1]) / (abs(s[j]) - abs(s[j - 1]))
+            )
+            if j > 0
             else float(ts[0])
+        )
     sign = np.sign(s)
     idx = np.flatnonzero((sign[:-1] * sign[1:] < 0))
     zeros = [_crossing(ts, s, k) for k in idx]
     overs = []
     bounds = list(idx) + [len(s) - 1]
     for a, b in zip(bounds[:-1], bounds[1:]):
-        overs.append(float(np.max(np.abs(s[a + 1:b + 1])) * abs(ad)))
-    return FreeResponse(release_time=float(t[k0]), initial_displacement=ad, trim=trim, t_90=t90,
-                        zero_crossings=zeros, overshoots=overs, t_10=t10)
+        overs.append(float(np.max(np.abs(s[a + 1 : b + 1])) * abs(ad)))
+    return FreeResponse(
+        release_time=float(t[k0]),
+        initial_displacement=ad,
+        trim=trim,
+        t_90=t90,
+        zero_crossings=zeros,
+        overshoots=overs,
+        t_10=t10,
+    )
 
 
 @dataclass
@@ -180,8 +212,13 @@ class Criterion:
     passed: bool
 
     def as_dict(self) -> dict:
-        return {"name": self.name, "reference": self.reference, "response": self.response,
-                "tolerance": self.tolerance, "passed": self.passed}
+        return {
+            "name": self.name,
+            "reference": self.reference,
+            "response": self.response,
+            "tolerance": self.tolerance,
+            "passed": self.passed,
+        }
 
 
 @dataclass
@@ -194,15 +231,25 @@ class ComparisonResult:
         return bool(self.criteria) and all(c.passed for c in self.criteria)
 
     def to_json(self) -> dict:
-        return {"passed": self.passed, "kind": self.kind, "criteria": [c.as_dict() for c in self.criteria]}
+        return {
+            "passed": self.passed,
+            "kind": self.kind,
+            "criteria": [c.as_dict() for c in self.criteria],
+        }
 
     def table(self) -> str:
-        lines = [f"{'criterion':34s} {'reference':>11s} {'response':>11s} {'tolerance':>22s}  result"]
+        lines = [
+            f"{'criterion':34s} {'reference':>11s} {'response':>11s} {'tolerance':>22s}  result"
+        ]
         for c in self.criteria:
+
             def fmt(v):
                 return f"{v:11.4g}" if isinstance(v, float) else f"{str(v):>11s}"
-            lines.append(f"{c.name:34s} {fmt(c.reference)} {fmt(c.response)} {c.tolerance:>22s}  "
-                         f"{'PASS' if c.passed else 'FAIL'}")
+
+            lines.append(
+                f"{c.name:34s} {fmt(c.reference)} {fmt(c.response)} {c.tolerance:>22s}  "
+                f"{'PASS' if c.passed else 'FAIL'}"
+            )
         lines.append(f"overall ({self.kind}): {'PASS' if self.passed else 'FAIL'}")
         return "\n".join(lines)
 
@@ -216,12 +263,21 @@ def compare_free_responses(reference: FreeResponse, response: FreeResponse) -> C
     """Apply the Attachment 2 tolerances to ``response`` against ``reference``."""
     if not reference.underdamped:
         res = ComparisonResult("critically damped / overdamped")
-        res.criteria.append(_relative("time 0.9 Ad -> 0.1 Ad [s]", reference.time_90_to_10,
-                                      response.time_90_to_10, 0.10))
+        res.criteria.append(
+            _relative(
+                "time 0.9 Ad -> 0.1 Ad [s]", reference.time_90_to_10, response.time_90_to_10, 0.10
+            )
+        )
         return res
     res = ComparisonResult("underdamped")
-    res.criteria.append(_relative("time 0.9 Ad -> first zero [s]", reference.time_to_first_zero,
-                                  response.time_to_first_zero, 0.10))
+    res.criteria.append(
+        _relative(
+            "time 0.9 Ad -> first zero [s]",
+            reference.time_to_first_zero,
+            response.time_to_first_zero,
+            0.10,
+        )
+    )
     n_sig = len(reference.significant_overshoots)
     ref_p, resp_p = reference.periods, response.periods
     for n in range(1, max(1, (n_sig + 1) // 2) + 1):
@@ -234,9 +290,19 @@ def compare_free_responses(reference: FreeResponse, response: FreeResponse) -> C
     for n, a in enumerate(reference.significant_overshoots, start=1):
         b = response.overshoots[n - 1] if n - 1 < len(response.overshoots) else None
         ok = b is not None and abs(b - a) <= 0.10 * first
-        res.criteria.append(Criterion(f"overshoot {n} amplitude", a, b, f"+/-{0.1 * first:.3g} (10 % of 1st)",
-                                      bool(ok)))
+        res.criteria.append(
+            Criterion(
+                f"overshoot {n} amplitude", a, b, f"+/-{0.1 * first:.3g} (10 % of 1st)", bool(ok)
+            )
+        )
     n_resp = len(response.significant_overshoots)
-    res.criteria.append(Criterion("significant overshoots (count)", float(n_sig), float(n_resp), "+/-1",
-                                  abs(n_resp - n_sig) <= 1))
+    res.criteria.append(
+        Criterion(
+            "significant overshoots (count)",
+            float(n_sig),
+            float(n_resp),
+            "+/-1",
+            abs(n_resp - n_sig) <= 1,
+        )
+    )
     return res

@@ -25,21 +25,31 @@ def sine_tracking(record: MotionRecord, dof: str, frequency: float, fit_start: f
     sel = record.t >= fit_start
     err = np.max(np.abs(record.pose[sel, k] - record.pose_cmd[sel, k]))
     others = np.delete(np.arange(6), k)
-    return {"dof": dof, "frequency_hz": frequency, "amplitude_cmd": a_c, "amplitude": a,
-            "gain_db": 20 * math.log10(a / a_c), "phase_lag_deg": lag,
-            "tracking_error": float(err), "tracking_error_percent": float(100 * err / a_c),
-            "crosstalk_max": {DOF_NAMES[j]: float(np.max(np.abs(record.pose[sel, j]))) for j in others}}
+    return {
+        "dof": dof,
+        "frequency_hz": frequency,
+        "amplitude_cmd": a_c,
+        "amplitude": a,
+        "gain_db": 20 * math.log10(a / a_c),
+        "phase_lag_deg": lag,
+        "tracking_error": float(err),
+        "tracking_error_percent": float(100 * err / a_c),
+        "crosstalk_max": {DOF_NAMES[j]: float(np.max(np.abs(record.pose[sel, j]))) for j in others},
+    }
 
 
-def profile_metrics(profile: MotionProfile, record: MotionRecord, geometry: StewartGeometry,
-                    bottom_extension: float) -> dict:
+def profile_metrics(
+    profile: MotionProfile, record: MotionRecord, geometry: StewartGeometry, bottom_extension: float
+) -> dict:
     """Metrics for a built-in profile run; common ones for any run."""
     pa, pb = record.pressure_a, record.pressure_b
     ext = record.leg_length - geometry.neutral_leg_length
     out = {
-        "profile": profile.name, "duration": float(record.t[-1]),
+        "profile": profile.name,
+        "duration": float(record.t[-1]),
         "loop_gap_max_m": float(record.loop_gap.max()),
-        "pressure_min_pa": float(min(pa.min(), pb.min())), "pressure_max_pa": float(max(pa.max(), pb.max())),
+        "pressure_min_pa": float(min(pa.min(), pb.min())),
+        "pressure_max_pa": float(max(pa.max(), pb.max())),
         "current_max_a": float(np.abs(record.current).max()),
         "leg_velocity_max": float(np.abs(record.leg_velocity).max()),
         "extension_range": [float(ext.min()), float(ext.max())],
@@ -48,13 +58,19 @@ def profile_metrics(profile: MotionProfile, record: MotionRecord, geometry: Stew
     }
     name = profile.name
     if name.startswith("sine-"):
-        out.update(sine_tracking(record, profile.meta["dof"], profile.meta["frequency"], profile.meta["fit_start"]))
+        out.update(
+            sine_tracking(
+                record, profile.meta["dof"], profile.meta["frequency"], profile.meta["fit_start"]
+            )
+        )
     elif name == "envelope":
         reached = np.max(record.pose, axis=0), np.min(record.pose, axis=0)
         out["reached_max"] = dict(zip(DOF_NAMES, reached[0].tolist()))
         out["reached_min"] = dict(zip(DOF_NAMES, reached[1].tolist()))
         out["excursions_required"] = dict(profile.meta["excursions"])
-        out["tracking_error_max"] = dict(zip(DOF_NAMES, np.max(np.abs(record.pose - record.pose_cmd), axis=0).tolist()))
+        out["tracking_error_max"] = dict(
+            zip(DOF_NAMES, np.max(np.abs(record.pose - record.pose_cmd), axis=0).tolist())
+        )
     elif name == "engage":
         t0 = profile.meta["engage_start"]
         neutral = np.flatnonzero(np.array([m == "neutral" for m in record.mode]))
@@ -67,7 +83,9 @@ def profile_metrics(profile: MotionProfile, record: MotionRecord, geometry: Stew
         out["power_loss_time"] = t_loss
         out["park_time"] = float(record.t[settled[0]] - t_loss) if settled.size else None
         near = ext < bottom_extension + IMPACT_ZONE
-        out["landing_speed_max"] = float(np.abs(record.leg_velocity[near]).max()) if near.any() else None
+        out["landing_speed_max"] = (
+            float(np.abs(record.leg_velocity[near]).max()) if near.any() else None
+        )
         out["impact_zone_m"] = IMPACT_ZONE
         out["hard_stop_clearance_min_m"] = float(ext.min() + geometry.jack_stroke / 2)
         out["supply_pressure_min_pa"] = float(record.supply_pressure.min())

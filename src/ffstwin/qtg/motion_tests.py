@@ -23,8 +23,15 @@ from ffstwin.qtg.response_metrics import sine_fit
 from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.scenarios.motion_profiles import rated_amplitude
 
-__all__ = ["FREQUENCIES", "FrequencyResponse", "frequency_response", "turn_around", "repeatability",
-           "qtg_config", "REPEATABILITY_TOLERANCE"]
+__all__ = [
+    "FREQUENCIES",
+    "FrequencyResponse",
+    "frequency_response",
+    "turn_around",
+    "repeatability",
+    "qtg_config",
+    "REPEATABILITY_TOLERANCE",
+]
 
 FREQUENCIES = (0.1, 0.2, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0, 10.0, 15.0, 20.0)  # Hz
 HIGH_FREQUENCY_SCALE = 1.0 / 6.0  # of the rated acceleration, above 2 Hz
@@ -61,9 +68,13 @@ class FrequencyResponse:
         return float(math.exp(x0 + (-90.0 - ph[k - 1]) / (ph[k] - ph[k - 1]) * (x1 - x0)))
 
     def to_json(self) -> dict:
-        return {"frequencies_hz": self.frequencies, "amplitudes": self.amplitudes, "gain_db": self.gain_db,
-                "phase_deg": self.phase_deg,
-                "phase_90_frequency_hz": {d: self.phase_90_frequency(d) for d in self.frequencies}}
+        return {
+            "frequencies_hz": self.frequencies,
+            "amplitudes": self.amplitudes,
+            "gain_db": self.gain_db,
+            "phase_deg": self.phase_deg,
+            "phase_90_frequency_hz": {d: self.phase_90_frequency(d) for d in self.frequencies},
+        }
 
 
 def _sine_profile(dof: str, amplitude: float, frequency: float, fade: float, fit_periods: int = 2):
@@ -71,12 +82,20 @@ def _sine_profile(dof: str, amplitude: float, frequency: float, fade: float, fit
     start = fade
     fit_start = start + 1.5 / frequency
     duration = fit_start + fit_periods / frequency
-    return MotionProfile(f"fr-{dof}-{frequency:g}", duration, sine_cue(dof, amplitude, frequency, start=start),
-                         events=((0.0, "fade_in"),)), fit_start
+    return MotionProfile(
+        f"fr-{dof}-{frequency:g}",
+        duration,
+        sine_cue(dof, amplitude, frequency, start=start),
+        events=((0.0, "fade_in"),),
+    ), fit_start
 
 
-def frequency_response(dofs=DOF_NAMES, frequencies=FREQUENCIES, config: MotionBaseConfig | None = None,
-                       fraction: float = 0.10) -> FrequencyResponse:
+def frequency_response(
+    dofs=DOF_NAMES,
+    frequencies=FREQUENCIES,
+    config: MotionBaseConfig | None = None,
+    fraction: float = 0.10,
+) -> FrequencyResponse:
     """Part 60 3.a: each DOF alone, a sine per frequency, gain and phase of the pose."""
     cfg = qtg_config(config)
     out = FrequencyResponse()
@@ -85,7 +104,9 @@ def frequency_response(dofs=DOF_NAMES, frequencies=FREQUENCIES, config: MotionBa
             for key in ("frequencies", "amplitudes", "gain_db", "phase_deg"):
                 getattr(out, key)[dof] = []
             for f in frequencies:
-                a = rated_amplitude(dof, f, fraction, scale=1.0 if f <= 2.0 else HIGH_FREQUENCY_SCALE)
+                a = rated_amplitude(
+                    dof, f, fraction, scale=1.0 if f <= 2.0 else HIGH_FREQUENCY_SCALE
+                )
                 profile, fit_start = _sine_profile(dof, a, f, cfg.control.fade_time)
                 r = sine_tracking(mb.run(profile), dof, f, fit_start)
                 out.frequencies[dof].append(f)
@@ -95,7 +116,9 @@ def frequency_response(dofs=DOF_NAMES, frequencies=FREQUENCIES, config: MotionBa
     return out
 
 
-def turn_around(dof: str = "surge", frequency: float = 0.5, config: MotionBaseConfig | None = None) -> dict:
+def turn_around(
+    dof: str = "surge", frequency: float = 0.5, config: MotionBaseConfig | None = None
+) -> dict:
     """Part 60 3.b: acceleration noise at the reversals of a low-frequency sine.
 
     The DOF's acceleration (second difference of the recorded pose at the motion rate)
@@ -124,16 +147,28 @@ def turn_around(dof: str = "surge", frequency: float = 0.5, config: MotionBaseCo
     for tr in reversals:
         near |= np.abs(ts - tr) <= 0.1
     peak = float(np.abs(resid[near]).max()) if near.any() else None
-    out = {"dof": dof, "frequency_hz": frequency, "amplitude": a, "unit": "m/s^2" if k < 3 else "rad/s^2",
-           "turnaround_peak_noise": peak, "rms_noise": float(np.sqrt(np.mean(resid ** 2))),
-           "reversals": int(len(reversals)), "ideal_peak_acceleration": float(w * w * amp)}
+    out = {
+        "dof": dof,
+        "frequency_hz": frequency,
+        "amplitude": a,
+        "unit": "m/s^2" if k < 3 else "rad/s^2",
+        "turnaround_peak_noise": peak,
+        "rms_noise": float(np.sqrt(np.mean(resid**2))),
+        "reversals": int(len(reversals)),
+        "ideal_peak_acceleration": float(w * w * amp),
+    }
     if k < 3 and peak is not None:
         out["turnaround_peak_noise_g"] = peak / G0
     return out
 
 
-def repeatability(dof: str = "surge", frequency: float = 1.0, repeats: int = 3, rest: float = 1.5,
-                  config: MotionBaseConfig | None = None) -> dict:
+def repeatability(
+    dof: str = "surge",
+    frequency: float = 1.0,
+    repeats: int = 3,
+    rest: float = 1.5,
+    config: MotionBaseConfig | None = None,
+) -> dict:
     """Part 60 3.c: the same input ``repeats`` times in one run (each after a different
     history); the largest difference of PRP specific force between repetitions [m/s^2, g]."""
     cfg = qtg_config(config)
@@ -155,14 +190,26 @@ def repeatability(dof: str = "surge", frequency: float = 1.0, repeats: int = 3, 
             pose[k] = a * window * math.sin(2 * math.pi * frequency * s)
         return pose
 
-    profile = MotionProfile(f"repeat-{dof}", start + repeats * period, cue, events=((0.0, "fade_in"),))
+    profile = MotionProfile(
+        f"repeat-{dof}", start + repeats * period, cue, events=((0.0, "fade_in"),)
+    )
     with MotionBaseSimulation(cfg) as mb:
         rec = mb.run(profile)
     n_period = int(round(period * cfg.motion_rate))
     n_burst = int(round(burst * cfg.motion_rate))
     i0 = int(round(start * cfg.motion_rate))
-    traces = [rec.prp_specific_force[i0 + r * n_period: i0 + r * n_period + n_burst] for r in range(repeats)]
+    traces = [
+        rec.prp_specific_force[i0 + r * n_period : i0 + r * n_period + n_burst]
+        for r in range(repeats)
+    ]
     dev = max(float(np.abs(traces[r] - traces[0]).max()) for r in range(1, repeats))
-    return {"dof": dof, "frequency_hz": frequency, "amplitude": a, "repeats": repeats,
-            "max_deviation": dev, "max_deviation_g": dev / G0, "tolerance_g": 0.05,
-            "passed": bool(dev <= REPEATABILITY_TOLERANCE)}
+    return {
+        "dof": dof,
+        "frequency_hz": frequency,
+        "amplitude": a,
+        "repeats": repeats,
+        "max_deviation": dev,
+        "max_deviation_g": dev / G0,
+        "tolerance_g": 0.05,
+        "passed": bool(dev <= REPEATABILITY_TOLERANCE),
+    }

@@ -7,8 +7,14 @@ import numpy as np
 __all__ = ["step_metrics", "sine_fit", "time_to_peak"]
 
 
-def step_metrics(t: np.ndarray, y: np.ndarray, target: float, start: float = 0.0,
-                 t_step: float = 0.0, settle_band: float = 0.02) -> dict:
+def step_metrics(
+    t: np.ndarray,
+    y: np.ndarray,
+    target: float,
+    start: float = 0.0,
+    t_step: float = 0.0,
+    settle_band: float = 0.02,
+) -> dict:
     """Rise time (10-90 %), settling time (``settle_band``), overshoot of a step response.
 
     Args:

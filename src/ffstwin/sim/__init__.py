@@ -4,4 +4,11 @@ from ffstwin.sim.coupling import CallbackLease, HydraulicCoupling, make_ehv_actu
 from ffstwin.sim.recording import StateLog, load_log
 from ffstwin.sim.simulation import Simulation
 
-__all__ = ["CallbackLease", "HydraulicCoupling", "make_ehv_actuator", "Simulation", "StateLog", "load_log"]
+__all__ = [
+    "CallbackLease",
+    "HydraulicCoupling",
+    "make_ehv_actuator",
+    "Simulation",
+    "StateLog",
+    "load_log",
+]

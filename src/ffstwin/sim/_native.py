@@ -172,8 +172,16 @@ def act_dyn(m, d, actuator_id):
 '''
 
 # Files whose source the compiled callback embeds: a change to any of them is a new module.
-_SOURCES = ("controllers/jack_servo.py", "controllers/pid.py", "controllers/column_loop.py", "sim/hydraulics/kernel.py",
-            "sim/hydraulics/params.py", "sim/actuators/layout.py", "sim/_native.py", "sim/struct_offsets.py")
+_SOURCES = (
+    "controllers/jack_servo.py",
+    "controllers/pid.py",
+    "controllers/column_loop.py",
+    "sim/hydraulics/kernel.py",
+    "sim/hydraulics/params.py",
+    "sim/actuators/layout.py",
+    "sim/_native.py",
+    "sim/struct_offsets.py",
+)
 STATUS_TIMESTEP = 6  # see ffstwin.sim.hydraulics.STATUS
 
 _MODULE = None
@@ -182,19 +190,38 @@ _MODULE = None
 def _constants() -> dict[str, float | int]:
     from ffstwin.sim.hydraulics import PARAM, STATE
 
-    c: dict[str, float | int] = {name.upper().replace(".", "_"): value
-                                 for name, value in struct_offsets.offsets().items()}
+    c: dict[str, float | int] = {
+        name.upper().replace(".", "_"): value for name, value in struct_offsets.offsets().items()
+    }
     h = layout.HEADER
-    c.update(MAGIC=layout.MAGIC, VERSION=layout.VERSION, MAGIC_SLOT=h["magic"], VERSION_SLOT=h["version"],
-             MODEL=h["model"], CONTROLLER=h["controller"], N_CONTROLLER_STATE=h["n_controller_state"],
-             TIMESTEP=h["timestep"], MODEL_EHV=layout.MODELS["ehv"],
-             CONTROLLER_NONE=layout.CONTROLLERS["none"], CONTROLLER_JACK_SERVO=layout.CONTROLLERS["jack_servo"],
-             CONTROLLER_PID=layout.CONTROLLERS["pid"], CONTROLLER_COLUMN=layout.CONTROLLERS["column"],
-             PISTON_AREA_SLOT=layout.MODEL_OFFSET + PARAM["piston_area"], SPOOL_POSITION=STATE["spool_position"], SPOOL_VELOCITY=STATE["spool_velocity"], MODEL_OFFSET=layout.MODEL_OFFSET,
-             MODEL_PARAM_SIZE=layout.MODEL_PARAM_SIZE, CONTROLLER_OFFSET=layout.CONTROLLER_OFFSET,
-             CONTROLLER_PARAM_SIZE=layout.CONTROLLER_PARAM_SIZE, ROW_SIZE=layout.ROW_SIZE,
-             EHV_STATE_COUNT=layout.EHV_STATE_COUNT, STATUS_COUNT=layout.STATUS_COUNT, PRESSURE_A=STATE["pressure_a"],
-             PRESSURE_B=STATE["pressure_b"], STATUS_TIMESTEP=STATUS_TIMESTEP)
+    c.update(
+        MAGIC=layout.MAGIC,
+        VERSION=layout.VERSION,
+        MAGIC_SLOT=h["magic"],
+        VERSION_SLOT=h["version"],
+        MODEL=h["model"],
+        CONTROLLER=h["controller"],
+        N_CONTROLLER_STATE=h["n_controller_state"],
+        TIMESTEP=h["timestep"],
+        MODEL_EHV=layout.MODELS["ehv"],
+        CONTROLLER_NONE=layout.CONTROLLERS["none"],
+        CONTROLLER_JACK_SERVO=layout.CONTROLLERS["jack_servo"],
+        CONTROLLER_PID=layout.CONTROLLERS["pid"],
+        CONTROLLER_COLUMN=layout.CONTROLLERS["column"],
+        PISTON_AREA_SLOT=layout.MODEL_OFFSET + PARAM["piston_area"],
+        SPOOL_POSITION=STATE["spool_position"],
+        SPOOL_VELOCITY=STATE["spool_velocity"],
+        MODEL_OFFSET=layout.MODEL_OFFSET,
+        MODEL_PARAM_SIZE=layout.MODEL_PARAM_SIZE,
+        CONTROLLER_OFFSET=layout.CONTROLLER_OFFSET,
+        CONTROLLER_PARAM_SIZE=layout.CONTROLLER_PARAM_SIZE,
+        ROW_SIZE=layout.ROW_SIZE,
+        EHV_STATE_COUNT=layout.EHV_STATE_COUNT,
+        STATUS_COUNT=layout.STATUS_COUNT,
+        PRESSURE_A=STATE["pressure_a"],
+        PRESSURE_B=STATE["pressure_b"],
+        STATUS_TIMESTEP=STATUS_TIMESTEP,
+    )
     return c
 
 
@@ -212,7 +239,9 @@ def _source() -> tuple[str, str]:
 
 def _cache_dir() -> Path:
     base = os.environ.get("FFSTWIN_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "ffstwin")
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
+        "ffstwin",
+    )
     path = Path(base) / "native"
     try:
         path.mkdir(parents=True, exist_ok=True)

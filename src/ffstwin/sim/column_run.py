@@ -26,23 +26,43 @@ from ffstwin.controllers.column_loop import COLUMN_STATE, ColumnLoop
 from ffstwin.controllers.feel import FeelParams, SecondOrderFeel
 from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficients
 from ffstwin.controllers.followers import (
-    DigitalServo, FollowerGeometry, LqrFollower, PositionFollower, VelocityFollower,
+    DigitalServo,
+    FollowerGeometry,
+    LqrFollower,
+    PositionFollower,
+    VelocityFollower,
 )
 from ffstwin.controllers.appendix_b import ColumnLinearParams
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry, LinkageForce, build_column_spec
 from ffstwin.sim.coupling import actuator_block, make_ehv_actuator
 from ffstwin.sim.hydraulics import (
-    STATE, CylinderParams, EhvActuatorParams, HydraulicSupplyParams, ServoValveParams,
+    STATE,
+    CylinderParams,
+    EhvActuatorParams,
+    HydraulicSupplyParams,
+    ServoValveParams,
 )
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.runner import reference_times, run_steps
 from ffstwin.sim.simulation import Simulation
 
-__all__ = ["column_actuator_params", "ColumnConfig", "ColumnRecord", "ColumnSimulation", "SCHEMES", "INPUTS",
-           "reference_model_response"]
+__all__ = [
+    "column_actuator_params",
+    "ColumnConfig",
+    "ColumnRecord",
+    "ColumnSimulation",
+    "SCHEMES",
+    "INPUTS",
+    "reference_model_response",
+]
 
-SCHEMES = {"position": PositionFollower, "velocity": VelocityFollower, "digital": DigitalServo, "lqr": LqrFollower}
+SCHEMES = {
+    "position": PositionFollower,
+    "velocity": VelocityFollower,
+    "digital": DigitalServo,
+    "lqr": LqrFollower,
+}
 INPUTS = ("trim-step", "pilot-step", "release")
 
 
@@ -55,17 +75,31 @@ def column_actuator_params(timestep: float = 5e-4) -> EhvActuatorParams:
     """
     b = ColumnLinearParams()  # Appendix B: beta 250 000 psi, A 15.22 cm^2, V_E 11.7 in^3, 1200 psi
     chamber = b.effective_volume / 2  # each chamber V_E / 2 (Eq 28)
-    k_h = 2 * b.bulk_modulus * b.piston_area ** 2 / chamber
+    k_h = 2 * b.bulk_modulus * b.piston_area**2 / chamber
     return EhvActuatorParams(
-        valve=ServoValveParams(spool_natural_frequency=b.valve_natural_frequency, spool_damping_ratio=b.valve_damping_ratio,
-                               saturation_current=0.020, spool_travel_limit=1e-3, port_width=0.030),
-        supply=HydraulicSupplyParams(supply_pressure=b.supply_pressure, bulk_modulus=b.bulk_modulus,
-                                     laminar_transition_pressure=5e4),
+        valve=ServoValveParams(
+            spool_natural_frequency=b.valve_natural_frequency,
+            spool_damping_ratio=b.valve_damping_ratio,
+            saturation_current=0.020,
+            spool_travel_limit=1e-3,
+            port_width=0.030,
+        ),
+        supply=HydraulicSupplyParams(
+            supply_pressure=b.supply_pressure,
+            bulk_modulus=b.bulk_modulus,
+            laminar_transition_pressure=5e4,
+        ),
         # Appendix B's valve pressure gain C_p = 0.24243 cm^5/(N s) (Eq 27, q = q_i - C_p p) as a
         # cross-port conductance: the orifice model alone has ~50x less at null
-        cylinder=CylinderParams(piston_area=b.piston_area, chamber_volume=chamber, half_stroke=0.05,
-                                internal_leakage_resistance=1.0 / b.valve_pressure_gain),
-        substeps=4, implicit_damping=k_h * timestep)
+        cylinder=CylinderParams(
+            piston_area=b.piston_area,
+            chamber_volume=chamber,
+            half_stroke=0.05,
+            internal_leakage_resistance=1.0 / b.valve_pressure_gain,
+        ),
+        substeps=4,
+        implicit_damping=k_h * timestep,
+    )
 
 
 @dataclass(frozen=True)
@@ -83,7 +117,9 @@ class ColumnConfig:
 
     def __post_init__(self) -> None:
         if self.scheme not in SCHEMES:
-            raise FfstwinError(f"unknown follower scheme {self.scheme!r}; known: {', '.join(SCHEMES)}")
+            raise FfstwinError(
+                f"unknown follower scheme {self.scheme!r}; known: {', '.join(SCHEMES)}"
+            )
 
 
 @dataclass
@@ -98,9 +134,19 @@ class ColumnRecord:
     valve_current: np.ndarray
 
     def columns(self) -> dict[str, np.ndarray]:
-        return {k: getattr(self, k) for k in ("t", "model_angle", "column_position", "piston_position",
-                                               "pressure_difference", "loadcell_force", "pilot_force",
-                                               "valve_current")}
+        return {
+            k: getattr(self, k)
+            for k in (
+                "t",
+                "model_angle",
+                "column_position",
+                "piston_position",
+                "pressure_difference",
+                "loadcell_force",
+                "pilot_force",
+                "valve_current",
+            )
+        }
 
 
 def _input_profile(name: str, cfg: ColumnConfig):
@@ -115,10 +161,16 @@ def _input_profile(name: str, cfg: ColumnConfig):
     if name == "pilot-step":
         return (lambda t: force if t >= 0.1 else 0.0), (lambda t: 0.0), 1.5
     # release: ramp to hold over 0.4 s, hold, let go at 1.0 s
-    return (lambda t: force * min(1.0, max(0.0, (t - 0.1) / 0.4)) if t < 1.0 else 0.0), (lambda t: 0.0), 3.0
+    return (
+        (lambda t: force * min(1.0, max(0.0, (t - 0.1) / 0.4)) if t < 1.0 else 0.0),
+        (lambda t: 0.0),
+        3.0,
+    )
 
 
-def reference_model_response(name: str, cfg: ColumnConfig, dt: float) -> tuple[np.ndarray, np.ndarray]:
+def reference_model_response(
+    name: str, cfg: ColumnConfig, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The stand-alone model (thesis "model" curves) under the same input."""
     pilot, trim, duration = _input_profile(name, cfg)
     feel = SecondOrderFeel(cfg.feel)
@@ -142,7 +194,11 @@ def loadcell_filter(cfg: ColumnConfig, follower, dt: float):
         if cfg.linkage == "compliant":
             return notch_coefficients(cfg.geometry.linkage_frequency, dt, 0.02, 0.2)
         return lowpass2_coefficients(follower.loadcell_lowpass, dt)
-    fc = cfg.loadcell_lowpass_hz if cfg.loadcell_lowpass_hz is not None else (30.0 if cfg.linkage == "rigid" else 0.0)
+    fc = (
+        cfg.loadcell_lowpass_hz
+        if cfg.loadcell_lowpass_hz is not None
+        else (30.0 if cfg.linkage == "rigid" else 0.0)
+    )
     return lowpass2_coefficients(2 * math.pi * fc, dt) if fc > 0.0 else None
 
 
@@ -159,18 +215,32 @@ class ColumnSimulation:
         self.config = cfg = config or ColumnConfig()
         self.spec = build_column_spec(cfg.geometry, cfg.linkage)
         self.params = column_actuator_params(cfg.geometry.timestep)
-        self.follower = SCHEMES[cfg.scheme](FollowerGeometry(cfg.geometry.gear_ratio, cfg.geometry.base_lever,
-                                                             self.params.valve.saturation_current))
+        self.follower = SCHEMES[cfg.scheme](
+            FollowerGeometry(
+                cfg.geometry.gear_ratio,
+                cfg.geometry.base_lever,
+                self.params.valve.saturation_current,
+            )
+        )
         # the addresses the loop reads are those of this spec once compiled
         probe = self.spec.compile()
-        self._loadcell = LinkageForce(probe, cfg.geometry.piston_mass, cfg.geometry.loadcell_mass,
-                                      cfg.geometry.gear_ratio, cfg.geometry.base_lever)
+        self._loadcell = LinkageForce(
+            probe,
+            cfg.geometry.piston_mass,
+            cfg.geometry.loadcell_mass,
+            cfg.geometry.gear_ratio,
+            cfg.geometry.base_lever,
+        )
         self._column_qpos = int(probe.jnt_qposadr[probe.joint("column").id])
         self._probe = probe
         self.native_loop = native_loop
         controller = self.loop(SecondOrderFeel(cfg.feel)) if native_loop else None
-        make_ehv_actuator(self.spec.actuator("cylinder"), self.params, controller=controller,
-                          timestep=cfg.geometry.timestep)
+        make_ehv_actuator(
+            self.spec.actuator("cylinder"),
+            self.params,
+            controller=controller,
+            timestep=cfg.geometry.timestep,
+        )
         self.model = self.spec.compile()
         self.sim = Simulation(self.model, keyframe="neutral")
         m = self.model
@@ -178,8 +248,13 @@ class ColumnSimulation:
         self._cyl = m.actuator("cylinder").id
         self._col_q = m.jnt_qposadr[m.joint("column").id]
         self._col_v = m.jnt_dofadr[m.joint("column").id]
-        self.loadcell = LinkageForce(m, cfg.geometry.piston_mass, cfg.geometry.loadcell_mass,
-                                     cfg.geometry.gear_ratio, cfg.geometry.base_lever)
+        self.loadcell = LinkageForce(
+            m,
+            cfg.geometry.piston_mass,
+            cfg.geometry.loadcell_mass,
+            cfg.geometry.gear_ratio,
+            cfg.geometry.base_lever,
+        )
 
     def loop(self, feel) -> ColumnLoop:
         """The native loop's parameters with ``feel`` (a SecondOrderFeel or ForwardAftFeel)."""
@@ -187,15 +262,26 @@ class ColumnSimulation:
         valve = self.params.valve
         m = self._probe
         link = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "linkage_spring")
-        bias = tuple(float(b) for b in m.actuator_biasprm[link, :3]) if link >= 0 else (0.0, 0.0, 0.0)
+        bias = (
+            tuple(float(b) for b in m.actuator_biasprm[link, :3]) if link >= 0 else (0.0, 0.0, 0.0)
+        )
         return ColumnLoop(
-            feel=feel, follower=self.follower, loadcell="linkage" if link >= 0 else "rigid",
-            linkage_actuator=max(link, 0), linkage_bias=bias, column_dof=lc.dof, column_qpos=self._column_qpos,
-            piston_mass_gear=lc.piston_mass * lc.gear, loadcell_inertial=lc.inertial,
+            feel=feel,
+            follower=self.follower,
+            loadcell="linkage" if link >= 0 else "rigid",
+            linkage_actuator=max(link, 0),
+            linkage_bias=bias,
+            column_dof=lc.dof,
+            column_qpos=self._column_qpos,
+            piston_mass_gear=lc.piston_mass * lc.gear,
+            loadcell_inertial=lc.inertial,
             lever=cfg.geometry.gear_ratio * cfg.geometry.base_lever,
             loadcell_filter=loadcell_filter(cfg, self.follower, cfg.geometry.timestep),
             # the valve flow from the spool: q_i = C_i (I_sat / X_lim) x_v
-            flow_per_spool=valve.saturation_current / valve.spool_travel_limit * ColumnLinearParams().valve_flow_gain)
+            flow_per_spool=valve.saturation_current
+            / valve.spool_travel_limit
+            * ColumnLinearParams().valve_flow_gain,
+        )
 
     def __enter__(self) -> ColumnSimulation:
         self.sim.__enter__()
@@ -204,12 +290,18 @@ class ColumnSimulation:
     def __exit__(self, *exc) -> None:
         self.sim.close()
 
-    def run(self, input_name: str, log: StateLog | None = None, duration: float | None = None) -> ColumnRecord:
+    def run(
+        self, input_name: str, log: StateLog | None = None, duration: float | None = None
+    ) -> ColumnRecord:
         """Run one built-in input (``INPUTS``) with the Eq 24/25 feel model."""
         pilot, trim, default_duration = _input_profile(input_name, self.config)
-        return self.run_custom(pilot, trim, default_duration if duration is None else duration, log=log)
+        return self.run_custom(
+            pilot, trim, default_duration if duration is None else duration, log=log
+        )
 
-    def run_custom(self, pilot, trim, duration: float, feel=None, log: StateLog | None = None) -> ColumnRecord:
+    def run_custom(
+        self, pilot, trim, duration: float, feel=None, log: StateLog | None = None
+    ) -> ColumnRecord:
         """Run pilot force [N] and trim torque [N m] functions of time for ``duration`` [s].
 
         The inputs are sampled at the start of every physics step; the feel model (``feel``,
@@ -219,10 +311,14 @@ class ColumnSimulation:
             SimulationError: on a hydraulic/mechanical failure (``error.partial`` holds the record).
         """
         if not self.native_loop:
-            raise FfstwinError("run_custom needs the native loop (ColumnSimulation(native_loop=True))")
+            raise FfstwinError(
+                "run_custom needs the native loop (ColumnSimulation(native_loop=True))"
+            )
         cfg = self.config
         sim, m = self.sim, self.model
-        self.sim.coupling.set_controller("cylinder", self.loop(SecondOrderFeel(cfg.feel) if feel is None else feel))
+        self.sim.coupling.set_controller(
+            "cylinder", self.loop(SecondOrderFeel(cfg.feel) if feel is None else feel)
+        )
         sim.reset()
         dt = m.opt.timestep
         n = int(round(duration / dt))
@@ -247,15 +343,25 @@ class ColumnSimulation:
         piston = m.actuator_gear[self._cyl, 0] * qpos[:, m.jnt_qposadr[joint]]
         adr = block.controller_adr
         return ColumnRecord(
-            t=loaded.time, model_angle=act[:, adr + COLUMN_STATE["feel_angle"]], column_position=qpos[:, self._col_q],
+            t=loaded.time,
+            model_angle=act[:, adr + COLUMN_STATE["feel_angle"]],
+            column_position=qpos[:, self._col_q],
             piston_position=piston,
-            pressure_difference=block.hydraulic(act, "pressure_a") - block.hydraulic(act, "pressure_b"),
-            loadcell_force=act[:, adr + COLUMN_STATE["loadcell_force"]], pilot_force=ctrl[:, self._pilot],
-            valve_current=act[:, adr + COLUMN_STATE["valve_command"]])
+            pressure_difference=block.hydraulic(act, "pressure_a")
+            - block.hydraulic(act, "pressure_b"),
+            loadcell_force=act[:, adr + COLUMN_STATE["loadcell_force"]],
+            pilot_force=ctrl[:, self._pilot],
+            valve_current=act[:, adr + COLUMN_STATE["valve_command"]],
+        )
 
 
-def linkage_chirp_run(config: ColumnConfig | None = None, duration: float = 8.0, amplitude: float = 2e-3,
-                      f0: float = 2.0, f1: float = 40.0) -> ColumnRecord:
+def linkage_chirp_run(
+    config: ColumnConfig | None = None,
+    duration: float = 8.0,
+    amplitude: float = 2e-3,
+    f0: float = 2.0,
+    f1: float = 40.0,
+) -> ColumnRecord:
     """Hands-off chirp on the valve (with a weak centring loop) for linkage identification."""
     from ffstwin.sim.identification import chirp_command
 
@@ -270,9 +376,16 @@ def linkage_chirp_run(config: ColumnConfig | None = None, duration: float = 8.0,
         rows = np.zeros((n + 1, 8))
         adr = int(sim.coupling.act_adr[0])
         for k in range(n + 1):
-            rows[k] = (d.time, 0.0, d.qpos[cs._col_q], d.actuator_length[cs._cyl],
-                       d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]], cs.loadcell(d), 0.0,
-                       d.ctrl[cs._cyl])
+            rows[k] = (
+                d.time,
+                0.0,
+                d.qpos[cs._col_q],
+                d.actuator_length[cs._cyl],
+                d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]],
+                cs.loadcell(d),
+                0.0,
+                d.ctrl[cs._cyl],
+            )
             if k == n:
                 break
             d.ctrl[cs._cyl] = cmd[k] - 0.2 * d.actuator_length[cs._cyl]

@@ -33,15 +33,29 @@ import mujoco
 import numpy as np
 
 from ffstwin.controllers.column_loop import COLUMN_PARAM, COLUMN_STATE, ColumnLoop
-from ffstwin.controllers.jack_servo import SERVO_PARAM, SERVO_STATE, JackServoParams, servo_initial_state
+from ffstwin.controllers.jack_servo import (
+    SERVO_PARAM,
+    SERVO_STATE,
+    JackServoParams,
+    servo_initial_state,
+)
 from ffstwin.controllers.pid import PidGains
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.sim import _native, struct_offsets
 from ffstwin.sim.actuators import layout
 from ffstwin.sim.hydraulics import N_STATE, PARAM, STATE, EhvActuatorParams, status_message
 
-__all__ = ["make_ehv_actuator", "pack_row", "HydraulicCoupling", "CouplingError", "CallbackLease",
-           "controller_kind", "ActuatorBlock", "actuator_block", "ffstwin_actuators"]
+__all__ = [
+    "make_ehv_actuator",
+    "pack_row",
+    "HydraulicCoupling",
+    "CouplingError",
+    "CallbackLease",
+    "controller_kind",
+    "ActuatorBlock",
+    "actuator_block",
+    "ffstwin_actuators",
+]
 
 
 class CouplingError(FfstwinError):
@@ -82,17 +96,23 @@ def pack_row(params: EhvActuatorParams, controller=None, timestep: float = 0.0) 
     row[h["n_controller_state"]] = layout.controller_state_count(kind)
     row[h["timestep"]] = timestep
     packed = params.packed()
-    row[layout.MODEL_OFFSET:layout.MODEL_OFFSET + packed.size] = packed
+    row[layout.MODEL_OFFSET : layout.MODEL_OFFSET + packed.size] = packed
     if controller is not None:
         if not timestep > 0:
-            raise CouplingError(f"a {kind} controller needs the physics timestep > 0 s, got {timestep!r}")
+            raise CouplingError(
+                f"a {kind} controller needs the physics timestep > 0 s, got {timestep!r}"
+            )
         c = controller.packed(timestep)
-        row[layout.CONTROLLER_OFFSET:layout.CONTROLLER_OFFSET + c.size] = c
+        row[layout.CONTROLLER_OFFSET : layout.CONTROLLER_OFFSET + c.size] = c
     return row
 
 
-def make_ehv_actuator(actuator: mujoco.MjsActuator, params: EhvActuatorParams | None = None,
-                      controller=None, timestep: float = 0.0) -> None:
+def make_ehv_actuator(
+    actuator: mujoco.MjsActuator,
+    params: EhvActuatorParams | None = None,
+    controller=None,
+    timestep: float = 0.0,
+) -> None:
     """Turn an ``MjsActuator`` (joint transmission) into an EHV actuator in place.
 
     Writes the parameter row (:func:`pack_row`) into the actuator's ``user`` data and sizes
@@ -141,8 +161,10 @@ def _acquire() -> None:
     with _LOCK:
         if _LEASES == 0:
             if mujoco.get_mjcb_act_dyn() is not None:
-                raise CouplingError("an mjcb_act_dyn callback is already installed by someone else; "
-                                    "ffstwin's actuators need theirs (MuJoCo callbacks are process-global)")
+                raise CouplingError(
+                    "an mjcb_act_dyn callback is already installed by someone else; "
+                    "ffstwin's actuators need theirs (MuJoCo callbacks are process-global)"
+                )
             mujoco.set_mjcb_act_dyn(_native.callback_pointer())
         _LEASES += 1
 
@@ -181,7 +203,11 @@ class CallbackLease:
 
 
 def _rows(model: mujoco.MjModel) -> np.ndarray:
-    return model.actuator_user[:, :layout.ROW_SIZE] if model.nuser_actuator >= layout.ROW_SIZE else np.zeros((0, 0))
+    return (
+        model.actuator_user[:, : layout.ROW_SIZE]
+        if model.nuser_actuator >= layout.ROW_SIZE
+        else np.zeros((0, 0))
+    )
 
 
 def ffstwin_actuators(model: mujoco.MjModel) -> list[int]:
@@ -217,8 +243,11 @@ def actuator_block(model: mujoco.MjModel, actuator: str | int) -> ActuatorBlock:
     Raises:
         CouplingError: no such actuator, or not an ffstwin actuator.
     """
-    i = actuator if isinstance(actuator, (int, np.integer)) else mujoco.mj_name2id(
-        model, mujoco.mjtObj.mjOBJ_ACTUATOR, actuator)
+    i = (
+        actuator
+        if isinstance(actuator, (int, np.integer))
+        else mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, actuator)
+    )
     if i < 0 or i >= model.nu or i not in ffstwin_actuators(model):
         raise CouplingError(f"{actuator!r} is not an ffstwin actuator of this model")
     row = model.actuator_user[i]
@@ -244,11 +273,17 @@ class HydraulicCoupling:
             whose struct layout the native callback does not know.
     """
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData,
-                 actuators: Mapping[str, EhvActuatorParams] | None = None):
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        actuators: Mapping[str, EhvActuatorParams] | None = None,
+    ):
         if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
-            raise CouplingError("the EHV coupling needs the Euler or implicit(fast) integrator: RK4 "
-                                "calls the activation callback at intermediate stages")
+            raise CouplingError(
+                "the EHV coupling needs the Euler or implicit(fast) integrator: RK4 "
+                "calls the activation callback at intermediate stages"
+            )
         try:
             struct_offsets.verify(model, data)
         except struct_offsets.LayoutError as exc:
@@ -259,13 +294,22 @@ class HydraulicCoupling:
             ids = [self._id(name) for name in actuators]
             for i, (name, par) in zip(ids, actuators.items()):
                 if not isinstance(par, EhvActuatorParams):
-                    raise CouplingError(f"actuator {name!r}: parameters must be EhvActuatorParams, got {par!r}")
-                if model.nuser_actuator < layout.ROW_SIZE or model.actuator_user[i, 0] != layout.MAGIC:
-                    raise CouplingError(f"actuator {name!r} is not an EHV actuator: its parameter row is missing "
-                                        f"or was rounded (use make_ehv_actuator; MuJoCo's XML writer keeps 6 "
-                                        f"digits, so save compiled models as MJB)")
+                    raise CouplingError(
+                        f"actuator {name!r}: parameters must be EhvActuatorParams, got {par!r}"
+                    )
+                if (
+                    model.nuser_actuator < layout.ROW_SIZE
+                    or model.actuator_user[i, 0] != layout.MAGIC
+                ):
+                    raise CouplingError(
+                        f"actuator {name!r} is not an EHV actuator: its parameter row is missing "
+                        f"or was rounded (use make_ehv_actuator; MuJoCo's XML writer keeps 6 "
+                        f"digits, so save compiled models as MJB)"
+                    )
                 packed = par.packed()
-                model.actuator_user[i, layout.MODEL_OFFSET:layout.MODEL_OFFSET + packed.size] = packed
+                model.actuator_user[i, layout.MODEL_OFFSET : layout.MODEL_OFFSET + packed.size] = (
+                    packed
+                )
         else:
             ids = ffstwin_actuators(model)
             if not ids:
@@ -278,7 +322,9 @@ class HydraulicCoupling:
         self.controllers = tuple(b.controller for b in self.blocks)
         self.block_adr = np.array([b.controller_adr for b in self.blocks], dtype=np.int64)
         self.status_adr = np.array([b.status_adr for b in self.blocks], dtype=np.int64)
-        self.act_adr = np.array([b.hydraulic_adr for b in self.blocks], dtype=np.int64)  # kernel STATE layout
+        self.act_adr = np.array(
+            [b.hydraulic_adr for b in self.blocks], dtype=np.int64
+        )  # kernel STATE layout
         self._ps_col = layout.MODEL_OFFSET + PARAM["supply_pressure"]
 
     def _id(self, name: str) -> int:
@@ -293,30 +339,54 @@ class HydraulicCoupling:
         h = layout.HEADER
         row = m.actuator_user[i]
         if row[h["version"]] != layout.VERSION:
-            raise CouplingError(f"actuator {name!r}: parameter row of layout version {row[h['version']]:g}, "
-                                f"this ffstwin reads version {layout.VERSION:g} (rebuild the model)")
+            raise CouplingError(
+                f"actuator {name!r}: parameter row of layout version {row[h['version']]:g}, "
+                f"this ffstwin reads version {layout.VERSION:g} (rebuild the model)"
+            )
         kinds = {v: k for k, v in layout.CONTROLLERS.items()}
         kind = kinds.get(int(row[h["controller"]]))
         if kind is None or row[h["model"]] != layout.MODELS["ehv"]:
-            raise CouplingError(f"actuator {name!r}: unknown model/controller code in its parameter row")
-        if (m.actuator_dyntype[i] != mujoco.mjtDyn.mjDYN_USER or m.actuator_actnum[i] != layout.block_size(kind)
-                or int(row[h["n_controller_state"]]) != layout.controller_state_count(kind)
-                or not m.actuator_actearly[i] or m.actuator_gaintype[i] != mujoco.mjtGain.mjGAIN_FIXED
-                or m.actuator_gainprm[i, 0] != 1.0):
-            raise CouplingError(f"actuator {name!r} is not an EHV actuator laid out for a {kind} controller "
-                                f"(user dynamics, actdim {layout.block_size(kind)}, actearly, gain 1: use "
-                                f"make_ehv_actuator)")
+            raise CouplingError(
+                f"actuator {name!r}: unknown model/controller code in its parameter row"
+            )
+        if (
+            m.actuator_dyntype[i] != mujoco.mjtDyn.mjDYN_USER
+            or m.actuator_actnum[i] != layout.block_size(kind)
+            or int(row[h["n_controller_state"]]) != layout.controller_state_count(kind)
+            or not m.actuator_actearly[i]
+            or m.actuator_gaintype[i] != mujoco.mjtGain.mjGAIN_FIXED
+            or m.actuator_gainprm[i, 0] != 1.0
+        ):
+            raise CouplingError(
+                f"actuator {name!r} is not an EHV actuator laid out for a {kind} controller "
+                f"(user dynamics, actdim {layout.block_size(kind)}, actearly, gain 1: use "
+                f"make_ehv_actuator)"
+            )
         if m.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_JOINT:
-            raise CouplingError(f"actuator {name!r} must act on a joint (the cylinder's slide joint)")
+            raise CouplingError(
+                f"actuator {name!r} must act on a joint (the cylinder's slide joint)"
+            )
         damping = row[layout.MODEL_OFFSET + PARAM["implicit_damping"]]
-        bias_d = -m.actuator_biasprm[i, 2] if m.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_AFFINE else 0.0
-        if (int(m.actuator_biastype[i]) not in (int(mujoco.mjtBias.mjBIAS_NONE), int(mujoco.mjtBias.mjBIAS_AFFINE))
-                or abs(bias_d - damping) > 1e-9 * max(1.0, damping) or np.any(m.actuator_biasprm[i, :2] != 0.0)):
-            raise CouplingError(f"actuator {name!r}: its affine bias (-D v, D = {bias_d:g} N s/m) must match "
-                                f"implicit_damping = {damping:g} N s/m")
+        bias_d = (
+            -m.actuator_biasprm[i, 2]
+            if m.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_AFFINE
+            else 0.0
+        )
+        if (
+            int(m.actuator_biastype[i])
+            not in (int(mujoco.mjtBias.mjBIAS_NONE), int(mujoco.mjtBias.mjBIAS_AFFINE))
+            or abs(bias_d - damping) > 1e-9 * max(1.0, damping)
+            or np.any(m.actuator_biasprm[i, :2] != 0.0)
+        ):
+            raise CouplingError(
+                f"actuator {name!r}: its affine bias (-D v, D = {bias_d:g} N s/m) must match "
+                f"implicit_damping = {damping:g} N s/m"
+            )
         if kind != "none" and row[h["timestep"]] != m.opt.timestep:
-            raise CouplingError(f"actuator {name!r}: its {kind} controller was discretised for a "
-                                f"{row[h['timestep']]:g} s step, the model steps {m.opt.timestep:g} s (rebuild)")
+            raise CouplingError(
+                f"actuator {name!r}: its {kind} controller was discretised for a "
+                f"{row[h['timestep']]:g} s step, the model steps {m.opt.timestep:g} s (rebuild)"
+            )
 
     # -- parameters ----------------------------------------------------------------------------
     def set_supply_pressure(self, pressure) -> None:
@@ -338,13 +408,15 @@ class HydraulicCoupling:
             raise CouplingError(f"no EHV actuator named {name!r} in this binding")
         kind = controller_kind(controller)
         if kind != self.controllers[k]:
-            raise CouplingError(f"actuator {name!r} is laid out for a {self.controllers[k]} controller, "
-                                f"not a {kind} one (rebuild the model)")
+            raise CouplingError(
+                f"actuator {name!r} is laid out for a {self.controllers[k]} controller, "
+                f"not a {kind} one (rebuild the model)"
+            )
         row = controller.packed(self.model.opt.timestep)
         i = self.actuator_ids[k]
         start = layout.CONTROLLER_OFFSET
-        self.model.actuator_user[i, start:start + layout.CONTROLLER_PARAM_SIZE] = 0.0
-        self.model.actuator_user[i, start:start + row.size] = row
+        self.model.actuator_user[i, start : start + layout.CONTROLLER_PARAM_SIZE] = 0.0
+        self.model.actuator_user[i, start : start + row.size] = row
 
     @property
     def supply_column(self) -> int:
@@ -354,7 +426,9 @@ class HydraulicCoupling:
     def params_row(self, k: int) -> np.ndarray:
         """Packed hydraulic parameters of actuator ``k`` (kernel ``PARAM`` layout), a copy."""
         i = self.actuator_ids[k]
-        return self.model.actuator_user[i, layout.MODEL_OFFSET:layout.MODEL_OFFSET + len(PARAM)].copy()
+        return self.model.actuator_user[
+            i, layout.MODEL_OFFSET : layout.MODEL_OFFSET + len(PARAM)
+        ].copy()
 
     # -- state -----------------------------------------------------------------------------
     def state(self) -> np.ndarray:
@@ -369,7 +443,9 @@ class HydraulicCoupling:
         area = rows[:, layout.MODEL_OFFSET + PARAM["piston_area"]]
         damping = rows[:, layout.MODEL_OFFSET + PARAM["implicit_damping"]]
         velocity = self.data.actuator_velocity[self.actuator_ids]
-        s[:, STATE["piston_force"]] = area * (s[:, STATE["pressure_a"]] - s[:, STATE["pressure_b"]]) + damping * velocity
+        s[:, STATE["piston_force"]] = (
+            area * (s[:, STATE["pressure_a"]] - s[:, STATE["pressure_b"]]) + damping * velocity
+        )
         self.data.act[self.act_adr[:, None] + np.arange(N_STATE)[None, :]] = s
 
     def reset_hydraulics(self) -> None:
@@ -391,21 +467,27 @@ class HydraulicCoupling:
                 continue
             if kind == "column":  # the loop starts at rest; ctrl (the trim torque) is the host's
                 s = np.zeros(self.status_adr[k] - self.block_adr[k])
-                row = m.actuator_user[i, layout.CONTROLLER_OFFSET:]
+                row = m.actuator_user[i, layout.CONTROLLER_OFFSET :]
                 s[COLUMN_STATE["last_column_rate"]] = d.qvel[int(row[COLUMN_PARAM["column_dof"]])]
-                d.act[self.block_adr[k]:self.status_adr[k]] = s
+                d.act[self.block_adr[k] : self.status_adr[k]] = s
                 continue
             n = self.status_adr[k] - self.block_adr[k]
-            row = m.actuator_user[i, layout.CONTROLLER_OFFSET:layout.CONTROLLER_OFFSET + layout.CONTROLLER_PARAM_SIZE]
+            row = m.actuator_user[
+                i,
+                layout.CONTROLLER_OFFSET : layout.CONTROLLER_OFFSET + layout.CONTROLLER_PARAM_SIZE,
+            ]
             length = d.actuator_length[i]
             if kind == "jack_servo":
-                dp = d.act[self.act_adr[k] + STATE["pressure_a"]] - d.act[self.act_adr[k] + STATE["pressure_b"]]
-                s = servo_initial_state(row[:len(SERVO_PARAM)], length, dp)
+                dp = (
+                    d.act[self.act_adr[k] + STATE["pressure_a"]]
+                    - d.act[self.act_adr[k] + STATE["pressure_b"]]
+                )
+                s = servo_initial_state(row[: len(SERVO_PARAM)], length, dp)
                 d.ctrl[i] = s[SERVO_STATE["interpolated_command"]]
             else:
                 s = np.zeros(n)
                 d.ctrl[i] = length
-            d.act[self.block_adr[k]:self.block_adr[k] + n] = s
+            d.act[self.block_adr[k] : self.block_adr[k] + n] = s
 
     # -- health -----------------------------------------------------------------------------
     @property
@@ -426,10 +508,11 @@ class HydraulicCoupling:
         code = int(round(status[k]))
         d = self.data
         when = float(d.act[self.status_adr[k] + 1])
-        s = d.act[self.act_adr[k]:self.act_adr[k] + N_STATE]
+        s = d.act[self.act_adr[k] : self.act_adr[k] + N_STATE]
         state = ", ".join(f"{n}={s[j]:.6g}" for n, j in STATE.items())
         raise SimulationError(
             f"actuator {self.names[k]!r} failed at t={when:.6f} s: {status_message(code)}; now "
             f"ctrl={d.ctrl[i]:.6g}, piston position={d.actuator_length[i]:.6g} m, "
             f"velocity={d.actuator_velocity[i]:.6g} m/s; hydraulic state (frozen at the failure): {state}",
-            time=when)
+            time=when,
+        )

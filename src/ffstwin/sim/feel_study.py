@@ -24,7 +24,11 @@ from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 __all__ = ["SWEEPABLE", "MAX_SETTINGS", "parse_sweep", "end_stop_study"]
 
 CONTACT = {"stop_timeconst": "s", "stop_dampratio": "-", "stop_width": "m"}
-MODEL = {"hard_stop_stiffness": "N m/rad", "hard_stop_damping": "N m s/rad", "hard_stop_angle": "rad"}
+MODEL = {
+    "hard_stop_stiffness": "N m/rad",
+    "hard_stop_damping": "N m s/rad",
+    "hard_stop_angle": "rad",
+}
 SWEEPABLE = {**CONTACT, **MODEL}
 PUSH_FORCE = 700.0  # N at the grip: 1.3x the spring torque at the 15 deg stop
 MAX_SETTINGS = 20  # values per sweep: each is a 2 s run of the column twin
@@ -41,7 +45,9 @@ def parse_sweep(text: str) -> tuple[str, list[float]]:
             ``NonlinearForces``, with its allowed range).
     """
     if "=" not in text:
-        raise FfstwinError(f"--sweep must be NAME=v1,v2,... with NAME in {sorted(SWEEPABLE)}, got {text!r}")
+        raise FfstwinError(
+            f"--sweep must be NAME=v1,v2,... with NAME in {sorted(SWEEPABLE)}, got {text!r}"
+        )
     name, _, values = text.partition("=")
     name = name.strip()
     if name not in SWEEPABLE:
@@ -49,11 +55,17 @@ def parse_sweep(text: str) -> tuple[str, list[float]]:
     try:
         vals = [float(v) for v in values.split(",") if v.strip()]
     except ValueError:
-        raise FfstwinError(f"--sweep {name}: values must be numbers [{SWEEPABLE[name]}], got {values!r}") from None
+        raise FfstwinError(
+            f"--sweep {name}: values must be numbers [{SWEEPABLE[name]}], got {values!r}"
+        ) from None
     if not vals or any(not math.isfinite(v) or v <= 0 for v in vals):
-        raise FfstwinError(f"--sweep {name}: give positive values [{SWEEPABLE[name]}], got {values!r}")
+        raise FfstwinError(
+            f"--sweep {name}: give positive values [{SWEEPABLE[name]}], got {values!r}"
+        )
     if len(vals) > MAX_SETTINGS:
-        raise FfstwinError(f"--sweep {name}: at most {MAX_SETTINGS} values (one column run each), got {len(vals)}")
+        raise FfstwinError(
+            f"--sweep {name}: at most {MAX_SETTINGS} values (one column run each), got {len(vals)}"
+        )
     for v in vals:
         try:
             _setting(name, v)
@@ -74,7 +86,10 @@ def _model_stop_limit(name: str, geometry: ColumnGeometry) -> tuple[float, str]:
     """
     i, dt = FORWARD_INERTIA, geometry.timestep
     if name == "hard_stop_stiffness":
-        return 2 * i / dt ** 2, f"half the explicit stability limit 4 I/dt^2 of the {i:g} N m s^2 forward mass"
+        return (
+            2 * i / dt** 2,
+            f"half the explicit stability limit 4 I/dt^2 of the {i:g} N m s^2 forward mass",
+        )
     if name == "hard_stop_damping":
         return i / dt, f"half the explicit stability limit 2 I/dt of the {i:g} N m s^2 forward mass"
     return geometry.stop_angle, "beyond the contact stop the model stop is never reached"
@@ -94,8 +109,13 @@ def _setting(name: str, value: float) -> tuple[ColumnGeometry, NonlinearForces |
     high, why = _model_stop_limit(name, geometry)
     if not value <= high:
         raise ParameterError(f"{name} must be <= {high:g} {MODEL[name]} ({why}), got {value:g}")
-    kw = {"hard_stop_stiffness": 2e4, "hard_stop_damping": 50.0, "hard_stop_angle": math.radians(12.0),
-          "soft_stop_angle": math.radians(11.0), name: value}
+    kw = {
+        "hard_stop_stiffness": 2e4,
+        "hard_stop_damping": 50.0,
+        "hard_stop_angle": math.radians(12.0),
+        "soft_stop_angle": math.radians(11.0),
+        name: value,
+    }
     return geometry, NonlinearForces(**kw)
 
 
@@ -103,7 +123,9 @@ def _pilot(push: float):
     return lambda t: push * min(1.0, t / 0.6) if t < 1.0 else 0.0
 
 
-def end_stop_study(name: str, values: list[float], scheme: str = "velocity", push_force: float = PUSH_FORCE) -> list[dict]:
+def end_stop_study(
+    name: str, values: list[float], scheme: str = "velocity", push_force: float = PUSH_FORCE
+) -> list[dict]:
     """One run per value of ``name``; returns per-setting results (with the loop arrays)."""
     results = []
     for v in values:
@@ -111,7 +133,9 @@ def end_stop_study(name: str, values: list[float], scheme: str = "velocity", pus
         if forces is None:
             feel, stop_angle, kind = None, geometry.stop_angle, "contact"
         else:
-            feel = ForwardAftFeel(FeelParams(), forward_inertia=FORWARD_INERTIA, forces=forces, aft_every=40)
+            feel = ForwardAftFeel(
+                FeelParams(), forward_inertia=FORWARD_INERTIA, forces=forces, aft_every=40
+            )
             stop_angle, kind = forces.hard_stop_angle, "model"
         cfg = ColumnConfig(geometry=geometry, scheme=scheme)
         with ColumnSimulation(cfg) as cs:
@@ -124,16 +148,23 @@ def end_stop_study(name: str, values: list[float], scheme: str = "velocity", pus
         rebound = 0.0
         if hit.size:
             k_hit = int(hit[0])
-            first = k_hit + int(np.argmax(theta[k_hit:min(release, k_hit + 200)]))
+            first = k_hit + int(np.argmax(theta[k_hit : min(release, k_hit + 200)]))
             rebound = float(theta[first] - theta[first:release].min())
-        results.append({
-            "setting": {name: v}, "stop": kind, "stop_angle_rad": stop_angle,
-            "peak_loadcell_n": float(np.abs(rec.loadcell_force).max()),
-            "peak_pilot_n": float(np.abs(rec.pilot_force).max()),
-            "peak_angle_rad": float(theta[k_peak]),
-            "penetration_rad": float(max(0.0, theta[k_peak] - stop_angle)),
-            "rebound_rad": rebound,
-            "loop": {"angle": theta.tolist()[::4], "pilot_force": rec.pilot_force.tolist()[::4],
-                     "loadcell_force": rec.loadcell_force.tolist()[::4]},
-        })
+        results.append(
+            {
+                "setting": {name: v},
+                "stop": kind,
+                "stop_angle_rad": stop_angle,
+                "peak_loadcell_n": float(np.abs(rec.loadcell_force).max()),
+                "peak_pilot_n": float(np.abs(rec.pilot_force).max()),
+                "peak_angle_rad": float(theta[k_peak]),
+                "penetration_rad": float(max(0.0, theta[k_peak] - stop_angle)),
+                "rebound_rad": rebound,
+                "loop": {
+                    "angle": theta.tolist()[::4],
+                    "pilot_force": rec.pilot_force.tolist()[::4],
+                    "loadcell_force": rec.loadcell_force.tolist()[::4],
+                },
+            }
+        )
     return results

@@ -37,8 +37,16 @@ def link_frf(frequency_hz: np.ndarray, k: float, c: float, reflected_inertia: fl
     return -(k + c * s) * jr * s * s / (jr * s * s + c * s + k)
 
 
-def identify_linkage(t: np.ndarray, piston: np.ndarray, loadcell: np.ndarray, column_inertia: float,
-                     gear_ratio: float, base_lever: float, band=(3.0, 40.0), min_coherence: float = 0.95) -> dict:
+def identify_linkage(
+    t: np.ndarray,
+    piston: np.ndarray,
+    loadcell: np.ndarray,
+    column_inertia: float,
+    gear_ratio: float,
+    base_lever: float,
+    band=(3.0, 40.0),
+    min_coherence: float = 0.95,
+) -> dict:
     """Estimate k [N/m] and c [N s/m] of the linkage from recorded x_p and load cell.
 
     Raises:
@@ -57,7 +65,9 @@ def identify_linkage(t: np.ndarray, piston: np.ndarray, loadcell: np.ndarray, co
     h = pxf / pxx
     sel = (f >= band[0]) & (f <= band[1]) & (coh >= min_coherence)
     if sel.sum() < 8:
-        raise FfstwinError(f"only {int(sel.sum())} coherent frequency points in {band} Hz: excite the linkage more")
+        raise FfstwinError(
+            f"only {int(sel.sum())} coherent frequency points in {band} Hz: excite the linkage more"
+        )
     fr, hr = f[sel], h[sel]
     jr = column_inertia / (gear_ratio * base_lever) ** 2
     # start from the resonance: |F/X| peaks near sqrt(k / J_r)
@@ -72,6 +82,12 @@ def identify_linkage(t: np.ndarray, piston: np.ndarray, loadcell: np.ndarray, co
 
     sol = optimize.least_squares(resid, [1.0, 1.0], bounds=([1e-3, 1e-4], [1e3, 1e3]))
     k, c = sol.x[0] * k0, sol.x[1] * c0
-    return {"stiffness": float(k), "damping": float(c), "resonance_hz": float(math.sqrt(k / jr) / (2 * math.pi)),
-            "damping_ratio": float(c / (2 * math.sqrt(k * jr))), "points": int(sel.sum()),
-            "band_hz": [float(fr[0]), float(fr[-1])], "fit_cost": float(sol.cost)}
+    return {
+        "stiffness": float(k),
+        "damping": float(c),
+        "resonance_hz": float(math.sqrt(k / jr) / (2 * math.pi)),
+        "damping_ratio": float(c / (2 * math.sqrt(k * jr))),
+        "points": int(sel.sum()),
+        "band_hz": [float(fr[0]), float(fr[-1])],
+        "fit_cost": float(sol.cost),
+    }

@@ -26,34 +26,60 @@ from ffstwin.mjcf.stewart_kinematics import leg_jacobian
 from ffstwin.controllers.jack_servo import JackServoParams
 from ffstwin.sim.coupling import make_ehv_actuator
 from ffstwin.sim.hydraulics import (
-    STATE, CylinderParams, EhvActuatorParams, HydraulicSupplyParams, ServoValveParams, initial_state,
+    STATE,
+    CylinderParams,
+    EhvActuatorParams,
+    HydraulicSupplyParams,
+    ServoValveParams,
+    initial_state,
 )
 
-__all__ = ["jack_params", "build_motion_base", "static_leg_forces", "preloaded_states",
-           "oil_column_modes", "platform_mass_matrix", "valve_phase_90_frequency", "SUPPLY_PRESSURE"]
+__all__ = [
+    "jack_params",
+    "build_motion_base",
+    "static_leg_forces",
+    "preloaded_states",
+    "oil_column_modes",
+    "platform_mass_matrix",
+    "valve_phase_90_frequency",
+    "SUPPLY_PRESSURE",
+]
 
 SUPPLY_PRESSURE = 20.7e6  # Pa (3000 psi)
 DEAD_LENGTH = 0.05  # m of oil column beyond half stroke in each chamber
 HOSE_VOLUME = 0.5e-3  # m^3 per chamber
 
 
-def jack_params(geometry: StewartGeometry | None = None, supply_pressure: float = SUPPLY_PRESSURE) -> EhvActuatorParams:
+def jack_params(
+    geometry: StewartGeometry | None = None, supply_pressure: float = SUPPLY_PRESSURE
+) -> EhvActuatorParams:
     """EHV + cylinder parameters of one motion-base jack (see module doc for the sizing)."""
     g = geometry or StewartGeometry()
     area = g.piston_area
     return EhvActuatorParams(
-        valve=ServoValveParams(spool_natural_frequency=2 * math.pi * 60.0, spool_damping_ratio=0.7,
-                               saturation_current=0.1, spool_travel_limit=1e-3, port_width=0.08),
+        valve=ServoValveParams(
+            spool_natural_frequency=2 * math.pi * 60.0,
+            spool_damping_ratio=0.7,
+            saturation_current=0.1,
+            spool_travel_limit=1e-3,
+            port_width=0.08,
+        ),
         supply=HydraulicSupplyParams(supply_pressure=supply_pressure),
-        cylinder=CylinderParams(piston_area=area,
-                                chamber_volume=area * (g.jack_stroke / 2 + DEAD_LENGTH) + HOSE_VOLUME,
-                                half_stroke=g.jack_stroke / 2),
+        cylinder=CylinderParams(
+            piston_area=area,
+            chamber_volume=area * (g.jack_stroke / 2 + DEAD_LENGTH) + HOSE_VOLUME,
+            half_stroke=g.jack_stroke / 2,
+        ),
         substeps=4,
     )
 
 
-def build_motion_base(geometry: StewartGeometry | None = None, timestep: float = TIMESTEP,
-                      jack: EhvActuatorParams | None = None, servo: JackServoParams | None = None):
+def build_motion_base(
+    geometry: StewartGeometry | None = None,
+    timestep: float = TIMESTEP,
+    jack: EhvActuatorParams | None = None,
+    servo: JackServoParams | None = None,
+):
     """(spec, model) of the base with its six jacks made EHV actuators under the jack servo.
 
     Each jack's ctrl is its extension command from mid-stroke [m], interpolated by the servo
@@ -62,7 +88,9 @@ def build_motion_base(geometry: StewartGeometry | None = None, timestep: float =
     spec = build_stewart_spec(geometry, timestep=timestep)
     params = jack or jack_params(geometry)
     for name in JACKS:
-        make_ehv_actuator(spec.actuator(name), params, controller=servo or JackServoParams(), timestep=timestep)
+        make_ehv_actuator(
+            spec.actuator(name), params, controller=servo or JackServoParams(), timestep=timestep
+        )
     return spec, spec.compile()
 
 
@@ -101,8 +129,11 @@ def platform_mass_matrix(geometry: StewartGeometry) -> np.ndarray:
     m = g.moving_mass
     cg_pay = np.array(g.payload_cg)
     cg = cg_pay * g.payload_mass / m
-    inertia = (np.diag(g.payload_inertia) + g.payload_mass * ((cg_pay @ cg_pay) * np.eye(3) - np.outer(cg_pay, cg_pay))
-               + g.platform_mass * g.platform_radius ** 2 * np.diag([0.25, 0.25, 0.5]))
+    inertia = (
+        np.diag(g.payload_inertia)
+        + g.payload_mass * ((cg_pay @ cg_pay) * np.eye(3) - np.outer(cg_pay, cg_pay))
+        + g.platform_mass * g.platform_radius**2 * np.diag([0.25, 0.25, 0.5])
+    )
     skew = np.array([[0, -cg[2], cg[1]], [cg[2], 0, -cg[0]], [-cg[1], cg[0], 0]])
     return np.block([[m * np.eye(3), -m * skew], [m * skew, inertia]])
 
@@ -116,7 +147,7 @@ def oil_column_modes(geometry: StewartGeometry, params: EhvActuatorParams) -> np
     import scipy.linalg
 
     c = params.cylinder
-    k_h = 2 * params.supply.bulk_modulus * c.piston_area ** 2 / c.chamber_volume
+    k_h = 2 * params.supply.bulk_modulus * c.piston_area**2 / c.chamber_volume
     jac = leg_jacobian(geometry, np.zeros(6))
     w2 = scipy.linalg.eigh(k_h * jac.T @ jac, platform_mass_matrix(geometry), eigvals_only=True)
     return np.sqrt(w2)
@@ -125,5 +156,3 @@ def oil_column_modes(geometry: StewartGeometry, params: EhvActuatorParams) -> np
 def valve_phase_90_frequency(params: EhvActuatorParams) -> float:
     """Frequency where the 2nd-order spool lags 90 deg: omega_n [rad/s]."""
     return params.valve.spool_natural_frequency
-
-

@@ -32,8 +32,14 @@ from ffstwin.sim.runner import native_arguments, reference_times
 from ffstwin.sim.simulation import Simulation, mark_first_step
 from ffstwin.validation import check_range
 
-__all__ = ["AccumulatorParams", "MotionBaseConfig", "MotionProfile", "MotionRecord", "MotionBaseSimulation",
-           "EVENTS"]
+__all__ = [
+    "AccumulatorParams",
+    "MotionBaseConfig",
+    "MotionProfile",
+    "MotionRecord",
+    "MotionBaseSimulation",
+    "EVENTS",
+]
 
 EVENTS = ("engage", "fade_in", "fade_out", "park", "power_loss")
 
@@ -95,7 +101,9 @@ class MotionProfile:
     def __post_init__(self) -> None:
         for t, action in self.events:
             if action not in EVENTS:
-                raise FfstwinError(f"profile {self.name!r}: unknown event {action!r} at t={t} s; known: {EVENTS}")
+                raise FfstwinError(
+                    f"profile {self.name!r}: unknown event {action!r} at t={t} s; known: {EVENTS}"
+                )
 
 
 @dataclass
@@ -114,7 +122,9 @@ class MotionRecord:
     supply_pressure: np.ndarray  # (n,)
     leg_velocity: np.ndarray  # (n, 6) [m/s]
     mode: list[str]
-    prp_specific_force: np.ndarray | None = None  # (n, 3) accelerometer at the PRP, site frame [m/s^2]
+    prp_specific_force: np.ndarray | None = (
+        None  # (n, 3) accelerometer at the PRP, site frame [m/s^2]
+    )
 
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns of ``ffstwin motion``."""
@@ -141,8 +151,10 @@ class MotionBaseSimulation:
         dt = TIMESTEP
         self.steps_per_tick = int(round(1.0 / (c.motion_rate * dt)))
         if self.steps_per_tick < 1 or abs(self.steps_per_tick * dt * c.motion_rate - 1.0) > 1e-9:
-            raise FfstwinError(f"motion_rate {c.motion_rate} Hz is not an integer divisor of the physics rate "
-                               f"{1 / dt:g} Hz")
+            raise FfstwinError(
+                f"motion_rate {c.motion_rate} Hz is not an integer divisor of the physics rate "
+                f"{1 / dt:g} Hz"
+            )
         # the servo interpolates each motion tick's command over the tick
         servo = dataclasses.replace(c.servo, interpolation_steps=self.steps_per_tick)
         self.spec, self.model = build_motion_base(c.geometry, dt, jack=c.jack_params, servo=servo)
@@ -184,8 +196,13 @@ class MotionBaseSimulation:
         if mode == "neutral":
             coupling.set_state(preloaded_states(c.geometry, c.jack_params))
             coupling.reset_controllers()  # the pressure high-passes seeded with the preload
-        mc = MotionControl(c.geometry, c.control, dt=self.steps_per_tick * self.model.opt.timestep,
-                           start_mode=mode, initial_extension=sim.data.qpos[self._jack_q])
+        mc = MotionControl(
+            c.geometry,
+            c.control,
+            dt=self.steps_per_tick * self.model.opt.timestep,
+            start_mode=mode,
+            initial_extension=sim.data.qpos[self._jack_q],
+        )
         sim.data.ctrl[self._jack_u] = mc.extension
         mujoco.mj_forward(self.model, sim.data)
         return mc
@@ -196,15 +213,23 @@ class MotionBaseSimulation:
 
     def poses(self, qpos: np.ndarray) -> np.ndarray:
         """Platform poses of logged qpos rows, shape (n, 6) (Z-Y-X Euler angles)."""
-        q = qpos[:, self._free_q:self._free_q + 7]
+        q = qpos[:, self._free_q : self._free_q + 7]
         w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
         r00 = 1 - 2 * (y * y + z * z)
         r10 = 2 * (x * y + w * z)
         r20 = 2 * (x * z - w * y)
         r21 = 2 * (y * z + w * x)
         r22 = 1 - 2 * (x * x + y * y)
-        return np.column_stack([q[:, 0], q[:, 1], q[:, 2] - self.config.geometry.neutral_height,
-                                np.arctan2(r21, r22), -np.arcsin(np.clip(r20, -1.0, 1.0)), np.arctan2(r10, r00)])
+        return np.column_stack(
+            [
+                q[:, 0],
+                q[:, 1],
+                q[:, 2] - self.config.geometry.neutral_height,
+                np.arctan2(r21, r22),
+                -np.arcsin(np.clip(r20, -1.0, 1.0)),
+                np.arctan2(r10, r00),
+            ]
+        )
 
     def run(self, profile: MotionProfile, log: StateLog | None = None) -> MotionRecord:
         """Run ``profile`` from its start mode natively; every motion tick is logged.
@@ -221,14 +246,18 @@ class MotionBaseSimulation:
         c = self.config
         dt = self.model.opt.timestep
         n = int(round(profile.duration * c.motion_rate))
-        tick_times = reference_times(n * self.steps_per_tick, dt)[::self.steps_per_tick][:n]
-        cues = np.array([np.asarray(profile.cue(t), dtype=float).reshape(6) for t in tick_times]).reshape(n, 6)
+        tick_times = reference_times(n * self.steps_per_tick, dt)[:: self.steps_per_tick][:n]
+        cues = np.array(
+            [np.asarray(profile.cue(t), dtype=float).reshape(6) for t in tick_times]
+        ).reshape(n, 6)
         bad_rows = np.flatnonzero(~np.all(np.isfinite(cues), axis=1))
         if bad_rows.size:
             k = int(bad_rows[0])
             bad = [DOF_NAMES[i] for i in range(6) if not np.isfinite(cues[k, i])]
-            raise FfstwinError(f"profile {profile.name!r}: the cue pose at t={tick_times[k]:.4f} s must be 6 finite "
-                               f"numbers, got {cues[k].tolist()} (bad: {bad})")
+            raise FfstwinError(
+                f"profile {profile.name!r}: the cue pose at t={tick_times[k]:.4f} s must be 6 finite "
+                f"numbers, got {cues[k].tolist()} (bad: {bad})"
+            )
         mc = self.start(profile.start_mode)
         sim, m, d = self.sim, self.model, self.sim.data
         events = sorted(profile.events)
@@ -237,26 +266,65 @@ class MotionBaseSimulation:
         acc = c.accumulator
         ps0 = c.jack_params.supply.supply_pressure
         accumulator = np.zeros(len(ACCUMULATOR))
-        accumulator[:] = (acc.precharge_pressure, acc.volume, acc.leakage_flow,
-                          acc.volume * acc.precharge_pressure / ps0, ps0)
+        accumulator[:] = (
+            acc.precharge_pressure,
+            acc.volume,
+            acc.leakage_flow,
+            acc.volume * acc.precharge_pressure / ps0,
+            ps0,
+        )
         log = log if log is not None else StateLog(m, "", capacity=n + 1)
         if log.count:
             raise FfstwinError("MotionBaseSimulation.run needs an empty state log")
         log.append(d)
         log.reserve(n)
         states = log._rows[: n + 1]  # row 0 holds the start; the loop fills 1..n
-        out = {"weights": np.zeros(n), "extensions": np.zeros((n, 6)), "modes": np.zeros(n),
-               "supplies": np.zeros(n), "sensors": np.zeros((n, 3))}
+        out = {
+            "weights": np.zeros(n),
+            "extensions": np.zeros((n, 6)),
+            "modes": np.zeros(n),
+            "supplies": np.zeros(n),
+            "sensors": np.zeros((n, 3)),
+        }
         initial_extension = mc.extension.copy()
         first_sensors = d.sensordata[self._acc_adr].copy()
         fns, maddr, daddr, ctrl, act, status, warnings, fatal = native_arguments(sim)
         mark_first_step()
-        done = run_motion(fns, maddr, daddr, ctrl, self._jack_u, act, status, warnings, fatal, states,
-                          int(STATE_SPEC), mc.packed, mc.platform_anchors, mc.base_anchors, mc.neutral, mc.state,
-                          cues, event_times, event_codes, self.steps_per_tick, d.qvel, self._jack_v,
-                          c.jack_params.cylinder.piston_area, accumulator, m.actuator_user,
-                          sim.coupling.supply_column, d.sensordata, self._acc_adr, out["weights"],
-                          out["extensions"], out["modes"], out["supplies"], out["sensors"])
+        done = run_motion(
+            fns,
+            maddr,
+            daddr,
+            ctrl,
+            self._jack_u,
+            act,
+            status,
+            warnings,
+            fatal,
+            states,
+            int(STATE_SPEC),
+            mc.packed,
+            mc.platform_anchors,
+            mc.base_anchors,
+            mc.neutral,
+            mc.state,
+            cues,
+            event_times,
+            event_codes,
+            self.steps_per_tick,
+            d.qvel,
+            self._jack_v,
+            c.jack_params.cylinder.piston_area,
+            accumulator,
+            m.actuator_user,
+            sim.coupling.supply_column,
+            d.sensordata,
+            self._acc_adr,
+            out["weights"],
+            out["extensions"],
+            out["modes"],
+            out["supplies"],
+            out["sensors"],
+        )
         log.count = done + 1
         try:
             sim.check()
@@ -267,7 +335,9 @@ class MotionBaseSimulation:
             raise
         return self._record(log, cues, out, initial_extension, ps0, first_sensors)
 
-    def _record(self, log: StateLog, cues, out, initial_extension, ps0, first_sensors) -> MotionRecord:
+    def _record(
+        self, log: StateLog, cues, out, initial_extension, ps0, first_sensors
+    ) -> MotionRecord:
         """The MotionRecord of a run, derived from its log and the per-tick outputs."""
         loaded = LoadedLog(model=self.model, model_xml="", states=log.states)
         rows = loaded.states.shape[0]
@@ -279,15 +349,23 @@ class MotionBaseSimulation:
         extensions = np.vstack([initial_extension, out["extensions"][:k]])
         cue_rows = np.vstack([np.zeros(6), cues[:k]])
         return MotionRecord(
-            t=loaded.time, pose_cmd=cue_rows * weights[:, None], pose=self.poses(qpos),
-            leg_length_cmd=neutral + extensions, leg_length=neutral + qpos[:, self._jack_q],
+            t=loaded.time,
+            pose_cmd=cue_rows * weights[:, None],
+            pose=self.poses(qpos),
+            leg_length_cmd=neutral + extensions,
+            leg_length=neutral + qpos[:, self._jack_q],
             pressure_a=act[:, coupling.act_adr + STATE["pressure_a"]],
             pressure_b=act[:, coupling.act_adr + STATE["pressure_b"]],
             current=act[:, coupling.block_adr + SERVO_STATE["valve_command"]],
-            loop_gap=self._loop_gaps(loaded), supply_pressure=np.concatenate([[ps0], out["supplies"][:k]]),
+            loop_gap=self._loop_gaps(loaded),
+            supply_pressure=np.concatenate([[ps0], out["supplies"][:k]]),
             leg_velocity=qvel[:, self._jack_v],
-            mode=[MODES[int(x)] for x in np.concatenate([[MODE_CODES[self._start_mode]], out["modes"][:k]])],
-            prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]]))
+            mode=[
+                MODES[int(x)]
+                for x in np.concatenate([[MODE_CODES[self._start_mode]], out["modes"][:k]])
+            ],
+            prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]]),
+        )
 
     def _loop_gaps(self, loaded: LoadedLog) -> np.ndarray:
         """Largest connect-joint separation of every logged state [m] (kinematics per row)."""
@@ -303,7 +381,9 @@ class MotionBaseSimulation:
         return gaps
 
 
-def sine_cue(dof: str, amplitude: float, frequency: float, start: float = 0.0) -> Callable[[float], np.ndarray]:
+def sine_cue(
+    dof: str, amplitude: float, frequency: float, start: float = 0.0
+) -> Callable[[float], np.ndarray]:
     """Single-DOF sine cue with a smooth 1-period ramp-in from ``start`` [s]."""
     k = DOF_NAMES.index(dof)
 

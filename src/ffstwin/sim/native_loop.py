@@ -26,10 +26,19 @@ from ffstwin.controllers.motion_kernels import MC_PARAM, MC_STATE, motion_event,
 
 __all__ = ["mujoco_functions", "run_inputs", "run_motion", "ACCUMULATOR"]
 
-_EXT0, _MODE, _POWER_LOST, _DT = MC_STATE["extension0"], MC_STATE["mode"], MC_STATE["power_lost"], MC_PARAM["dt"]
+_EXT0, _MODE, _POWER_LOST, _DT = (
+    MC_STATE["extension0"],
+    MC_STATE["mode"],
+    MC_STATE["power_lost"],
+    MC_PARAM["dt"],
+)
 # the accumulator vector of run_motion
-ACCUMULATOR = {name: i for i, name in enumerate(
-    ("precharge_pressure", "volume", "leakage_flow", "gas_volume", "supply_pressure"))}
+ACCUMULATOR = {
+    name: i
+    for i, name in enumerate(
+        ("precharge_pressure", "volume", "leakage_flow", "gas_volume", "supply_pressure")
+    )
+}
 _PRE, _VOL, _LEAK, _GAS, _SUP = range(len(ACCUMULATOR))
 
 
@@ -37,12 +46,18 @@ _PRE, _VOL, _LEAK, _GAS, _SUP = range(len(ACCUMULATOR))
 def mujoco_functions() -> tuple[int, int]:
     """C addresses of ``mj_step`` and ``mj_getState`` in the loaded MuJoCo library."""
     folder = os.path.dirname(mujoco.__file__)
-    paths = sorted(glob.glob(os.path.join(folder, "libmujoco.so*")) + glob.glob(os.path.join(folder, "libmujoco*.dylib"))
-                   + glob.glob(os.path.join(folder, "mujoco*.dll")))
+    paths = sorted(
+        glob.glob(os.path.join(folder, "libmujoco.so*"))
+        + glob.glob(os.path.join(folder, "libmujoco*.dylib"))
+        + glob.glob(os.path.join(folder, "mujoco*.dll"))
+    )
     if not paths:
         raise RuntimeError(f"the MuJoCo shared library was not found in {folder}")
     lib = ctypes.CDLL(paths[0])  # the library the bindings loaded: the same handle
-    return (ctypes.cast(lib.mj_step, ctypes.c_void_p).value, ctypes.cast(lib.mj_getState, ctypes.c_void_p).value)
+    return (
+        ctypes.cast(lib.mj_step, ctypes.c_void_p).value,
+        ctypes.cast(lib.mj_getState, ctypes.c_void_p).value,
+    )
 
 
 @intrinsic
@@ -52,7 +67,13 @@ def _mj_step(typingctx, fn, m, d):
     def codegen(context, builder, signature, args):
         fnty = ir.FunctionType(ir.VoidType(), [cgutils.voidptr_t, cgutils.voidptr_t])
         f = builder.inttoptr(args[0], fnty.as_pointer())
-        builder.call(f, [builder.inttoptr(args[1], cgutils.voidptr_t), builder.inttoptr(args[2], cgutils.voidptr_t)])
+        builder.call(
+            f,
+            [
+                builder.inttoptr(args[1], cgutils.voidptr_t),
+                builder.inttoptr(args[2], cgutils.voidptr_t),
+            ],
+        )
         return context.get_dummy_value()
 
     return sig, codegen
@@ -63,7 +84,9 @@ def _mj_get_state(typingctx, fn, m, d, out, spec):
     sig = types.void(types.int64, types.int64, types.int64, types.int64, types.int32)
 
     def codegen(context, builder, signature, args):
-        fnty = ir.FunctionType(ir.VoidType(), [cgutils.voidptr_t, cgutils.voidptr_t, cgutils.voidptr_t, ir.IntType(32)])
+        fnty = ir.FunctionType(
+            ir.VoidType(), [cgutils.voidptr_t, cgutils.voidptr_t, cgutils.voidptr_t, ir.IntType(32)]
+        )
         f = builder.inttoptr(args[0], fnty.as_pointer())
         builder.call(f, [builder.inttoptr(a, cgutils.voidptr_t) for a in args[1:4]] + [args[4]])
         return context.get_dummy_value()
@@ -101,10 +124,41 @@ def run_inputs(fns, m, d, ctrl, ids, inputs, act, status_adr, warnings, fatal, s
 
 
 @njit(cache=True)
-def run_motion(fns, m, d, ctrl, jack_ids, act, status_adr, warnings, fatal, states, spec,
-               mc_params, platform_anchors, base_anchors, neutral_length, mc_state, cues, event_times, event_codes,
-               steps_per_tick, qvel, jack_dofs, piston_area, accumulator, actuator_user, supply_column,
-               sensordata, sensor_adr, weights, extensions, modes, supplies, sensors):
+def run_motion(
+    fns,
+    m,
+    d,
+    ctrl,
+    jack_ids,
+    act,
+    status_adr,
+    warnings,
+    fatal,
+    states,
+    spec,
+    mc_params,
+    platform_anchors,
+    base_anchors,
+    neutral_length,
+    mc_state,
+    cues,
+    event_times,
+    event_codes,
+    steps_per_tick,
+    qvel,
+    jack_dofs,
+    piston_area,
+    accumulator,
+    actuator_user,
+    supply_column,
+    sensordata,
+    sensor_adr,
+    weights,
+    extensions,
+    modes,
+    supplies,
+    sensors,
+):
     """The motion base's closed loop: per tick the events due, the accumulator after a power
     loss, the motion control module on ``cues[k]``, its extension commands into the jack
     servos' ctrl, ``steps_per_tick`` physics steps, the state into ``states[k]``.
@@ -133,11 +187,16 @@ def run_motion(fns, m, d, ctrl, jack_ids, act, status_adr, warnings, fatal, stat
                 speed += abs(qvel[jack_dofs[i]])
             drawn = piston_area * speed + accumulator[_LEAK]
             accumulator[_GAS] = min(accumulator[_VOL], accumulator[_GAS] + drawn * dt)
-            accumulator[_SUP] = (accumulator[_PRE] * accumulator[_VOL] / accumulator[_GAS]
-                                 if accumulator[_GAS] < accumulator[_VOL] else 0.0)
+            accumulator[_SUP] = (
+                accumulator[_PRE] * accumulator[_VOL] / accumulator[_GAS]
+                if accumulator[_GAS] < accumulator[_VOL]
+                else 0.0
+            )
             for i in range(jack_ids.shape[0]):
                 actuator_user[jack_ids[i], supply_column] = accumulator[_SUP]
-        weights[k] = motion_tick(mc_params, platform_anchors, base_anchors, neutral_length, mc_state, cues[k])
+        weights[k] = motion_tick(
+            mc_params, platform_anchors, base_anchors, neutral_length, mc_state, cues[k]
+        )
         for i in range(jack_ids.shape[0]):
             ctrl[jack_ids[i]] = mc_state[_EXT0 + i]
             extensions[k, i] = mc_state[_EXT0 + i]

@@ -34,7 +34,9 @@ class StateLog:
         capacity: rows to allocate up front (it grows by doubling beyond).
     """
 
-    def __init__(self, model: mujoco.MjModel, model_xml: str, meta: dict | None = None, capacity: int = 1024):
+    def __init__(
+        self, model: mujoco.MjModel, model_xml: str, meta: dict | None = None, capacity: int = 1024
+    ):
         self.model = model
         self.model_xml = model_xml
         self.meta = dict(meta or {})
@@ -55,7 +57,7 @@ class StateLog:
             grown = np.empty((max(need, 2 * self._rows.shape[0]), self.size))
             grown[: self.count] = self._rows[: self.count]
             self._rows = grown
-        return self._rows[self.count: need]
+        return self._rows[self.count : need]
 
     @property
     def states(self) -> np.ndarray:
@@ -71,15 +73,23 @@ class StateLog:
         """Write the log (states, the compiled model as MJB, its XML, meta) to ``path``."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        save_npz(path, states=self.states, state_spec=np.array(int(STATE_SPEC)), model_mjb=model_to_mjb(self.model),
-                 model_xml=np.array(self.model_xml), meta=np.array(json.dumps(self.meta)))
+        save_npz(
+            path,
+            states=self.states,
+            state_spec=np.array(int(STATE_SPEC)),
+            model_mjb=model_to_mjb(self.model),
+            model_xml=np.array(self.model_xml),
+            meta=np.array(json.dumps(self.meta)),
+        )
         return path
 
 
 def save_npz(path: Path, compresslevel: int = 1, **arrays: np.ndarray) -> None:
     """``numpy.savez_compressed`` at a chosen zlib level (1: a third of the time of the
     default for ~10 % more bytes on state logs); ``numpy.load`` reads it as usual."""
-    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=compresslevel) as z:
+    with zipfile.ZipFile(
+        path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=compresslevel
+    ) as z:
         for name, value in arrays.items():
             with z.open(f"{name}.npy", "w", force_zip64=True) as f:
                 np.lib.format.write_array(f, np.asanyarray(value), allow_pickle=False)
@@ -175,5 +185,7 @@ def load_log(path: str | Path) -> LoadedLog:
     except Exception as exc:  # MuJoCo raises a bare Exception for a corrupt MJB
         raise ScenarioError(f"{str(path)!r}: the stored model does not load: {exc}") from exc
     if states.ndim != 2 or states.shape[1] != mujoco.mj_stateSize(model, STATE_SPEC):
-        raise ScenarioError(f"{str(path)!r}: states of shape {states.shape} do not fit the stored model")
+        raise ScenarioError(
+            f"{str(path)!r}: states of shape {states.shape} do not fit the stored model"
+        )
     return LoadedLog(model=model, model_xml=xml, states=states, meta=meta)

@@ -19,7 +19,6 @@ from ffstwin.sim.simulation import FATAL_WARNINGS, Simulation, mark_first_step
 __all__ = ["run_steps", "check_inputs", "reference_times", "native_arguments"]
 
 
-
 def reference_times(n_steps: int, dt: float) -> np.ndarray:
     """The times t_0 .. t_n MuJoCo reaches, accumulated step by step as ``mj_step`` does [s]."""
     steps = np.full(n_steps + 1, dt)
@@ -34,8 +33,11 @@ def check_inputs(sim: Simulation, controls: np.ndarray, actuators, t0: float = 0
         k, j = np.argwhere(bad)[0]
         name = mujoco.mj_id2name(sim.model, mujoco.mjtObj.mjOBJ_ACTUATOR, int(actuators[j]))
         t = t0 + k * sim.model.opt.timestep
-        raise SimulationError(f"input of actuator {name!r} at t={t:.6f} s is {controls[k, j]!r}: "
-                              f"commands must be finite", time=t)
+        raise SimulationError(
+            f"input of actuator {name!r} at t={t:.6f} s is {controls[k, j]!r}: "
+            f"commands must be finite",
+            time=t,
+        )
 
 
 def native_arguments(sim: Simulation) -> tuple:
@@ -45,10 +47,21 @@ def native_arguments(sim: Simulation) -> tuple:
     status = sim.coupling.status_adr if sim.coupling is not None else np.zeros(0, dtype=np.int64)
     fatal = np.array([int(w) for w in FATAL_WARNINGS], dtype=np.int64)
     fns = np.array(mujoco_functions(), dtype=np.int64)
-    return fns, m._address, d._address, d.ctrl, d.act, np.asarray(status, dtype=np.int64), d.warning.number, fatal
+    return (
+        fns,
+        m._address,
+        d._address,
+        d.ctrl,
+        d.act,
+        np.asarray(status, dtype=np.int64),
+        d.warning.number,
+        fatal,
+    )
 
 
-def run_steps(sim: Simulation, controls: np.ndarray, actuators=None, log: StateLog | None = None) -> None:
+def run_steps(
+    sim: Simulation, controls: np.ndarray, actuators=None, log: StateLog | None = None
+) -> None:
     """Step ``sim`` once per row of ``controls`` natively, logging the state after every step.
 
     Args:
@@ -65,7 +78,9 @@ def run_steps(sim: Simulation, controls: np.ndarray, actuators=None, log: StateL
     controls = np.ascontiguousarray(controls, dtype=float)
     if controls.ndim != 2:
         raise ValueError(f"controls must have shape (n_steps, n_inputs), got {controls.shape}")
-    actuators = np.arange(controls.shape[1]) if actuators is None else np.asarray(actuators, dtype=np.int64)
+    actuators = (
+        np.arange(controls.shape[1]) if actuators is None else np.asarray(actuators, dtype=np.int64)
+    )
     check_inputs(sim, controls, actuators, sim.time)
     sim.require_entered()
     if log is None:
@@ -75,8 +90,20 @@ def run_steps(sim: Simulation, controls: np.ndarray, actuators=None, log: StateL
     rows = log.reserve(controls.shape[0])
     mark_first_step()
     fns, m, d, ctrl, act, status, warnings, fatal = native_arguments(sim)
-    done = run_inputs(fns, m, d, ctrl, np.ascontiguousarray(actuators, dtype=np.int64), controls, act, status,
-                      warnings, fatal, rows, int(STATE_SPEC))
+    done = run_inputs(
+        fns,
+        m,
+        d,
+        ctrl,
+        np.ascontiguousarray(actuators, dtype=np.int64),
+        controls,
+        act,
+        status,
+        warnings,
+        fatal,
+        rows,
+        int(STATE_SPEC),
+    )
     log.count += done
     try:
         sim.check()

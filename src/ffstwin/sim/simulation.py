@@ -30,6 +30,7 @@ def mark_first_step() -> None:
         with open(path, "w") as f:
             f.write(repr(time.time()))
 
+
 FATAL_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
     mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -37,8 +38,10 @@ FATAL_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADCTRL,
 )
 _WHAT = {
-    int(mujoco.mjtWarning.mjWARN_BADCTRL): ("actuator", "a control was NaN, infinite or beyond 1e10 "
-                                                        "(MuJoCo zeroed every control)"),
+    int(mujoco.mjtWarning.mjWARN_BADCTRL): (
+        "actuator",
+        "a control was NaN, infinite or beyond 1e10 (MuJoCo zeroed every control)",
+    ),
 }
 
 
@@ -59,8 +62,12 @@ class Simulation:
         SimulationError: unknown keyframe. CouplingError: see :class:`HydraulicCoupling`.
     """
 
-    def __init__(self, model: mujoco.MjModel, ehv: Mapping[str, EhvActuatorParams] | None = None,
-                 keyframe: str | None = None):
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        ehv: Mapping[str, EhvActuatorParams] | None = None,
+        keyframe: str | None = None,
+    ):
         self.model = model
         model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.data = mujoco.MjData(model)
@@ -139,8 +146,10 @@ class Simulation:
     def require_entered(self) -> None:
         """Raise :class:`SimulationError` outside the ``with`` block."""
         if not self._entered or (self.coupling is not None and not self.active):
-            raise SimulationError("the Simulation is stepped outside its 'with' block: enter it first "
-                                  "(the actuators' callback is only installed inside)")
+            raise SimulationError(
+                "the Simulation is stepped outside its 'with' block: enter it first "
+                "(the actuators' callback is only installed inside)"
+            )
 
     def check(self) -> None:
         """Raise :class:`SimulationError` if an actuator or MuJoCo reported a failure."""
@@ -151,10 +160,16 @@ class Simulation:
             if counts[w]:
                 name = mujoco.mjtWarning(w).name
                 index = self.data.warning[w].lastinfo
-                what, why = _WHAT.get(w, ("DOF", "the mechanical state diverged (NaN, Inf or huge value)"))
+                what, why = _WHAT.get(
+                    w, ("DOF", "the mechanical state diverged (NaN, Inf or huge value)")
+                )
                 if what == "actuator":
-                    label = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, index) or str(index)
+                    label = mujoco.mj_id2name(
+                        self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, index
+                    ) or str(index)
                     where = f"actuator {label!r}"
                 else:
                     where = f"DOF {index}"
-                raise SimulationError(f"MuJoCo {name} at t={self.time:.6f} s ({where}): {why}", time=self.time)
+                raise SimulationError(
+                    f"MuJoCo {name} at t={self.time:.6f} s ({where}): {why}", time=self.time
+                )

@@ -19,13 +19,44 @@ from mujoco.introspect import ast_nodes, structs
 __all__ = ["MODEL_FIELDS", "DATA_FIELDS", "offsets", "verify", "LayoutError"]
 
 # (name in the struct, kind) the callback reads; "opt.timestep" is a nested field.
-MODEL_FIELDS = ("nq", "nv", "nu", "na", "nuser_actuator", "actuator_user", "actuator_actadr",
-                "actuator_actnum", "actuator_dyntype", "opt.timestep")
-DATA_FIELDS = ("time", "qpos", "qvel", "act", "act_dot", "ctrl", "actuator_length", "actuator_velocity")
+MODEL_FIELDS = (
+    "nq",
+    "nv",
+    "nu",
+    "na",
+    "nuser_actuator",
+    "actuator_user",
+    "actuator_actadr",
+    "actuator_actnum",
+    "actuator_dyntype",
+    "opt.timestep",
+)
+DATA_FIELDS = (
+    "time",
+    "qpos",
+    "qvel",
+    "act",
+    "act_dot",
+    "ctrl",
+    "actuator_length",
+    "actuator_velocity",
+)
 
 _PRIMITIVE = {
-    "mjtNum": 8, "double": 8, "mjtSize": 8, "int64_t": 8, "uint64_t": 8, "size_t": 8, "uintptr_t": 8,
-    "int": 4, "unsigned int": 4, "float": 4, "mjtBool": 1, "mjtByte": 1, "char": 1, "unsigned char": 1,
+    "mjtNum": 8,
+    "double": 8,
+    "mjtSize": 8,
+    "int64_t": 8,
+    "uint64_t": 8,
+    "size_t": 8,
+    "uintptr_t": 8,
+    "int": 4,
+    "unsigned int": 4,
+    "float": 4,
+    "mjtBool": 1,
+    "mjtByte": 1,
+    "char": 1,
+    "unsigned char": 1,
 }
 
 
@@ -103,16 +134,22 @@ def verify(model: mujoco.MjModel, data: mujoco.MjData | None = None) -> None:
         else:
             ok = int(_read(at, "<i8")) == getattr(model, name)
         if not ok:
-            raise LayoutError(f"mjModel.{name} is not at byte {off[f'model.{name}']} in MuJoCo "
-                              f"{mujoco.__version__}: the native callback cannot run on this build")
+            raise LayoutError(
+                f"mjModel.{name} is not at byte {off[f'model.{name}']} in MuJoCo "
+                f"{mujoco.__version__}: the native callback cannot run on this build"
+            )
     if data is not None:
         for name in DATA_FIELDS:
             at = data._address + off[f"data.{name}"]
             if name == "time":
                 if _read(at, "<f8") != data.time:
-                    raise LayoutError(f"mjData.time is not at byte {off['data.time']} in MuJoCo {mujoco.__version__}")
+                    raise LayoutError(
+                        f"mjData.time is not at byte {off['data.time']} in MuJoCo {mujoco.__version__}"
+                    )
                 continue
             arr = getattr(data, name)
             if arr.size and int(_read(at, "<u8")) != arr.ctypes.data:
-                raise LayoutError(f"mjData.{name} is not at byte {off[f'data.{name}']} in MuJoCo "
-                                  f"{mujoco.__version__}: the native callback cannot run on this build")
+                raise LayoutError(
+                    f"mjData.{name} is not at byte {off[f'data.{name}']} in MuJoCo "
+                    f"{mujoco.__version__}: the native callback cannot run on this build"
+                )

@@ -10,7 +10,9 @@ import numpy as np
 __all__ = ["write_csv"]
 
 
-def write_csv(path: str | Path, table: Mapping[str, np.ndarray], columns: Sequence[str] | None = None) -> Path:
+def write_csv(
+    path: str | Path, table: Mapping[str, np.ndarray], columns: Sequence[str] | None = None
+) -> Path:
     """Write ``columns`` of ``table`` (default: all, in table order) as CSV with a header line.
 
     Every value is written with 17 significant digits (``%.17g``), which reads back as the
@@ -28,5 +30,13 @@ def write_csv(path: str | Path, table: Mapping[str, np.ndarray], columns: Sequen
     columns = tuple(table) if columns is None else tuple(columns)
     path.parent.mkdir(parents=True, exist_ok=True)
     data = np.column_stack([np.asarray(table[c], dtype=float) for c in columns])
-    np.savetxt(path, data, fmt="%.17g", delimiter=",", newline="\r\n", header=",".join(columns), comments="")
+    np.savetxt(
+        path,
+        data,
+        fmt="%.17g",
+        delimiter=",",
+        newline="\r\n",
+        header=",".join(columns),
+        comments="",
+    )
     return path

@@ -47,7 +47,9 @@ def plot_column_analysis(systems: dict, p: ColumnLinearParams, out: Path) -> dic
     t = np.linspace(0, 1.0, 4001)
     model = model_only(p)
     fig, ax = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
-    for col, (inp, title) in enumerate(((0, "trim force step (Figs 41-42)"), (1, "pilot force step (Figs 43-44)"))):
+    for col, (inp, title) in enumerate(
+        ((0, "trim force step (Figs 41-42)"), (1, "pilot force step (Figs 43-44)"))
+    ):
         for name in ("rigid_closed", "compliant_closed"):
             r = ct.step_response(systems[name], t, input=inp)
             y = r.outputs
@@ -69,8 +71,13 @@ def plot_column_analysis(systems: dict, p: ColumnLinearParams, out: Path) -> dic
     fig, ax = plt.subplots(1, 2, figsize=(12, 5))
     for a, compliant in zip(ax, (False, True)):
         loc = root_locus_over_spring_rate(p, rates, compliant=compliant)
-        sc = a.scatter(loc.real.ravel(), loc.imag.ravel() / (2 * math.pi), c=np.repeat(rates, loc.shape[1]), s=6,
-                       cmap="viridis")
+        sc = a.scatter(
+            loc.real.ravel(),
+            loc.imag.ravel() / (2 * math.pi),
+            c=np.repeat(rates, loc.shape[1]),
+            s=6,
+            cmap="viridis",
+        )
         a.axvline(0, color="k", lw=0.6)
         a.set_xlim(-400, 50)
         a.set_ylim(0, 120)

@@ -32,4 +32,3 @@ def plot_column(rec: ColumnRecord, title: str, path: Path) -> Path:
         a.grid(alpha=0.3)
         a.legend()
     return save_figure(fig, path, dpi=100)
-

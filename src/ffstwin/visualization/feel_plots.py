@@ -28,4 +28,3 @@ def plot_end_stop_loops(name: str, results: list[dict], path: Path) -> Path:
         a.legend(fontsize=8)
     ax[0].set_title(f"end-stop feel ({results[0]['stop']} stop): force-position loops")
     return save_figure(fig, path)
-

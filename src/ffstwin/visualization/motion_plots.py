@@ -11,7 +11,9 @@ from ffstwin.visualization.plots import decimate, pyplot, save_figure
 __all__ = ["plot_motion"]
 
 
-def plot_motion(name: str, dof_names, t, pose, pose_cmd, leg_length, pressure_difference, path: Path) -> Path:
+def plot_motion(
+    name: str, dof_names, t, pose, pose_cmd, leg_length, pressure_difference, path: Path
+) -> Path:
     """Pose (translations, attitudes), leg lengths and pressure differences of a run, as PNG.
 
     Args:
@@ -39,6 +41,8 @@ def plot_motion(name: str, dof_names, t, pose, pose_cmd, leg_length, pressure_di
     ax[0].set_title(f"motion base: {name} (dotted: commanded)")
     for a in ax:
         a.grid(alpha=0.3)
-        a.legend(fontsize=7, ncol=6, loc="upper right")  # a fixed place: 'best' searches every point
+        a.legend(
+            fontsize=7, ncol=6, loc="upper right"
+        )  # a fixed place: 'best' searches every point
     fig.subplots_adjust(left=0.08, right=0.98, bottom=0.05, top=0.97, hspace=0.12)
     return save_figure(fig, path, dpi=100, tight=False)

@@ -52,8 +52,11 @@ class PlotWorker:
         self._jobs: list[tuple[str, tuple, dict]] = []
         self._sent = 0
         try:
-            self._proc = subprocess.Popen([sys.executable, "-m", "ffstwin.visualization.plot_worker"],
-                                          stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+            self._proc = subprocess.Popen(
+                [sys.executable, "-m", "ffstwin.visualization.plot_worker"],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+            )
         except OSError:
             self._proc = None  # drawn here instead
 

@@ -13,7 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["pyplot", "save_figure", "decimate", "plot_open_loop", "plot_comparison", "plot_ehv_step_response"]
+__all__ = [
+    "pyplot",
+    "save_figure",
+    "decimate",
+    "plot_open_loop",
+    "plot_comparison",
+    "plot_ehv_step_response",
+]
 
 Table = Mapping[str, np.ndarray]
 MS = 1e3
@@ -96,8 +103,12 @@ def plot_open_loop(name: str, tab: Table, path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def plot_comparison(title: str, runs: Mapping[str, Table], path: Path,
-                    reference: tuple[np.ndarray, np.ndarray] | None = None) -> Path:
+def plot_comparison(
+    title: str,
+    runs: Mapping[str, Table],
+    path: Path,
+    reference: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Path:
     """Piston position of several closed-loop runs (Figs 14-16), with the reference."""
     fig, ax = pyplot().subplots(2, 1, figsize=(9, 6.5), sharex=True)
     if reference is not None:

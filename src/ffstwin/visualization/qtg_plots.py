@@ -29,4 +29,3 @@ def plot_bode(fr: FrequencyResponse, path: Path) -> Path:
         a.grid(alpha=0.3, which="both")
         a.legend(fontsize=8)
     return save_figure(fig, path)
-

@@ -47,26 +47,53 @@ def _log_geoms(rec: rr.RecordingStream, root: str, m: mujoco.MjModel) -> None:
         color = (np.clip(rgba, 0, 1) * 255).astype(np.uint8)
         t = m.geom_type[i]
         if t == g.mjGEOM_BOX:
-            arch = rr.Boxes3D(half_sizes=[size], centers=[pos], quaternions=[quat], colors=[color],
-                              fill_mode="solid")
+            arch = rr.Boxes3D(
+                half_sizes=[size],
+                centers=[pos],
+                quaternions=[quat],
+                colors=[color],
+                fill_mode="solid",
+            )
         elif t == g.mjGEOM_CYLINDER:
-            arch = rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], centers=[pos], quaternions=[quat],
-                                  colors=[color], fill_mode="solid")
+            arch = rr.Cylinders3D(
+                lengths=[2 * size[1]],
+                radii=[size[0]],
+                centers=[pos],
+                quaternions=[quat],
+                colors=[color],
+                fill_mode="solid",
+            )
         elif t == g.mjGEOM_CAPSULE:
-            arch = rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], translations=[pos],
-                                 quaternions=[quat], colors=[color])
+            arch = rr.Capsules3D(
+                lengths=[2 * size[1]],
+                radii=[size[0]],
+                translations=[pos],
+                quaternions=[quat],
+                colors=[color],
+            )
         elif t == g.mjGEOM_SPHERE:
-            arch = rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], centers=[pos], colors=[color], fill_mode="solid")
+            arch = rr.Ellipsoids3D(
+                half_sizes=[[size[0]] * 3], centers=[pos], colors=[color], fill_mode="solid"
+            )
         elif t == g.mjGEOM_ELLIPSOID:
-            arch = rr.Ellipsoids3D(half_sizes=[size], centers=[pos], quaternions=[quat], colors=[color],
-                                   fill_mode="solid")
+            arch = rr.Ellipsoids3D(
+                half_sizes=[size],
+                centers=[pos],
+                quaternions=[quat],
+                colors=[color],
+                fill_mode="solid",
+            )
         else:
             continue  # planes and meshes are not drawn
         rec.log(path, arch, static=True)
 
 
-def write_rrd(path: str | Path, runs: Mapping[str, tuple[LoadedLog, Mapping[str, np.ndarray]]],
-              pose_rate: float = 2000.0, series_groups: Mapping[str, tuple[str, ...]] | None = None) -> Path:
+def write_rrd(
+    path: str | Path,
+    runs: Mapping[str, tuple[LoadedLog, Mapping[str, np.ndarray]]],
+    pose_rate: float = 2000.0,
+    series_groups: Mapping[str, tuple[str, ...]] | None = None,
+) -> Path:
     """Write runs to ``path``.
 
     Args:
@@ -85,9 +112,14 @@ def write_rrd(path: str | Path, runs: Mapping[str, tuple[LoadedLog, Mapping[str,
         signals = runs[run][1]
         used = groups or {k: (k,) for k in signals}
         views = [rrb.Spatial3DView(origin=f"/{run}/world", name=f"{run}: rig")]
-        views += [rrb.TimeSeriesView(origin=f"/{run}/signals", name=title,
-                                     contents=[f"/{run}/signals/{s}" for s in sig if s in signals])
-                  for title, sig in used.items()]
+        views += [
+            rrb.TimeSeriesView(
+                origin=f"/{run}/signals",
+                name=title,
+                contents=[f"/{run}/signals/{s}" for s in sig if s in signals],
+            )
+            for title, sig in used.items()
+        ]
         tabs.append(rrb.Grid(*views, name=run))
     blueprint = rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=True)
     rec.save(str(path), default_blueprint=blueprint)
@@ -102,16 +134,24 @@ def write_rrd(path: str | Path, runs: Mapping[str, tuple[LoadedLog, Mapping[str,
         xpos, xquat = body_poses(log, idx)
         times = rr.TimeColumn(_TIMELINE, duration=t[idx])
         for b in range(1, m.nbody):
-            rr.send_columns(f"/{run}/world/{_body_name(m, b)}", indexes=[times],
-                            columns=rr.Transform3D.columns(translation=xpos[:, b],
-                                                           quaternion=_xyzw(xquat[:, b])),
-                            recording=rec)
+            rr.send_columns(
+                f"/{run}/world/{_body_name(m, b)}",
+                indexes=[times],
+                columns=rr.Transform3D.columns(
+                    translation=xpos[:, b], quaternion=_xyzw(xquat[:, b])
+                ),
+                recording=rec,
+            )
         all_times = rr.TimeColumn(_TIMELINE, duration=t)
         for name, values in signals.items():
             if name == "t":
                 continue
-            rr.send_columns(f"/{run}/signals/{name}", indexes=[all_times],
-                            columns=rr.Scalars.columns(scalars=np.asarray(values, float)), recording=rec)
+            rr.send_columns(
+                f"/{run}/signals/{name}",
+                indexes=[all_times],
+                columns=rr.Scalars.columns(scalars=np.asarray(values, float)),
+                recording=rec,
+            )
     rec.flush()
     rec.disconnect()
     return path

@@ -18,8 +18,15 @@ from ffstwin.sim.recording import LoadedLog
 __all__ = ["render_mp4"]
 
 
-def render_mp4(log: LoadedLog, path: str | Path, camera: str, fps: int = 30, slowdown: float = 1.0,
-               width: int = 640, height: int = 480) -> Path:
+def render_mp4(
+    log: LoadedLog,
+    path: str | Path,
+    camera: str,
+    fps: int = 30,
+    slowdown: float = 1.0,
+    width: int = 640,
+    height: int = 480,
+) -> Path:
     """Render the log to ``path``; ``slowdown`` seconds of video per simulated second.
 
     Returns:
@@ -33,7 +40,9 @@ def render_mp4(log: LoadedLog, path: str | Path, camera: str, fps: int = 30, slo
     frame_times = np.arange(t[0], t[-1] + 1e-12, 1.0 / (fps * slowdown))
     indices = np.minimum(np.searchsorted(t, frame_times - 1e-12), len(t) - 1)
     with mujoco.Renderer(m, height=height, width=width) as renderer:
-        with imageio.get_writer(path, fps=fps, codec="libx264", quality=7, macro_block_size=8) as writer:
+        with imageio.get_writer(
+            path, fps=fps, codec="libx264", quality=7, macro_block_size=8
+        ) as writer:
             for i in indices:
                 log.restore(d, int(i))
                 mujoco.mj_kinematics(m, d)

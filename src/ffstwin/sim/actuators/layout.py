@@ -42,15 +42,32 @@ MuJoCo from the ``act_dot`` the callback writes; ``mj_forward`` leaves them unch
 
 from __future__ import annotations
 
-__all__ = ["MAGIC", "VERSION", "HEADER", "MODELS", "CONTROLLERS", "MODEL_PARAM_SIZE",
-           "CONTROLLER_PARAM_SIZE", "ROW_SIZE", "MODEL_OFFSET", "CONTROLLER_OFFSET",
-           "EHV_STATE_COUNT", "STATUS_COUNT", "controller_state_count", "block_size"]
+__all__ = [
+    "MAGIC",
+    "VERSION",
+    "HEADER",
+    "MODELS",
+    "CONTROLLERS",
+    "MODEL_PARAM_SIZE",
+    "CONTROLLER_PARAM_SIZE",
+    "ROW_SIZE",
+    "MODEL_OFFSET",
+    "CONTROLLER_OFFSET",
+    "EHV_STATE_COUNT",
+    "STATUS_COUNT",
+    "controller_state_count",
+    "block_size",
+]
 
 MAGIC = 731_022.6180339887  # marks a row written by ffstwin (an unlikely number)
 VERSION = 2.0  # layout version; a row of another version is refused
 
-HEADER = {name: i for i, name in enumerate(
-    ("magic", "version", "model", "controller", "n_controller_state", "timestep"))}
+HEADER = {
+    name: i
+    for i, name in enumerate(
+        ("magic", "version", "model", "controller", "n_controller_state", "timestep")
+    )
+}
 
 MODELS = {"ehv": 1}
 CONTROLLERS = {"none": 0, "jack_servo": 1, "pid": 2, "column": 3}
@@ -71,7 +88,12 @@ def controller_state_count(controller: str) -> int:
     from ffstwin.controllers.jack_servo import SERVO_STATE
     from ffstwin.controllers.pid import PID_STATE
 
-    return {"none": 0, "jack_servo": len(SERVO_STATE), "pid": len(PID_STATE), "column": len(COLUMN_STATE)}[controller]
+    return {
+        "none": 0,
+        "jack_servo": len(SERVO_STATE),
+        "pid": len(PID_STATE),
+        "column": len(COLUMN_STATE),
+    }[controller]
 
 
 def block_size(controller: str, model: str = "ehv") -> int:

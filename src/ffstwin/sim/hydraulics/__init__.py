@@ -1,16 +1,38 @@
 """EHV servo valve + double-rod cylinder: parameters and compiled kernels (Eq 1-10)."""
 
 from ffstwin.sim.hydraulics.kernel import (
-    N_STATE, STATE, STATUS, advance, advance_actuator, status_message, valve_flows,
+    N_STATE,
+    STATE,
+    STATUS,
+    advance,
+    advance_actuator,
+    status_message,
+    valve_flows,
 )
 from ffstwin.sim.hydraulics.params import (
-    N_PARAM, PARAM, CylinderParams, EhvActuatorParams, HydraulicSupplyParams, ServoValveParams,
+    N_PARAM,
+    PARAM,
+    CylinderParams,
+    EhvActuatorParams,
+    HydraulicSupplyParams,
+    ServoValveParams,
 )
 
 __all__ = [
-    "N_STATE", "STATE", "STATUS", "advance", "advance_actuator", "status_message", "valve_flows",
-    "N_PARAM", "PARAM", "CylinderParams", "EhvActuatorParams", "HydraulicSupplyParams",
-    "ServoValveParams", "initial_state",
+    "N_STATE",
+    "STATE",
+    "STATUS",
+    "advance",
+    "advance_actuator",
+    "status_message",
+    "valve_flows",
+    "N_PARAM",
+    "PARAM",
+    "CylinderParams",
+    "EhvActuatorParams",
+    "HydraulicSupplyParams",
+    "ServoValveParams",
+    "initial_state",
 ]
 
 

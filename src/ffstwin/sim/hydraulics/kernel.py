@@ -33,11 +33,29 @@ from numba import njit
 
 from ffstwin.sim.hydraulics.params import PARAM
 
-__all__ = ["STATE", "N_STATE", "STATUS", "advance_actuator", "advance", "valve_flows",
-           "status_message"]
+__all__ = [
+    "STATE",
+    "N_STATE",
+    "STATUS",
+    "advance_actuator",
+    "advance",
+    "valve_flows",
+    "status_message",
+]
 
-STATE = {name: i for i, name in enumerate(
-    ("coil_current", "spool_position", "spool_velocity", "pressure_a", "pressure_b", "piston_force"))}
+STATE = {
+    name: i
+    for i, name in enumerate(
+        (
+            "coil_current",
+            "spool_position",
+            "spool_velocity",
+            "pressure_a",
+            "pressure_b",
+            "piston_force",
+        )
+    )
+}
 N_STATE = len(STATE)
 
 STATUS = {
@@ -220,8 +238,13 @@ def advance_actuator(state, out, command, position, velocity, p, dt):
     out[5] = ap * (pa - pb) + p[_DIMP] * velocity
     if status != 0:
         return status
-    if not (math.isfinite(pa) and math.isfinite(pb) and math.isfinite(xv) and math.isfinite(vv)
-            and math.isfinite(current)):
+    if not (
+        math.isfinite(pa)
+        and math.isfinite(pb)
+        and math.isfinite(xv)
+        and math.isfinite(vv)
+        and math.isfinite(current)
+    ):
         return 5
     if pa < p[_PLO] or pb < p[_PLO]:
         return 3
@@ -243,8 +266,9 @@ def advance(states, out, commands, positions, velocities, params, dt, codes):
     """
     first = -1
     for i in range(states.shape[0]):
-        codes[i] = advance_actuator(states[i], out[i], commands[i], positions[i], velocities[i],
-                                    params[i], dt)
+        codes[i] = advance_actuator(
+            states[i], out[i], commands[i], positions[i], velocities[i], params[i], dt
+        )
         if codes[i] != 0 and first < 0:
             first = i
     return first
@@ -260,8 +284,12 @@ def _valve_flows(spool_position, pressure_a, pressure_b, p, flow_a, flow_b):
         opened = w * math.sqrt(xs * xs + c * c)
         a_a, a_b = (opened, closed) if xs >= 0.0 else (closed, opened)
         pa, pb = pressure_a[i], pressure_b[i]
-        flow_a[i] = _orifice(kq * a_a, p[_PS] - pa, pcr)[0] - _orifice(kq * a_b, pa - p[_PR], pcr)[0]
-        flow_b[i] = _orifice(kq * a_a, pb - p[_PR], pcr)[0] - _orifice(kq * a_b, p[_PS] - pb, pcr)[0]
+        flow_a[i] = (
+            _orifice(kq * a_a, p[_PS] - pa, pcr)[0] - _orifice(kq * a_b, pa - p[_PR], pcr)[0]
+        )
+        flow_b[i] = (
+            _orifice(kq * a_a, pb - p[_PR], pcr)[0] - _orifice(kq * a_b, p[_PS] - pb, pcr)[0]
+        )
 
 
 def valve_flows(spool_position, pressure_a, pressure_b, params_row):
@@ -269,7 +297,9 @@ def valve_flows(spool_position, pressure_a, pressure_b, params_row):
 
     Broadcasts over arrays; the same orifice law as the step kernel (recorded states).
     """
-    xs, pa, pb = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (spool_position, pressure_a, pressure_b)))
+    xs, pa, pb = np.broadcast_arrays(
+        *(np.asarray(v, dtype=float) for v in (spool_position, pressure_a, pressure_b))
+    )
     shape = xs.shape
     flat = [np.ascontiguousarray(v).reshape(-1) for v in (xs, pa, pb)]
     flow_a, flow_b = np.empty(flat[0].size), np.empty(flat[0].size)

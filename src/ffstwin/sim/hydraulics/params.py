@@ -60,13 +60,32 @@ class ServoValveParams:
 
     def __post_init__(self) -> None:
         o = type(self).__name__
-        check_range(o, "spool_natural_frequency", self.spool_natural_frequency, "rad/s", 0.0, 1e5, low_open=True)
-        check_range(o, "spool_damping_ratio", self.spool_damping_ratio, "-", 0.0, 1.0, low_open=True, high_open=True)
+        check_range(
+            o,
+            "spool_natural_frequency",
+            self.spool_natural_frequency,
+            "rad/s",
+            0.0,
+            1e5,
+            low_open=True,
+        )
+        check_range(
+            o,
+            "spool_damping_ratio",
+            self.spool_damping_ratio,
+            "-",
+            0.0,
+            1.0,
+            low_open=True,
+            high_open=True,
+        )
         check_positive(o, "saturation_current", self.saturation_current, "A")
         check_range(o, "spool_travel_limit", self.spool_travel_limit, "m", 0.0, 0.05, low_open=True)
         check_range(o, "port_width", self.port_width, "m", 0.0, 1.0, low_open=True)
         check_range(o, "radial_clearance", self.radial_clearance, "m", 0.0, 1e-3)
-        check_range(o, "discharge_coefficient", self.discharge_coefficient, "-", 0.0, 1.0, low_open=True)
+        check_range(
+            o, "discharge_coefficient", self.discharge_coefficient, "-", 0.0, 1.0, low_open=True
+        )
         check_positive(o, "coil_inductance", self.coil_inductance, "H")
         check_positive(o, "coil_resistance", self.coil_resistance, "ohm")
         check_choice(o, "drive", self.drive, DRIVES)
@@ -101,11 +120,26 @@ class HydraulicSupplyParams:
     def __post_init__(self) -> None:
         o = type(self).__name__
         check_range(o, "supply_pressure", self.supply_pressure, "Pa", 0.0, 1e9, low_open=True)
-        check_range(o, "return_pressure", self.return_pressure, "Pa", 0.0, self.supply_pressure, high_open=True)
+        check_range(
+            o,
+            "return_pressure",
+            self.return_pressure,
+            "Pa",
+            0.0,
+            self.supply_pressure,
+            high_open=True,
+        )
         check_range(o, "bulk_modulus", self.bulk_modulus, "Pa", 0.0, 1e11, low_open=True)
         check_range(o, "density", self.density, "kg/m^3", 0.0, 1e4, low_open=True)
-        check_range(o, "laminar_transition_pressure", self.laminar_transition_pressure, "Pa",
-                    0.0, 0.1 * self.supply_pressure, low_open=True)
+        check_range(
+            o,
+            "laminar_transition_pressure",
+            self.laminar_transition_pressure,
+            "Pa",
+            0.0,
+            0.1 * self.supply_pressure,
+            low_open=True,
+        )
 
     @property
     def orifice_coefficient(self) -> float:
@@ -145,7 +179,9 @@ class CylinderParams:
             if not (isinstance(value, (int, float)) and value == math.inf):
                 check_positive(o, name, value, "Pa s/m^3")
         max_half = self.chamber_volume / self.piston_area
-        check_range(o, "half_stroke", self.half_stroke, "m", 0.0, max_half, low_open=True, high_open=True)
+        check_range(
+            o, "half_stroke", self.half_stroke, "m", 0.0, max_half, low_open=True, high_open=True
+        )
 
     @property
     def oil_column_length(self) -> float:
@@ -158,12 +194,28 @@ PARAM = {
     name: i
     for i, name in enumerate(
         (
-            "supply_pressure", "return_pressure", "bulk_modulus", "flow_coefficient",
-            "transition_pressure", "port_width", "radial_clearance", "spool_travel_limit",
-            "spool_gain", "piston_area", "chamber_volume", "internal_conductance",
-            "external_conductance", "coil_inductance", "coil_resistance", "voltage_drive",
-            "spool_natural_frequency", "spool_damping_ratio", "substeps", "pressure_low",
-            "pressure_high", "implicit_damping",
+            "supply_pressure",
+            "return_pressure",
+            "bulk_modulus",
+            "flow_coefficient",
+            "transition_pressure",
+            "port_width",
+            "radial_clearance",
+            "spool_travel_limit",
+            "spool_gain",
+            "piston_area",
+            "chamber_volume",
+            "internal_conductance",
+            "external_conductance",
+            "coil_inductance",
+            "coil_resistance",
+            "voltage_drive",
+            "spool_natural_frequency",
+            "spool_damping_ratio",
+            "substeps",
+            "pressure_low",
+            "pressure_high",
+            "implicit_damping",
         )
     )
 }
@@ -197,12 +249,19 @@ class EhvActuatorParams:
 
     def __post_init__(self) -> None:
         o = type(self).__name__
-        for name, cls in (("valve", ServoValveParams), ("supply", HydraulicSupplyParams),
-                          ("cylinder", CylinderParams)):
+        for name, cls in (
+            ("valve", ServoValveParams),
+            ("supply", HydraulicSupplyParams),
+            ("cylinder", CylinderParams),
+        ):
             if not isinstance(getattr(self, name), cls):
-                raise ParameterError(f"{o}.{name} must be a {cls.__name__}, got {getattr(self, name)!r}")
+                raise ParameterError(
+                    f"{o}.{name} must be a {cls.__name__}, got {getattr(self, name)!r}"
+                )
         check_int_range(o, "substeps", self.substeps, 1, 1000)
-        check_range(o, "pressure_limit_factor", self.pressure_limit_factor, "-", 1.0, 10.0, low_open=True)
+        check_range(
+            o, "pressure_limit_factor", self.pressure_limit_factor, "-", 1.0, 10.0, low_open=True
+        )
         check_range(o, "implicit_damping", self.implicit_damping, "N s/m", 0.0, 1e9)
 
     def packed(self) -> np.ndarray:

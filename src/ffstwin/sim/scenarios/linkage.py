@@ -25,8 +25,9 @@ MAX_DURATION = 120.0  # s
 DEFAULT_DURATION = 8.0  # s
 
 
-def identify_linkage_from_chirp(out: str | Path, duration: float = DEFAULT_DURATION,
-                                config: ColumnConfig | None = None) -> dict:
+def identify_linkage_from_chirp(
+    out: str | Path, duration: float = DEFAULT_DURATION, config: ColumnConfig | None = None
+) -> dict:
     """Run the chirp, identify the linkage and write ``linkage_identification.json`` and ``chirp.csv``.
 
     Args:
@@ -49,8 +50,9 @@ def identify_linkage_from_chirp(out: str | Path, duration: float = DEFAULT_DURAT
     cfg = config or ColumnConfig()
     g = cfg.geometry
     rec = linkage_chirp_run(cfg, duration=duration)
-    r = identify_linkage(rec.t, rec.piston_position, rec.loadcell_force, g.column_inertia, g.gear_ratio,
-                         g.base_lever)
+    r = identify_linkage(
+        rec.t, rec.piston_position, rec.loadcell_force, g.column_inertia, g.gear_ratio, g.base_lever
+    )
     r["model_stiffness"], r["model_damping"] = g.linkage_stiffness, g.linkage_damping
     r["stiffness_error_percent"] = 100 * (r["stiffness"] / g.linkage_stiffness - 1)
     r["damping_error_percent"] = 100 * (r["damping"] / g.linkage_damping - 1)

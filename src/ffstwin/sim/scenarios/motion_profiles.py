@@ -20,13 +20,26 @@ from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.sim.motion_run import MotionProfile, sine_cue
 
-__all__ = ["EXCURSIONS", "PROFILE_NAMES", "MIN_FREQUENCY", "MAX_FREQUENCY", "check_profile_args", "make_profile",
-           "rated_amplitude"]
+__all__ = [
+    "EXCURSIONS",
+    "PROFILE_NAMES",
+    "MIN_FREQUENCY",
+    "MAX_FREQUENCY",
+    "check_profile_args",
+    "make_profile",
+    "rated_amplitude",
+]
 
 # Required single-axis excursions of the default base (issue: heave +/-0.5 m, surge/sway
 # +/-0.8 m, roll/pitch +/-20 deg, yaw +/-25 deg), SI.
-EXCURSIONS = {"surge": 0.8, "sway": 0.8, "heave": 0.5, "roll": math.radians(20.0),
-              "pitch": math.radians(20.0), "yaw": math.radians(25.0)}
+EXCURSIONS = {
+    "surge": 0.8,
+    "sway": 0.8,
+    "heave": 0.5,
+    "roll": math.radians(20.0),
+    "pitch": math.radians(20.0),
+    "yaw": math.radians(25.0),
+}
 PROFILE_NAMES = ("engage", *(f"sine-{d}" for d in DOF_NAMES), "envelope", "power-loss")
 ACCELERATION_LIMIT = 0.6 * 9.81  # m/s^2, the base's rated linear acceleration
 ANGULAR_ACCELERATION_LIMIT = math.radians(300.0)  # rad/s^2
@@ -38,7 +51,9 @@ MIN_FREQUENCY = 0.05  # Hz
 MAX_FREQUENCY = 50.0  # Hz
 
 
-def rated_amplitude(dof: str, frequency: float, fraction: float = 0.10, scale: float = 1.0) -> float:
+def rated_amplitude(
+    dof: str, frequency: float, fraction: float = 0.10, scale: float = 1.0
+) -> float:
     """``fraction`` of the DOF's excursion, reduced where it would exceed ``scale`` times the
     base's rated acceleration (0.6 g linear, 300 deg/s^2 angular) at ``frequency`` [Hz]."""
     w = 2 * math.pi * frequency
@@ -70,7 +85,9 @@ def _envelope_cue(move: float = 3.0, hold: float = 0.5, start: float = 2.5):
     return cue, t + 1.0
 
 
-def check_profile_args(name: str, amplitude: float | None = None, frequency: float | None = None) -> None:
+def check_profile_args(
+    name: str, amplitude: float | None = None, frequency: float | None = None
+) -> None:
     """Check a profile name and its options before anything runs.
 
     Only the ``sine-<dof>`` profiles take an amplitude (m or rad, either sign, at most the
@@ -83,27 +100,45 @@ def check_profile_args(name: str, amplitude: float | None = None, frequency: flo
     """
     if name not in PROFILE_NAMES:
         if name.startswith("sine-"):
-            raise FfstwinError(f"--profile {name!r}: unknown DOF {name[5:]!r}; use one of {', '.join(DOF_NAMES)}")
-        raise FfstwinError(f"--profile: unknown motion profile {name!r}; known: {', '.join(PROFILE_NAMES)}")
+            raise FfstwinError(
+                f"--profile {name!r}: unknown DOF {name[5:]!r}; use one of {', '.join(DOF_NAMES)}"
+            )
+        raise FfstwinError(
+            f"--profile: unknown motion profile {name!r}; known: {', '.join(PROFILE_NAMES)}"
+        )
     if not name.startswith("sine-"):
-        given = [opt for opt, v in (("--amplitude", amplitude), ("--frequency", frequency)) if v is not None]
+        given = [
+            opt
+            for opt, v in (("--amplitude", amplitude), ("--frequency", frequency))
+            if v is not None
+        ]
         if given:
-            raise FfstwinError(f"--profile {name} takes no {' or '.join(given)}: only the sine-<dof> profiles take "
-                               f"--amplitude and --frequency")
+            raise FfstwinError(
+                f"--profile {name} takes no {' or '.join(given)}: only the sine-<dof> profiles take "
+                f"--amplitude and --frequency"
+            )
         return
     dof = name[5:]
     if frequency is not None and not MIN_FREQUENCY <= frequency <= MAX_FREQUENCY:
-        raise FfstwinError(f"--frequency must be in [{MIN_FREQUENCY:g}, {MAX_FREQUENCY:g}] Hz (a sine run lasts "
-                           f"{SINE_FADE:g} s + 5 periods, {SINE_FADE + 5 / MIN_FREQUENCY:g} s at {MIN_FREQUENCY:g} Hz; "
-                           f"{MAX_FREQUENCY:g} Hz is 10 samples a period at the 500 Hz motion rate), got {frequency:g}")
+        raise FfstwinError(
+            f"--frequency must be in [{MIN_FREQUENCY:g}, {MAX_FREQUENCY:g}] Hz (a sine run lasts "
+            f"{SINE_FADE:g} s + 5 periods, {SINE_FADE + 5 / MIN_FREQUENCY:g} s at {MIN_FREQUENCY:g} Hz; "
+            f"{MAX_FREQUENCY:g} Hz is 10 samples a period at the 500 Hz motion rate), got {frequency:g}"
+        )
     if amplitude is not None and not 0.0 < abs(amplitude) <= EXCURSIONS[dof]:
         unit = "m" if DOF_NAMES.index(dof) < 3 else "rad"
-        raise FfstwinError(f"--amplitude for {dof} must be nonzero with |a| <= {EXCURSIONS[dof]:.4g} {unit} "
-                           f"(its excursion), got {amplitude:g}")
+        raise FfstwinError(
+            f"--amplitude for {dof} must be nonzero with |a| <= {EXCURSIONS[dof]:.4g} {unit} "
+            f"(its excursion), got {amplitude:g}"
+        )
 
 
-def make_profile(name: str, amplitude: float | None = None, frequency: float | None = None,
-                 engage_time: float = 5.0) -> MotionProfile:
+def make_profile(
+    name: str,
+    amplitude: float | None = None,
+    frequency: float | None = None,
+    engage_time: float = 5.0,
+) -> MotionProfile:
     """The built-in profile ``name`` (see module doc). Amplitude in m or rad, frequency in Hz.
 
     Raises:
@@ -111,21 +146,44 @@ def make_profile(name: str, amplitude: float | None = None, frequency: float | N
     """
     check_profile_args(name, amplitude, frequency)
     if name == "engage":
-        return MotionProfile("engage", engage_time + 3.5, lambda t: np.zeros(6), start_mode="settled",
-                             events=((0.5, "engage"),), meta={"engage_start": 0.5})
+        return MotionProfile(
+            "engage",
+            engage_time + 3.5,
+            lambda t: np.zeros(6),
+            start_mode="settled",
+            events=((0.5, "engage"),),
+            meta={"engage_start": 0.5},
+        )
     if name.startswith("sine-"):
         dof = name[5:]
         f = 0.5 if frequency is None else float(frequency)
         a = rated_amplitude(dof, f) if amplitude is None else float(amplitude)
         fade = SINE_FADE
         periods = max(4, int(math.ceil(2.0 * f)))
-        return MotionProfile(name, fade + 1.0 / f + periods / f, sine_cue(dof, a, f, start=fade),
-                             start_mode="neutral", events=((0.0, "fade_in"),),
-                             meta={"dof": dof, "amplitude": a, "frequency": f, "fit_start": fade + 1.0 / f})
+        return MotionProfile(
+            name,
+            fade + 1.0 / f + periods / f,
+            sine_cue(dof, a, f, start=fade),
+            start_mode="neutral",
+            events=((0.0, "fade_in"),),
+            meta={"dof": dof, "amplitude": a, "frequency": f, "fit_start": fade + 1.0 / f},
+        )
     if name == "envelope":
         cue, duration = _envelope_cue()
-        return MotionProfile("envelope", duration, cue, start_mode="neutral", events=((0.0, "fade_in"),),
-                             meta={"excursions": EXCURSIONS})
+        return MotionProfile(
+            "envelope",
+            duration,
+            cue,
+            start_mode="neutral",
+            events=((0.0, "fade_in"),),
+            meta={"excursions": EXCURSIONS},
+        )
     cue = sine_cue("heave", 0.10, 0.3, start=2.0)  # power-loss, the last of PROFILE_NAMES
-    return MotionProfile("power-loss", 16.0, cue, start_mode="neutral",
-                         events=((0.0, "fade_in"), (4.0, "power_loss")), meta={"power_loss_time": 4.0})
+    return MotionProfile(
+        "power-loss",
+        16.0,
+        cue,
+        start_mode="neutral",
+        events=((0.0, "fade_in"), (4.0, "power_loss")),
+        meta={"power_loss_time": 4.0},
+    )

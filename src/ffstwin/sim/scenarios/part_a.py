@@ -26,11 +26,26 @@ from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.runner import reference_times, run_steps
 from ffstwin.sim.simulation import Simulation
 
-__all__ = ["Experiment", "EXPERIMENTS", "CSV_COLUMNS", "build_rig_model", "run_experiment",
-           "experiment_table"]
+__all__ = [
+    "Experiment",
+    "EXPERIMENTS",
+    "CSV_COLUMNS",
+    "build_rig_model",
+    "run_experiment",
+    "experiment_table",
+]
 
-CSV_COLUMNS = ("t", "current", "spool_position", "flow_a", "flow_b", "pressure_a", "pressure_b",
-               "piston_position", "piston_velocity")
+CSV_COLUMNS = (
+    "t",
+    "current",
+    "spool_position",
+    "flow_a",
+    "flow_b",
+    "pressure_a",
+    "pressure_b",
+    "piston_position",
+    "piston_velocity",
+)
 
 
 @dataclass(frozen=True)
@@ -80,29 +95,84 @@ def _sine(t: float) -> float:
 
 
 def _closed(name, ref, gains, kind, duration, figure, **kw):
-    return Experiment(name=name, duration=duration, reference=ref, gains=gains, kind=kind,
-                      figure=figure, **kw)
+    return Experiment(
+        name=name, duration=duration, reference=ref, gains=gains, kind=kind, figure=figure, **kw
+    )
 
 
-EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
-    Experiment("step_10mA", 0.05, current=10e-3, kind="open_loop", figure="Figs 12-13"),
-    Experiment("step_200mA", 0.05, current=200e-3, kind="open_loop", figure="Figs 12-13"),
-    Experiment("step_minus_50mA", 0.05, current=-50e-3, kind="open_loop", figure="Figs 12-13"),
-    _closed("position_step_simple", _step, SIMPLE_FEEDBACK, "step", 0.3, "Fig 14", amplitude=STEP_AMPLITUDE),
-    _closed("position_step_pid", _step, TUNED_PID, "step", 0.3, "Figs 12-14", amplitude=STEP_AMPLITUDE),
-    _closed("pulse_simple", _pulse, SIMPLE_FEEDBACK, "pulse", 0.3, "Fig 15", amplitude=STEP_AMPLITUDE,
-            pulse_width=PULSE_WIDTH),
-    _closed("pulse_pid", _pulse, TUNED_PID, "pulse", 0.3, "Fig 15", amplitude=STEP_AMPLITUDE,
-            pulse_width=PULSE_WIDTH),
-    _closed("sine_simple", _sine, SIMPLE_FEEDBACK, "sine", 1.0, "Fig 16", amplitude=SINE_AMPLITUDE,
-            frequency=SINE_FREQUENCY),
-    _closed("sine_pid", _sine, TUNED_PID, "sine", 1.0, "Fig 16", amplitude=SINE_AMPLITUDE,
-            frequency=SINE_FREQUENCY),
-)}
+EXPERIMENTS: dict[str, Experiment] = {
+    e.name: e
+    for e in (
+        Experiment("step_10mA", 0.05, current=10e-3, kind="open_loop", figure="Figs 12-13"),
+        Experiment("step_200mA", 0.05, current=200e-3, kind="open_loop", figure="Figs 12-13"),
+        Experiment("step_minus_50mA", 0.05, current=-50e-3, kind="open_loop", figure="Figs 12-13"),
+        _closed(
+            "position_step_simple",
+            _step,
+            SIMPLE_FEEDBACK,
+            "step",
+            0.3,
+            "Fig 14",
+            amplitude=STEP_AMPLITUDE,
+        ),
+        _closed(
+            "position_step_pid",
+            _step,
+            TUNED_PID,
+            "step",
+            0.3,
+            "Figs 12-14",
+            amplitude=STEP_AMPLITUDE,
+        ),
+        _closed(
+            "pulse_simple",
+            _pulse,
+            SIMPLE_FEEDBACK,
+            "pulse",
+            0.3,
+            "Fig 15",
+            amplitude=STEP_AMPLITUDE,
+            pulse_width=PULSE_WIDTH,
+        ),
+        _closed(
+            "pulse_pid",
+            _pulse,
+            TUNED_PID,
+            "pulse",
+            0.3,
+            "Fig 15",
+            amplitude=STEP_AMPLITUDE,
+            pulse_width=PULSE_WIDTH,
+        ),
+        _closed(
+            "sine_simple",
+            _sine,
+            SIMPLE_FEEDBACK,
+            "sine",
+            1.0,
+            "Fig 16",
+            amplitude=SINE_AMPLITUDE,
+            frequency=SINE_FREQUENCY,
+        ),
+        _closed(
+            "sine_pid",
+            _sine,
+            TUNED_PID,
+            "sine",
+            1.0,
+            "Fig 16",
+            amplitude=SINE_AMPLITUDE,
+            frequency=SINE_FREQUENCY,
+        ),
+    )
+}
 
 
-def build_rig_model(rig: RigParams | None = None, ehv: EhvActuatorParams | None = None,
-                    servo: PidGains | None = None):
+def build_rig_model(
+    rig: RigParams | None = None,
+    ehv: EhvActuatorParams | None = None,
+    servo: PidGains | None = None,
+):
     """The Part A rig with its cylinder made an EHV actuator: (spec, model).
 
     Without ``servo`` the cylinder's ctrl is the coil current [A]; with PID gains the servo
@@ -113,8 +183,12 @@ def build_rig_model(rig: RigParams | None = None, ehv: EhvActuatorParams | None 
     return spec, spec.compile()
 
 
-def run_experiment(exp: Experiment, ehv: EhvActuatorParams | None = None, rig: RigParams | None = None,
-                   log_path: str | Path | None = None) -> LoadedLog:
+def run_experiment(
+    exp: Experiment,
+    ehv: EhvActuatorParams | None = None,
+    rig: RigParams | None = None,
+    log_path: str | Path | None = None,
+) -> LoadedLog:
     """Run one experiment; every physics step is logged (lossless).
 
     Closed loop, the PID servo runs natively in each physics step (ctrl is its position
@@ -128,8 +202,12 @@ def run_experiment(exp: Experiment, ehv: EhvActuatorParams | None = None, rig: R
     rig = rig or RigParams()
     spec, model = build_rig_model(rig, ehv, servo=exp.gains)
     xml = spec.to_xml()
-    meta = {"experiment": exp.name, "ehv_actuators": [ACTUATOR], "ehv_params": ehv.packed().tolist(),
-            "figure": exp.figure}
+    meta = {
+        "experiment": exp.name,
+        "ehv_actuators": [ACTUATOR],
+        "ehv_params": ehv.packed().tolist(),
+        "figure": exp.figure,
+    }
     n_steps = int(round(exp.duration / model.opt.timestep))
     if exp.reference is not None:
         t = reference_times(n_steps, model.opt.timestep)
@@ -158,7 +236,9 @@ def experiment_table(log: LoadedLog) -> dict[str, np.ndarray]:
     def state(name):
         return block.hydraulic(act, name)
 
-    flow_a, flow_b = valve_flows(state("spool_position"), state("pressure_a"), state("pressure_b"), params)
+    flow_a, flow_b = valve_flows(
+        state("spool_position"), state("pressure_a"), state("pressure_b"), params
+    )
     return {
         "t": log.time,
         "current": state("coil_current"),
