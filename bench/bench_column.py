@@ -15,11 +15,11 @@ import time
 from pathlib import Path
 
 import mujoco
-from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 
 from ffstwin.mjcf.column import build_column_spec
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 from ffstwin.sim.simulation import Simulation
+from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 
 
 def _stepper(sim: Simulation, actuator: int, amplitude: float, seconds: float):

@@ -16,11 +16,11 @@ import time
 from pathlib import Path
 
 import mujoco
-from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 
 from ffstwin.mjcf.stewart import build_stewart_spec
 from ffstwin.sim.motion_run import MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.simulation import Simulation
+from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 
 CHUNK = 4  # a new command every 2 ms, as the motion control sends them
 

@@ -6,11 +6,11 @@ import mujoco
 import numpy as np
 import pytest
 from mujoco import rollout
-from reference_column_loop import python_loop
 
 from ffstwin.controllers.feel import FeelParams, ForwardAftFeel, NonlinearForces
 from ffstwin.sim import CallbackLease
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation, _input_profile
+from reference_column_loop import python_loop
 
 # The native loop does the Python objects' arithmetic operation for operation; what differs
 # is the rigid load cell's cylinder force (A dp from the state vs MuJoCo's A dp + D v - D v),

@@ -19,8 +19,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficients
 from ffstwin.controllers.appendix_b import ColumnLinearParams
+from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficients
 from ffstwin.validation import check_range
 
 __all__ = [

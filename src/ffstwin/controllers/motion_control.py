@@ -23,8 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffstwin.errors import FfstwinError
-from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.controllers.motion_kernels import (
     EVENT_CODES,
     MC_PARAM,
@@ -34,6 +32,8 @@ from ffstwin.controllers.motion_kernels import (
     motion_event,
     motion_tick,
 )
+from ffstwin.errors import FfstwinError
+from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.validation import check_range
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from ffstwin.controllers.appendix_b import ColumnLinearParams
 from ffstwin.controllers.column_loop import COLUMN_STATE, ColumnLoop
 from ffstwin.controllers.feel import FeelParams, SecondOrderFeel
 from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficients
@@ -32,7 +33,6 @@ from ffstwin.controllers.followers import (
     PositionFollower,
     VelocityFollower,
 )
-from ffstwin.controllers.appendix_b import ColumnLinearParams
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry, LinkageForce, build_column_spec
 from ffstwin.sim.coupling import actuator_block, make_ehv_actuator

@@ -20,10 +20,10 @@ import math
 
 import numpy as np
 
+from ffstwin.controllers.jack_servo import JackServoParams
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP, build_stewart_spec
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import leg_jacobian
-from ffstwin.controllers.jack_servo import JackServoParams
 from ffstwin.sim.coupling import make_ehv_actuator
 from ffstwin.sim.hydraulics import (
     STATE,
