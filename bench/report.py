@@ -62,7 +62,7 @@ def interleave(variants: dict[str, Callable[[], float]], pairs: int = 5) -> dict
             "samples_us": [s * 1e6 for s in samples[name]],
         }
     if len(names) >= 2:
-        ratios = [b / a for a, b in zip(samples[names[0]], samples[names[1]])]
+        ratios = [b / a for a, b in zip(samples[names[0]], samples[names[1]], strict=True)]
         out["ratio"] = {
             "of": f"{names[1]} / {names[0]}",
             "median": statistics.median(ratios),

@@ -149,7 +149,9 @@ def test_motion_amplitude(capsys, tmp_path, value, shown):
 
 def _csv(path: Path, t, x) -> Path:
     path.write_text(
-        "t,position\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, x)) + "\n"
+        "t,position\n"
+        + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, x, strict=True))
+        + "\n"
     )
     return path
 

@@ -213,7 +213,7 @@ def ws(tmp_path_factory):
     t = np.arange(0.0, 4.0, 1e-3)
     for name, wn in (("ref.csv", 12.0), ("resp.csv", 15.0)):
         x = np.where(t < 0.1, 1.0, np.exp(-1.0 * (t - 0.1)) * np.cos(wn * (t - 0.1)))
-        rows = (f"{a!r},{b!r}" for a, b in zip(t.tolist(), x.tolist()))
+        rows = (f"{a!r},{b!r}" for a, b in zip(t.tolist(), x.tolist(), strict=True))
         (root / name).write_text("t,position\n" + "\n".join(rows) + "\n")
     xml = (
         '<mujoco><worldbody><camera name="cam" pos="0 -1 0.3" xyaxes="1 0 0 0 0.3 1"/>'

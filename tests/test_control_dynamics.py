@@ -79,7 +79,10 @@ def test_overdamped_uses_90_to_10_time():
 
 def _write(path, t, x, header="t,position"):
     path.write_text(
-        header + "\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, x)) + "\n"
+        header
+        + "\n"
+        + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, x, strict=True))
+        + "\n"
     )
     return path
 

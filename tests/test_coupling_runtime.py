@@ -58,7 +58,7 @@ def test_two_rigs_interleaved_equal_each_alone_bit_for_bit():
         alone_b = _rig_run(sb, b_in)
     with Simulation(ma, keyframe="mid_stroke") as sa, Simulation(mb, keyframe="mid_stroke") as sb:
         inter_a, inter_b = [], []
-        for ca, cb in zip(a_in, b_in):
+        for ca, cb in zip(a_in, b_in, strict=True):
             inter_a.append(_rig_run(sa, [ca])[0])
             inter_b.append(_rig_run(sb, [cb])[0])
     np.testing.assert_array_equal(np.array(inter_a), alone_a)
@@ -181,7 +181,7 @@ def test_rollout_of_four_motion_bases_equals_four_sequential_runs():
             u[nstep // 2 :, jacks] -= 0.02 * (k + 1)  # a new command half-way
             controls.append(u)
         sequential = []
-        for x0, u in zip(starts, controls):
+        for x0, u in zip(starts, controls, strict=True):
             mujoco.mj_resetData(m, d)
             mujoco.mj_setState(m, d, x0, FULL)
             rows = []

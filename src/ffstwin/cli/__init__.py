@@ -262,7 +262,9 @@ def _qtg_motion(args: argparse.Namespace) -> int:
     for dof in fr["gain_db"]:
         gains = ", ".join(
             f"{f:g} Hz {g:+.1f} dB/{p:.0f} deg"
-            for f, g, p in zip(fr["frequencies_hz"][dof], fr["gain_db"][dof], fr["phase_deg"][dof])
+            for f, g, p in zip(
+                fr["frequencies_hz"][dof], fr["gain_db"][dof], fr["phase_deg"][dof], strict=True
+            )
         )
         f90 = fr["phase_90_frequency_hz"][dof]
         print(f"  {dof:6s} -90 deg at {f90:.2f} Hz | {gains}" if f90 else f"  {dof:6s} | {gains}")

@@ -258,6 +258,7 @@ class ColumnLoop:
             for name, v in zip(
                 ("filter_b0", "filter_b1", "filter_b2", "filter_a1", "filter_a2"),
                 self.loadcell_filter,
+                strict=True,
             ):
                 put(name, v)
         return row

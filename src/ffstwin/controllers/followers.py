@@ -290,7 +290,7 @@ class LqrFollower(VelocityFollower):
             rb * dtheta - vb_ref,
         )
         feedback = 0.0
-        for k_j, e_j in zip(self.gain, e):  # left to right, as the native loop sums
+        for k_j, e_j in zip(self.gain, e, strict=True):  # left to right, as the native loop sums
             feedback = feedback + float(k_j) * e_j
         i = g.piston_per_angle * rate / self.flow_gain - feedback
         return _sat(i, g.current_limit)

@@ -63,7 +63,7 @@ def hinge_angles(geometry: StewartGeometry, pose) -> np.ndarray:
     """
     v = leg_vectors(geometry, pose)
     out = np.empty((6, 2))
-    for i, (f, vi) in enumerate(zip(leg_frames(geometry), v)):
+    for i, (f, vi) in enumerate(zip(leg_frames(geometry), v, strict=True)):
         u = f.T @ (vi / np.linalg.norm(vi))
         out[i] = (math.atan2(-u[1], u[2]), math.asin(max(-1.0, min(1.0, u[0]))))
     return out
@@ -167,7 +167,7 @@ def build_stewart_spec(
     l0 = g.neutral_leg_length
     barrel_len = l0[0] - g.jack_stroke / 2 - 0.1
     bore_r = g.bore_diameter / 2
-    for i, (b, f) in enumerate(zip(g.base_anchors, frames)):
+    for i, (b, f) in enumerate(zip(g.base_anchors, frames, strict=True)):
         base = w.add_body(name=f"leg{i}_base", pos=b, quat=_quat_from_matrix(f))
         base.add_joint(
             name=f"leg{i}_u1",

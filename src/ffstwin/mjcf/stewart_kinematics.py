@@ -164,8 +164,8 @@ def check_workspace(geometry: StewartGeometry, pose, margin: float = 0.0) -> np.
     lengths = leg_lengths(geometry, p)
     mid = geometry.neutral_leg_length
     half = geometry.jack_stroke / 2 - margin
-    txt = ", ".join(f"{n}={v:.4g}" for n, v in zip(DOF_NAMES, p))
-    for i, (length, m) in enumerate(zip(lengths, mid)):
+    txt = ", ".join(f"{n}={v:.4g}" for n, v in zip(DOF_NAMES, p, strict=True))
+    for i, (length, m) in enumerate(zip(lengths, mid, strict=True)):
         if length > m + half:
             raise WorkspaceError(
                 f"pose ({txt}) unreachable: leg {i + 1} length {length:.4f} m exceeds the "

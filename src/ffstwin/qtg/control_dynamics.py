@@ -190,7 +190,7 @@ def analyse_free_response(t: np.ndarray, x: np.ndarray) -> FreeResponse:
     zeros = [_crossing(ts, s, k) for k in idx]
     overs = []
     bounds = list(idx) + [len(s) - 1]
-    for a, b in zip(bounds[:-1], bounds[1:]):
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
         overs.append(float(np.max(np.abs(s[a + 1 : b + 1])) * abs(ad)))
     return FreeResponse(
         release_time=float(t[k0]),

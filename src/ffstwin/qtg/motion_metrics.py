@@ -65,11 +65,15 @@ def profile_metrics(
         )
     elif name == "envelope":
         reached = np.max(record.pose, axis=0), np.min(record.pose, axis=0)
-        out["reached_max"] = dict(zip(DOF_NAMES, reached[0].tolist()))
-        out["reached_min"] = dict(zip(DOF_NAMES, reached[1].tolist()))
+        out["reached_max"] = dict(zip(DOF_NAMES, reached[0].tolist(), strict=True))
+        out["reached_min"] = dict(zip(DOF_NAMES, reached[1].tolist(), strict=True))
         out["excursions_required"] = dict(profile.meta["excursions"])
         out["tracking_error_max"] = dict(
-            zip(DOF_NAMES, np.max(np.abs(record.pose - record.pose_cmd), axis=0).tolist())
+            zip(
+                DOF_NAMES,
+                np.max(np.abs(record.pose - record.pose_cmd), axis=0).tolist(),
+                strict=True,
+            )
         )
     elif name == "engage":
         t0 = profile.meta["engage_start"]

@@ -292,7 +292,7 @@ class HydraulicCoupling:
         self.data = data
         if actuators is not None:
             ids = [self._id(name) for name in actuators]
-            for i, (name, par) in zip(ids, actuators.items()):
+            for i, (name, par) in zip(ids, actuators.items(), strict=True):
                 if not isinstance(par, EhvActuatorParams):
                     raise CouplingError(
                         f"actuator {name!r}: parameters must be EhvActuatorParams, got {par!r}"

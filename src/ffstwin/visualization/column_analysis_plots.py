@@ -69,7 +69,7 @@ def plot_column_analysis(systems: dict, p: ColumnLinearParams, out: Path) -> dic
 
     rates = np.linspace(0.05, 2.0, 60) * p.max_spring_rate
     fig, ax = plt.subplots(1, 2, figsize=(12, 5))
-    for a, compliant in zip(ax, (False, True)):
+    for a, compliant in zip(ax, (False, True), strict=True):
         loc = root_locus_over_spring_rate(p, rates, compliant=compliant)
         sc = a.scatter(
             loc.real.ravel(),

@@ -20,7 +20,7 @@ def plot_end_stop_loops(name: str, results: list[dict], path: Path) -> Path:
         a = np.degrees(np.array(r["loop"]["angle"]))
         ax[0].plot(a, r["loop"]["pilot_force"], label=label)
         ax[1].plot(a, r["loop"]["loadcell_force"], label=label)
-    for a, ylabel in zip(ax, ("pilot force [N]", "load cell [N]")):
+    for a, ylabel in zip(ax, ("pilot force [N]", "load cell [N]"), strict=True):
         a.axvline(math.degrees(results[0]["stop_angle_rad"]), color="k", ls=":", lw=0.8)
         a.set_xlabel("column angle [deg]")
         a.set_ylabel(ylabel)
