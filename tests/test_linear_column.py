@@ -25,7 +25,8 @@ from ffstwin.controllers.linear import (
 A, B, c, Ci, Cp = 15.22, 15434.74, 28.372, 89.309, 0.24243
 Gmax = 325396 / 2
 G = Gmax
-I, J, k, K1, K2, K3 = 677.91, 422.56, 10695, 0.0011240, 1.56, 3.0047
+# I_m is the listing's I (the model inertia), renamed only because a lone I reads like 1 or l
+I_m, J, k, K1, K2, K3 = 677.91, 422.56, 10695, 0.0011240, 1.56, 3.0047
 Rb, Rp, VE, alpha, beta, xi, wn, K = 25.4, 79.6925, 191.73, 0.59, 172350, 0.2, 377, 0.2
 
 Ar_cl = np.array(
@@ -36,12 +37,12 @@ Ar_cl = np.array(
         [0, 0, 0, 0, 1, 0, 0],
         [-Ci * wn**2 * K2 * K3, 0, 0, -(wn**2), -2 * xi * wn, Ci * wn**2 * K2, 0],
         [0, 0, 0, 0, 0, 0, 1],
-        [0, 0, -K * K1 * G * A / I, 0, 0, -G / I, -B / I],
+        [0, 0, -K * K1 * G * A / I_m, 0, 0, -G / I_m, -B / I_m],
     ]
 )
 Ar_op = Ar_cl.copy()
 Ar_op[4, 5] = 0
-Ar_op[6, 2] = K1 * Gmax * A / I
+Ar_op[6, 2] = K1 * Gmax * A / I_m
 Ac_cl = np.array(
     [
         [-k / c, A / c, 0, 0, 0, 0, alpha * k / c, alpha],
@@ -58,14 +59,14 @@ Ac_cl = np.array(
         [0, 0, 0, 1, 0, 0, 0, 0],
         [-Ci * wn**2 * K2 * K3, 0, -(wn**2), -2 * xi * wn, Ci * wn**2 * K2, 0, 0, 0],
         [0, 0, 0, 0, 0, 1, 0, 0],
-        [0, -K * K1 * G * A / I, 0, 0, -G / I, -B / I, 0, 0],
+        [0, -K * K1 * G * A / I_m, 0, 0, -G / I_m, -B / I_m, 0, 0],
         [0, 0, 0, 0, 0, 0, 0, 1],
         [0, alpha * Rb**2 * A / J, 0, 0, 0, 0, 0, 0],
     ]
 )
 Ac_op = Ac_cl.copy()
 Ac_op[3, 4] = 0
-Ac_op[5, 1] = K1 * Gmax * A / I
+Ac_op[5, 1] = K1 * Gmax * A / I_m
 
 
 def _eig(m):
