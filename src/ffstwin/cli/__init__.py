@@ -33,7 +33,8 @@ MAX_QTG_FREQUENCIES = 25  # each frequency is one sine run per DOF
 
 
 def _video_slowdown(slowdown: float | None, span: float, what: str) -> float:
-    """``--video-slowdown`` (default 10), checked against the length of video it makes of ``span`` [s]."""
+    """``--video-slowdown`` (default 10), checked against the length of video it makes of
+    ``span`` [s]."""
     if slowdown is None:
         slowdown = DEFAULT_VIDEO_SLOWDOWN
     s = check.number(
@@ -47,14 +48,16 @@ def _video_slowdown(slowdown: float | None, span: float, what: str) -> float:
     )
     if s * span > MAX_VIDEO_LENGTH * (1 + 1e-9):  # (the tolerance: a span of summed time steps)
         raise ArgumentError(
-            f"--video-slowdown {s:g} makes {s * span / 60:.4g} min of video of the {span:g} s {what}; "
+            f"--video-slowdown {s:g} makes {s * span / 60:.4g} min of video "
+            f"of the {span:g} s {what}; "
             f"at most {MAX_VIDEO_LENGTH / 60:g} min, so at most {MAX_VIDEO_LENGTH / span:.6g}"
         )
     return s
 
 
 def _outputs(args: argparse.Namespace) -> None:
-    """Check ``--out`` (a directory) and the optional ``--rerun`` / ``--video`` files of ``args``."""
+    """Check ``--out`` (a directory) and the optional ``--rerun`` / ``--video`` files of
+    ``args``."""
     check.output_dir("--out", args.out)
     if getattr(args, "rerun", None) is not None:
         check.output_file("--rerun", args.rerun)
@@ -99,7 +102,8 @@ def _part_a(args: argparse.Namespace) -> int:
     out = Path(args.out).resolve()
     print(f"Part A reproduction -> {out}")
     print(
-        f"{'experiment':24s} {'rise [ms]':>9s} {'settle [ms]':>11s} {'overshoot':>9s} {'lag [deg]':>9s} "
+        f"{'experiment':24s} {'rise [ms]':>9s} {'settle [ms]':>11s} "
+        f"{'overshoot':>9s} {'lag [deg]':>9s} "
         f"{'spool peak [ms]':>15s}"
     )
 
@@ -113,7 +117,8 @@ def _part_a(args: argparse.Namespace) -> int:
         spool = v["spool_time_to_peak"] if ("current" in v or "rise_time" in v) else None
         print(
             f"{name:24s} {ms(v.get('rise_time'))} {ms(v.get('settling_time')):>11s} "
-            f"{(f'{ov:8.2f}%' if ov is not None else '-'):>9s} {(f'{lag:9.2f}' if lag is not None else '-'):>9s} "
+            f"{(f'{ov:8.2f}%' if ov is not None else '-'):>9s} "
+            f"{(f'{lag:9.2f}' if lag is not None else '-'):>9s} "
             f"{ms(spool):>15s}"
         )
     files = result["files"]
@@ -218,16 +223,19 @@ def _motion(args: argparse.Namespace) -> int:
     print(f"motion base, profile {args.profile} -> {Path(args.out).resolve()}")
     print(
         f"  loop-closure gap max {m['loop_gap_max_m'] * 1e3:.3f} mm, chamber pressures "
-        f"{m['pressure_min_pa'] / 1e6:.2f}..{m['pressure_max_pa'] / 1e6:.2f} MPa, final mode {m['final_mode']}"
+        f"{m['pressure_min_pa'] / 1e6:.2f}..{m['pressure_max_pa'] / 1e6:.2f} MPa, "
+        f"final mode {m['final_mode']}"
     )
     if "gain_db" in m:
         print(
-            f"  {m['dof']} {m['frequency_hz']:g} Hz: gain {m['gain_db']:+.2f} dB, phase lag {m['phase_lag_deg']:.2f} deg, "
+            f"  {m['dof']} {m['frequency_hz']:g} Hz: gain {m['gain_db']:+.2f} dB, "
+            f"phase lag {m['phase_lag_deg']:.2f} deg, "
             f"tracking error {m['tracking_error_percent']:.2f} % of amplitude"
         )
     if "park_time" in m:
         print(
-            f"  parked {m['park_time']:.2f} s after the power loss, landing speed {m['landing_speed_max']:.3f} m/s, "
+            f"  parked {m['park_time']:.2f} s after the power loss, "
+            f"landing speed {m['landing_speed_max']:.3f} m/s, "
             f"supply >= {m['supply_pressure_min_pa'] / 1e6:.2f} MPa"
         )
     for key, path in result["files"].items():
@@ -270,11 +278,13 @@ def _qtg_motion(args: argparse.Namespace) -> int:
         print(f"  {dof:6s} -90 deg at {f90:.2f} Hz | {gains}" if f90 else f"  {dof:6s} | {gains}")
     ta, rp = r["turn_around"], r["repeatability"]
     print(
-        f"  turn-around ({ta['dof']} {ta['frequency_hz']:g} Hz): peak acceleration noise {ta['turnaround_peak_noise']:.3f} "
+        f"  turn-around ({ta['dof']} {ta['frequency_hz']:g} Hz): "
+        f"peak acceleration noise {ta['turnaround_peak_noise']:.3f} "
         f"{ta['unit']} at the reversals, rms {ta['rms_noise']:.3f}"
     )
     print(
-        f"  repeatability ({rp['dof']} {rp['frequency_hz']:g} Hz x{rp['repeats']}): max PRP deviation "
+        f"  repeatability ({rp['dof']} {rp['frequency_hz']:g} Hz x{rp['repeats']}): "
+        f"max PRP deviation "
         f"{rp['max_deviation_g']:.4f} g (tolerance 0.05 g): {'PASS' if rp['passed'] else 'FAIL'}"
     )
     return 0 if rp["passed"] else 1
@@ -345,11 +355,13 @@ def _column(args: argparse.Namespace) -> int:
     )
     m = r["metrics"]
     print(
-        f"control loading, {args.scheme} follower, {args.input}, {args.linkage} linkage -> {Path(args.out).resolve()}"
+        f"control loading, {args.scheme} follower, {args.input}, {args.linkage} linkage -> "
+        f"{Path(args.out).resolve()}"
     )
     if "loadcell_ring_hz" in m:
         print(
-            f"  load cell rings at {m['loadcell_ring_hz']:.2f} Hz ({m['loadcell_ring_peak_to_peak_n']:.1f} N p-p)"
+            f"  load cell rings at {m['loadcell_ring_hz']:.2f} Hz "
+            f"({m['loadcell_ring_peak_to_peak_n']:.1f} N p-p)"
         )
     if "part60" in m:
         print(
@@ -373,12 +385,14 @@ def _feel_study(args: argparse.Namespace) -> int:
     r = run_end_stop_study(args.sweep, args.out, scheme=args.scheme, plots=not args.no_plots)
     print(f"end-stop feel study, sweep {r['sweep']} -> {Path(args.out).resolve()}")
     print(
-        f"  {'setting':>14s} {'stop':>8s} {'peak load cell [N]':>19s} {'penetration [deg]':>18s} {'rebound [deg]':>14s}"
+        f"  {'setting':>14s} {'stop':>8s} {'peak load cell [N]':>19s} "
+        f"{'penetration [deg]':>18s} {'rebound [deg]':>14s}"
     )
     for row in r["summary"]:
         v = row["setting"][r["sweep"]]
         print(
-            f"  {v:14.5g} {row['stop']:>8s} {row['peak_loadcell_n']:19.1f} {math.degrees(row['penetration_rad']):18.3f} "
+            f"  {v:14.5g} {row['stop']:>8s} {row['peak_loadcell_n']:19.1f} "
+            f"{math.degrees(row['penetration_rad']):18.3f} "
             f"{math.degrees(row['rebound_rad']):14.3f}"
         )
     for key, path in r["files"].items():
@@ -404,16 +418,20 @@ def _analyze_linkage(args: argparse.Namespace) -> int:
     check.output_dir("--out", args.out)
     r = identify_linkage_from_chirp(args.out, duration=duration)
     print(
-        f"linkage identification from a {r['duration']:g} s valve chirp -> {Path(args.out).resolve()}"
+        f"linkage identification from a {r['duration']:g} s valve chirp -> "
+        f"{Path(args.out).resolve()}"
     )
     print(
-        f"  k = {r['stiffness']:.4g} N/m (model {r['model_stiffness']:.4g}, {r['stiffness_error_percent']:+.2f} %)"
+        f"  k = {r['stiffness']:.4g} N/m (model {r['model_stiffness']:.4g}, "
+        f"{r['stiffness_error_percent']:+.2f} %)"
     )
     print(
-        f"  c = {r['damping']:.4g} N s/m (model {r['model_damping']:.4g}, {r['damping_error_percent']:+.2f} %)"
+        f"  c = {r['damping']:.4g} N s/m (model {r['model_damping']:.4g}, "
+        f"{r['damping_error_percent']:+.2f} %)"
     )
     print(
-        f"  resonance {r['resonance_hz']:.2f} Hz, damping ratio {r['damping_ratio']:.3f}, {r['points']} coherent points"
+        f"  resonance {r['resonance_hz']:.2f} Hz, damping ratio {r['damping_ratio']:.3f}, "
+        f"{r['points']} coherent points"
     )
     for key, path in r["files"].items():
         print(f"  {key:6s} {Path(path).resolve()}")
@@ -434,7 +452,8 @@ def _common(p: argparse.ArgumentParser, video: bool = True, plots: bool = True) 
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``ffstwin`` argument parser; its usage errors raise :class:`~ffstwin.cli.args.ArgumentError`."""
+    """The ``ffstwin`` argument parser; its usage errors raise
+    :class:`~ffstwin.cli.args.ArgumentError`."""
     p = check.Parser(
         prog="ffstwin",
         description="MuJoCo digital twin of a flight simulator's hydraulic motion "
@@ -570,7 +589,8 @@ def _error_line(err: BaseException) -> str:
 
 
 def _tolerant_output() -> None:
-    """Print paths that are not valid text (undecodable bytes in a file name) escaped, not as a crash."""
+    """Print paths that are not valid text (undecodable bytes in a file name) escaped, not as a
+    crash."""
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.reconfigure(errors="backslashreplace")
@@ -579,7 +599,8 @@ def _tolerant_output() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``ffstwin`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status (module doc)."""
+    """Run ``ffstwin`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status (module
+    doc)."""
     _tolerant_output()
     try:
         try:

@@ -1,4 +1,5 @@
-"""``ffstwin column``: run a follower scheme on an input; CSV, metrics.json, plot, log, .rrd, .mp4."""
+"""``ffstwin column``: run a follower scheme on an input; CSV, metrics.json, plot, log, .rrd,
+.mp4."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""``ffstwin qtg motion``: frequency response (Bode), turn-around and repeatability, as JSON + PNG."""
+"""``ffstwin qtg motion``: frequency response (Bode), turn-around and repeatability, as JSON +
+PNG."""
 
 from __future__ import annotations
 

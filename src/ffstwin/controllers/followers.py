@@ -274,7 +274,8 @@ class LqrFollower(VelocityFollower):
         dt,
         state=None,
     ) -> float:
-        """``state``: (p [Pa], q_i [m^3/s], q_i' [m^3/s^2], theta [rad], theta' [rad/s]) measured."""
+        """``state``: (p [Pa], q_i [m^3/s], q_i' [m^3/s^2], theta [rad], theta' [rad/s])
+        measured."""
         g = self.geometry
         p, qi, dqi, theta, dtheta = state
         rb, al = g.base_lever, g.gear_ratio

@@ -46,7 +46,8 @@ def _look_at(pos, target) -> list[float]:
 
 
 def leg_frames(geometry: StewartGeometry) -> np.ndarray:
-    """Rotation (columns x, y, z in the base frame) of each leg's base body; z along the neutral leg."""
+    """Rotation (columns x, y, z in the base frame) of each leg's base body; z along the
+    neutral leg."""
     frames = np.empty((6, 3, 3))
     for i, v in enumerate(geometry.neutral_leg_vectors):
         z = v / np.linalg.norm(v)
@@ -59,7 +60,8 @@ def leg_frames(geometry: StewartGeometry) -> np.ndarray:
 def hinge_angles(geometry: StewartGeometry, pose) -> np.ndarray:
     """(u1, u2) of each universal joint for the platform at ``pose``, shape (6, 2) [rad].
 
-    The leg direction in the leg frame is Rx(u1) Ry(u2) e_z = (sin u2, -sin u1 cos u2, cos u1 cos u2).
+    The leg direction in the leg frame is
+    Rx(u1) Ry(u2) e_z = (sin u2, -sin u1 cos u2, cos u1 cos u2).
     """
     v = leg_vectors(geometry, pose)
     out = np.empty((6, 2))

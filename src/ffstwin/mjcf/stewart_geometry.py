@@ -151,9 +151,9 @@ class StewartGeometry:
         retracted = float(np.min(self.neutral_leg_length)) - self.jack_stroke / 2
         if retracted < self.jack_stroke + JACK_DEAD_LENGTH:
             raise ParameterError(
-                f"{o}: the retracted joint-to-joint length {retracted:.3f} m cannot hold a jack of stroke "
-                f"{self.jack_stroke:g} m (needs >= stroke + {JACK_DEAD_LENGTH:g} m); raise neutral_height "
-                f"or shorten jack_stroke"
+                f"{o}: the retracted joint-to-joint length {retracted:.3f} m cannot hold a jack "
+                f"of stroke {self.jack_stroke:g} m (needs >= stroke + {JACK_DEAD_LENGTH:g} m); "
+                f"raise neutral_height or shorten jack_stroke"
             )
 
     # -- anchors --------------------------------------------------------------------------
@@ -164,7 +164,8 @@ class StewartGeometry:
 
     @cached_property
     def platform_anchors(self) -> np.ndarray:
-        """Platform joint centres a_i in the platform frame, shape (6, 3) [m]; a_i pairs with b_i."""
+        """Platform joint centres a_i in the platform frame, shape (6, 3) [m]; a_i pairs with
+        b_i."""
         return _frozen(
             _ring(self.platform_radius, (60.0, 180.0, 300.0), self.platform_pair_half_angle, 1)
         )

@@ -180,7 +180,8 @@ def check_workspace(geometry: StewartGeometry, pose, margin: float = 0.0) -> np.
     for i in range(6):
         if base[i] > geometry.max_base_joint_angle:
             raise WorkspaceError(
-                f"pose ({txt}) unreachable: leg {i + 1} base joint at {math.degrees(base[i]):.1f} deg "
+                f"pose ({txt}) unreachable: leg {i + 1} base joint at "
+                f"{math.degrees(base[i]):.1f} deg "
                 f"exceeds {math.degrees(geometry.max_base_joint_angle):.1f} deg"
             )
         if plat[i] > geometry.max_platform_joint_angle:

@@ -55,7 +55,8 @@ class FrequencyResponse:
     phase_deg: dict[str, list[float]] = field(default_factory=dict)
 
     def phase_90_frequency(self, dof: str) -> float | None:
-        """First frequency [Hz] where the phase reaches -90 deg (log interpolation), None if never."""
+        """First frequency [Hz] where the phase reaches -90 deg (log interpolation), None if
+        never."""
         f = np.asarray(self.frequencies[dof])
         ph = np.degrees(np.unwrap(np.radians(self.phase_deg[dof])))
         below = np.flatnonzero(ph <= -90.0)

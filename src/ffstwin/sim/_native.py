@@ -88,7 +88,8 @@ def exact_rate(old, new, dt):
 
 
 @njit(cache=True)
-def actuator_step(row, act, act_dot, actuator_id, command, lengths, velocities, dt, now, qpos, qvel):
+def actuator_step(row, act, act_dot, actuator_id, command, lengths, velocities, dt, now, qpos,
+                  qvel):
     """Controller + model of one actuator over one step: writes act_dot only."""
     n = int(row[N_CONTROLLER_STATE])
     status = n
@@ -108,15 +109,17 @@ def actuator_step(row, act, act_dot, actuator_id, command, lengths, velocities, 
     cparams = row[CONTROLLER_OFFSET:CONTROLLER_OFFSET + CONTROLLER_PARAM_SIZE]
     hyd = act[n + STATUS_COUNT:]
     if controller == CONTROLLER_JACK_SERVO:
-        valve = servo_sample(cparams, act_dot[:n], command, length, hyd[PRESSURE_A] - hyd[PRESSURE_B])
+        valve = servo_sample(cparams, act_dot[:n], command, length,
+                             hyd[PRESSURE_A] - hyd[PRESSURE_B])
     elif controller == CONTROLLER_PID:
         valve = pid_sample(cparams, act_dot[:n], command, length)
     elif controller == CONTROLLER_COLUMN:
         # the force the cylinder applied over the last step: A (p_A - p_B) of the present state
         # (MuJoCo has zeroed actuator_force by now); its implicit damping bias cancels
         dp = hyd[PRESSURE_A] - hyd[PRESSURE_B]
-        valve = column_sample(cparams, act_dot[:n], command, length, velocity, dp, hyd[SPOOL_POSITION],
-                              hyd[SPOOL_VELOCITY], qpos, qvel, lengths, velocities, row[PISTON_AREA_SLOT] * dp, dt)
+        valve = column_sample(cparams, act_dot[:n], command, length, velocity, dp,
+                              hyd[SPOOL_POSITION], hyd[SPOOL_VELOCITY], qpos, qvel, lengths,
+                              velocities, row[PISTON_AREA_SLOT] * dp, dt)
     if code == 0:
         code = advance_actuator(hyd, act_dot[n + STATUS_COUNT:], valve, length, velocity,
                                 row[MODEL_OFFSET:MODEL_OFFSET + MODEL_PARAM_SIZE], dt)
@@ -157,17 +160,22 @@ def act_dyn(m, d, actuator_id):
                  (num,), np.float64)
     act_dot = carray(as_voidptr(carray(as_voidptr(dp + DATA_ACT_DOT), (1,), np.int64)[0] + 8 * adr),
                      (num,), np.float64)
-    ctrl = carray(as_voidptr(carray(as_voidptr(dp + DATA_CTRL), (1,), np.int64)[0]), (nu,), np.float64)
+    ctrl = carray(as_voidptr(carray(as_voidptr(dp + DATA_CTRL), (1,), np.int64)[0]),
+                  (nu,), np.float64)
     length = carray(as_voidptr(carray(as_voidptr(dp + DATA_ACTUATOR_LENGTH), (1,), np.int64)[0]),
                     (nu,), np.float64)
-    velocity = carray(as_voidptr(carray(as_voidptr(dp + DATA_ACTUATOR_VELOCITY), (1,), np.int64)[0]),
-                      (nu,), np.float64)
+    velocity = carray(
+        as_voidptr(carray(as_voidptr(dp + DATA_ACTUATOR_VELOCITY), (1,), np.int64)[0]),
+        (nu,), np.float64)
     nq = carray(as_voidptr(mp + MODEL_NQ), (1,), np.int64)[0]
     nv = carray(as_voidptr(mp + MODEL_NV), (1,), np.int64)[0]
-    qpos = carray(as_voidptr(carray(as_voidptr(dp + DATA_QPOS), (1,), np.int64)[0]), (nq,), np.float64)
-    qvel = carray(as_voidptr(carray(as_voidptr(dp + DATA_QVEL), (1,), np.int64)[0]), (nv,), np.float64)
+    qpos = carray(as_voidptr(carray(as_voidptr(dp + DATA_QPOS), (1,), np.int64)[0]),
+                  (nq,), np.float64)
+    qvel = carray(as_voidptr(carray(as_voidptr(dp + DATA_QVEL), (1,), np.int64)[0]),
+                  (nv,), np.float64)
     now = carray(as_voidptr(dp + DATA_TIME), (1,), np.float64)[0]
-    actuator_step(row, act, act_dot, actuator_id, ctrl[actuator_id], length, velocity, dt, now, qpos, qvel)
+    actuator_step(row, act, act_dot, actuator_id, ctrl[actuator_id], length, velocity, dt, now,
+                  qpos, qvel)
     return 0.0
 '''
 

@@ -513,6 +513,7 @@ class HydraulicCoupling:
         raise SimulationError(
             f"actuator {self.names[k]!r} failed at t={when:.6f} s: {status_message(code)}; now "
             f"ctrl={d.ctrl[i]:.6g}, piston position={d.actuator_length[i]:.6g} m, "
-            f"velocity={d.actuator_velocity[i]:.6g} m/s; hydraulic state (frozen at the failure): {state}",
+            f"velocity={d.actuator_velocity[i]:.6g} m/s; "
+            f"hydraulic state (frozen at the failure): {state}",
             time=when,
         )

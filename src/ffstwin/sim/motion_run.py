@@ -255,8 +255,8 @@ class MotionBaseSimulation:
             k = int(bad_rows[0])
             bad = [DOF_NAMES[i] for i in range(6) if not np.isfinite(cues[k, i])]
             raise FfstwinError(
-                f"profile {profile.name!r}: the cue pose at t={tick_times[k]:.4f} s must be 6 finite "
-                f"numbers, got {cues[k].tolist()} (bad: {bad})"
+                f"profile {profile.name!r}: the cue pose at t={tick_times[k]:.4f} s "
+                f"must be 6 finite numbers, got {cues[k].tolist()} (bad: {bad})"
             )
         mc = self.start(profile.start_mode)
         sim, m, d = self.sim, self.model, self.sim.data

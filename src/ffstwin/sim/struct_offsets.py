@@ -144,7 +144,8 @@ def verify(model: mujoco.MjModel, data: mujoco.MjData | None = None) -> None:
             if name == "time":
                 if _read(at, "<f8") != data.time:
                     raise LayoutError(
-                        f"mjData.time is not at byte {off['data.time']} in MuJoCo {mujoco.__version__}"
+                        f"mjData.time is not at byte {off['data.time']} "
+                        f"in MuJoCo {mujoco.__version__}"
                     )
                 continue
             arr = getattr(data, name)

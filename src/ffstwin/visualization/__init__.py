@@ -1,3 +1,6 @@
-"""Display: matplotlib plots, rerun streaming, headless MP4 replay. Nothing here computes physics."""
+"""Display: matplotlib plots, rerun streaming, headless MP4 replay.
+
+Nothing here computes physics.
+"""
 
 __all__ = ["plots", "rerun_stream", "video"]

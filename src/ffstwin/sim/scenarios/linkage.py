@@ -1,6 +1,7 @@
 """Linkage identification scenario (``ffstwin analyze linkage``): a valve chirp on the column
-twin, then k and c of the compliant linkage by spectrum analysis (:mod:`ffstwin.sim.identification`),
-compared with the model's values (thesis 10.4: k and c "chosen to fit the experimental result").
+twin, then k and c of the compliant linkage by spectrum analysis
+(:mod:`ffstwin.sim.identification`), compared with the model's values (thesis 10.4: k and c
+"chosen to fit the experimental result").
 
 The chirp sweeps 2-40 Hz over the record; the spectra are Welch estimates on 2 s segments.
 Under 2 s of record too few frequency points are coherent to fit (1 s gives 5, 8 are needed);
@@ -28,12 +29,14 @@ DEFAULT_DURATION = 8.0  # s
 def identify_linkage_from_chirp(
     out: str | Path, duration: float = DEFAULT_DURATION, config: ColumnConfig | None = None
 ) -> dict:
-    """Run the chirp, identify the linkage and write ``linkage_identification.json`` and ``chirp.csv``.
+    """Run the chirp, identify the linkage and write ``linkage_identification.json`` and
+    ``chirp.csv``.
 
     Args:
         out: output directory (created).
         duration: chirp length [s], in [``MIN_DURATION``, ``MAX_DURATION``].
-        config: the column twin (default ``ColumnConfig()``); its geometry holds the model's k and c.
+        config: the column twin (default ``ColumnConfig()``); its geometry holds the model's k
+            and c.
 
     Returns:
         The identification (``stiffness`` [N/m], ``damping`` [N s/m], ``resonance_hz``,

@@ -95,8 +95,8 @@ def check_profile_args(
     means the default.
 
     Raises:
-        FfstwinError: naming the option (``--profile``, ``--amplitude``, ``--frequency``), the value and
-            what is allowed.
+        FfstwinError: naming the option (``--profile``, ``--amplitude``, ``--frequency``), the
+            value and what is allowed.
     """
     if name not in PROFILE_NAMES:
         if name.startswith("sine-"):
@@ -114,16 +114,17 @@ def check_profile_args(
         ]
         if given:
             raise FfstwinError(
-                f"--profile {name} takes no {' or '.join(given)}: only the sine-<dof> profiles take "
-                f"--amplitude and --frequency"
+                f"--profile {name} takes no {' or '.join(given)}: "
+                f"only the sine-<dof> profiles take --amplitude and --frequency"
             )
         return
     dof = name[5:]
     if frequency is not None and not MIN_FREQUENCY <= frequency <= MAX_FREQUENCY:
         raise FfstwinError(
             f"--frequency must be in [{MIN_FREQUENCY:g}, {MAX_FREQUENCY:g}] Hz (a sine run lasts "
-            f"{SINE_FADE:g} s + 5 periods, {SINE_FADE + 5 / MIN_FREQUENCY:g} s at {MIN_FREQUENCY:g} Hz; "
-            f"{MAX_FREQUENCY:g} Hz is 10 samples a period at the 500 Hz motion rate), got {frequency:g}"
+            f"{SINE_FADE:g} s + 5 periods, {SINE_FADE + 5 / MIN_FREQUENCY:g} s "
+            f"at {MIN_FREQUENCY:g} Hz; {MAX_FREQUENCY:g} Hz is 10 samples a period "
+            f"at the 500 Hz motion rate), got {frequency:g}"
         )
     if amplitude is not None and not 0.0 < abs(amplitude) <= EXCURSIONS[dof]:
         unit = "m" if DOF_NAMES.index(dof) < 3 else "rad"
