@@ -88,12 +88,14 @@ def main() -> None:
     print(f"elevator column, physics step {r['timestep_s'] * 1e3:.2f} ms")
     print_rows(r["physics"], r["timestep_s"])
     print(
-        f"full loop, release (load cell, feel model, follower natively at 2 kHz, every step logged): "
+        "full loop, release (load cell, feel model, follower natively at 2 kHz, "
+        "every step logged): "
         f"{r['full_loop_release']['real_time_factor']:.1f}x real time"
     )
     f = r["time_to_first_step"]
     print(
-        f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s (run {f['total_s']:.2f} s)"
+        f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s "
+        f"(run {f['total_s']:.2f} s)"
     )
     write_json(a.json, r)
 

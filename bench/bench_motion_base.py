@@ -107,7 +107,8 @@ def main() -> None:
     )
     c = r["cli_sine_heave_1hz"]
     print(
-        f"`{c['command']}`: first physics step after {c['first_step_s']:.3f} s, {c['sim_seconds']:g} s simulated in "
+        f"`{c['command']}`: first physics step after {c['first_step_s']:.3f} s, "
+        f"{c['sim_seconds']:g} s simulated in "
         f"{c['total_s']:.2f} s end to end ({c['end_to_end_real_time_factor']:.1f}x real time)"
     )
     write_json(a.json, r)

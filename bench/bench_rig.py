@@ -92,14 +92,16 @@ def main() -> None:
     a = ap.parse_args()
     r = run(a.seconds, a.pairs)
     print(
-        f"Part A rig, physics step {r['timestep_s'] * 1e3:.2f} ms, {r['substeps']} hydraulic sub-steps"
+        f"Part A rig, physics step {r['timestep_s'] * 1e3:.2f} ms, "
+        f"{r['substeps']} hydraulic sub-steps"
     )
     print_rows(r["physics"], r["timestep_s"])
     c = r["closed_loop_sine_pid"]
     print(f"closed loop sine_pid ({c['what']}): {c['real_time_factor']:.1f}x real time")
     f = r["time_to_first_step"]
     print(
-        f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s (run {f['total_s']:.2f} s)"
+        f"time to first physics step, `{f['command']}`: {f['first_step_s']:.3f} s "
+        f"(run {f['total_s']:.2f} s)"
     )
     write_json(a.json, r)
 

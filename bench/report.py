@@ -107,7 +107,8 @@ def print_rows(result: dict, dt: float) -> None:
     rows = result["variants"]
     width = max(len(n) for n in rows) + 2
     print(
-        f"{'variant':{width}s} {'us/step':>9s} {'steps/s':>10s} {'x real time':>12s}   (median of {result['pairs']})"
+        f"{'variant':{width}s} {'us/step':>9s} {'steps/s':>10s} {'x real time':>12s}   "
+        f"(median of {result['pairs']})"
     )
     for name, row in rows.items():
         us = row["us_per_step"]
