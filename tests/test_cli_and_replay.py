@@ -1,4 +1,5 @@
-"""End to end: ``ffstwin part-a`` writes CSV/metrics/plots/.rrd/.mp4; ``replay`` re-renders a log."""
+"""End to end: ``ffstwin part-a`` writes CSV/metrics/plots/.rrd/.mp4; ``replay`` re-renders a
+log."""
 
 import csv
 import json

@@ -21,7 +21,8 @@ LINUX_PROC = pytest.mark.skipif(
 
 
 def error_of(capsys, argv: list[str]) -> str:
-    """Run ``argv``; assert exit 2 with exactly one stderr line ``ffstwin: error: ...``; return the message."""
+    """Run ``argv``; assert exit 2 with exactly one stderr line ``ffstwin: error: ...``; return
+    the message."""
     rc = main([str(a) for a in argv])
     err = capsys.readouterr().err
     assert rc == 2, err
@@ -128,9 +129,9 @@ def test_motion_frequency_bounds_the_run_length(capsys, tmp_path):
 @pytest.mark.parametrize("profile", ["envelope", "engage", "power-loss"])
 def test_motion_rejects_options_a_profile_does_not_take(capsys, tmp_path, profile, options, named):
     msg = error_of(capsys, ["motion", "--profile", profile, *options, "--out", tmp_path])
-    assert (
-        msg
-        == f"--profile {profile} takes no {named}: only the sine-<dof> profiles take --amplitude and --frequency"
+    assert msg == (
+        f"--profile {profile} takes no {named}: "
+        "only the sine-<dof> profiles take --amplitude and --frequency"
     )
 
 
@@ -242,20 +243,23 @@ def test_control_dynamics_exit_1_when_the_response_fails(capsys, tmp_path, free_
     [
         (
             "0",
-            "--video-slowdown must be a finite number > 0 (video seconds per simulated second), got 0",
+            "--video-slowdown must be a finite number > 0 "
+            "(video seconds per simulated second), got 0",
         ),
         (
             "-1",
-            "--video-slowdown must be a finite number > 0 (video seconds per simulated second), got -1",
+            "--video-slowdown must be a finite number > 0 "
+            "(video seconds per simulated second), got -1",
         ),
         (
             "nan",
-            "--video-slowdown must be a finite number > 0 (video seconds per simulated second), got nan",
+            "--video-slowdown must be a finite number > 0 "
+            "(video seconds per simulated second), got nan",
         ),
         (
             "1e9",
-            "--video-slowdown 1e+09 makes 8.333e+05 min of video of the 0.05 s experiment step_10mA; at most 30 min, "
-            "so at most 36000",
+            "--video-slowdown 1e+09 makes 8.333e+05 min of video of the 0.05 s experiment "
+            "step_10mA; at most 30 min, so at most 36000",
         ),
     ],
 )
@@ -283,9 +287,8 @@ def test_part_a_names_and_video_options(capsys, tmp_path):
         error_of(capsys, [*out, "--experiments", "step_10mA,step_10mA"])
         == "--experiments: experiment 'step_10mA' is given twice"
     )
-    assert (
-        error_of(capsys, [*out, "--video-slowdown", "5"])
-        == "--video-slowdown is used only with --video; give --video too or leave --video-slowdown out"
+    assert error_of(capsys, [*out, "--video-slowdown", "5"]) == (
+        "--video-slowdown is used only with --video; give --video too or leave --video-slowdown out"
     )
     assert (
         error_of(
@@ -323,9 +326,9 @@ def test_unknown_dofs_and_bad_frequency_lists(capsys, tmp_path):
         error_of(capsys, [*q, "--frequencies", ",".join(["1"] * 26)])
         == "--frequencies: at most 25 values, got 26"
     )
-    assert (
-        error_of(capsys, ["motion", "--profile", "sine-twist", "--out", tmp_path])
-        == "--profile 'sine-twist': unknown DOF 'twist'; use one of surge, sway, heave, roll, pitch, yaw"
+    assert error_of(capsys, ["motion", "--profile", "sine-twist", "--out", tmp_path]) == (
+        "--profile 'sine-twist': unknown DOF 'twist'; "
+        "use one of surge, sway, heave, roll, pitch, yaw"
     )
 
 
@@ -335,17 +338,19 @@ def test_unknown_dofs_and_bad_frequency_lists(capsys, tmp_path):
         ("stop_timeconst=nan", "--sweep stop_timeconst: give positive values [s], got 'nan'"),
         (
             "stop_timeconst=5",
-            "--sweep stop_timeconst=5: ColumnGeometry.stop_timeconst must be >= 0.001 s and <= 1 s, got 5",
+            "--sweep stop_timeconst=5: "
+            "ColumnGeometry.stop_timeconst must be >= 0.001 s and <= 1 s, got 5",
         ),
         (
             "hard_stop_stiffness=1e300",
             "--sweep hard_stop_stiffness=1e+300: hard_stop_stiffness must be <= 8e+06 N m/rad "
-            "(half the explicit stability limit 4 I/dt^2 of the 1 N m s^2 forward mass), got 1e+300",
+            "(half the explicit stability limit 4 I/dt^2 of the 1 N m s^2 forward mass), "
+            "got 1e+300",
         ),
         (
             "hard_stop_angle=0.3",
-            "--sweep hard_stop_angle=0.3: hard_stop_angle must be <= 0.261799 rad (beyond the contact "
-            "stop the model stop is never reached), got 0.3",
+            "--sweep hard_stop_angle=0.3: hard_stop_angle must be <= 0.261799 rad "
+            "(beyond the contact stop the model stop is never reached), got 0.3",
         ),
         (
             "stop_width=" + ",".join(["0.001"] * 21),
@@ -459,9 +464,9 @@ def test_usage_errors_are_one_line(capsys, tmp_path):
         == "the following arguments are required: {part-a,motion,qtg,column,feel-study,"
         "analyze,replay} (see ffstwin --help)"
     )
-    assert (
-        error_of(capsys, ["analyze"])
-        == "analyze: the following arguments are required: {column,linkage} (see ffstwin analyze --help)"
+    assert error_of(capsys, ["analyze"]) == (
+        "analyze: the following arguments are required: {column,linkage} "
+        "(see ffstwin analyze --help)"
     )
     assert error_of(capsys, ["column", "--out", tmp_path, "--scheme", "pid"]).startswith(
         "column: argument --scheme: invalid choice: 'pid'"
@@ -494,9 +499,9 @@ def test_os_errors_interrupts_and_failed_runs(capsys, tmp_path, monkeypatch):
         == f"file system error on '{tmp_path / 'x.csv'}': No space left on device"
     )
     monkeypatch.setattr(column_report, "run_column", diverged)
-    assert (
-        error_of(capsys, argv)
-        == "pressure_a out of range at t=0.1 s (details) (the state log up to the failure is in out/x.npz)"
+    assert error_of(capsys, argv) == (
+        "pressure_a out of range at t=0.1 s (details) "
+        "(the state log up to the failure is in out/x.npz)"
     )
     monkeypatch.setattr(column_report, "run_column", interrupted)
     assert main([str(a) for a in argv]) == 130

@@ -44,7 +44,8 @@ CALLS: list[tuple[str, dict]] = []
 
 
 def _fake(module: str, name: str, body):
-    """A stand-in for ``module.name``: binds the call to the real signature, records it, runs ``body``."""
+    """A stand-in for ``module.name``: binds the call to the real signature, records it, runs
+    ``body``."""
     import importlib
 
     real = getattr(importlib.import_module(module), name)
@@ -206,7 +207,8 @@ FAKES = [
 
 @pytest.fixture(scope="module")
 def ws(tmp_path_factory):
-    """A workspace: a file, a directory, two free-response CSVs, a tiny state log; the fakes installed."""
+    """A workspace: a file, a directory, two free-response CSVs, a tiny state log; the fakes
+    installed."""
     root = tmp_path_factory.mktemp("cli-properties")
     (root / "file").write_text("a regular file\n")
     (root / "dir").mkdir()
@@ -665,7 +667,8 @@ def test_valid_arguments_reach_the_run(ws, argv, reached):
 
 
 def test_the_workspace_csvs_are_free_responses(ws):
-    """The valid inputs of test_qtg_control_dynamics are: the same response passes, the other fails."""
+    """The valid inputs of test_qtg_control_dynamics are: the same response passes, the other
+    fails."""
     cd = ["qtg", "control-dynamics", "--reference", str(ws / "ref.csv"), "--response"]
     assert _check([*cd, str(ws / "ref.csv")]) == 0
     assert _check([*cd, str(ws / "resp.csv"), "--json", str(ws / "ok" / "cd.json")]) == 1

@@ -1,4 +1,5 @@
-"""End-stop feel study: softer contact stops let the column in further; bad sweeps are clear errors."""
+"""End-stop feel study: softer contact stops let the column in further; bad sweeps are clear
+errors."""
 
 import math
 

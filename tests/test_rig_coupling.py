@@ -80,7 +80,8 @@ def test_state_save_restore_is_bit_for_bit(rig):
 
 
 def test_hydraulic_natural_frequency_at_mid_stroke(rig):
-    # Both chambers hold Vc at mid-stroke: k_h = 2 beta Ap^2 / Vc, w_h = sqrt(k_h / Mp) = 2074 rad/s.
+    # Both chambers hold Vc at mid-stroke: k_h = 2 beta Ap^2 / Vc,
+    # w_h = sqrt(k_h / Mp) = 2074 rad/s.
     _, model = rig
     w_h = math.sqrt(2 * 1.5e9 * 645e-6**2 / (32.25e-6 * 9.0))
     with Simulation(model, EHV, keyframe="mid_stroke") as sim:

@@ -1,4 +1,5 @@
-"""The CSV writer round-trips float64 exactly; the report modules import no matplotlib or scipy.signal."""
+"""The CSV writer round-trips float64 exactly; the report modules import no matplotlib or
+scipy.signal."""
 
 import csv
 import subprocess
