@@ -1,4 +1,5 @@
-# ffstwin: `make demo` runs the Part A reproduction, `make test` the tests, `make bench` the benchmarks.
+# ffstwin: `make demo` runs the Part A reproduction, `make test` the tests, `make lint` ruff (lint
+# and format check), `make bench` the benchmarks.
 # Each target creates .venv if missing and installs the package with its dependencies; run as
 # root on Debian, it also installs the system libraries headless (EGL) rendering needs.
 PYTHON ?= python3
@@ -7,7 +8,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffstwin-installed
 OUT    ?= out
 
-.PHONY: demo test test-fast bench setup clean
+.PHONY: demo test test-fast lint bench setup clean
 
 setup: $(STAMP)
 
@@ -25,6 +26,10 @@ test: $(STAMP)
 
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow"
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests bench
+	$(BIN)/ruff format --check src tests bench
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rig.py --json $(OUT)/bench/rig.json
