@@ -20,7 +20,7 @@ def plot_end_stop_loops(name: str, results: list[dict], path: Path) -> Path:
         a = np.degrees(np.array(r["loop"]["angle"]))
         ax[0].plot(a, r["loop"]["pilot_force"], label=label)
         ax[1].plot(a, r["loop"]["loadcell_force"], label=label)
-    for a, ylabel in zip(ax, ("pilot force [N]", "load cell [N]")):
+    for a, ylabel in zip(ax, ("pilot force [N]", "load cell [N]"), strict=True):
         a.axvline(math.degrees(results[0]["stop_angle_rad"]), color="k", ls=":", lw=0.8)
         a.set_xlabel("column angle [deg]")
         a.set_ylabel(ylabel)
@@ -28,4 +28,3 @@ def plot_end_stop_loops(name: str, results: list[dict], path: Path) -> Path:
         a.legend(fontsize=8)
     ax[0].set_title(f"end-stop feel ({results[0]['stop']} stop): force-position loops")
     return save_figure(fig, path)
-

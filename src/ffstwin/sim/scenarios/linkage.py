@@ -1,6 +1,7 @@
 """Linkage identification scenario (``ffstwin analyze linkage``): a valve chirp on the column
-twin, then k and c of the compliant linkage by spectrum analysis (:mod:`ffstwin.sim.identification`),
-compared with the model's values (thesis 10.4: k and c "chosen to fit the experimental result").
+twin, then k and c of the compliant linkage by spectrum analysis
+(:mod:`ffstwin.sim.identification`), compared with the model's values (thesis 10.4: k and c
+"chosen to fit the experimental result").
 
 The chirp sweeps 2-40 Hz over the record; the spectra are Welch estimates on 2 s segments.
 Under 2 s of record too few frequency points are coherent to fit (1 s gives 5, 8 are needed);
@@ -25,14 +26,17 @@ MAX_DURATION = 120.0  # s
 DEFAULT_DURATION = 8.0  # s
 
 
-def identify_linkage_from_chirp(out: str | Path, duration: float = DEFAULT_DURATION,
-                                config: ColumnConfig | None = None) -> dict:
-    """Run the chirp, identify the linkage and write ``linkage_identification.json`` and ``chirp.csv``.
+def identify_linkage_from_chirp(
+    out: str | Path, duration: float = DEFAULT_DURATION, config: ColumnConfig | None = None
+) -> dict:
+    """Run the chirp, identify the linkage and write ``linkage_identification.json`` and
+    ``chirp.csv``.
 
     Args:
         out: output directory (created).
         duration: chirp length [s], in [``MIN_DURATION``, ``MAX_DURATION``].
-        config: the column twin (default ``ColumnConfig()``); its geometry holds the model's k and c.
+        config: the column twin (default ``ColumnConfig()``); its geometry holds the model's k
+            and c.
 
     Returns:
         The identification (``stiffness`` [N/m], ``damping`` [N s/m], ``resonance_hz``,
@@ -49,8 +53,9 @@ def identify_linkage_from_chirp(out: str | Path, duration: float = DEFAULT_DURAT
     cfg = config or ColumnConfig()
     g = cfg.geometry
     rec = linkage_chirp_run(cfg, duration=duration)
-    r = identify_linkage(rec.t, rec.piston_position, rec.loadcell_force, g.column_inertia, g.gear_ratio,
-                         g.base_lever)
+    r = identify_linkage(
+        rec.t, rec.piston_position, rec.loadcell_force, g.column_inertia, g.gear_ratio, g.base_lever
+    )
     r["model_stiffness"], r["model_damping"] = g.linkage_stiffness, g.linkage_damping
     r["stiffness_error_percent"] = 100 * (r["stiffness"] / g.linkage_stiffness - 1)
     r["damping_error_percent"] = 100 * (r["damping"] / g.linkage_damping - 1)
