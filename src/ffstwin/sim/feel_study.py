@@ -87,7 +87,7 @@ def _model_stop_limit(name: str, geometry: ColumnGeometry) -> tuple[float, str]:
     i, dt = FORWARD_INERTIA, geometry.timestep
     if name == "hard_stop_stiffness":
         return (
-            2 * i / dt** 2,
+            2 * i / dt**2,
             f"half the explicit stability limit 4 I/dt^2 of the {i:g} N m s^2 forward mass",
         )
     if name == "hard_stop_damping":
