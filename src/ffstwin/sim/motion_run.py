@@ -277,8 +277,7 @@ class MotionBaseSimulation:
         if log.count:
             raise FfstwinError("MotionBaseSimulation.run needs an empty state log")
         log.append(d)
-        log.reserve(n)
-        states = log._rows[: n + 1]  # row 0 holds the start; the loop fills 1..n
+        states = log.reserve(n, with_last=True)  # row 0 holds the start; the loop fills 1..n
         out = {
             "weights": np.zeros(n),
             "extensions": np.zeros((n, 6)),

@@ -49,15 +49,16 @@ class StateLog:
         mujoco.mj_getState(self.model, data, self._rows[self.count], STATE_SPEC)
         self.count += 1
 
-    def reserve(self, n: int) -> np.ndarray:
+    def reserve(self, n: int, with_last: bool = False) -> np.ndarray:
         """Room for ``n`` more samples: the rows ``count .. count + n`` (a view to fill, then
-        advance ``count`` by the rows written)."""
+        advance ``count`` by the rows written); ``with_last`` starts the view one row earlier,
+        at the last sample taken (a loop that reads its start state from the log)."""
         need = self.count + n
         if need > self._rows.shape[0]:
             grown = np.empty((max(need, 2 * self._rows.shape[0]), self.size))
             grown[: self.count] = self._rows[: self.count]
             self._rows = grown
-        return self._rows[self.count : need]
+        return self._rows[max(0, self.count - int(with_last)) : need]
 
     @property
     def states(self) -> np.ndarray:
