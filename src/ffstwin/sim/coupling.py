@@ -95,7 +95,7 @@ def pack_row(params: EhvActuatorParams, controller=None, timestep: float = 0.0) 
     row[h["controller"]] = layout.CONTROLLERS[kind]
     row[h["n_controller_state"]] = layout.controller_state_count(kind)
     row[h["timestep"]] = timestep
-    packed = params.packed()
+    packed = params.packed(timestep)
     row[layout.MODEL_OFFSET : layout.MODEL_OFFSET + packed.size] = packed
     if controller is not None:
         if not timestep > 0:
@@ -306,7 +306,7 @@ class HydraulicCoupling:
                         f"or was rounded (use make_ehv_actuator; MuJoCo's XML writer keeps 6 "
                         f"digits, so save compiled models as MJB)"
                     )
-                packed = par.packed()
+                packed = par.packed(model.opt.timestep)
                 model.actuator_user[i, layout.MODEL_OFFSET : layout.MODEL_OFFSET + packed.size] = (
                     packed
                 )

@@ -90,6 +90,9 @@ _NSUB = PARAM["substeps"]
 _PLO = PARAM["pressure_low"]
 _PHI = PARAM["pressure_high"]
 _DIMP = PARAM["implicit_damping"]
+_PH, _PEX, _PCOS, _PSIN, _PCOIL = (
+    PARAM[k] for k in ("propagator_step", "spool_exp", "spool_cos", "spool_sin", "coil_decay")
+)
 
 
 def status_message(code: int) -> str:
@@ -150,21 +153,25 @@ def advance_actuator(state, out, command, position, velocity, p, dt):
     pa = state[3]
     pb = state[4]
 
+    wn = p[_WN]
+    sigma = p[_ZETA] * wn
+    wd = wn * math.sqrt(1.0 - p[_ZETA] * p[_ZETA])
+    if p[_PH] == h:  # the row's propagators are those of this sub-step
+        ex, cs, sn, coil_decay = p[_PEX], p[_PCOS], p[_PSIN], p[_PCOIL]
+    else:
+        ex = math.exp(-sigma * h)
+        cs = math.cos(wd * h)
+        sn = math.sin(wd * h)
+        coil_decay = math.exp(-p[_R] * h / p[_L])
+
     voltage_drive = p[_VDRIVE] != 0.0
     if voltage_drive:
         i_inf = command / p[_R]
-        decay = math.exp(-p[_R] * h / p[_L])
+        decay = coil_decay
     else:
         i_inf = command
         decay = 0.0
         current = command
-
-    wn = p[_WN]
-    sigma = p[_ZETA] * wn
-    wd = wn * math.sqrt(1.0 - p[_ZETA] * p[_ZETA])
-    ex = math.exp(-sigma * h)
-    cs = math.cos(wd * h)
-    sn = math.sin(wd * h)
     closed = w * c
     status = 0
     for k in range(n):

@@ -216,6 +216,13 @@ PARAM = {
             "pressure_low",
             "pressure_high",
             "implicit_damping",
+            # the coil and spool propagators over one sub-step h (constants of h): the kernel
+            # uses them when called with h == propagator_step, else computes its own
+            "propagator_step",
+            "spool_exp",
+            "spool_cos",
+            "spool_sin",
+            "coil_decay",
         )
     )
 }
@@ -264,8 +271,12 @@ class EhvActuatorParams:
         )
         check_range(o, "implicit_damping", self.implicit_damping, "N s/m", 0.0, 1e9)
 
-    def packed(self) -> np.ndarray:
-        """The parameter row the compiled kernel reads, shape (N_PARAM,), SI units."""
+    def packed(self, timestep: float = 0.0) -> np.ndarray:
+        """The parameter row the compiled kernel reads, shape (N_PARAM,), SI units.
+
+        With the physics ``timestep`` [s] the row also carries the sub-step propagators
+        (their exp/cos/sin), so the kernel does not evaluate them every step.
+        """
         v, s, c = self.valve, self.supply, self.cylinder
         row = np.zeros(N_PARAM)
         row[PARAM["supply_pressure"]] = s.supply_pressure
@@ -290,4 +301,13 @@ class EhvActuatorParams:
         row[PARAM["pressure_low"]] = 0.0
         row[PARAM["pressure_high"]] = self.pressure_limit_factor * s.supply_pressure
         row[PARAM["implicit_damping"]] = self.implicit_damping
+        if timestep > 0.0:
+            h = timestep / self.substeps
+            wn, zeta = v.spool_natural_frequency, v.spool_damping_ratio
+            wd = wn * math.sqrt(1.0 - zeta * zeta)
+            row[PARAM["propagator_step"]] = h
+            row[PARAM["spool_exp"]] = math.exp(-(zeta * wn) * h)
+            row[PARAM["spool_cos"]] = math.cos(wd * h)
+            row[PARAM["spool_sin"]] = math.sin(wd * h)
+            row[PARAM["coil_decay"]] = math.exp(-v.coil_resistance * h / v.coil_inductance)
         return row
