@@ -172,6 +172,9 @@ class MotionBaseSimulation:
         self._jack_v = np.ascontiguousarray(self._jack_v, dtype=np.int64)
         self._jack_u = np.ascontiguousarray(self._jack_u, dtype=np.int64)
         self._start_mode = "neutral"
+        self._gap_sites = np.ascontiguousarray(
+            np.column_stack([self._tops, self._joints]), dtype=np.int64
+        )
 
     def __enter__(self) -> MotionBaseSimulation:
         self.sim.__enter__()
@@ -284,9 +287,11 @@ class MotionBaseSimulation:
             "modes": np.zeros(n),
             "supplies": np.zeros(n),
             "sensors": np.zeros((n, 3)),
+            "gaps": np.zeros(n),
         }
         initial_extension = mc.extension.copy()
         first_sensors = d.sensordata[self._acc_adr].copy()
+        first_gap = self._loop_gap_now()
         fns, maddr, daddr, ctrl, act, status, warnings, fatal = native_arguments(sim)
         mark_first_step()
         done = run_motion(
@@ -318,11 +323,14 @@ class MotionBaseSimulation:
             sim.coupling.supply_column,
             d.sensordata,
             self._acc_adr,
+            d.site_xpos,
+            self._gap_sites,
             out["weights"],
             out["extensions"],
             out["modes"],
             out["supplies"],
             out["sensors"],
+            out["gaps"],
         )
         log.count = done + 1
         try:
@@ -330,12 +338,14 @@ class MotionBaseSimulation:
         except SimulationError as err:
             if err.time is not None:
                 log.truncate_after(err.time)
-            err.partial = self._record(log, cues, out, initial_extension, ps0, first_sensors)
+            err.partial = self._record(
+                log, cues, out, initial_extension, ps0, first_sensors, first_gap
+            )
             raise
-        return self._record(log, cues, out, initial_extension, ps0, first_sensors)
+        return self._record(log, cues, out, initial_extension, ps0, first_sensors, first_gap)
 
     def _record(
-        self, log: StateLog, cues, out, initial_extension, ps0, first_sensors
+        self, log: StateLog, cues, out, initial_extension, ps0, first_sensors, first_gap
     ) -> MotionRecord:
         """The MotionRecord of a run, derived from its log and the per-tick outputs."""
         loaded = LoadedLog(model=self.model, model_xml="", states=log.states)
@@ -356,7 +366,7 @@ class MotionBaseSimulation:
             pressure_a=act[:, coupling.act_adr + STATE["pressure_a"]],
             pressure_b=act[:, coupling.act_adr + STATE["pressure_b"]],
             current=act[:, coupling.block_adr + SERVO_STATE["valve_command"]],
-            loop_gap=self._loop_gaps(loaded),
+            loop_gap=np.concatenate([[first_gap], out["gaps"][:k]]),
             supply_pressure=np.concatenate([[ps0], out["supplies"][:k]]),
             leg_velocity=qvel[:, self._jack_v],
             mode=[
@@ -366,18 +376,11 @@ class MotionBaseSimulation:
             prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]]),
         )
 
-    def _loop_gaps(self, loaded: LoadedLog) -> np.ndarray:
-        """Largest connect-joint separation of every logged state [m] (kinematics per row)."""
-        m = self.model
-        scratch = mujoco.MjData(m)
-        gaps = np.zeros(loaded.states.shape[0])
-        spec = mujoco.mjtState.mjSTATE_QPOS
-        for k, q in enumerate(loaded.qpos):
-            mujoco.mj_setState(m, scratch, q, spec)
-            mujoco.mj_kinematics(m, scratch)
-            diff = scratch.site_xpos[self._tops] - scratch.site_xpos[self._joints]
-            gaps[k] = math.sqrt(np.max(np.einsum("ij,ij->i", diff, diff)))
-        return gaps
+    def _loop_gap_now(self) -> float:
+        """Largest connect-joint separation in the data now [m]."""
+        xpos = self.sim.data.site_xpos
+        diff = xpos[self._gap_sites[:, 0]] - xpos[self._gap_sites[:, 1]]
+        return float(math.sqrt(np.max(np.einsum("ij,ij->i", diff, diff))))
 
 
 def sine_cue(

@@ -14,6 +14,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import glob
+import math
 import os
 
 import mujoco
@@ -153,11 +154,14 @@ def run_motion(
     supply_column,
     sensordata,
     sensor_adr,
+    site_xpos,
+    gap_sites,
     weights,
     extensions,
     modes,
     supplies,
     sensors,
+    gaps,
 ):
     """The motion base's closed loop: per tick the events due, the accumulator after a power
     loss, the motion control module on ``cues[k]``, its extension commands into the jack
@@ -167,8 +171,11 @@ def run_motion(
         accumulator: ``ACCUMULATOR`` (precharge pressure [Pa], shell volume [m^3], leakage
             [m^3/s], gas volume now [m^3], supply now [Pa]); the last two are updated.
         sensordata, sensor_adr: MuJoCo's sensordata and the addresses to sample per tick.
-        weights, extensions, modes, supplies, sensors: per tick outputs (cue weight, jack
-            commands, mode code, supply pressure, the sampled sensors after the tick).
+        site_xpos, gap_sites: MuJoCo's site positions and the (n, 2) site pairs a loop-closure
+            joint should hold together; ``gaps[k]`` is the largest separation [m] after tick k
+            (positions of the last step's forward pass).
+        weights, extensions, modes, supplies, sensors, gaps: per tick outputs (cue weight,
+            jack commands, mode code, supply pressure, sampled sensors, loop-closure gap).
 
     Returns:
         the number of ticks completed before a failure.
@@ -207,6 +214,14 @@ def run_motion(
         _mj_get_state(get_state, m, d, states[k + 1].ctypes.data, spec)
         for j in range(sensor_adr.shape[0]):
             sensors[k, j] = sensordata[sensor_adr[j]]
+        widest = 0.0
+        for j in range(gap_sites.shape[0]):
+            a, b = gap_sites[j, 0], gap_sites[j, 1]
+            dx = site_xpos[a, 0] - site_xpos[b, 0]
+            dy = site_xpos[a, 1] - site_xpos[b, 1]
+            dz = site_xpos[a, 2] - site_xpos[b, 2]
+            widest = max(widest, dx * dx + dy * dy + dz * dz)
+        gaps[k] = math.sqrt(widest)
         if not _healthy(act, status_adr, warnings, fatal):
             return k + 1
     return cues.shape[0]
