@@ -22,6 +22,7 @@ activations of the EHV actuator (``COLUMN_STATE``), its parameters the row ``COL
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import namedtuple
 from dataclasses import dataclass
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ffstwin.controllers.feel import ForwardAftFeel, SecondOrderFeel
+from ffstwin.controllers.feel import ForwardAftFeel, NonlinearForces, SecondOrderFeel
 
 __all__ = [
     "ColumnLoop",
@@ -40,6 +41,8 @@ __all__ = [
     "FOLLOWERS",
     "LOADCELLS",
 ]
+
+FORCE_FIELDS = tuple(f.name for f in dataclasses.fields(NonlinearForces))
 
 COLUMN_STATE = {
     name: i
@@ -90,20 +93,7 @@ COLUMN_PARAM = {
             "cable_damping",
             "backlash",
             "aft_every",
-            "breakout",
-            "coulomb",
-            "coulomb_velocity",
-            "viscous",
-            "detent_angle",
-            "detent_width",
-            "detent_torque",
-            "soft_stop_angle",
-            "soft_stop_stiffness",
-            "hard_stop_angle",
-            "hard_stop_stiffness",
-            "hard_stop_damping",
-            "shaker_torque",
-            "shaker_frequency",
+            *FORCE_FIELDS,  # NonlinearForces, field by field
             "shaker_on",
             # followers
             "piston_per_angle",
@@ -214,22 +204,7 @@ class ColumnLoop:
             ):
                 put(name, getattr(feel, name))
             f = feel.forces
-            for name in (
-                "breakout",
-                "coulomb",
-                "coulomb_velocity",
-                "viscous",
-                "detent_angle",
-                "detent_width",
-                "detent_torque",
-                "soft_stop_angle",
-                "soft_stop_stiffness",
-                "hard_stop_angle",
-                "hard_stop_stiffness",
-                "hard_stop_damping",
-                "shaker_torque",
-                "shaker_frequency",
-            ):
+            for name in FORCE_FIELDS:
                 put(name, getattr(f, name))
             put("shaker_on", feel.shaker_on)
             put("model_inertia", feel.forward_inertia)
