@@ -1,4 +1,5 @@
-"""The control-loading twin: column MJCF + EHV actuator + feel model + follower.
+"""The control-loading twin: column MJCF + EHV actuator whose native controller is the
+load cell, feel model and follower (:mod:`ffstwin.controllers.column_loop`).
 
 EHV sizing (thesis Part B / Appendix B): A = 15.22 cm^2, P_S = 1200 psi, beta = 250 000 psi,
 V_E = 11.7 in^3 (each chamber V_E/2, Eq 28), valve omega_n = 377 rad/s and zeta = 0.2 as in
@@ -6,7 +7,7 @@ the state-space model; rated flow 100 in^3/s at the 1000 psi rating gives w x X_
 3.0e-5 m^2 (w = 30 mm, X_lim = 1 mm), and the Appendix B current gain C_i = 89.3 cm^3/s/mA at
 null load then puts I_sat at 20 mA. The valve's flow-pressure coefficient C_p of Eq 27 enters
 as a cross-port leakage 1/R_i = C_p: without it the linkage mode of the twin sat 10 % above
-the linear model's (12.7 vs 11.5 Hz), with it 4.5 % (12.0 Hz).
+the linear model's (12.7 vs 11.5 Hz), with it 4.8 % (12.05 Hz, pilot step, compliant link).
 
 Inputs (magnitudes give 30 % of the column's throw, inside Part 60's 25-50 %):
 ``trim-step`` (host trim torque stepped at 0.1 s), ``pilot-step`` (pilot force stepped at
