@@ -168,21 +168,16 @@ class DigitalServo(VelocityFollower):
         self.acceleration_gain = acceleration_gain
         self.force_gain = force_gain
         self.loadcell_lowpass = loadcell_lowpass
-        self._filters: list = []
 
-    def configure_filter(self, dt: float, linkage_frequency: float | None) -> None:
-        """Notch at the linkage resonance (compliant link), else the oil-column low-pass."""
+    def compensation(
+        self, dt: float, linkage_frequency: float | None
+    ) -> tuple[float, float, float, float, float]:
+        """The load-cell compensation biquad (b0, b1, b2, a1, a2) for sample period ``dt``:
+        a notch at ``linkage_frequency`` [rad/s] (compliant link), else the oil-column
+        low-pass at ``loadcell_lowpass`` (rigid link)."""
         if linkage_frequency:
-            self._filters = [
-                NotchFilter(linkage_frequency, dt, damping_zero=0.02, damping_pole=0.2)
-            ]
-        else:
-            self._filters = [LowPass2(self.loadcell_lowpass, dt)]
-
-    def filter_loadcell(self, torque: float) -> float:
-        for f in self._filters:
-            torque = f(torque)
-        return torque
+            return notch_coefficients(linkage_frequency, dt, 0.02, 0.2)
+        return lowpass2_coefficients(self.loadcell_lowpass, dt)
 
     def current(
         self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt

@@ -205,10 +205,6 @@ class JackServoParams:
             row[_P[name]] = v
         return row
 
-    def initial_state(self, extension: float, pressure_difference: float) -> np.ndarray:
-        """Servo activations at rest (see :func:`servo_initial_state`)."""
-        return servo_initial_state(self.packed(1.0), extension, pressure_difference)
-
 
 def servo_initial_state(
     packed: np.ndarray, extension: float, pressure_difference: float

@@ -36,7 +36,7 @@ from numba.extending import intrinsic
 from ffstwin.sim import struct_offsets
 from ffstwin.sim.actuators import layout
 
-__all__ = ["as_voidptr", "address_of", "callback_pointer", "exact_rate"]
+__all__ = ["as_voidptr", "address_of", "callback_pointer"]
 
 
 @intrinsic
@@ -282,8 +282,3 @@ def _load():
 def callback_pointer():
     """The compiled ``mjcb_act_dyn`` as a ctypes function pointer (loaded or compiled once)."""
     return _load().act_dyn.ctypes
-
-
-def exact_rate(old: float, new: float, dt: float) -> float:
-    """Python access to the compiled exact-rate helper (tests)."""
-    return _load().exact_rate(old, new, dt)

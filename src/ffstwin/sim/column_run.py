@@ -26,7 +26,7 @@ import numpy as np
 from ffstwin.controllers.appendix_b import ColumnLinearParams
 from ffstwin.controllers.column_loop import COLUMN_STATE, ColumnLoop
 from ffstwin.controllers.feel import FeelParams, SecondOrderFeel
-from ffstwin.controllers.filters import lowpass2_coefficients, notch_coefficients
+from ffstwin.controllers.filters import lowpass2_coefficients
 from ffstwin.controllers.followers import (
     DigitalServo,
     FollowerGeometry,
@@ -191,10 +191,9 @@ def loadcell_filter(cfg: ColumnConfig, follower, dt: float):
     against the oil-column ring (rigid). The other followers: ``cfg.loadcell_lowpass_hz``,
     by default 30 Hz for the rigid linkage and none for the compliant one.
     """
-    if hasattr(follower, "configure_filter"):
-        if cfg.linkage == "compliant":
-            return notch_coefficients(cfg.geometry.linkage_frequency, dt, 0.02, 0.2)
-        return lowpass2_coefficients(follower.loadcell_lowpass, dt)
+    if isinstance(follower, DigitalServo):
+        compliant = cfg.linkage == "compliant"
+        return follower.compensation(dt, cfg.geometry.linkage_frequency if compliant else None)
     fc = (
         cfg.loadcell_lowpass_hz
         if cfg.loadcell_lowpass_hz is not None

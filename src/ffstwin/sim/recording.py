@@ -86,8 +86,10 @@ class StateLog:
 
 
 def save_npz(path: Path, compresslevel: int = 1, **arrays: np.ndarray) -> None:
-    """``numpy.savez_compressed`` at a chosen zlib level (1: a third of the time of the
-    default for ~10 % more bytes on state logs); ``numpy.load`` reads it as usual."""
+    """``numpy.savez_compressed`` at a chosen zlib level; ``numpy.load`` reads it as usual.
+
+    Level 1 on the 7 s motion-base log (8.3 MB of states): 0.116 s and 3.13 MB, against 0.145 s
+    and 3.08 MB at numpy's default."""
     with zipfile.ZipFile(
         path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=compresslevel
     ) as z:
