@@ -16,6 +16,7 @@ $(STAMP): pyproject.toml
 	@bash tools/install-system-deps.sh
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	$(BIN)/python -m ffstwin.sim.native
 	@touch $(STAMP)
 
 demo: $(STAMP)

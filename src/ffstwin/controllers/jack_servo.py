@@ -27,12 +27,12 @@ short of full compensation for the same reason. Measured with these defaults: ga
 7 Hz, heave near 15 Hz): see ``ffstwin qtg motion``.
 
 The servo runs natively inside the MuJoCo step (:mod:`ffstwin.sim.coupling`), one
-:func:`servo_sample` per jack and physics step; its states are activations of the jack's
-EHV actuator (``SERVO_STATE``), so ``mj_forward`` leaves them alone and rollouts carry them.
-Its reference is the actuator's ``ctrl``, the jack extension the motion computer commands
-once per motion tick; the servo interpolates it linearly over ``interpolation_steps``
-physics steps (a first-order hold, as servo cards do between host frames) and feeds the
-interpolation's rate forward.
+:func:`~ffstwin.controllers.jack_servo_kernel.servo_sample` per jack and physics step; its
+states are activations of the jack's EHV actuator (``SERVO_STATE``), so ``mj_forward``
+leaves them alone and rollouts carry them. Its reference is the actuator's ``ctrl``, the
+jack extension the motion computer commands once per motion tick; the servo interpolates it
+linearly over ``interpolation_steps`` physics steps (a first-order hold, as servo cards do
+between host frames) and feeds the interpolation's rate forward.
 """
 
 from __future__ import annotations
@@ -41,7 +41,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ffstwin.controllers.filters import IDENTITY, highpass1_coefficients, notch_coefficients
 from ffstwin.validation import check_int_range, check_range
@@ -49,7 +48,6 @@ from ffstwin.validation import check_int_range, check_range
 __all__ = [
     "JackServoParams",
     "JackServo",
-    "servo_sample",
     "servo_initial_state",
     "SERVO_STATE",
     "SERVO_PARAM",
@@ -219,50 +217,10 @@ def servo_initial_state(
     return s
 
 
-@njit(cache=True)
-def servo_sample(p, s, target, length_raw, pressure_raw):
-    """One sample of one jack servo (Fig 29); updates the states ``s`` in place.
-
-    Args:
-        p: packed parameters (``SERVO_PARAM``); s: states (``SERVO_STATE``), written.
-        target: the commanded extension from mid-stroke [m] (the actuator's ctrl).
-        length_raw: measured extension, sensor units; pressure_raw: p_A - p_B, sensor units.
-
-    Returns:
-        the valve current [A], saturated; NaN propagates (the hydraulics then report it).
-    """
-    if target != s[_T]:  # a new command: interpolate to it over interpolation_steps
-        s[_T] = target
-        s[_N] = p[_NINT]
-        s[_DX] = (target - s[_X]) / p[_NINT]
-    rate = 0.0
-    if s[_N] > 0.0:
-        s[_N] -= 1.0
-        s[_X] = s[_T] if s[_N] <= 0.0 else s[_X] + s[_DX]
-        rate = s[_DX] / p[_DT]
-    measured = length_raw * p[_XS] + p[_XOFF]
-    dp = pressure_raw * p[_PSC] + p[_POFF]
-    hp = p[_HPA] * s[_HY] + p[_HPG] * (dp - s[_HX])
-    s[_HX] = dp
-    s[_HY] = hp
-    u = p[_KP] * (s[_X] - measured) + p[_KFF] * rate - p[_KDP] * hp
-    # notch, direct form II transposed (a leaf kernel: nothing compiled from other files)
-    y = p[_B0] * u + s[_Z]
-    s[_Z] = p[_B1] * u - p[_A1] * y + s[_Z + 1]
-    s[_Z + 1] = p[_B2] * u - p[_A2] * y
-    out = y * p[_ISC] + p[_IOFF]
-    lim = p[_LIM]
-    if out > lim:
-        out = lim
-    elif out < -lim:
-        out = -lim
-    s[_U] = out
-    return out
-
-
 class JackServo:
     """The servos of a set of jacks outside MuJoCo (unit tests, studies): parameters,
-    states, one call per sample. In the twin the same :func:`servo_sample` runs natively.
+    states, one call per sample. In the twin the same compiled
+    :func:`~ffstwin.controllers.jack_servo_kernel.servo_sample` runs natively.
 
     Args:
         params: one :class:`JackServoParams` per jack (or one for all).
@@ -287,6 +245,8 @@ class JackServo:
             self.states[k] = servo_initial_state(self.packed[k], ext[k], dp[k])
 
     def __call__(self, target, length_measured, pressure_difference) -> np.ndarray:
+        from ffstwin.controllers.jack_servo_kernel import servo_sample
+
         for k in range(len(self.params)):
             self.current[k] = servo_sample(
                 self.packed[k],

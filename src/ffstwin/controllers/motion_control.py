@@ -23,15 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffstwin.controllers.motion_kernels import (
-    EVENT_CODES,
-    MC_PARAM,
-    MC_STATE,
-    MODE_CODES,
-    cushion,
-    motion_event,
-    motion_tick,
-)
+from ffstwin.controllers.motion_layout import EVENT_CODES, MC_PARAM, MC_STATE, MODE_CODES
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
@@ -101,6 +93,12 @@ def pack_motion_params(
     return row
 
 
+def _event(state: np.ndarray, name: str) -> None:
+    from ffstwin.controllers.motion_kernels import motion_event
+
+    motion_event(state, EVENT_CODES[name])
+
+
 class MotionControl:
     """Stateful motion control module; call :meth:`update` once per motion tick.
 
@@ -151,22 +149,22 @@ class MotionControl:
 
     # -- commands ---------------------------------------------------------------------------
     def engage(self) -> None:
-        motion_event(self.state, EVENT_CODES["engage"])
+        _event(self.state, "engage")
 
     def fade_in(self) -> None:
         """Fade the cue in (from now if engaged, else once neutral is reached)."""
-        motion_event(self.state, EVENT_CODES["fade_in"])
+        _event(self.state, "fade_in")
 
     def fade_out(self) -> None:
-        motion_event(self.state, EVENT_CODES["fade_out"])
+        _event(self.state, "fade_out")
 
     def park(self) -> None:
         """Fade out and descend to the cushions at ``park_speed``."""
-        motion_event(self.state, EVENT_CODES["park"])
+        _event(self.state, "park")
 
     def power_loss(self) -> None:
         """Hydraulic power lost: drop the cue and park on the accumulator."""
-        motion_event(self.state, EVENT_CODES["power_loss"])
+        _event(self.state, "power_loss")
 
     emergency_stop = power_loss
 
@@ -216,6 +214,8 @@ class MotionControl:
             raise FfstwinError(
                 f"cue pose must be 6 finite numbers, got {cue.tolist()} (bad: {bad})"
             )
+        from ffstwin.controllers.motion_kernels import motion_tick
+
         self.weight = motion_tick(
             self.packed, self.platform_anchors, self.base_anchors, self.neutral, self.state, cue
         )
@@ -224,5 +224,7 @@ class MotionControl:
     def _cushion(self, e: np.ndarray) -> np.ndarray:
         """Soft end-of-stroke limit: identity inside the cushions, tanh-compressed in them."""
         out = np.array(e, dtype=float)
+        from ffstwin.controllers.motion_kernels import cushion
+
         cushion(out, self.half - self.params.stop_margin, self.params.cushion_length)
         return out

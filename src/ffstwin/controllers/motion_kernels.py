@@ -9,6 +9,8 @@ import math
 
 from numba import njit
 
+from ffstwin.controllers.motion_layout import MC_PARAM, MC_STATE
+
 __all__ = [
     "leg_extensions",
     "cushion",
@@ -16,10 +18,6 @@ __all__ = [
     "motion_tick",
     "motion_event",
     "quintic_step",
-    "MC_STATE",
-    "MC_PARAM",
-    "MODE_CODES",
-    "EVENT_CODES",
 ]
 
 
@@ -65,42 +63,6 @@ def limit_legs(target, extension, rate, dt, acceleration_limit, velocity_limit, 
 
 
 # -- the whole tick of the motion control module, compiled ------------------------------------
-MODE_CODES = {"settled": 0, "engaging": 1, "neutral": 2, "parking": 3}
-EVENT_CODES = {"engage": 0, "fade_in": 1, "fade_out": 2, "park": 3, "power_loss": 4}
-
-# State vector of the module (MotionControl keeps one; the native loop another).
-MC_STATE = {
-    name: i
-    for i, name in enumerate(
-        ("mode", "mode_time", "fade", "fade_target", "power_lost")
-        + tuple(f"lowpass_x{k}" for k in range(6))
-        + tuple(f"lowpass_v{k}" for k in range(6))
-        + tuple(f"extension{k}" for k in range(6))
-        + tuple(f"rate{k}" for k in range(6))
-        + tuple(f"engage_from{k}" for k in range(6))
-        + tuple(f"target{k}" for k in range(6))
-    )
-}
-# Parameter vector: the limits (MotionControlParams), the tick, the stroke.
-MC_PARAM = {
-    name: i
-    for i, name in enumerate(
-        (
-            "engage_time",
-            "fade_time",
-            "park_speed",
-            "lowpass_frequency",
-            "lowpass_damping",
-            "leg_velocity_limit",
-            "leg_acceleration_limit",
-            "cushion_length",
-            "stop_margin",
-            "dt",
-            "half_stroke",
-            "neutral_height",
-        )
-    )
-}
 _LX, _LV, _EXT, _RATE, _FROM, _TGT = (
     MC_STATE[f"{n}0"]
     for n in ("lowpass_x", "lowpass_v", "extension", "rate", "engage_from", "target")

@@ -21,7 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ffstwin.validation import check_range
 
@@ -30,7 +29,6 @@ __all__ = [
     "PidController",
     "SIMPLE_FEEDBACK",
     "TUNED_PID",
-    "pid_sample",
     "PID_STATE",
     "PID_PARAM",
 ]
@@ -92,45 +90,11 @@ SIMPLE_FEEDBACK = PidGains(kp=20.0)
 TUNED_PID = PidGains(kp=120.0, ki=2000.0, kd=0.0)
 
 
-@njit(cache=True)
-def pid_sample(p, s, reference, measurement):
-    """One PID sample (``PID_PARAM`` row ``p``, ``PID_STATE`` states ``s`` updated in place).
-
-    Output saturation at ``output_limit`` with conditional-integration anti-windup: the
-    integrator holds while the output is saturated and the error would drive it further.
-
-    Returns:
-        the saturated output [A]; NaN propagates.
-    """
-    error = reference - measurement
-    period = p[_T]
-    if p[_KD] > 0.0:
-        if s[_H] != 0.0:
-            raw = -(measurement - s[_L]) / period
-            a = period / (p[_TF] + period)
-            s[_D] += a * (raw - s[_D])
-        s[_L] = measurement
-        s[_H] = 1.0
-    unsat = p[_KP] * error + p[_KI] * s[_I] + p[_KD] * s[_D]
-    candidate = s[_I] + error * period
-    unsat_next = p[_KP] * error + p[_KI] * candidate + p[_KD] * s[_D]
-    limit = p[_LIM]
-    if (
-        -limit <= unsat_next <= limit
-        or (unsat_next > limit and error < 0)
-        or (unsat_next < -limit and error > 0)
-    ):
-        s[_I] = candidate
-        unsat = unsat_next
-    output = min(max(unsat, -limit), limit)
-    s[_U] = output
-    return output
-
-
 class PidController:
     """Discrete PID with output saturation and conditional-integration anti-windup.
 
-    The same compiled :func:`pid_sample` runs natively inside the twin's MuJoCo step.
+    The same compiled :func:`~ffstwin.controllers.pid_kernel.pid_sample` runs natively inside
+    the twin's MuJoCo step.
 
     Args:
         gains: the gains.
@@ -156,6 +120,8 @@ class PidController:
 
     def update(self, reference: float, measurement: float) -> float:
         """One sample: returns the saturated output current [A]."""
+        from ffstwin.controllers.pid_kernel import pid_sample
+
         out = pid_sample(self._params, self.state, float(reference), float(measurement))
         g = self.gains
         unsat = g.kp * (reference - measurement) + g.ki * self.state[_I] + g.kd * self.state[_D]

@@ -7,7 +7,7 @@ symplectic coupling of piston velocity and pressures, stable at the oil-column f
 Its parameters (hydraulics and, optionally, a controller: the jack servo of Fig 29 or the
 Part A PID) sit in its row of ``mjModel.actuator_user``; its states in its block of
 ``mjData.act`` (:mod:`ffstwin.sim.actuators.layout`). The one native callback
-(:mod:`ffstwin.sim._native`) advances each such actuator over the whole physics step and
+(:mod:`ffstwin.sim.native`) advances each such actuator over the whole physics step and
 writes ``act_dot = (new - old) / timestep``, so MuJoCo's activation update lands on the
 kernel's sub-stepped implicit solution.
 
@@ -41,7 +41,7 @@ from ffstwin.controllers.jack_servo import (
 )
 from ffstwin.controllers.pid import PidGains
 from ffstwin.errors import FfstwinError, SimulationError
-from ffstwin.sim import _native, struct_offsets
+from ffstwin.sim import native, struct_offsets
 from ffstwin.sim.actuators import layout
 from ffstwin.sim.hydraulics import N_STATE, PARAM, STATE, EhvActuatorParams, status_message
 
@@ -165,7 +165,7 @@ def _acquire() -> None:
                     "an mjcb_act_dyn callback is already installed by someone else; "
                     "ffstwin's actuators need theirs (MuJoCo callbacks are process-global)"
                 )
-            mujoco.set_mjcb_act_dyn(_native.callback_pointer())
+            mujoco.set_mjcb_act_dyn(native.callback_pointer())
         _LEASES += 1
 
 

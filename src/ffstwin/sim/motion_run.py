@@ -19,7 +19,7 @@ import numpy as np
 
 from ffstwin.controllers.jack_servo import SERVO_STATE, JackServoParams
 from ffstwin.controllers.motion_control import MODES, MotionControl, MotionControlParams
-from ffstwin.controllers.motion_kernels import EVENT_CODES, MODE_CODES
+from ffstwin.controllers.motion_layout import EVENT_CODES, MODE_CODES
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP
 from ffstwin.mjcf.stewart_geometry import StewartGeometry

@@ -1,12 +1,13 @@
 """Closed loops stepped natively: no Python between physics steps.
 
-A numba function calls MuJoCo's own ``mj_step`` and ``mj_getState`` (through their C
-addresses, passed in at run time so the compiled loop caches on disk) and, between them,
-sets the inputs and runs the host-rate controllers (the motion control module), writes the
-lossless state log and checks health after every step. It stops at the first step whose
-actuator status or a fatal MuJoCo warning is set and returns how many steps it completed;
-the caller (:mod:`ffstwin.sim.runner`) turns that into the :class:`SimulationError` that
-names time, actuator and state, with the log kept up to the failure.
+The loops themselves are compiled into the native library (:mod:`ffstwin.sim.native.loops`):
+they call MuJoCo's own ``mj_step`` and ``mj_getState`` (through the C addresses passed in
+here), set the inputs and run the host-rate controllers (the motion control module) between
+them, write the lossless state log and check health after every step. A loop stops at the
+first step whose actuator status or a fatal MuJoCo warning is set and returns how many steps
+it completed; the caller (:mod:`ffstwin.sim.runner`) turns that into the
+:class:`SimulationError` that names time, actuator and state, with the log kept up to the
+failure. The GIL is released while a loop runs.
 """
 
 from __future__ import annotations
@@ -14,25 +15,14 @@ from __future__ import annotations
 import ctypes
 import functools
 import glob
-import math
 import os
 
 import mujoco
-from llvmlite import ir
-from numba import njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
 
-from ffstwin.controllers.motion_kernels import MC_PARAM, MC_STATE, motion_event, motion_tick
+from ffstwin.sim import native
 
 __all__ = ["mujoco_functions", "run_inputs", "run_motion", "ACCUMULATOR"]
 
-_EXT0, _MODE, _POWER_LOST, _DT = (
-    MC_STATE["extension0"],
-    MC_STATE["mode"],
-    MC_STATE["power_lost"],
-    MC_PARAM["dt"],
-)
 # the accumulator vector of run_motion
 ACCUMULATOR = {
     name: i
@@ -40,7 +30,6 @@ ACCUMULATOR = {
         ("precharge_pressure", "volume", "leakage_flow", "gas_volume", "supply_pressure")
     )
 }
-_PRE, _VOL, _LEAK, _GAS, _SUP = range(len(ACCUMULATOR))
 
 
 @functools.cache
@@ -61,167 +50,26 @@ def mujoco_functions() -> tuple[int, int]:
     )
 
 
-@intrinsic
-def _mj_step(typingctx, fn, m, d):
-    sig = types.void(types.int64, types.int64, types.int64)
-
-    def codegen(context, builder, signature, args):
-        fnty = ir.FunctionType(ir.VoidType(), [cgutils.voidptr_t, cgutils.voidptr_t])
-        f = builder.inttoptr(args[0], fnty.as_pointer())
-        builder.call(
-            f,
-            [
-                builder.inttoptr(args[1], cgutils.voidptr_t),
-                builder.inttoptr(args[2], cgutils.voidptr_t),
-            ],
-        )
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
-@intrinsic
-def _mj_get_state(typingctx, fn, m, d, out, spec):
-    sig = types.void(types.int64, types.int64, types.int64, types.int64, types.int32)
-
-    def codegen(context, builder, signature, args):
-        fnty = ir.FunctionType(
-            ir.VoidType(), [cgutils.voidptr_t, cgutils.voidptr_t, cgutils.voidptr_t, ir.IntType(32)]
-        )
-        f = builder.inttoptr(args[0], fnty.as_pointer())
-        builder.call(f, [builder.inttoptr(a, cgutils.voidptr_t) for a in args[1:4]] + [args[4]])
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
-@njit(cache=True, inline="always")
-def _healthy(act, status_adr, warnings, fatal):
-    for a in status_adr:
-        if act[a] != 0.0:
-            return False
-    for w in fatal:
-        if warnings[w] != 0:
-            return False
-    return True
-
-
-@njit(cache=True)
 def run_inputs(fns, m, d, ctrl, ids, inputs, act, status_adr, warnings, fatal, states, spec):
     """Per physics step k: ``ctrl[ids] = inputs[k]``, ``mj_step``, the state into ``states[k]``.
 
     Returns:
         the number of steps completed before a failure (``inputs.shape[0]`` if none).
     """
-    step, get_state = fns[0], fns[1]
-    for k in range(inputs.shape[0]):
-        for j in range(ids.shape[0]):
-            ctrl[ids[j]] = inputs[k, j]
-        _mj_step(step, m, d)
-        _mj_get_state(get_state, m, d, states[k].ctypes.data, spec)
-        if not _healthy(act, status_adr, warnings, fatal):
-            return k + 1
-    return inputs.shape[0]
+    return native.call(
+        "run_inputs", fns, m, d, ctrl, ids, inputs, act, status_adr, warnings, fatal, states, spec
+    )
 
 
-@njit(cache=True)
-def run_motion(
-    fns,
-    m,
-    d,
-    ctrl,
-    jack_ids,
-    act,
-    status_adr,
-    warnings,
-    fatal,
-    states,
-    spec,
-    mc_params,
-    platform_anchors,
-    base_anchors,
-    neutral_length,
-    mc_state,
-    cues,
-    event_times,
-    event_codes,
-    steps_per_tick,
-    qvel,
-    jack_dofs,
-    piston_area,
-    accumulator,
-    actuator_user,
-    supply_column,
-    sensordata,
-    sensor_adr,
-    site_xpos,
-    gap_sites,
-    weights,
-    extensions,
-    modes,
-    supplies,
-    sensors,
-    gaps,
-):
+def run_motion(*args):
     """The motion base's closed loop: per tick the events due, the accumulator after a power
     loss, the motion control module on ``cues[k]``, its extension commands into the jack
-    servos' ctrl, ``steps_per_tick`` physics steps, the state into ``states[k]``.
+    servos' ctrl, ``steps_per_tick`` physics steps, the state into ``states[k + 1]``.
 
-    Args:
-        accumulator: ``ACCUMULATOR`` (precharge pressure [Pa], shell volume [m^3], leakage
-            [m^3/s], gas volume now [m^3], supply now [Pa]); the last two are updated.
-        sensordata, sensor_adr: MuJoCo's sensordata and the addresses to sample per tick.
-        site_xpos, gap_sites: MuJoCo's site positions and the (n, 2) site pairs a loop-closure
-            joint should hold together; ``gaps[k]`` is the largest separation [m] after tick k
-            (positions of the last step's forward pass).
-        weights, extensions, modes, supplies, sensors, gaps: per tick outputs (cue weight,
-            jack commands, mode code, supply pressure, sampled sensors, loop-closure gap).
+    The arguments are those of :func:`ffstwin.sim.native.loops.run_motion` (its docstring has
+    them; :data:`ffstwin.sim.native.entries.ENTRIES` their types).
 
     Returns:
         the number of ticks completed before a failure.
     """
-    step, get_state = fns[0], fns[1]
-    dt = mc_params[_DT]
-    next_event = 0
-    for k in range(cues.shape[0]):
-        now = states[k, 0]  # mjSTATE_TIME comes first
-        while next_event < event_times.shape[0] and event_times[next_event] <= now + 1e-12:
-            motion_event(mc_state, event_codes[next_event])
-            next_event += 1
-        if mc_state[_POWER_LOST] != 0.0:  # power lost: the accumulator feeds the jacks
-            speed = 0.0
-            for i in range(jack_dofs.shape[0]):
-                speed += abs(qvel[jack_dofs[i]])
-            drawn = piston_area * speed + accumulator[_LEAK]
-            accumulator[_GAS] = min(accumulator[_VOL], accumulator[_GAS] + drawn * dt)
-            accumulator[_SUP] = (
-                accumulator[_PRE] * accumulator[_VOL] / accumulator[_GAS]
-                if accumulator[_GAS] < accumulator[_VOL]
-                else 0.0
-            )
-            for i in range(jack_ids.shape[0]):
-                actuator_user[jack_ids[i], supply_column] = accumulator[_SUP]
-        weights[k] = motion_tick(
-            mc_params, platform_anchors, base_anchors, neutral_length, mc_state, cues[k]
-        )
-        for i in range(jack_ids.shape[0]):
-            ctrl[jack_ids[i]] = mc_state[_EXT0 + i]
-            extensions[k, i] = mc_state[_EXT0 + i]
-        modes[k] = mc_state[_MODE]
-        supplies[k] = accumulator[_SUP]
-        for _ in range(steps_per_tick):
-            _mj_step(step, m, d)
-        _mj_get_state(get_state, m, d, states[k + 1].ctypes.data, spec)
-        for j in range(sensor_adr.shape[0]):
-            sensors[k, j] = sensordata[sensor_adr[j]]
-        widest = 0.0
-        for j in range(gap_sites.shape[0]):
-            a, b = gap_sites[j, 0], gap_sites[j, 1]
-            dx = site_xpos[a, 0] - site_xpos[b, 0]
-            dy = site_xpos[a, 1] - site_xpos[b, 1]
-            dz = site_xpos[a, 2] - site_xpos[b, 2]
-            widest = max(widest, dx * dx + dy * dy + dz * dz)
-        gaps[k] = math.sqrt(widest)
-        if not _healthy(act, status_adr, warnings, fatal):
-            return k + 1
-    return cues.shape[0]
+    return native.call("run_motion", *args)

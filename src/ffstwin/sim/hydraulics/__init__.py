@@ -1,14 +1,11 @@
-"""EHV servo valve + double-rod cylinder: parameters and compiled kernels (Eq 1-10)."""
+"""EHV servo valve + double-rod cylinder: parameters and compiled kernels (Eq 1-10).
 
-from ffstwin.sim.hydraulics.kernel import (
-    N_STATE,
-    STATE,
-    STATUS,
-    advance,
-    advance_actuator,
-    status_message,
-    valve_flows,
-)
+The compiled kernels (:mod:`ffstwin.sim.hydraulics.kernel`) are imported on first use of
+``advance``/``advance_actuator``: a simulation runs them from the prebuilt native library
+(:mod:`ffstwin.sim.native`) and never imports numba.
+"""
+
+from ffstwin.sim.hydraulics.flows import valve_flows
 from ffstwin.sim.hydraulics.params import (
     N_PARAM,
     PARAM,
@@ -17,6 +14,7 @@ from ffstwin.sim.hydraulics.params import (
     HydraulicSupplyParams,
     ServoValveParams,
 )
+from ffstwin.sim.hydraulics.states import N_STATE, STATE, STATUS, status_message
 
 __all__ = [
     "N_STATE",
@@ -34,6 +32,14 @@ __all__ = [
     "ServoValveParams",
     "initial_state",
 ]
+
+
+def __getattr__(name: str):
+    if name in ("advance", "advance_actuator"):
+        from ffstwin.sim.hydraulics import kernel
+
+        return getattr(kernel, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def initial_state(params: EhvActuatorParams):

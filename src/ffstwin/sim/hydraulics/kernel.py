@@ -28,45 +28,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 from ffstwin.sim.hydraulics.params import PARAM
+from ffstwin.sim.hydraulics.states import N_STATE, STATE, STATUS  # noqa: F401
 
-__all__ = [
-    "STATE",
-    "N_STATE",
-    "STATUS",
-    "advance_actuator",
-    "advance",
-    "valve_flows",
-    "status_message",
-]
-
-STATE = {
-    name: i
-    for i, name in enumerate(
-        (
-            "coil_current",
-            "spool_position",
-            "spool_velocity",
-            "pressure_a",
-            "pressure_b",
-            "piston_force",
-        )
-    )
-}
-N_STATE = len(STATE)
-
-STATUS = {
-    0: "ok",
-    1: "non-finite input (command, piston position or velocity)",
-    2: "chamber volume collapsed (piston beyond its oil column)",
-    3: "chamber pressure below the lower limit (cavitation is not modelled)",
-    4: "chamber pressure above the upper limit (relief is not modelled)",
-    5: "non-finite hydraulic state",
-    6: "the physics timestep differs from the one the controller was discretised for",
-}
+__all__ = ["advance_actuator", "advance", "valve_flows_kernel"]
 
 _PS = PARAM["supply_pressure"]
 _PR = PARAM["return_pressure"]
@@ -93,11 +60,6 @@ _DIMP = PARAM["implicit_damping"]
 _PH, _PEX, _PCOS, _PSIN, _PCOIL = (
     PARAM[k] for k in ("propagator_step", "spool_exp", "spool_cos", "spool_sin", "coil_decay")
 )
-
-
-def status_message(code: int) -> str:
-    """Text of a kernel status code."""
-    return STATUS.get(int(code), f"unknown status {code}")
 
 
 @njit(cache=True, inline="always")
@@ -282,7 +244,7 @@ def advance(states, out, commands, positions, velocities, params, dt, codes):
 
 
 @njit(cache=True)
-def _valve_flows(spool_position, pressure_a, pressure_b, p, flow_a, flow_b):
+def valve_flows_kernel(spool_position, pressure_a, pressure_b, p, flow_a, flow_b):
     """Eq 4-7 over arrays with the kernel's own orifice law (:func:`_orifice`)."""
     kq, pcr, w, c = p[_KQ], p[_PCR], p[_W], p[_C]
     closed = w * c
@@ -297,18 +259,3 @@ def _valve_flows(spool_position, pressure_a, pressure_b, p, flow_a, flow_b):
         flow_b[i] = (
             _orifice(kq * a_a, pb - p[_PR], pcr)[0] - _orifice(kq * a_b, p[_PS] - pb, pcr)[0]
         )
-
-
-def valve_flows(spool_position, pressure_a, pressure_b, params_row):
-    """Valve port flows QA (into chamber A) and QB (out of chamber B), Eq 4-7 [m^3/s].
-
-    Broadcasts over arrays; the same orifice law as the step kernel (recorded states).
-    """
-    xs, pa, pb = np.broadcast_arrays(
-        *(np.asarray(v, dtype=float) for v in (spool_position, pressure_a, pressure_b))
-    )
-    shape = xs.shape
-    flat = [np.ascontiguousarray(v).reshape(-1) for v in (xs, pa, pb)]
-    flow_a, flow_b = np.empty(flat[0].size), np.empty(flat[0].size)
-    _valve_flows(*flat, np.ascontiguousarray(params_row, dtype=float), flow_a, flow_b)
-    return flow_a.reshape(shape), flow_b.reshape(shape)

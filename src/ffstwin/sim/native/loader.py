@@ -1,0 +1,174 @@
+"""Loading the native library: one cached object file, mapped with llvmlite's MCJIT.
+
+The object lives in the user cache (``$XDG_CACHE_HOME/ffstwin/native``, or
+``$FFSTWIN_CACHE_DIR/native``) under a key that hashes everything its code depends on: the
+generated module (struct offsets, actuator layout), the source of every kernel it compiles,
+the MuJoCo, numba and llvmlite versions and the host CPU and its features. A process finds
+it there and maps it (~30 ms, no numba import); a missing or stale one is built first
+(:mod:`ffstwin.sim.native.build`, seconds to a minute, once per key). Without a writable
+cache the object is built into a private temporary folder.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import importlib.metadata
+import logging
+import os
+import tempfile
+import threading
+from pathlib import Path
+
+import mujoco
+
+from ffstwin.sim.native.entries import ENTRIES, FAILED, pack
+
+__all__ = ["NativeLibrary", "library", "key", "cache_dir"]
+
+# Files whose source the library compiles: a change to any of them is a new key.
+SOURCES = (
+    "controllers/jack_servo.py",
+    "controllers/jack_servo_kernel.py",
+    "controllers/pid.py",
+    "controllers/pid_kernel.py",
+    "controllers/column_loop.py",
+    "controllers/column_kernel.py",
+    "controllers/motion_kernels.py",
+    "controllers/motion_layout.py",
+    "sim/hydraulics/kernel.py",
+    "sim/hydraulics/params.py",
+    "sim/hydraulics/states.py",
+    "sim/actuators/layout.py",
+    "sim/native/build.py",
+    "sim/native/entries.py",
+    "sim/native/intrinsics.py",
+    "sim/native/loops.py",
+    "sim/struct_offsets.py",
+)
+
+_LOCK = threading.Lock()
+_LIBRARY: NativeLibrary | None = None
+_LOG = logging.getLogger("ffstwin.native")
+
+
+def _llvm():
+    import llvmlite.binding as llvm
+
+    llvm.initialize_native_target()
+    llvm.initialize_native_asmprinter()
+    return llvm
+
+
+def target_machine():
+    """The host's LLVM target machine (the one the object is built for and keyed by)."""
+    llvm = _llvm()
+    target = llvm.Target.from_default_triple()
+    return target.create_target_machine(
+        cpu=llvm.get_host_cpu_name(),
+        features=llvm.get_host_cpu_features().flatten(),
+        opt=3,
+        codemodel="jitdefault",
+    )
+
+
+def key() -> str:
+    """The library's cache key (20 hex digits)."""
+    from ffstwin.sim.native.build import source
+
+    llvm = _llvm()
+    root = Path(__file__).resolve().parents[2]
+    h = hashlib.sha256(source().encode())
+    for rel in SOURCES:
+        h.update((root / rel).read_bytes())
+    for part in (
+        mujoco.__version__,
+        importlib.metadata.version("numba"),
+        importlib.metadata.version("llvmlite"),
+        llvm.get_default_triple(),
+        llvm.get_host_cpu_name(),
+        llvm.get_host_cpu_features().flatten(),
+    ):
+        h.update(b"\0" + part.encode())
+    return h.hexdigest()[:20]
+
+
+def cache_dir() -> Path:
+    """Where the object is cached (created); a private temporary folder if not writable."""
+    base = os.environ.get("FFSTWIN_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
+        "ffstwin",
+    )
+    path = Path(base) / "native"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / f".probe-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+        return path
+    except OSError:
+        return Path(tempfile.mkdtemp(prefix="ffstwin-native-"))
+
+
+class NativeLibrary:
+    """The mapped object: the actuator callback's address and the entries, callable.
+
+    ``call`` releases the GIL for the duration of the compiled code (ctypes does), so
+    simulations in other threads step meanwhile.
+    """
+
+    def __init__(self, path: Path):
+        from ffstwin.sim.native.build import CALLBACK_SYMBOL, entry_symbol, unseal
+
+        llvm = _llvm()
+        self.path = path
+        obj = unseal(path.read_bytes())
+        self._engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), target_machine())
+        self._engine.add_object_file(llvm.ObjectFileRef.from_data(obj))
+        self._engine.finalize_object()
+        self.callback_address = self._engine.get_function_address(CALLBACK_SYMBOL)
+        signature = ctypes.CFUNCTYPE(ctypes.c_int64, ctypes.c_void_p)
+        self._entries = {}
+        for name in ENTRIES:
+            address = self._engine.get_function_address(entry_symbol(name))
+            if not address:
+                raise RuntimeError(f"the native library {path} has no entry {name!r}")
+            self._entries[name] = signature(address)
+        if not self.callback_address:
+            raise RuntimeError(f"the native library {path} has no actuator callback")
+        self.callback = ctypes.CFUNCTYPE(
+            ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int
+        )(self.callback_address)
+
+    def call(self, name: str, *values) -> int:
+        """Run entry ``name`` (:data:`~ffstwin.sim.native.entries.ENTRIES`) on ``values``.
+
+        Raises:
+            TypeError: an argument the compiled code could misread.
+            RuntimeError: the compiled code raised (a bug: it is built not to).
+        """
+        argv, keep = pack(ENTRIES[name], values)
+        result = self._entries[name](argv.ctypes.data)
+        del keep
+        if result == FAILED:
+            raise RuntimeError(f"the native entry {name!r} failed")
+        return int(result)
+
+
+def library() -> NativeLibrary:
+    """The process's native library, built into the cache first if need be."""
+    global _LIBRARY
+    with _LOCK:
+        if _LIBRARY is None:
+            path = cache_dir() / f"ffstwin-native-{key()}.o"
+            if path.exists():
+                try:
+                    _LIBRARY = NativeLibrary(path)
+                except Exception as err:  # damaged (not ours, truncated): build it anew
+                    _LOG.warning("rebuilding the native library %s: %s", path, err)
+            if _LIBRARY is None:
+                from ffstwin.sim.native.build import build
+
+                build(path, target_machine())
+                _LIBRARY = NativeLibrary(path)
+        return _LIBRARY
