@@ -323,8 +323,8 @@ def test_unknown_dofs_and_bad_frequency_lists(capsys, tmp_path):
     )
     assert error_of(capsys, [*q, "--frequencies", "0.5,nan"]).endswith("got nan")
     assert (
-        error_of(capsys, [*q, "--frequencies", ",".join(["1"] * 26)])
-        == "--frequencies: at most 25 values, got 26"
+        error_of(capsys, [*q, "--frequencies", ",".join(["1"] * 41)])
+        == "--frequencies: at most 40 values, got 41"
     )
     assert error_of(capsys, ["motion", "--profile", "sine-twist", "--out", tmp_path]) == (
         "--profile 'sine-twist': unknown DOF 'twist'; "
@@ -514,11 +514,21 @@ def test_qtg_motion_exits_1_when_repeatability_fails(capsys, tmp_path, monkeypat
     def run(out, dofs=None, frequencies=None):
         return {
             "frequency_response": {
-                "frequencies_hz": {"heave": [1.0]},
-                "gain_db": {"heave": [0.0]},
-                "phase_deg": {"heave": [-5.0]},
-                "phase_90_frequency_hz": {"heave": None},
+                "summary": {
+                    "heave": {
+                        "qtg": {
+                            "peak_gain_db": 0.5,
+                            "peak_frequency_hz": 1.0,
+                            "phase_90_frequency_hz": None,
+                            "all_settled": True,
+                            "max_distortion": 0.01,
+                            "min_chamber_pressure_pa": 8e6,
+                        }
+                    }
+                },  # fmt: skip
+                "failures": [],
             },
+            "targets": {"heave": {"passed": True}},
             "turn_around": {
                 "dof": "surge",
                 "frequency_hz": 0.5,

@@ -98,16 +98,27 @@ def _qtg(out, dofs, frequencies):
     dofs = dofs or DOF_NAMES
     freqs = frequencies or [1.0]
     assert (
-        all(0.05 <= f <= 50.0 for f in freqs) and len(freqs) <= 25 and set(dofs) <= set(DOF_NAMES)
+        all(0.05 <= f <= 50.0 for f in freqs) and len(freqs) <= 40 and set(dofs) <= set(DOF_NAMES)
     )
     per = {d: list(freqs) for d in dofs}
     return {
         "frequency_response": {
-            "frequencies_hz": per,
-            "gain_db": {d: [0.0] * len(freqs) for d in dofs},
-            "phase_deg": {d: [-10.0] * len(freqs) for d in dofs},
-            "phase_90_frequency_hz": {d: None for d in dofs},
+            "summary": {
+                d: {
+                    "qtg": {
+                        "peak_gain_db": 0.0,
+                        "peak_frequency_hz": per[d][0],
+                        "phase_90_frequency_hz": None,
+                        "all_settled": True,
+                        "max_distortion": 0.0,
+                        "min_chamber_pressure_pa": 8e6,
+                    }
+                }
+                for d in dofs
+            },
+            "failures": [],
         },
+        "targets": {d: {"passed": True} for d in dofs},
         "turn_around": {
             "dof": "surge",
             "frequency_hz": 0.5,

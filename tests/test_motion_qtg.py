@@ -1,34 +1,41 @@
 """Motion-system QTG (Part 60 3.a-3.c) on the twin, and the Bode bookkeeping."""
 
+import math
+
 import pytest
 
-from ffstwin.qtg.motion_tests import (
-    FrequencyResponse,
-    frequency_response,
-    repeatability,
-    turn_around,
-)
+from ffstwin.qtg.motion_frequency_response import FrequencyResponse, frequency_response
+from ffstwin.qtg.motion_tests import repeatability, turn_around
+from ffstwin.qtg.sine_response import SinePoint
 
 
-def test_phase_90_interpolation():
-    fr = FrequencyResponse(
-        frequencies={"heave": [1.0, 10.0, 100.0]},
-        gain_db={"heave": [0, 0, 0]},
-        phase_deg={"heave": [-10.0, -80.0, -100.0]},
-    )
-    # -90 deg lies halfway (in log f) between 10 and 100 Hz
+def _point(f, gain, phase):
+    return SinePoint(f, gain, phase, True, 0.0, 0.0, 0.0, 1.0, (0.0, 1.0), 1.0, 1.0)
+
+
+def test_phase_90_on_the_unwrapped_phase():
+    # -90 deg lies halfway (in log f) between 10 and 100 Hz; a lag through -180 deg (wrapped
+    # to +170) must not read as a crossing back
+    pts = [_point(1.0, 0, -10.0), _point(10.0, 0, -80.0), _point(100.0, 0, -100.0),
+           _point(200.0, 0, 170.0)]  # fmt: skip
+    fr = FrequencyResponse(points={"heave": {"qtg": pts}}, pressure_min={"heave": {"qtg": [1] * 4}})
     assert fr.phase_90_frequency("heave") == pytest.approx(10**1.5)
-    fr.phase_deg["heave"] = [-10.0, -20.0, -30.0]
+    assert fr.series("heave")[2][-1] == pytest.approx(-190.0)
+    fr.points["heave"]["qtg"] = pts[:1]
     assert fr.phase_90_frequency("heave") is None
 
 
 @pytest.mark.slow
 def test_heave_frequency_response_turn_around_repeatability():
-    fr = frequency_response(dofs=("heave",), frequencies=(0.5, 2.0, 20.0))
-    g = fr.gain_db["heave"]
+    fr = frequency_response(
+        dofs=("heave",), frequencies=(0.5, 2.0, 20.0), amplitudes={"qtg": 1.0}, refine=False
+    )
+    f, g, ph = fr.series("heave")
+    # the Part 60 tolerances do not apply to 3.a; these are the design targets to 2 Hz
     assert abs(g[0]) < 0.2 and abs(g[1]) < 1.0
-    f90 = fr.phase_90_frequency("heave")
-    assert f90 is not None and 5.0 < f90 < 20.0
+    assert all(p.settled for p in fr.points["heave"]["qtg"][:2])
+    assert -ph[0] < 10.0 * 0.5  # lag at 0.5 Hz, under half the 1 Hz target
+    assert math.isfinite(g[2])
     ta = turn_around()
     assert ta["reversals"] >= 4 and ta["turnaround_peak_noise"] < 0.1 * 9.81
     rp = repeatability()

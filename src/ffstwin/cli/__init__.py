@@ -1,9 +1,9 @@
 """The ``ffstwin`` command.
 
 Exit status: 0 the command ran (and its test passed); 1 it ran and its test failed
-(``qtg control-dynamics``, ``qtg motion``'s repeatability); 2 it could not run: a bad
-argument, an unreadable input, an unwritable output or a run that left the model's domain,
-told in one ``ffstwin: error: ...`` line; 130 interrupted (Ctrl-C).
+(``qtg control-dynamics``; ``qtg motion``: repeatability or the frequency-response targets);
+2 it could not run: a bad argument, an unreadable input, an unwritable output or a run that
+left the model's domain, told in one ``ffstwin: error: ...`` line; 130 interrupted (Ctrl-C).
 
 Every argument is checked (:mod:`ffstwin.cli.args`) before anything simulates, and the
 output places are created and probed for writing first.
@@ -29,7 +29,7 @@ __all__ = ["main", "build_parser"]
 VIDEO = (".mp4",)
 DEFAULT_VIDEO_SLOWDOWN = 10.0  # video seconds per simulated second
 MAX_VIDEO_LENGTH = 1800.0  # s of video (30 min at 30 frames/s: 54 000 rendered frames)
-MAX_QTG_FREQUENCIES = 25  # each frequency is one sine run per DOF
+MAX_QTG_FREQUENCIES = 40  # each frequency is a steady-state sine run per DOF and amplitude
 
 
 def _video_slowdown(slowdown: float | None, span: float, what: str) -> float:
@@ -258,24 +258,38 @@ def _qtg_motion(args: argparse.Namespace) -> int:
             MIN_FREQUENCY,
             MAX_FREQUENCY,
             MAX_QTG_FREQUENCIES,
-            why=f"each is a sine run of 3.5 periods per DOF, "
-            f"{3.5 / MIN_FREQUENCY:g} s at {MIN_FREQUENCY:g} Hz",
+            why=f"each is at least one steady-state sine run per DOF and amplitude, "
+            f"{4 / MIN_FREQUENCY + 1:g} s or more at {MIN_FREQUENCY:g} Hz",
         )
     check.output_dir("--out", args.out)
     r = run_motion_qtg(args.out, dofs, freqs)
-    fr = r["frequency_response"]
+    fr, targets = r["frequency_response"], r["targets"]
+    print(f"motion QTG -> {Path(args.out).resolve()}")
     print(
-        f"motion QTG -> {Path(args.out).resolve()}/motion_qtg.json, motion_frequency_response.png"
+        "  steady-state fits (>= 4 periods, halves agree); design targets: peak <= +3 dB, "
+        "+/-1 dB to 2 Hz, lag at 1 Hz < 10 deg"
     )
-    for dof in fr["gain_db"]:
-        gains = ", ".join(
-            f"{f:g} Hz {g:+.1f} dB/{p:.0f} deg"
-            for f, g, p in zip(
-                fr["frequencies_hz"][dof], fr["gain_db"][dof], fr["phase_deg"][dof], strict=True
-            )
+    for dof, s in fr["summary"].items():
+        q = s.get("qtg")
+        if not q:
+            print(f"  {dof:6s} no point measured (every run failed)")
+            continue
+        f90 = q["phase_90_frequency_hz"]
+        spread = s.get("amplitude_spread_db")
+        tg = targets[dof]
+        verdict = "met" if tg["passed"] else "NOT met"
+        if not tg.get("full_band", True):
+            verdict += f" ({tg['band_hz'][0]:g}-{tg['band_hz'][1]:g} Hz only)"
+        print(
+            f"  {dof:6s} peak {q['peak_gain_db']:+.1f} dB at {q['peak_frequency_hz']:.2f} Hz, "
+            + (f"-90 deg at {f90:.2f} Hz, " if f90 else "no -90 deg, ")
+            + (f"amplitude spread {spread:.1f} dB, " if spread is not None else "")
+            + f"min chamber pressure {q['min_chamber_pressure_pa'] / 1e6:.1f} MPa"
+            + ("" if q["all_settled"] else ", some points never settled")
+            + f": targets {verdict}"
         )
-        f90 = fr["phase_90_frequency_hz"][dof]
-        print(f"  {dof:6s} -90 deg at {f90:.2f} Hz | {gains}" if f90 else f"  {dof:6s} | {gains}")
+    for failure in fr["failures"]:
+        print(f"  run failed: {failure}")
     ta, rp = r["turn_around"], r["repeatability"]
     print(
         f"  turn-around ({ta['dof']} {ta['frequency_hz']:g} Hz): "
@@ -287,7 +301,10 @@ def _qtg_motion(args: argparse.Namespace) -> int:
         f"max PRP deviation "
         f"{rp['max_deviation_g']:.4f} g (tolerance 0.05 g): {'PASS' if rp['passed'] else 'FAIL'}"
     )
-    return 0 if rp["passed"] else 1
+    for key, path in r.get("files", {}).items():
+        print(f"  {key:9s} {Path(path).resolve()}")
+    passed = rp["passed"] and all(v["passed"] for v in targets.values())
+    return 0 if passed else 1
 
 
 def _analyze_column(args: argparse.Namespace) -> int:
@@ -500,7 +517,8 @@ def build_parser() -> argparse.ArgumentParser:
     qm.add_argument("--dofs", help="comma-separated DOFs (default all six)")
     qm.add_argument(
         "--frequencies",
-        help="comma-separated frequencies in [0.05, 50] Hz (default 0.1-20 Hz, 11 points)",
+        help="comma-separated frequencies in [0.05, 50] Hz (default 30 log-spaced 0.1-20 Hz; "
+        "refined around peaks and the -90 deg crossing)",
     )
     qm.set_defaults(func=_qtg_motion)
     qc = qsub.add_parser(

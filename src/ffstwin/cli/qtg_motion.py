@@ -1,17 +1,15 @@
-"""``ffstwin qtg motion``: frequency response (Bode), turn-around and repeatability, as JSON +
-PNG."""
+"""``ffstwin qtg motion``: frequency response (Bode, steady state, two amplitudes), turn-around
+and repeatability, as JSON + PNG + the fitted time histories (npz)."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from ffstwin.qtg.motion_tests import (
-    FREQUENCIES,
-    frequency_response,
-    repeatability,
-    turn_around,
-)
+import numpy as np
+
+from ffstwin.qtg.motion_frequency_response import GRID, design_targets, frequency_response
+from ffstwin.qtg.motion_tests import repeatability, turn_around
 from ffstwin.visualization.qtg_plots import plot_bode
 
 __all__ = ["run_motion_qtg"]
@@ -22,12 +20,20 @@ def run_motion_qtg(out: str | Path, dofs=None, frequencies=None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 
-    fr = frequency_response(dofs or DOF_NAMES, frequencies or FREQUENCIES)
+    histories: dict = {}
+    fr = frequency_response(dofs or DOF_NAMES, frequencies or GRID, histories=histories)
     result = {
         "frequency_response": fr.to_json(),
+        "targets": design_targets(fr),
         "turn_around": turn_around(),
         "repeatability": repeatability(),
+        "files": {
+            "json": str(out / "motion_qtg.json"),
+            "plot": str(out / "motion_frequency_response.png"),
+            "histories": str(out / "motion_frequency_response.npz"),
+        },
     }
+    np.savez_compressed(out / "motion_frequency_response.npz", **histories)
     (out / "motion_qtg.json").write_text(json.dumps(result, indent=2))
     plot_bode(fr, out / "motion_frequency_response.png")
     return result

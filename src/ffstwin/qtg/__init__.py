@@ -5,7 +5,8 @@ from ffstwin.qtg.control_dynamics import (
     compare_free_responses,
     read_response_csv,
 )
-from ffstwin.qtg.motion_tests import frequency_response, repeatability, turn_around
+from ffstwin.qtg.motion_frequency_response import frequency_response
+from ffstwin.qtg.motion_tests import repeatability, turn_around
 
 __all__ = [
     "frequency_response",

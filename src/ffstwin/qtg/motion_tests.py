@@ -1,5 +1,6 @@
-"""Motion-system tests (Part 60 Appendix A, tests 3.a-3.c): frequency response,
-turn-around check and repeatability of the hydraulic motion base twin.
+"""Motion-system tests (Part 60 Appendix A, tests 3.b-3.c): turn-around check and
+repeatability of the hydraulic motion base twin (3.a, the frequency response, is
+:mod:`ffstwin.qtg.motion_frequency_response`).
 
 Part 60 sets no numeric tolerance on 3.a/3.b ("based on simulator capability", recorded);
 repeatability (3.c) is +/-0.05 g of platform linear acceleration. Amplitudes are 10 % of
@@ -11,110 +12,31 @@ oil-column resonances (6.9-19 Hz), where 0.6 g would need more than A * P_S.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.qtg.motion_metrics import sine_tracking
+from ffstwin.qtg.motion_frequency_response import qtg_config
 from ffstwin.qtg.response_metrics import sine_fit
 from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.scenarios.motion_profiles import rated_amplitude
 
-__all__ = [
-    "FREQUENCIES",
-    "FrequencyResponse",
-    "frequency_response",
-    "turn_around",
-    "repeatability",
-    "qtg_config",
-    "REPEATABILITY_TOLERANCE",
-]
+__all__ = ["turn_around", "repeatability", "REPEATABILITY_TOLERANCE"]
 
-FREQUENCIES = (0.1, 0.2, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0, 10.0, 15.0, 20.0)  # Hz
-HIGH_FREQUENCY_SCALE = 1.0 / 6.0  # of the rated acceleration, above 2 Hz
 REPEATABILITY_TOLERANCE = 0.05 * 9.81  # m/s^2 (Part 60 3.c: +/-0.05 g)
 G0 = 9.81
 
 
-def qtg_config(base: MotionBaseConfig | None = None) -> MotionBaseConfig:
-    """The base's configuration with a 0.5 s cue fade (the tests start from neutral)."""
-    base = base or MotionBaseConfig()
-    return dataclasses.replace(base, control=dataclasses.replace(base.control, fade_time=0.5))
-
-
-@dataclass
-class FrequencyResponse:
-    """Gain [dB] and phase [deg, negative = lag] of actual vs commanded pose per DOF."""
-
-    frequencies: dict[str, list[float]] = field(default_factory=dict)
-    amplitudes: dict[str, list[float]] = field(default_factory=dict)
-    gain_db: dict[str, list[float]] = field(default_factory=dict)
-    phase_deg: dict[str, list[float]] = field(default_factory=dict)
-
-    def phase_90_frequency(self, dof: str) -> float | None:
-        """First frequency [Hz] where the phase reaches -90 deg (log interpolation), None if
-        never."""
-        f = np.asarray(self.frequencies[dof])
-        ph = np.degrees(np.unwrap(np.radians(self.phase_deg[dof])))
-        below = np.flatnonzero(ph <= -90.0)
-        if below.size == 0:
-            return None
-        k = below[0]
-        if k == 0:
-            return float(f[0])
-        x0, x1 = math.log(f[k - 1]), math.log(f[k])
-        return float(math.exp(x0 + (-90.0 - ph[k - 1]) / (ph[k] - ph[k - 1]) * (x1 - x0)))
-
-    def to_json(self) -> dict:
-        return {
-            "frequencies_hz": self.frequencies,
-            "amplitudes": self.amplitudes,
-            "gain_db": self.gain_db,
-            "phase_deg": self.phase_deg,
-            "phase_90_frequency_hz": {d: self.phase_90_frequency(d) for d in self.frequencies},
-        }
-
-
-def _sine_profile(dof: str, amplitude: float, frequency: float, fade: float, fit_periods: int = 2):
+def _sine_profile(dof: str, amplitude: float, frequency: float, fade: float, fit_periods: int):
     """A sine after the fade and a one-period ramp; fit window after a further half period."""
-    start = fade
-    fit_start = start + 1.5 / frequency
-    duration = fit_start + fit_periods / frequency
+    fit_start = fade + 1.5 / frequency
     return MotionProfile(
-        f"fr-{dof}-{frequency:g}",
-        duration,
-        sine_cue(dof, amplitude, frequency, start=start),
+        f"sine-{dof}-{frequency:g}",
+        fit_start + fit_periods / frequency,
+        sine_cue(dof, amplitude, frequency, start=fade),
         events=((0.0, "fade_in"),),
     ), fit_start
-
-
-def frequency_response(
-    dofs=DOF_NAMES,
-    frequencies=FREQUENCIES,
-    config: MotionBaseConfig | None = None,
-    fraction: float = 0.10,
-) -> FrequencyResponse:
-    """Part 60 3.a: each DOF alone, a sine per frequency, gain and phase of the pose."""
-    cfg = qtg_config(config)
-    out = FrequencyResponse()
-    with MotionBaseSimulation(cfg) as mb:
-        for dof in dofs:
-            for key in ("frequencies", "amplitudes", "gain_db", "phase_deg"):
-                getattr(out, key)[dof] = []
-            for f in frequencies:
-                a = rated_amplitude(
-                    dof, f, fraction, scale=1.0 if f <= 2.0 else HIGH_FREQUENCY_SCALE
-                )
-                profile, fit_start = _sine_profile(dof, a, f, cfg.control.fade_time)
-                r = sine_tracking(mb.run(profile), dof, f, fit_start)
-                out.frequencies[dof].append(f)
-                out.amplitudes[dof].append(a)
-                out.gain_db[dof].append(r["gain_db"])
-                out.phase_deg[dof].append(-r["phase_lag_deg"])
-    return out
 
 
 def turn_around(

@@ -1,4 +1,4 @@
-"""The motion-system frequency response plot (Bode, per DOF)."""
+"""The motion-system frequency response plot (Bode, per DOF and amplitude)."""
 
 from __future__ import annotations
 
@@ -8,18 +8,28 @@ from typing import TYPE_CHECKING
 from ffstwin.visualization.plots import pyplot, save_figure
 
 if TYPE_CHECKING:
-    from ffstwin.qtg.motion_tests import FrequencyResponse
+    from ffstwin.qtg.motion_frequency_response import FrequencyResponse
 
 __all__ = ["plot_bode"]
 
 
 def plot_bode(fr: FrequencyResponse, path: Path) -> Path:
-    """Gain and phase of actual vs commanded pose over frequency, per DOF, as PNG."""
+    """Gain and unwrapped phase of actual vs commanded pose, per DOF (solid: QTG amplitude,
+    dashed: a third of it; open markers: points that did not settle), as PNG."""
     fig, ax = pyplot().subplots(2, 1, figsize=(9, 8), sharex=True)
-    for dof, f in fr.frequencies.items():
-        ax[0].semilogx(f, fr.gain_db[dof], "o-", label=dof)
-        ax[1].semilogx(f, fr.phase_deg[dof], "o-", label=dof)
+    for i, (dof, by_label) in enumerate(fr.points.items()):
+        color = f"C{i}"
+        for label, pts in by_label.items():
+            if not pts:
+                continue
+            f, g, ph = fr.series(dof, label)
+            style = "-" if label == "qtg" else "--"
+            ax[0].semilogx(f, g, style, color=color, label=f"{dof} ({label})")
+            ax[1].semilogx(f, ph, style, color=color)
+            bad = [k for k, p in enumerate(pts) if not p.settled]
+            ax[0].plot(f[bad], g[bad], "o", mfc="none", color=color)
     ax[0].axhspan(-1, 1, color="g", alpha=0.1, label="+/-1 dB")
+    ax[0].axhline(3, color="r", lw=0.6, ls=":", label="+3 dB")
     ax[0].set_ylabel("gain [dB]")
     ax[1].set_ylabel("phase [deg]")
     ax[1].axhline(-90, color="k", lw=0.6, ls=":")
@@ -27,5 +37,5 @@ def plot_bode(fr: FrequencyResponse, path: Path) -> Path:
     ax[0].set_title("motion system frequency response, actual vs commanded pose (Part 60 3.a)")
     for a in ax:
         a.grid(alpha=0.3, which="both")
-        a.legend(fontsize=8)
+    ax[0].legend(fontsize=7, ncol=2)
     return save_figure(fig, path)
