@@ -124,6 +124,7 @@ def test_motion_frequency_bounds_the_run_length(capsys, tmp_path):
         (["--amplitude", "0.1"], "--amplitude"),
         (["--frequency", "0.5"], "--frequency"),
         (["--amplitude", "0.1", "--frequency", "0.5"], "--amplitude or --frequency"),
+        (["--duration", "20"], "--duration"),
     ],
 )
 @pytest.mark.parametrize("profile", ["envelope", "engage", "power-loss"])
@@ -131,8 +132,27 @@ def test_motion_rejects_options_a_profile_does_not_take(capsys, tmp_path, profil
     msg = error_of(capsys, ["motion", "--profile", profile, *options, "--out", tmp_path])
     assert msg == (
         f"--profile {profile} takes no {named}: "
-        "only the sine-<dof> profiles take --amplitude and --frequency"
+        "only the sine-<dof> profiles take --amplitude, --frequency and --duration"
     )
+
+
+@pytest.mark.parametrize("value", ["nan", "-1", "0", "9", "1e9"])
+def test_motion_sine_duration_is_checked(capsys, tmp_path, value):
+    # at 0.5 Hz the ramp and 4 periods need 10 s; at most an hour
+    argv = ["motion", "--profile", "sine-heave", "--duration", value, "--out", tmp_path]
+    assert error_of(capsys, argv) == (
+        f"--duration must be in [10, 3600] s at 0.5 Hz (the one-period ramp and at least 4 whole "
+        f"periods to fit), got {float(value):g}"
+    )
+
+
+def test_a_long_sine_is_fitted_on_its_last_periods(tmp_path):
+    from ffstwin.sim.scenarios.motion_profiles import make_profile
+
+    p = make_profile("sine-surge", 0.01, 2.0, duration=30.0)
+    # 30 s of sine after the 2 s fade; the fit: the last 8 whole periods (4 s at 2 Hz)
+    assert p.duration == pytest.approx(2.0 + 30.0)
+    assert p.meta["fit_start"] == pytest.approx(2.0 + 30.0 - 4.0)
 
 
 @pytest.mark.parametrize(

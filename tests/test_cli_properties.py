@@ -77,11 +77,13 @@ def _part_a(out, names, rerun_path, video_path, video_experiment, video_slowdown
     }
 
 
-def _motion(profile_name, out, amplitude, frequency, rerun_path, video_path, config, plots):
+def _motion(
+    profile_name, out, amplitude, frequency, duration, rerun_path, video_path, config, plots
+):
     _is_out_dir(out)
-    make_profile(profile_name, amplitude, frequency)  # the checks let through only what runs
-    duration = make_profile(profile_name, amplitude, frequency).duration
-    assert duration <= 110.0, duration
+    # the checks let through only what runs
+    length = make_profile(profile_name, amplitude, frequency, duration=duration).duration
+    assert length <= 110.0 if duration is None else length <= 3600.0 + 1.0, length
     return {
         "metrics": {
             "loop_gap_max_m": 0.0,
@@ -435,6 +437,7 @@ def test_motion(ws, data):
         *_opt(d, "--out", _out_dir(ws), 0.05),
         *_opt(d, "--amplitude", NUMBER_TEXT, 0.4),
         *_opt(d, "--frequency", NUMBER_TEXT, 0.4),
+        *_opt(d, "--duration", NUMBER_TEXT, 0.3),
         *_opt(d, "--rerun", _out_file(ws), 0.7),
         *_opt(d, "--video", _out_file(ws), 0.7),
     ]

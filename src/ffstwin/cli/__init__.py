@@ -208,13 +208,14 @@ def _motion(args: argparse.Namespace) -> int:
     from ffstwin.cli.motion import run_motion
     from ffstwin.sim.scenarios.motion_profiles import check_profile_args
 
-    check_profile_args(args.profile, args.amplitude, args.frequency)
+    check_profile_args(args.profile, args.amplitude, args.frequency, args.duration)
     _outputs(args)
     result = run_motion(
         args.profile,
         args.out,
         amplitude=args.amplitude,
         frequency=args.frequency,
+        duration=args.duration,
         rerun_path=args.rerun,
         video_path=args.video,
         plots=not args.no_plots,
@@ -505,6 +506,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     mo.add_argument(
         "--frequency", type=float, help="sine-<dof> only: frequency in [0.05, 50] Hz (default 0.5)"
+    )
+    mo.add_argument(
+        "--duration",
+        type=float,
+        help="sine-<dof> only: seconds of sine after the fade-in (default: the ramp and 4 "
+        "periods, or 2 s of periods above 2 Hz); the fit is over the last whole periods",
     )
     _common(mo)
     mo.set_defaults(func=_motion)

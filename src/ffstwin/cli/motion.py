@@ -41,6 +41,7 @@ def run_motion(
     out: str | Path,
     amplitude: float | None = None,
     frequency: float | None = None,
+    duration: float | None = None,
     rerun_path: str | Path | None = None,
     video_path: str | Path | None = None,
     config: MotionBaseConfig | None = None,
@@ -49,7 +50,7 @@ def run_motion(
     """Run one profile and write its outputs into ``out``; returns {"metrics", "files"}.
 
     Args:
-        profile_name, amplitude, frequency: the profile (:func:`make_profile`).
+        profile_name, amplitude, frequency, duration: the profile (:func:`make_profile`).
         out: output directory (created).
         rerun_path, video_path: also write a rerun recording / an MP4 replay there.
         config: the motion base (default ``MotionBaseConfig()``).
@@ -61,7 +62,7 @@ def run_motion(
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    profile = make_profile(profile_name, amplitude, frequency)
+    profile = make_profile(profile_name, amplitude, frequency, duration=duration)
     files = {}
     with (
         PlotWorker() if plots else contextlib.nullcontext() as worker,

@@ -85,14 +85,21 @@ def _envelope_cue(move: float = 3.0, hold: float = 0.5, start: float = 2.5):
     return cue, t + 1.0
 
 
+MAX_SINE_DURATION = 3600.0  # s
+
+
 def check_profile_args(
-    name: str, amplitude: float | None = None, frequency: float | None = None
+    name: str,
+    amplitude: float | None = None,
+    frequency: float | None = None,
+    duration: float | None = None,
 ) -> None:
     """Check a profile name and its options before anything runs.
 
     Only the ``sine-<dof>`` profiles take an amplitude (m or rad, either sign, at most the
-    DOF's excursion) and a frequency (Hz, in [``MIN_FREQUENCY``, ``MAX_FREQUENCY``]); None
-    means the default.
+    DOF's excursion), a frequency (Hz, in [``MIN_FREQUENCY``, ``MAX_FREQUENCY``]) and a
+    duration (s of sine after the fade-in: the one-period ramp and at least 4 whole periods,
+    at most ``MAX_SINE_DURATION``); None means the default.
 
     Raises:
         FfstwinError: naming the option (``--profile``, ``--amplitude``, ``--frequency``), the
@@ -109,13 +116,17 @@ def check_profile_args(
     if not name.startswith("sine-"):
         given = [
             opt
-            for opt, v in (("--amplitude", amplitude), ("--frequency", frequency))
+            for opt, v in (
+                ("--amplitude", amplitude),
+                ("--frequency", frequency),
+                ("--duration", duration),
+            )
             if v is not None
         ]
         if given:
             raise FfstwinError(
                 f"--profile {name} takes no {' or '.join(given)}: "
-                f"only the sine-<dof> profiles take --amplitude and --frequency"
+                f"only the sine-<dof> profiles take --amplitude, --frequency and --duration"
             )
         return
     dof = name[5:]
@@ -132,6 +143,14 @@ def check_profile_args(
             f"--amplitude for {dof} must be nonzero with |a| <= {EXCURSIONS[dof]:.4g} {unit} "
             f"(its excursion), got {amplitude:g}"
         )
+    if duration is not None:
+        f = 0.5 if frequency is None else frequency
+        shortest = 5.0 / f  # the ramp and 4 whole periods
+        if not shortest <= duration <= MAX_SINE_DURATION:  # (NaN fails too)
+            raise FfstwinError(
+                f"--duration must be in [{shortest:g}, {MAX_SINE_DURATION:g}] s at {f:g} Hz "
+                f"(the one-period ramp and at least 4 whole periods to fit), got {duration:g}"
+            )
 
 
 def make_profile(
@@ -139,13 +158,14 @@ def make_profile(
     amplitude: float | None = None,
     frequency: float | None = None,
     engage_time: float = 5.0,
+    duration: float | None = None,
 ) -> MotionProfile:
     """The built-in profile ``name`` (see module doc). Amplitude in m or rad, frequency in Hz.
 
     Raises:
         FfstwinError: from :func:`check_profile_args`.
     """
-    check_profile_args(name, amplitude, frequency)
+    check_profile_args(name, amplitude, frequency, duration)
     if name == "engage":
         return MotionProfile(
             "engage",
@@ -161,13 +181,18 @@ def make_profile(
         a = rated_amplitude(dof, f) if amplitude is None else float(amplitude)
         fade = SINE_FADE
         periods = max(4, int(math.ceil(2.0 * f)))
+        length = 1.0 / f + periods / f if duration is None else float(duration)
+        # the fit: the last whole periods after the ramp, at most 4 s of them (at least 4
+        # periods), so a long run is judged in its steady state, not its start
+        fit_periods = max(4, min(int((length - 1.0 / f) * f + 1e-9), int(math.ceil(4.0 * f))))
+        fit_start = fade + length - fit_periods / f
         return MotionProfile(
             name,
-            fade + 1.0 / f + periods / f,
+            fade + length,
             sine_cue(dof, a, f, start=fade),
             start_mode="neutral",
             events=((0.0, "fade_in"),),
-            meta={"dof": dof, "amplitude": a, "frequency": f, "fit_start": fade + 1.0 / f},
+            meta={"dof": dof, "amplitude": a, "frequency": f, "fit_start": fit_start},
         )
     if name == "envelope":
         cue, duration = _envelope_cue()
