@@ -584,21 +584,21 @@ def test_real_short_runs(capsys, tmp_path):
         [
             "motion",
             "--profile",
-            "sine-yaw",
-            "--amplitude=-0.43",
+            "sine-surge",  # 0.8 m at 0.5 Hz: 0.8 g, beyond the 0.6 g rating; cavitates a jack
+            "--amplitude=0.8",
             "--frequency",
-            "3",
+            "0.5",
             "--out",
             tmp_path / "m",
             "--no-plots",
         ],
     )
     assert "failed at t=" in msg and msg.endswith(
-        f"(the state log up to the failure is in {tmp_path / 'm'}/sine-yaw.npz)"
+        f"(the state log up to the failure is in {tmp_path / 'm'}/sine-surge.npz)"
     )
-    assert (tmp_path / "m" / "sine-yaw.npz").exists() and "failure" in (
+    assert (tmp_path / "m" / "sine-surge.npz").exists() and "failure" in (
         tmp_path / "m" / "metrics.json"
     ).read_text()
     assert math.isfinite(
-        float((tmp_path / "m" / "sine-yaw.csv").read_text().splitlines()[-1].split(",")[0])
+        float((tmp_path / "m" / "sine-surge.csv").read_text().splitlines()[-1].split(",")[0])
     )

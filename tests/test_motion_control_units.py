@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from ffstwin.controllers.jack_servo import JackServo, JackServoParams
+from ffstwin.controllers.jack_servo import SERVO_PARAM, JackServo, JackServoParams
 from ffstwin.controllers.motion_control import MotionControl, MotionControlParams, quintic
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
@@ -100,6 +100,8 @@ def test_servo_terms_and_saturation():
         current_limit=0.1,
         valve_null_offset=0.002,
         position_offset=0.001,
+        velocity_gain=0.0,
+        acceleration_gain=0.0,
     )
     dt = 5e-4
     s = JackServo(dataclasses.replace(p, interpolation_steps=2), 2, dt)
@@ -119,9 +121,45 @@ def test_servo_terms_and_saturation():
     assert out[0] == pytest.approx(4 * 1e-4 + 0.002)
 
 
+def test_servo_velocity_acceleration_and_load_pressure_terms():
+    # hand calculation of Fig 29 + the added terms: KV (rate - v), KA (a_cmd - a_meas), the
+    # pressure feedback on p_A - p_B less the load-pressure reference
+    dt = 5e-4
+    p = JackServoParams(
+        position_gain=4.0,
+        velocity_feedforward=0.1,
+        velocity_gain=0.05,
+        acceleration_gain=5e-4,
+        pressure_gain=0.0,
+        interpolation_steps=2,
+    )
+    s = JackServo(p, 1, dt)
+    s.reset(np.zeros(1), np.zeros(1))
+    # a 1e-4 m command over 2 steps: rate 0.1 m/s, its change 0 -> 0.1 m/s over the tick's
+    # 1 ms is 100 m/s^2; the jack measured at 0.02 m/s, up from 0 (40 m/s^2 measured)
+    out = s(np.array([1e-4]), np.zeros(1), np.zeros(1), velocity=np.array([0.02]))
+    expected = 4 * 5e-5 + 0.1 * 0.1 + 0.05 * (0.1 - 0.02) + 5e-4 * (100.0 - 40.0)
+    assert out[0] == pytest.approx(expected, rel=1e-12)
+    # the second step: the same rate (no new acceleration event, the tick's one still
+    # applies), velocity steady at 0.02 m/s (0 measured acceleration)
+    out = s(np.array([1e-4]), np.full(1, 5e-5), np.zeros(1), velocity=np.array([0.02]))
+    expected = 4 * (1e-4 - 5e-5) + 0.1 * 0.1 + 0.05 * 0.08 + 5e-4 * 100.0
+    assert out[0] == pytest.approx(expected, rel=1e-12)
+    # pressure feedback on the deviation from the reference: equal ones cancel
+    q = dataclasses.replace(p, pressure_gain=1e-9, velocity_gain=0.0, acceleration_gain=0.0)
+    s = JackServo(q, 1, dt)
+    s.reset(np.zeros(1), np.zeros(1))
+    held = s(np.zeros(1), np.zeros(1), np.full(1, 2e6), pressure_reference=np.full(1, 2e6))
+    assert held[0] == 0.0
+    felt = s(np.zeros(1), np.zeros(1), np.full(1, 3e6), pressure_reference=np.full(1, 2e6))
+    hp = JackServoParams(pressure_highpass=q.pressure_highpass).packed(dt)
+    # the high-pass of a 1e6 Pa step of the deviation: gain * 1e6 (its first sample)
+    assert felt[0] == pytest.approx(-1e-9 * hp[SERVO_PARAM["highpass_gain"]] * 1e6, rel=1e-12)
+
+
 def test_compiled_leg_extensions_match_the_kinematics():
     from ffstwin.controllers.motion_kernels import leg_extensions
-    from ffstwin.mjcf.stewart_kinematics import leg_lengths
+    from ffstwin.mjcf.stewart_kinematics import leg_lengths, world_pose
 
     rng = np.random.default_rng(5)
     out = np.zeros(6)
@@ -134,4 +172,6 @@ def test_compiled_leg_extensions_match_the_kinematics():
             np.ascontiguousarray(G.neutral_leg_length),
             out,
         )
-        np.testing.assert_allclose(out, leg_lengths(G, pose) - G.neutral_leg_length, atol=1e-12)
+        # the compiled legs take a cab pose; the kinematics a world pose
+        world = world_pose(pose)
+        np.testing.assert_allclose(out, leg_lengths(G, world) - G.neutral_leg_length, atol=1e-12)

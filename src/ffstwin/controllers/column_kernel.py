@@ -13,12 +13,12 @@ from ffstwin.controllers.column_loop import _P, _S
 __all__ = ["column_sample"]
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _sat(i, limit):
     return max(-limit, min(limit, i))
 
 
-@njit(cache=True)
+@njit
 def _nonlinear_torque(p, angle, rate, time):
     """``ffstwin.controllers.feel.nonlinear_torque``, the same operations."""
     tau = p[_P.viscous] * rate + p[_P.coulomb] * math.tanh(rate / p[_P.coulomb_velocity])
@@ -39,7 +39,7 @@ def _nonlinear_torque(p, angle, rate, time):
     return tau
 
 
-@njit(cache=True)
+@njit
 def _second_order(p, s, ia, ir, applied, trim, dt):
     """``SecondOrderFeel.step`` on states s[ia] (angle), s[ir] (rate); returns the acceleration."""
     g, b, inertia = p[_P.spring_rate], p[_P.damping], p[_P.inertia]
@@ -51,7 +51,7 @@ def _second_order(p, s, ia, ir, applied, trim, dt):
     return acc
 
 
-@njit(cache=True)
+@njit
 def _forward_aft(p, s, applied, trim, dt):
     """``ForwardAftFeel.step``, the same operations."""
     xa, va = _S.aft_angle, _S.aft_rate
@@ -89,7 +89,7 @@ def _forward_aft(p, s, applied, trim, dt):
     return acc
 
 
-@njit(cache=True)
+@njit
 def column_sample(
     p,
     s,

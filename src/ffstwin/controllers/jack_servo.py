@@ -67,6 +67,10 @@ SERVO_STATE = {
             "highpass_output",  # ... and last output [Pa]
             "notch_z1",
             "notch_z2",  # notch memories (direct form II transposed)
+            "last_velocity",  # the jack velocity of the last step [m/s]
+            "command_rate",  # the interpolation's rate this step [m/s]
+            "command_acceleration",  # its last change, spread over one tick [m/s^2]
+            "acceleration_steps",  # steps left to apply it [-]
         )
     )
 }
@@ -95,6 +99,9 @@ SERVO_PARAM = {
             "valve_null_offset",
             "interpolation_steps",
             "timestep",
+            "velocity_gain",
+            "acceleration_gain",
+            "pressure_reference_offset",
         )
     )
 }
@@ -126,6 +133,14 @@ _LIM, _XS, _PSC, _ISC = (
 )
 _XOFF, _POFF, _IOFF = _P["position_offset"], _P["pressure_offset"], _P["valve_null_offset"]
 _NINT, _DT = _P["interpolation_steps"], _P["timestep"]
+_KV, _KA = _P["velocity_gain"], _P["acceleration_gain"]
+_PREF = _P["pressure_reference_offset"]
+_VL, _R, _AC, _AN = (
+    _S["last_velocity"],
+    _S["command_rate"],
+    _S["command_acceleration"],
+    _S["acceleration_steps"],
+)
 
 
 @dataclass(frozen=True)
@@ -134,8 +149,12 @@ class JackServoParams:
 
     position_gain: float = 6.0  # KP [A/m]; KPM = -KP
     velocity_feedforward: float = 0.10  # [A s/m]
-    pressure_gain: float = 1.5e-9  # [A/Pa]
+    pressure_gain: float = 4e-9  # [A/Pa]
     pressure_highpass: float = 2.0 * math.pi * 0.5  # [rad/s]
+    velocity_gain: float = 0.05  # KV [A s/m], on (commanded - measured) jack velocity
+    acceleration_gain: float = 5e-4  # KA [A s^2/m], on (commanded - measured) acceleration
+    pressure_reference_offset: int = 0  # the load-pressure reference is the ctrl of the
+    # actuator this many places after the jack's (0: none, the pressure feedback sees p_A - p_B)
     notch_frequency: float = 0.0  # [rad/s], 0 = bypass
     notch_damping_zero: float = 0.05
     notch_damping_pole: float = 0.7
@@ -153,6 +172,8 @@ class JackServoParams:
         check_range(o, "position_gain", self.position_gain, "A/m", 0.0, 1e4)
         check_range(o, "velocity_feedforward", self.velocity_feedforward, "A s/m", 0.0, 1e3)
         check_range(o, "pressure_gain", self.pressure_gain, "A/Pa", 0.0, 1e-3)
+        check_range(o, "velocity_gain", self.velocity_gain, "A s/m", 0.0, 1e3)
+        check_range(o, "acceleration_gain", self.acceleration_gain, "A s^2/m", 0.0, 10.0)
         check_range(
             o, "pressure_highpass", self.pressure_highpass, "rad/s", 0.0, 1e4, low_open=True
         )
@@ -166,6 +187,7 @@ class JackServoParams:
         check_range(o, "pressure_offset", self.pressure_offset, "Pa", -1e8, 1e8)
         check_range(o, "valve_null_offset", self.valve_null_offset, "A", -1.0, 1.0)
         check_int_range(o, "interpolation_steps", self.interpolation_steps, 1, 100_000)
+        check_int_range(o, "pressure_reference_offset", self.pressure_reference_offset, 0, 1000)
 
     def packed(self, dt: float) -> np.ndarray:
         """Parameter row (``SERVO_PARAM``) with the filters discretised for ``dt`` [s]."""
@@ -198,6 +220,9 @@ class JackServoParams:
             valve_null_offset=self.valve_null_offset,
             interpolation_steps=float(self.interpolation_steps),
             timestep=dt,
+            velocity_gain=self.velocity_gain,
+            acceleration_gain=self.acceleration_gain,
+            pressure_reference_offset=float(self.pressure_reference_offset),
         )
         for name, v in values.items():
             row[_P[name]] = v
@@ -244,8 +269,17 @@ class JackServo:
         for k in range(len(self.params)):
             self.states[k] = servo_initial_state(self.packed[k], ext[k], dp[k])
 
-    def __call__(self, target, length_measured, pressure_difference) -> np.ndarray:
+    def __call__(
+        self, target, length_measured, pressure_difference, velocity=None, pressure_reference=None
+    ) -> np.ndarray:
+        """One sample per jack: commanded extensions [m], measured extensions (sensor units),
+        p_A - p_B (sensor units), jack velocities [m/s] and load-pressure references [Pa]
+        (both default 0); returns the valve currents [A]."""
         from ffstwin.controllers.jack_servo_kernel import servo_sample
+
+        n = len(self.params)
+        velocity = np.zeros(n) if velocity is None else velocity
+        pressure_reference = np.zeros(n) if pressure_reference is None else pressure_reference
 
         for k in range(len(self.params)):
             self.current[k] = servo_sample(
@@ -254,5 +288,7 @@ class JackServo:
                 float(target[k]),
                 float(length_measured[k]),
                 float(pressure_difference[k]),
+                float(velocity[k]),
+                float(pressure_reference[k]),
             )
         return self.current

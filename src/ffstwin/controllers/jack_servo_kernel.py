@@ -8,6 +8,8 @@ from numba import njit
 from ffstwin.controllers.jack_servo import (
     _A1,
     _A2,
+    _AC,
+    _AN,
     _B0,
     _B1,
     _B2,
@@ -19,16 +21,20 @@ from ffstwin.controllers.jack_servo import (
     _HY,
     _IOFF,
     _ISC,
+    _KA,
     _KDP,
     _KFF,
     _KP,
+    _KV,
     _LIM,
     _N,
     _NINT,
     _POFF,
     _PSC,
+    _R,
     _T,
     _U,
+    _VL,
     _X,
     _XOFF,
     _XS,
@@ -38,14 +44,19 @@ from ffstwin.controllers.jack_servo import (
 __all__ = ["servo_sample"]
 
 
-@njit(cache=True)
-def servo_sample(p, s, target, length_raw, pressure_raw):
+@njit
+def servo_sample(p, s, target, length_raw, pressure_raw, velocity, pressure_reference):
     """One sample of one jack servo (Fig 29); updates the states ``s`` in place.
 
     Args:
         p: packed parameters (``SERVO_PARAM``); s: states (``SERVO_STATE``), written.
         target: the commanded extension from mid-stroke [m] (the actuator's ctrl).
         length_raw: measured extension, sensor units; pressure_raw: p_A - p_B, sensor units.
+        velocity: measured jack velocity [m/s]; its difference over the step is the
+            measured acceleration.
+        pressure_reference: the load pressure the commanded motion needs [Pa] (the motion
+            computer's inverse dynamics; 0 if none): the pressure feedback acts on
+            p_A - p_B less it, the oscillation, not the commanded acceleration.
 
     Returns:
         the valve current [A], saturated; NaN propagates (the hydraulics then report it).
@@ -59,12 +70,28 @@ def servo_sample(p, s, target, length_raw, pressure_raw):
         s[_N] -= 1.0
         s[_X] = s[_T] if s[_N] <= 0.0 else s[_X] + s[_DX]
         rate = s[_DX] / p[_DT]
+    if rate != s[_R]:  # the commanded rate changed: its acceleration, spread over one tick
+        s[_AC] = (rate - s[_R]) / (p[_NINT] * p[_DT])
+        s[_AN] = p[_NINT]
+        s[_R] = rate
+    acceleration = 0.0
+    if s[_AN] > 0.0:
+        s[_AN] -= 1.0
+        acceleration = s[_AC]
+    measured_acceleration = (velocity - s[_VL]) / p[_DT]
+    s[_VL] = velocity
     measured = length_raw * p[_XS] + p[_XOFF]
-    dp = pressure_raw * p[_PSC] + p[_POFF]
+    dp = pressure_raw * p[_PSC] + p[_POFF] - pressure_reference
     hp = p[_HPA] * s[_HY] + p[_HPG] * (dp - s[_HX])
     s[_HX] = dp
     s[_HY] = hp
-    u = p[_KP] * (s[_X] - measured) + p[_KFF] * rate - p[_KDP] * hp
+    u = (
+        p[_KP] * (s[_X] - measured)
+        + p[_KFF] * rate
+        + p[_KV] * (rate - velocity)
+        + p[_KA] * (acceleration - measured_acceleration)
+        - p[_KDP] * hp
+    )
     # notch, direct form II transposed (a leaf kernel: nothing compiled from other files)
     y = p[_B0] * u + s[_Z]
     s[_Z] = p[_B1] * u - p[_A1] * y + s[_Z + 1]

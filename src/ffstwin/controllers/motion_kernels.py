@@ -21,25 +21,28 @@ __all__ = [
 ]
 
 
-@njit(cache=True)
+@njit
 def leg_extensions(pose, platform_anchors, base_anchors, neutral_height, neutral_length, out):
-    """out_i = |p + R a_i - b_i| - L0_i with R = Rz(yaw) Ry(pitch) Rx(roll) [m]."""
+    """out_i = |p + R a_i - b_i| - L0_i [m] of a *cab* pose (x forward, y right, z down, +pitch
+    nose up, +yaw nose right; :mod:`ffstwin.mjcf.stewart_kinematics`), computed in the world
+    frame: y, z, pitch and yaw flip, then R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    x, y, z = pose[0], -pose[1], -pose[2]
     cr, sr = math.cos(pose[3]), math.sin(pose[3])
-    cp, sp = math.cos(pose[4]), math.sin(pose[4])
-    cy, sy = math.cos(pose[5]), math.sin(pose[5])
+    cp, sp = math.cos(-pose[4]), math.sin(-pose[4])
+    cy, sy = math.cos(-pose[5]), math.sin(-pose[5])
     r00, r01, r02 = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
     r10, r11, r12 = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
     r20, r21, r22 = -sp, cp * sr, cp * cr
-    oz = neutral_height + pose[2]
+    oz = neutral_height + z
     for i in range(6):
         ax, ay, az = platform_anchors[i, 0], platform_anchors[i, 1], platform_anchors[i, 2]
-        vx = pose[0] + r00 * ax + r01 * ay + r02 * az - base_anchors[i, 0]
-        vy = pose[1] + r10 * ax + r11 * ay + r12 * az - base_anchors[i, 1]
+        vx = x + r00 * ax + r01 * ay + r02 * az - base_anchors[i, 0]
+        vy = y + r10 * ax + r11 * ay + r12 * az - base_anchors[i, 1]
         vz = oz + r20 * ax + r21 * ay + r22 * az - base_anchors[i, 2]
         out[i] = math.sqrt(vx * vx + vy * vy + vz * vz) - neutral_length[i]
 
 
-@njit(cache=True)
+@njit
 def cushion(e, soft, cushion_length):
     """In place: identity inside the cushions, tanh-compressed toward ``soft`` in them."""
     knee = soft - cushion_length
@@ -51,7 +54,7 @@ def cushion(e, soft, cushion_length):
             )
 
 
-@njit(cache=True)
+@njit
 def limit_legs(target, extension, rate, dt, acceleration_limit, velocity_limit, low, high):
     """In place on ``extension``/``rate``: follow ``target`` within the leg limits."""
     for i in range(target.shape[0]):
@@ -73,14 +76,14 @@ _MODE, _MT, _FADE, _FT, _PL = (
 _ET, _FT_P, _PS, _WN, _Z, _VL, _AL, _CL, _SM, _DT, _HALF, _H0 = range(len(MC_PARAM))
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def quintic_step(s):
     """Smooth 0 -> 1 step with zero rate and acceleration at both ends, s clipped to [0, 1]."""
     s = min(max(s, 0.0), 1.0)
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
-@njit(cache=True)
+@njit
 def motion_event(state, code):
     """Apply a mode event (``EVENT_CODES``) to the state, as MotionControl's methods do."""
     if code == 0:  # engage
@@ -103,7 +106,7 @@ def motion_event(state, code):
             state[_MT] = 0.0
 
 
-@njit(cache=True)
+@njit
 def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
     """One tick of the motion control module (see ``MotionControl.update``): updates ``state``;
     the jack extension commands [m] and rates [m/s] are ``state[extension*]``/``state[rate*]``.

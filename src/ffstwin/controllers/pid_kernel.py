@@ -11,7 +11,7 @@ from ffstwin.controllers.pid import _D, _H, _I, _KD, _KI, _KP, _L, _LIM, _T, _TF
 __all__ = ["pid_sample"]
 
 
-@njit(cache=True)
+@njit
 def pid_sample(p, s, reference, measurement):
     """One PID sample (``PID_PARAM`` row ``p``, ``PID_STATE`` states ``s`` updated in place).
 

@@ -8,7 +8,8 @@ site is tied to its platform joint site by a ``connect`` equality (the spherical
 Loop closure uses solref (0.001, 1): stiff enough to hold the joint gap well under 0.5 mm
 with a 10 t payload at a 0.5 ms step, and >= 2 timesteps as MuJoCo's stability needs.
 
-Named things: actuators ``jack<i>`` (plain motors here; ffstwin.sim makes them EHVs), sites
+Named things: actuators ``jack<i>`` (plain motors here; ffstwin.sim makes them EHVs), each
+followed by ``jack<i>_load`` (no force: the servo's load-pressure reference input [Pa]), sites
 ``leg<i>_top``, ``platform_joint<i>``, ``pilot_reference_point``, sensors ``jack<i>_position``,
 ``jack<i>_velocity``, ``prp_accelerometer``, ``prp_gyro``, camera ``replay``, keyframes
 ``neutral`` (mid-stroke) and ``settled`` (all jacks on their bottom cushions).
@@ -282,6 +283,11 @@ def build_stewart_spec(
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         if actuator == "position":
             act.set_to_position(kp=position_gain, kv=position_damping)
+        # the servo card's second input, right after its jack: the load-pressure reference the
+        # motion computer sends [Pa]; it applies no force (gain and bias 0)
+        ref = spec.add_actuator(name=f"{name}_load", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        ref.gainprm[0] = 0.0
+        ref.biasprm[:] = 0.0
         spec.add_sensor(
             name=f"{name}_position",
             type=mujoco.mjtSensor.mjSENS_JOINTPOS,

@@ -1,7 +1,17 @@
 """Inverse and forward kinematics, leg Jacobian and workspace check of the motion base.
 
-Pose = (x, y, z, roll, pitch, yaw) of the platform frame relative to neutral, in the base
-frame (z up): position p = (x, y, neutral_height + z), rotation R = Rz(yaw) Ry(pitch) Rx(roll).
+Two pose conventions, one conversion:
+
+* **cab pose** - the motion system's interface (cues, motion commands, recorded and plotted
+  poses, CSV columns, the CLI): the aerospace convention of the cab at neutral, x forward,
+  y right, z down; +roll right side down, +pitch nose up, +yaw nose right (Z-Y-X Euler
+  angles), as cueing algorithms and flight models use it;
+* **world pose** - this module's kinematics and the MJCF (MuJoCo's world: x forward, y left,
+  z up): position p = (x, y, neutral_height + z), rotation R = Rz(yaw) Ry(pitch) Rx(roll).
+
+The two frames differ by a half turn about x, S = diag(1, -1, -1), and
+S Rz(psi) Ry(theta) Rx(phi) S = Rz(-psi) Ry(-theta) Rx(phi): a pose converts by flipping y,
+z, pitch and yaw (:func:`world_pose`, :func:`cab_pose`), exactly at any attitude.
 Leg length L_i = |p + R a_i - b_i| (joint centre to joint centre).
 """
 
@@ -25,9 +35,23 @@ __all__ = [
     "check_workspace",
     "euler_from_rotation",
     "DOF_NAMES",
+    "CAB_SIGNS",
+    "world_pose",
+    "cab_pose",
 ]
 
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+CAB_SIGNS = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])  # cab pose = CAB_SIGNS * world pose
+
+
+def world_pose(pose) -> np.ndarray:
+    """World pose(s) of cab pose(s) ``pose`` (..., 6) (see the module doc)."""
+    return np.asarray(pose, dtype=float) * CAB_SIGNS
+
+
+def cab_pose(pose) -> np.ndarray:
+    """Cab pose(s) of world pose(s) ``pose`` (..., 6): the same flip, its own inverse."""
+    return np.asarray(pose, dtype=float) * CAB_SIGNS
 
 
 class WorkspaceError(FfstwinError):

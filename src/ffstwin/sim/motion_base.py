@@ -16,6 +16,7 @@ Jack sizing (defaults for :class:`~ffstwin.mjcf.stewart_geometry.StewartGeometry
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -87,10 +88,9 @@ def build_motion_base(
     """
     spec = build_stewart_spec(geometry, timestep=timestep)
     params = jack or jack_params(geometry)
-    for name in JACKS:
-        make_ehv_actuator(
-            spec.actuator(name), params, controller=servo or JackServoParams(), timestep=timestep
-        )
+    servo = dataclasses.replace(servo or JackServoParams(), pressure_reference_offset=1)
+    for name in JACKS:  # jack<i>_load, the servo's pressure reference, follows its jack
+        make_ehv_actuator(spec.actuator(name), params, controller=servo, timestep=timestep)
     return spec, spec.compile()
 
 

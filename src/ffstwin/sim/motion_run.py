@@ -23,7 +23,7 @@ from ffstwin.controllers.motion_layout import EVENT_CODES, MODE_CODES
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
-from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES, cab_pose, leg_jacobian
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
 from ffstwin.sim.motion_base import build_motion_base, jack_params, preloaded_states
 from ffstwin.sim.native_loop import ACCUMULATOR, run_motion
@@ -75,6 +75,10 @@ class MotionBaseConfig:
     control: MotionControlParams = field(default_factory=MotionControlParams)
     accumulator: AccumulatorParams = field(default_factory=AccumulatorParams)
     motion_rate: float = 500.0  # Hz, an integer divisor of the physics rate
+    load_feedforward: float = 1.0  # share of the inverse dynamics sent as load pressure [-]
+
+    def __post_init__(self) -> None:
+        check_range(type(self).__name__, "load_feedforward", self.load_feedforward, "-", 0.0, 2.0)
 
     @property
     def jack_params(self) -> EhvActuatorParams:
@@ -142,6 +146,24 @@ class MotionRecord:
         return cols
 
 
+def leg_inertia(model: mujoco.MjModel, geometry: StewartGeometry) -> np.ndarray:
+    """The legs' inertia matrix at neutral, (6, 6) [kg]: leg forces per leg acceleration,
+    J^-T M J^-1 of the platform and payload (M: the platform's free-joint block of MuJoCo's
+    mass matrix at the ``neutral`` keyframe; J: the leg Jacobian) plus each jack's moving mass
+    on its diagonal. The motion computer's inverse dynamics (rigid bodies, velocity terms and
+    gravity left out: the servo's pressure high-pass rejects the static load)."""
+    d = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, d, model.key("neutral").id)
+    mujoco.mj_forward(model, d)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, d, full)
+    a = int(model.jnt_dofadr[model.joint("platform").id])
+    inv = np.linalg.inv(leg_jacobian(geometry, np.zeros(6)))
+    legs = inv.T @ full[a : a + 6, a : a + 6] @ inv
+    moving = [model.body_subtreemass[model.jnt_bodyid[model.joint(n).id]] for n in JACKS]
+    return legs + np.diag(moving)
+
+
 class MotionBaseSimulation:
     """The motion-base twin; a context manager owning the MuJoCo callbacks while open."""
 
@@ -174,6 +196,12 @@ class MotionBaseSimulation:
         self._start_mode = "neutral"
         self._gap_sites = np.ascontiguousarray(
             np.column_stack([self._tops, self._joints]), dtype=np.int64
+        )
+        self._load_u = np.array([m.actuator(f"{n}_load").id for n in JACKS], dtype=np.int64)
+        self.leg_inertia = (
+            c.load_feedforward
+            * leg_inertia(self.model, c.geometry)
+            / c.jack_params.cylinder.piston_area
         )
 
     def __enter__(self) -> MotionBaseSimulation:
@@ -215,7 +243,9 @@ class MotionBaseSimulation:
         return self.poses(self.sim.data.qpos[None, :])[0]
 
     def poses(self, qpos: np.ndarray) -> np.ndarray:
-        """Platform poses of logged qpos rows, shape (n, 6) (Z-Y-X Euler angles)."""
+        """Platform cab poses of logged qpos rows, shape (n, 6): x forward, y right, z down,
+        +roll right side down, +pitch nose up, +yaw nose right (Z-Y-X Euler angles; see
+        :mod:`ffstwin.mjcf.stewart_kinematics`)."""
         q = qpos[:, self._free_q : self._free_q + 7]
         w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
         r00 = 1 - 2 * (y * y + z * z)
@@ -223,7 +253,7 @@ class MotionBaseSimulation:
         r20 = 2 * (x * z - w * y)
         r21 = 2 * (y * z + w * x)
         r22 = 1 - 2 * (x * x + y * y)
-        return np.column_stack(
+        world = np.column_stack(
             [
                 q[:, 0],
                 q[:, 1],
@@ -233,6 +263,7 @@ class MotionBaseSimulation:
                 np.arctan2(r10, r00),
             ]
         )
+        return cab_pose(world)
 
     def run(self, profile: MotionProfile, log: StateLog | None = None) -> MotionRecord:
         """Run ``profile`` from its start mode natively; every motion tick is logged.
@@ -331,6 +362,9 @@ class MotionBaseSimulation:
             out["supplies"],
             out["sensors"],
             out["gaps"],
+            self._load_u,
+            self.leg_inertia,
+            np.zeros(6),
         )
         log.count = done + 1
         try:

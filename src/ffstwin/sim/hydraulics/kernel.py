@@ -62,7 +62,7 @@ _PH, _PEX, _PCOS, _PSIN, _PCOIL = (
 )
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _orifice(k_area, dp, p_cr):
     """Regularised orifice flow and its derivative d q / d dp (units of k_area * Pa^0.5)."""
     r = dp * dp + p_cr * p_cr
@@ -72,7 +72,7 @@ def _orifice(k_area, dp, p_cr):
     return q, dq
 
 
-@njit(cache=True)
+@njit
 def advance_actuator(state, out, command, position, velocity, p, dt):
     """Advance one actuator's hydraulic state over ``dt``.
 
@@ -222,7 +222,7 @@ def advance_actuator(state, out, command, position, velocity, p, dt):
     return 0
 
 
-@njit(cache=True)
+@njit
 def advance(states, out, commands, positions, velocities, params, dt, codes):
     """Vectorised :func:`advance_actuator` over N actuators.
 
@@ -243,7 +243,7 @@ def advance(states, out, commands, positions, velocities, params, dt, codes):
     return first
 
 
-@njit(cache=True)
+@njit
 def valve_flows_kernel(spool_position, pressure_a, pressure_b, p, flow_a, flow_b):
     """Eq 4-7 over arrays with the kernel's own orifice law (:func:`_orifice`)."""
     kq, pcr, w, c = p[_KQ], p[_PCR], p[_W], p[_C]

@@ -15,6 +15,11 @@ that needs the library, and is the only place ffstwin imports numba outside the 
    that allocates (numba's runtime) or touches Python is refused here, at build time;
 5. LLVM emits one object file for the host CPU, written atomically into the cache.
 
+The kernels carry no ``cache=True``: numba's own on-disk cache keys a function by its own
+file only, so a cached loop would keep an old kernel from another file inlined after that
+file changed (it did: a changed leg kinematics stayed out of the motion loop). The build
+compiles everything afresh (~10 s), once per key, and the key follows every file.
+
 A process loads that object with llvmlite's MCJIT (:mod:`ffstwin.sim.native.loader`): no
 numba import, no compile, about 30 ms.
 """
@@ -80,7 +85,7 @@ def exact_rate(old, new, dt):
 
 
 @njit(error_model="numpy")
-def actuator_step(row, act, act_dot, actuator_id, command, lengths, velocities, dt, now, qpos,
+def actuator_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt, now, qpos,
                   qvel):
     """Controller + model of one actuator over one step: writes act_dot only."""
     n = int(row[N_CONTROLLER_STATE])
@@ -95,14 +100,19 @@ def actuator_step(row, act, act_dot, actuator_id, command, lengths, velocities, 
     code = 0
     if controller != CONTROLLER_NONE and row[TIMESTEP] != dt:
         code = STATUS_TIMESTEP
+    command = ctrl[actuator_id]
     valve = command
     length = lengths[actuator_id]
     velocity = velocities[actuator_id]
     cparams = row[CONTROLLER_OFFSET:CONTROLLER_OFFSET + CONTROLLER_PARAM_SIZE]
     hyd = act[n + STATUS_COUNT:]
     if controller == CONTROLLER_JACK_SERVO:
+        reference = 0.0
+        offset = int(cparams[SERVO_PRESSURE_REFERENCE_OFFSET])
+        if offset > 0 and actuator_id + offset < ctrl.shape[0]:
+            reference = ctrl[actuator_id + offset]
         valve = servo_sample(cparams, act_dot[:n], command, length,
-                             hyd[PRESSURE_A] - hyd[PRESSURE_B])
+                             hyd[PRESSURE_A] - hyd[PRESSURE_B], velocity, reference)
     elif controller == CONTROLLER_PID:
         valve = pid_sample(cparams, act_dot[:n], command, length)
     elif controller == CONTROLLER_COLUMN:
@@ -159,8 +169,7 @@ def act_dyn(mp, dp, actuator_id):
     qpos = carray(as_voidptr(_field(dp, DATA_QPOS)), (_field(mp, MODEL_NQ),), np.float64)
     qvel = carray(as_voidptr(_field(dp, DATA_QVEL)), (_field(mp, MODEL_NV),), np.float64)
     now = carray(as_voidptr(dp + DATA_TIME), (1,), np.float64)[0]
-    actuator_step(row, act, act_dot, actuator_id, ctrl[actuator_id], length, velocity, dt, now,
-                  qpos, qvel)
+    actuator_step(row, act, act_dot, actuator_id, ctrl, length, velocity, dt, now, qpos, qvel)
     return 0.0
 {entries}
 '''
@@ -169,6 +178,7 @@ STATUS_TIMESTEP = 6  # see ffstwin.sim.hydraulics.STATUS
 
 
 def _constants() -> dict[str, float | int]:
+    from ffstwin.controllers.jack_servo import SERVO_PARAM
     from ffstwin.sim import struct_offsets
     from ffstwin.sim.actuators import layout
     from ffstwin.sim.hydraulics import PARAM, STATE
@@ -204,6 +214,7 @@ def _constants() -> dict[str, float | int]:
         PRESSURE_A=STATE["pressure_a"],
         PRESSURE_B=STATE["pressure_b"],
         STATUS_TIMESTEP=STATUS_TIMESTEP,
+        SERVO_PRESSURE_REFERENCE_OFFSET=SERVO_PARAM["pressure_reference_offset"],
     )
     return c
 

@@ -20,6 +20,7 @@ from ffstwin.sim.native.intrinsics import mj_get_state, mj_step
 
 __all__ = ["run_inputs", "run_motion"]
 
+_RATE0 = MC_STATE["rate0"]
 _EXT0, _MODE, _POWER_LOST, _DT = (
     MC_STATE["extension0"],
     MC_STATE["mode"],
@@ -30,7 +31,7 @@ _EXT0, _MODE, _POWER_LOST, _DT = (
 _PRE, _VOL, _LEAK, _GAS, _SUP = range(5)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _healthy(act, status_adr, warnings, fatal):
     for a in status_adr:
         if act[a] != 0.0:
@@ -41,7 +42,7 @@ def _healthy(act, status_adr, warnings, fatal):
     return True
 
 
-@njit(cache=True)
+@njit
 def run_inputs(fns, m, d, ctrl, ids, inputs, act, status_adr, warnings, fatal, states, spec):
     """Per physics step k: ``ctrl[ids] = inputs[k]``, ``mj_step``, the state into ``states[k]``.
 
@@ -59,7 +60,7 @@ def run_inputs(fns, m, d, ctrl, ids, inputs, act, status_adr, warnings, fatal, s
     return inputs.shape[0]
 
 
-@njit(cache=True)
+@njit
 def run_motion(
     fns,
     m,
@@ -97,6 +98,9 @@ def run_motion(
     supplies,
     sensors,
     gaps,
+    load_ids,
+    leg_inertia,
+    rates,
 ):
     """The motion base's closed loop: per tick the events due, the accumulator after a power
     loss, the motion control module on ``cues[k]``, its extension commands into the jack
@@ -111,6 +115,11 @@ def run_motion(
             (positions of the last step's forward pass).
         weights, extensions, modes, supplies, sensors, gaps: per tick outputs (cue weight,
             jack commands, mode code, supply pressure, sampled sensors, loop-closure gap).
+        load_ids, leg_inertia: the servos' load-pressure reference actuators and the legs'
+            inertia over the piston area [Pa per m/s^2], (6, 6): each tick they get
+            ``leg_inertia @ (rate change of the commanded legs) / dt``, the inertial load
+            pressure of the commanded motion (empty ``load_ids``: none); ``rates`` (6,) is
+            scratch for the commanded leg rates (compiled code allocates nothing).
 
     Returns:
         the number of ticks completed before a failure.
@@ -136,9 +145,16 @@ def run_motion(
             )
             for i in range(jack_ids.shape[0]):
                 actuator_user[jack_ids[i], supply_column] = accumulator[_SUP]
+        for i in range(6):
+            rates[i] = mc_state[_RATE0 + i]
         weights[k] = motion_tick(
             mc_params, platform_anchors, base_anchors, neutral_length, mc_state, cues[k]
         )
+        for i in range(load_ids.shape[0]):
+            pressure = 0.0
+            for j in range(6):
+                pressure += leg_inertia[i, j] * (mc_state[_RATE0 + j] - rates[j]) / dt
+            ctrl[load_ids[i]] = pressure
         for i in range(jack_ids.shape[0]):
             ctrl[jack_ids[i]] = mc_state[_EXT0 + i]
             extensions[k, i] = mc_state[_EXT0 + i]
