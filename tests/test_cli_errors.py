@@ -485,7 +485,7 @@ def test_usage_errors_are_one_line(capsys, tmp_path):
         "analyze,replay} (see ffstwin --help)"
     )
     assert error_of(capsys, ["analyze"]) == (
-        "analyze: the following arguments are required: {column,linkage} "
+        "analyze: the following arguments are required: {column,motion,linkage} "
         "(see ffstwin analyze --help)"
     )
     assert error_of(capsys, ["column", "--out", tmp_path, "--scheme", "pid"]).startswith(
@@ -602,3 +602,17 @@ def test_real_short_runs(capsys, tmp_path):
     assert math.isfinite(
         float((tmp_path / "m" / "sine-surge.csv").read_text().splitlines()[-1].split(",")[0])
     )
+
+
+def test_analyze_motion_arguments(capsys, tmp_path):
+    assert error_of(capsys, ["analyze", "motion", "--out", tmp_path, "--evaluations", "5"]) == (
+        "--evaluations is used only with --design; give --design too or leave --evaluations out"
+    )
+    msg = error_of(
+        capsys, ["analyze", "motion", "--out", tmp_path, "--design", "--evaluations", "2.5"]
+    )
+    assert msg == "--evaluations must be a whole number, got 2.5"
+    msg = error_of(
+        capsys, ["analyze", "motion", "--out", tmp_path, "--design", "--evaluations", "0"]
+    )
+    assert msg.startswith("--evaluations must be")

@@ -148,6 +148,26 @@ def _analyze_column(out, params):
     }
 
 
+def _analyze_motion(out, search=False, evaluations=200, log=print):
+    _is_out_dir(out)
+    assert isinstance(evaluations, int) and 1 <= evaluations <= 5000
+    servo = {
+        "position_gain": 6.0,
+        "pressure_gain": 4e-9,
+        "pressure_highpass": 3.14,
+        "velocity_gain": 0.05,
+        "acceleration_gain": 5e-4,
+    }
+    point = {
+        "heave_velocity_m_s": 0.03,
+        "min_damping_to_40hz": 0.2,
+        "min_decay_above_40hz_per_s": 60.0,
+        "modes": [{"frequency": 4.0, "damping": 0.2, "dof": "surge"}],
+        "peak_db": {"surge": {"gain_db": 1.0, "frequency_hz": 4.0}},
+    }
+    return {"servo": servo, "operating_points": [point], "cost": -0.1, "files": {"modes": out}}
+
+
 def _column(scheme, input_name, linkage, out, rerun_path, video_path, feel, plots):
     _is_out_dir(out)
     return {"metrics": {}, "files": {}}
@@ -210,6 +230,7 @@ FAKES = [
     _fake("ffstwin.cli.motion", "run_motion", _motion),
     _fake("ffstwin.cli.qtg_motion", "run_motion_qtg", _qtg),
     _fake("ffstwin.cli.analyze_column", "analyze_column", _analyze_column),
+    _fake("ffstwin.cli.analyze_motion", "analyze_motion", _analyze_motion),
     _fake("ffstwin.cli.column", "run_column", _column),
     _fake("ffstwin.cli.feel_study", "run_end_stop_study", _feel),
     _fake("ffstwin.sim.scenarios.linkage", "identify_linkage_from_chirp", _linkage),
@@ -529,8 +550,17 @@ def test_feel_study_end_stop(ws, data):
 @given(data=st.data())
 def test_analyze(ws, data):
     d = data.draw
-    if d(st.booleans()):
+    kind = d(st.sampled_from(["column", "motion", "linkage"]))
+    if kind == "column":
         argv = ["analyze", "column", *_opt(d, "--out", _out_dir(ws), 0.05)]
+    elif kind == "motion":
+        argv = [
+            "analyze",
+            "motion",
+            *_opt(d, "--out", _out_dir(ws), 0.05),
+            *(["--design"] if d(st.booleans()) else []),
+            *_opt(d, "--evaluations", NUMBER_TEXT, 0.5),
+        ]
     else:
         argv = [
             "analyze",
@@ -638,6 +668,7 @@ def test_any_tokens(ws, argv):
             "run_motion_qtg",
         ),
         (["analyze", "column", "--out", "{ws}/ok/c"], "analyze_column"),
+        (["analyze", "motion", "--out", "{ws}/ok/am"], "analyze_motion"),
         (
             ["column", "--scheme", "lqr", "--out", "{ws}/ok/co", "--rerun", "{ws}/ok/co.rrd"],
             "run_column",

@@ -40,3 +40,16 @@ def test_heave_frequency_response_turn_around_repeatability():
     assert ta["reversals"] >= 4 and ta["turnaround_peak_noise"] < 0.1 * 9.81
     rp = repeatability()
     assert rp["passed"] and rp["max_deviation_g"] < 0.05
+
+
+def test_transport_delay_of_a_command_step():
+    from ffstwin.qtg.motion_tests import transport_delay
+
+    # a 3 mm heave step at the motion command input: the 30 Hz command low-pass and the servo
+    # put the 5 % onset after ~10 ms; the budget for the whole chain is 100 ms (Level C/D).
+    # The bound: the command low-pass alone takes ~4 ms to 5 % of a step, and the motion
+    # system's share must leave most of the 100 ms to the host
+    r = transport_delay("heave", 0.003)
+    assert 4.0 < r["transport_delay_ms"] < 30.0
+    assert r["half_step_ms"] > r["transport_delay_ms"]
+    assert r["share_of_budget"] == pytest.approx(r["transport_delay_ms"] / 100.0)

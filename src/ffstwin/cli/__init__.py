@@ -17,6 +17,7 @@ write; no simulation runs from ``visualization``.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -291,6 +292,14 @@ def _qtg_motion(args: argparse.Namespace) -> int:
         )
     for failure in fr["failures"]:
         print(f"  run failed: {failure}")
+    delays = r.get("transport_delay", {})
+    if delays:
+        print(
+            "  transport delay (a 3 mm or 3 mrad step at the motion command input to 5 % of it): "
+            + ", ".join(f"{d} {v['transport_delay_ms']:.1f} ms" for d, v in delays.items())
+            + f" (at most {max(v['share_of_budget'] for v in delays.values()):.0%} of the "
+            "Level C/D 100 ms budget)"
+        )
     ta, rp = r["turn_around"], r["repeatability"]
     print(
         f"  turn-around ({ta['dof']} {ta['frequency_hz']:g} Hz): "
@@ -306,6 +315,49 @@ def _qtg_motion(args: argparse.Namespace) -> int:
         print(f"  {key:9s} {Path(path).resolve()}")
     passed = rp["passed"] and all(v["passed"] for v in targets.values())
     return 0 if passed else 1
+
+
+def _analyze_motion(args: argparse.Namespace) -> int:
+    from ffstwin.cli.analyze_motion import analyze_motion
+
+    only_with("--evaluations", args.evaluations, "--design", args.design or None)
+    evaluations = 200
+    if args.evaluations is not None:
+        evaluations = check.number(
+            "--evaluations", args.evaluations, "", 1, 5000, why="linear-model evaluations"
+        )
+        if evaluations != int(evaluations):
+            raise ArgumentError(f"--evaluations must be a whole number, got {evaluations:g}")
+    check.output_dir("--out", args.out)
+    print(f"motion base linearised -> {Path(args.out).resolve()}")
+    r = analyze_motion(args.out, search=args.design, evaluations=int(evaluations))
+    s = r["servo"]
+    print(
+        f"  servo: KP {s['position_gain']:.3g} A/m, KDP {s['pressure_gain']:.3g} A/Pa above "
+        f"{s['pressure_highpass'] / (2 * math.pi):.3g} Hz, KV {s['velocity_gain']:.3g} A s/m, "
+        f"KA {s['acceleration_gain']:.3g} A s^2/m"
+    )
+    for p in r["operating_points"]:
+        modes = [m for m in p["modes"] if m["frequency"] <= 40.0]
+        print(
+            f"  heaving at {p['heave_velocity_m_s']:g} m/s: smallest damping "
+            f"{p['min_damping_to_40hz']:.3f} (modes to 40 Hz), slowest decay above "
+            f"{p['min_decay_above_40hz_per_s']:.0f} 1/s"
+        )
+        print(
+            "    "
+            + ", ".join(f"{m['frequency']:.1f} Hz/{m['damping']:.2f} {m['dof']}" for m in modes)
+        )
+        if p["heave_velocity_m_s"] != 0.0:
+            print(
+                "    peak "
+                + ", ".join(
+                    f"{d} {v['gain_db']:+.1f} dB@{v['frequency_hz']:.1f}"
+                    for d, v in p["peak_db"].items()
+                )
+            )
+    print(f"  design cost {r['cost']:+.3f}; {Path(r['files']['modes']).resolve()}")
+    return 0
 
 
 def _analyze_column(args: argparse.Namespace) -> int:
@@ -574,6 +626,22 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ac.add_argument("--out", required=True)
     ac.set_defaults(func=_analyze_column)
+    am = ansub.add_parser(
+        "motion",
+        help="the motion base linearised: closed-loop modes per DOF, linear frequency response",
+    )
+    am.add_argument("--out", required=True)
+    am.add_argument(
+        "--design",
+        action="store_true",
+        help="first search the servo gains on the linear model (Nelder-Mead, minutes)",
+    )
+    am.add_argument(
+        "--evaluations",
+        type=float,
+        help="--design only: linear-model evaluations in [1, 5000] (default 200)",
+    )
+    am.set_defaults(func=_analyze_motion)
     al = ansub.add_parser(
         "linkage", help="identify the linkage k and c from a chirp run of the column twin"
     )

@@ -1,5 +1,5 @@
-"""``ffstwin qtg motion``: frequency response (Bode, steady state, two amplitudes), turn-around
-and repeatability, as JSON + PNG + the fitted time histories (npz)."""
+"""``ffstwin qtg motion``: frequency response (Bode, steady state, two amplitudes), transport
+delay, turn-around and repeatability, as JSON + PNG + the fitted time histories (npz)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ffstwin.qtg.motion_frequency_response import GRID, design_targets, frequency_response
-from ffstwin.qtg.motion_tests import repeatability, turn_around
+from ffstwin.qtg.motion_tests import repeatability, transport_delay, turn_around
 from ffstwin.visualization.qtg_plots import plot_bode
 
 __all__ = ["run_motion_qtg"]
@@ -25,6 +25,7 @@ def run_motion_qtg(out: str | Path, dofs=None, frequencies=None) -> dict:
     result = {
         "frequency_response": fr.to_json(),
         "targets": design_targets(fr),
+        "transport_delay": {d: transport_delay(d) for d in (dofs or DOF_NAMES)},
         "turn_around": turn_around(),
         "repeatability": repeatability(),
         "files": {

@@ -9,22 +9,31 @@ Per jack, at the servo rate (the physics step), with SI signals:
 3. **position feedback**: KP * L_cmd + KPM * L_meas with KPM = -KP (the thesis: "normally
    equal in magnitude and of opposite sign") [A/m], plus **velocity feed-forward**
    ``velocity_feedforward`` * dL_cmd/dt [A s/m] (~ 1 / the jack's velocity gain);
-4. **pressure (load) feedback**: -``pressure_gain`` * HPF(p_A - p_B) [A/Pa]; the high-pass
-   (corner ``pressure_highpass`` [rad/s]) passes the oil-column oscillation and rejects the
-   static weight, so the term acts as a dynamic leakage that damps the oil column;
-5. **compensation network**: a biquad notch (``notch_frequency`` [rad/s], widths
+4. **pressure (load) feedback**: -``pressure_gain`` * HPF(p_A - p_B - p_ref) [A/Pa]; the
+   high-pass (corner ``pressure_highpass`` [rad/s]) passes the oil-column oscillation and
+   rejects the static weight, so the term acts as a dynamic leakage that damps the oil
+   column. p_ref [Pa] is the load pressure the commanded motion needs (the motion computer's
+   inverse dynamics), the ctrl of the actuator ``pressure_reference_offset`` places after the
+   jack's (the servo card's second input; 0: none): the feedback then acts on the
+   oscillation, not on the commanded acceleration;
+5. **velocity and acceleration feedback** with matching feed-forward (a three-variable
+   servo): ``velocity_gain`` * (dL_cmd/dt - v) [A s/m] and ``acceleration_gain`` *
+   (d2L_cmd/dt2 - a) [A s^2/m]; v is the jack velocity, a its one-step difference, the
+   commanded acceleration the interpolation's change of rate spread over one motion tick;
+6. **compensation network**: a biquad notch (``notch_frequency`` [rad/s], widths
    ``notch_damping_zero``/``notch_damping_pole``) against a mechanical resonance, bypassed
    when ``notch_frequency`` is 0; then saturation at ``current_limit`` [A].
 
-Defaults, tuned on the default motion base (``ffstwin.sim.motion_base``): the jack's
-velocity gain is 8.4 m/s per A at the static load, so KP = 6 A/m is a position-loop gain of
-50 1/s against oil-column modes of 43-120 rad/s; the pressure feedback (1.5e-9 A/Pa above
-0.5 Hz) is what keeps those modes stable - the heave mode at 19 Hz rings for ever below
-about 1e-9 A/Pa - while more of it lowers the servo's dynamic stiffness and lifts the
-response near 2 Hz above +1 dB. The feed-forward, 0.84 / (8.4 m/s per A), is a little
-short of full compensation for the same reason. Measured with these defaults: gain within
-+1 dB to 2 Hz in every DOF, closed-loop resonance peaks of about +12 dB (surge/sway near
-7 Hz, heave near 15 Hz): see ``ffstwin qtg motion``.
+Defaults, designed on the default motion base (``ffstwin analyze motion --design``; the
+method: :mod:`ffstwin.sim.motion_servo_design`): the jack's velocity gain is 8.4 m/s per A at
+the static load, so KP = 6 A/m is a position-loop gain of 50 1/s against oil-column modes of
+6.5-19 Hz; Fig 29 alone (pressure feedback 1.5e-9 A/Pa, no velocity or acceleration terms)
+left them with damping ratios of 0.01-0.07 and the surge/sway mode at +17 to +25 dB. With
+KDP 4e-9 A/Pa above 0.5 Hz on the deviation from the load pressure, KV 0.05 A s/m and KA
+5e-4 A s^2/m, the linearised twin's modes to 40 Hz have damping >= 0.20 holding and heaving at
+0.03 and 0.1 m/s (the slowest: surge/sway 3.8-4.5 Hz); the twin's steady-state response at
+the QTG amplitudes peaks at +1.8 dB (surge, 4 Hz), +2.4 dB (heave, 20 Hz), lags 2-3 deg at
+1 Hz (see ``ffstwin qtg motion``).
 
 The servo runs natively inside the MuJoCo step (:mod:`ffstwin.sim.coupling`), one
 :func:`~ffstwin.controllers.jack_servo_kernel.servo_sample` per jack and physics step; its

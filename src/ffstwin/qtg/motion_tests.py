@@ -22,7 +22,7 @@ from ffstwin.qtg.response_metrics import sine_fit
 from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.scenarios.motion_profiles import rated_amplitude
 
-__all__ = ["turn_around", "repeatability", "REPEATABILITY_TOLERANCE"]
+__all__ = ["turn_around", "repeatability", "transport_delay", "REPEATABILITY_TOLERANCE"]
 
 REPEATABILITY_TOLERANCE = 0.05 * 9.81  # m/s^2 (Part 60 3.c: +/-0.05 g)
 G0 = 9.81
@@ -135,4 +135,49 @@ def repeatability(
         "max_deviation_g": dev / G0,
         "tolerance_g": 0.05,
         "passed": bool(dev <= REPEATABILITY_TOLERANCE),
+    }
+
+
+TRANSPORT_DELAY_BUDGET = 0.100  # s: Part 60 Level C/D, the whole chain (host to motion)
+
+
+def transport_delay(
+    dof: str = "heave",
+    step: float = 0.003,
+    onset: float = 0.05,
+    config: MotionBaseConfig | None = None,
+) -> dict:
+    """Transport delay of the motion system: a ``step`` [m or rad] at the motion command input
+    (the cue, from neutral), to the onset of platform motion, the time the platform's pose in
+    ``dof`` first passes ``onset`` of the step (linear interpolation between motion ticks;
+    also the time to half the step). Reported in ms and as a share of the Part 60 Level C/D
+    budget of 100 ms for the whole chain (the motion system's part of it)."""
+    cfg = qtg_config(config)
+    k = DOF_NAMES.index(dof)
+    start = cfg.control.fade_time + 0.5
+
+    def cue(t: float) -> np.ndarray:
+        pose = np.zeros(6)
+        if t >= start:
+            pose[k] = step
+        return pose
+
+    profile = MotionProfile(f"delay-{dof}", start + 0.5, cue, events=((0.0, "fade_in"),))
+    with MotionBaseSimulation(cfg) as mb:
+        rec = mb.run(profile)
+    i0 = int(np.searchsorted(rec.t, start))
+    t, y = rec.t, (rec.pose[:, k] - rec.pose[i0, k]) / step  # from where the step found it
+
+    def first_crossing(level: float) -> float:
+        i = int(np.flatnonzero((t > t[i0]) & (y >= level))[0])
+        return float(t[i - 1] + (level - y[i - 1]) / (y[i] - y[i - 1]) * (t[i] - t[i - 1]))
+
+    delay = first_crossing(onset) - start
+    return {
+        "dof": dof,
+        "step": step,
+        "onset_fraction": onset,
+        "transport_delay_ms": 1e3 * delay,
+        "half_step_ms": 1e3 * (first_crossing(0.5) - start),
+        "share_of_budget": delay / TRANSPORT_DELAY_BUDGET,
     }

@@ -19,6 +19,7 @@ across the valve's clearance region.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
@@ -27,6 +28,21 @@ import numpy as np
 __all__ = ["transition_jacobian", "input_jacobian", "Mode", "modes"]
 
 _SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+@contextmanager
+def converged_solver(model: mujoco.MjModel, iterations: int = 200):
+    """The constraint solver run to convergence while differences are taken: a solver that
+    stops at a tolerance is not smooth in the state, and its early exits would read as
+    derivatives (a 1e-15 change of a gain moved decay rates by 30 %)."""
+    saved = (model.opt.tolerance, model.opt.ls_tolerance, model.opt.iterations)
+    model.opt.tolerance = 0.0
+    model.opt.ls_tolerance = 0.0
+    model.opt.iterations = max(iterations, model.opt.iterations)
+    try:
+        yield
+    finally:
+        model.opt.tolerance, model.opt.ls_tolerance, model.opt.iterations = saved
 
 
 def _tangent(model, data, qpos0: np.ndarray) -> np.ndarray:
@@ -44,6 +60,11 @@ def transition_jacobian(
     ``data`` is left as it was. The ffstwin callback must be installed (a
     :class:`~ffstwin.sim.Simulation` entered, or a ``CallbackLease``).
     """
+    with converged_solver(model):
+        return _transition_jacobian(model, data, relative)
+
+
+def _transition_jacobian(model, data, relative):
     nv, na = model.nv, model.na
     n = 2 * nv + na
     a = np.zeros((n, n))
@@ -70,6 +91,11 @@ def transition_jacobian(
 def input_jacobian(model: mujoco.MjModel, data: mujoco.MjData, actuators, eps: float) -> np.ndarray:
     """B = d x+ / d ctrl of one ``mj_step`` for the ``actuators`` (ids), by centred differences
     of ``eps`` (in the ctrl's units), shape (2 nv + na, len(actuators)); ``data`` unchanged."""
+    with converged_solver(model):
+        return _input_jacobian(model, data, actuators, eps)
+
+
+def _input_jacobian(model, data, actuators, eps):
     size = mujoco.mj_stateSize(model, _SPEC)
     saved = np.empty(size)
     mujoco.mj_getState(model, data, saved, _SPEC)

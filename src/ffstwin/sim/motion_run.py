@@ -76,9 +76,12 @@ class MotionBaseConfig:
     accumulator: AccumulatorParams = field(default_factory=AccumulatorParams)
     motion_rate: float = 500.0  # Hz, an integer divisor of the physics rate
     load_feedforward: float = 1.0  # share of the inverse dynamics sent as load pressure [-]
+    load_pressure_limit: float = 0.25  # of the supply pressure: the load reference's bound
 
     def __post_init__(self) -> None:
-        check_range(type(self).__name__, "load_feedforward", self.load_feedforward, "-", 0.0, 2.0)
+        o = type(self).__name__
+        check_range(o, "load_feedforward", self.load_feedforward, "-", 0.0, 2.0)
+        check_range(o, "load_pressure_limit", self.load_pressure_limit, "-", 0.0, 1.0)
 
     @property
     def jack_params(self) -> EhvActuatorParams:
@@ -365,6 +368,7 @@ class MotionBaseSimulation:
             self._load_u,
             self.leg_inertia,
             np.zeros(6),
+            c.load_pressure_limit * c.jack_params.supply.supply_pressure,
         )
         log.count = done + 1
         try:

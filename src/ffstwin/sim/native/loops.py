@@ -101,6 +101,7 @@ def run_motion(
     load_ids,
     leg_inertia,
     rates,
+    load_limit,
 ):
     """The motion base's closed loop: per tick the events due, the accumulator after a power
     loss, the motion control module on ``cues[k]``, its extension commands into the jack
@@ -119,7 +120,9 @@ def run_motion(
             inertia over the piston area [Pa per m/s^2], (6, 6): each tick they get
             ``leg_inertia @ (rate change of the commanded legs) / dt``, the inertial load
             pressure of the commanded motion (empty ``load_ids``: none); ``rates`` (6,) is
-            scratch for the commanded leg rates (compiled code allocates nothing).
+            scratch for the commanded leg rates (compiled code allocates nothing); each
+            reference is clipped to +/- ``load_limit`` [Pa] (per-leg rate limits can ask for
+            accelerations no rigid motion has).
 
     Returns:
         the number of ticks completed before a failure.
@@ -154,7 +157,7 @@ def run_motion(
             pressure = 0.0
             for j in range(6):
                 pressure += leg_inertia[i, j] * (mc_state[_RATE0 + j] - rates[j]) / dt
-            ctrl[load_ids[i]] = pressure
+            ctrl[load_ids[i]] = min(max(pressure, -load_limit), load_limit)
         for i in range(jack_ids.shape[0]):
             ctrl[jack_ids[i]] = mc_state[_EXT0 + i]
             extensions[k, i] = mc_state[_EXT0 + i]
