@@ -1,18 +1,24 @@
-"""Qualification-style tests (14 CFR Part 60 style) producing pass/fail data and plots."""
+"""Qualification-style tests (14 CFR Part 60 style) producing pass/fail data and plots.
 
-from ffstwin.qtg.control_dynamics import (
-    analyse_free_response,
-    compare_free_responses,
-    read_response_csv,
-)
-from ffstwin.qtg.motion_frequency_response import frequency_response
-from ffstwin.qtg.motion_tests import repeatability, turn_around
+The names below are imported on first use: a run that needs one metric module does not
+load the others (the motion frequency response pulls in the thread pool and every runner).
+"""
 
-__all__ = [
-    "frequency_response",
-    "turn_around",
-    "repeatability",
-    "analyse_free_response",
-    "compare_free_responses",
-    "read_response_csv",
-]
+import importlib
+
+_NAMES = {
+    "analyse_free_response": "ffstwin.qtg.control_dynamics",
+    "compare_free_responses": "ffstwin.qtg.control_dynamics",
+    "read_response_csv": "ffstwin.qtg.control_dynamics",
+    "frequency_response": "ffstwin.qtg.motion_frequency_response",
+    "repeatability": "ffstwin.qtg.motion_tests",
+    "transport_delay": "ffstwin.qtg.motion_tests",
+    "turn_around": "ffstwin.qtg.motion_tests",
+}
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name: str):
+    if name in _NAMES:
+        return getattr(importlib.import_module(_NAMES[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
