@@ -79,10 +79,15 @@ def test_engage_from_cushions_and_power_loss_park(base):
     assert m["engage_time"] == pytest.approx(5.0, abs=0.01)
     loss = make_profile("power-loss")
     rec = base.run(loss)
-    m = profile_metrics(loss, rec, G, -0.58)
+    m = profile_metrics(loss, rec, G, -G.jack_stroke / 2)
     assert m["final_mode"] == "settled"
-    assert m["landing_speed_max"] < 0.02  # m/s in the last 10 mm above the cushions
-    assert m["hard_stop_clearance_min_m"] > 0.01
+    # it comes to rest on its end-stop cushions (the stop's soft contact lets it in by
+    # ~0.01 mm under the payload), landing at most 0.02 m/s in the last 10 mm
+    assert abs(m["hard_stop_clearance_min_m"]) < 1e-4
+    assert m["landing_speed_max"] < 0.02
+    # and the commanded pose is the descent it commands, not neutral: 1 mm at the end
+    assert np.max(np.abs(rec.pose[-1] - rec.pose_cmd[-1])[:3]) < 1e-3
+    assert rec.pose_cmd[-1, 2] > 0.6  # heave: 0.6 m and more down (cab z is down)
     assert m["pressure_min_pa"] > 0.0  # no chamber ever cavitates (the kernel would raise)
     assert m["supply_pressure_min_pa"] > 5e6
 

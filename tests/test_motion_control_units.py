@@ -60,7 +60,8 @@ def test_fade_in_and_power_loss_park():
     for _ in range(10000):
         mc.update(np.array([0, 0, 0.1, 0, 0, 0]))
     assert mc.mode == "settled"
-    np.testing.assert_allclose(mc.extension, mc.bottom, atol=1e-9)
+    # parked on the end stops (past the stop margin the command keeps in neutral)
+    np.testing.assert_allclose(mc.extension, -G.jack_stroke / 2, atol=1e-9)
 
 
 def test_non_finite_cue_is_rejected_with_the_dof():

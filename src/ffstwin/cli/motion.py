@@ -78,7 +78,7 @@ def run_motion(
             rec = mb.run(profile, log=log)
         except SimulationError as err:
             failure, rec = err, err.partial
-        bottom = mb.config.control.stop_margin - mb.config.geometry.jack_stroke / 2
+        bottom = -mb.config.geometry.jack_stroke / 2  # the end stops the base parks on
         # a record cut short by a failure may lack what the profile's figures need (a sine fit
         # needs whole periods after the fade): then the metrics are the failure, as for the column
         metrics = (

@@ -144,20 +144,21 @@ def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
         if state[_MT] >= p[_ET]:
             state[_MODE] = 2.0
             state[_MT] = 0.0
-    elif mode == 3.0:
+    elif mode == 3.0:  # parking: down onto the end-stop cushions, slowing near them
         settled = True
+        floor = -p[_HALF]
         for i in range(6):
-            height = ext[i] - bottom
+            height = ext[i] - floor
             speed = p[_PS] * min(max(height / p[_CL], 0.05), 1.0)
-            target[i] = max(ext[i] - speed * dt, bottom)
-            if not ext[i] <= bottom + 1e-6:
+            target[i] = max(ext[i] - speed * dt, floor)
+            if not ext[i] <= floor + 1e-6:
                 settled = False
         if settled:
             state[_MODE] = 0.0
             state[_MT] = 0.0
     if state[_MODE] == 2.0:
         cushion(target, p[_HALF] - p[_SM], p[_CL])
-    low = bottom
+    low = -p[_HALF] if mode == 3.0 else bottom  # parking may pass the stop margin
     for i in range(6):
         low = min(low, ext[i])  # a start below it is kept
     limit_legs(target, ext, rate, dt, p[_AL], p[_VL], low, p[_HALF] - p[_SM])

@@ -23,7 +23,13 @@ from ffstwin.controllers.motion_layout import EVENT_CODES, MODE_CODES
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
-from ffstwin.mjcf.stewart_kinematics import DOF_NAMES, cab_pose, leg_jacobian
+from ffstwin.mjcf.stewart_kinematics import (
+    DOF_NAMES,
+    WorkspaceError,
+    cab_pose,
+    forward_kinematics,
+    leg_jacobian,
+)
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
 from ffstwin.sim.motion_base import build_motion_base, jack_params, preloaded_states
 from ffstwin.sim.native_loop import ACCUMULATOR, run_motion
@@ -395,9 +401,10 @@ class MotionBaseSimulation:
         weights = np.concatenate([[0.0], out["weights"][:k]])
         extensions = np.vstack([initial_extension, out["extensions"][:k]])
         cue_rows = np.vstack([np.zeros(6), cues[:k]])
+        codes = np.concatenate([[MODE_CODES[self._start_mode]], out["modes"][:k]])
         return MotionRecord(
             t=loaded.time,
-            pose_cmd=cue_rows * weights[:, None],
+            pose_cmd=self._commanded_poses(cue_rows * weights[:, None], extensions, codes),
             pose=self.poses(qpos),
             leg_length_cmd=neutral + extensions,
             leg_length=neutral + qpos[:, self._jack_q],
@@ -407,12 +414,26 @@ class MotionBaseSimulation:
             loop_gap=np.concatenate([[first_gap], out["gaps"][:k]]),
             supply_pressure=np.concatenate([[ps0], out["supplies"][:k]]),
             leg_velocity=qvel[:, self._jack_v],
-            mode=[
-                MODES[int(x)]
-                for x in np.concatenate([[MODE_CODES[self._start_mode]], out["modes"][:k]])
-            ],
+            mode=[MODES[int(x)] for x in codes],
             prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]]),
         )
+
+    def _commanded_poses(self, cue_poses, extensions, codes) -> np.ndarray:
+        """The commanded cab pose per tick: the faded cue in neutral; outside it (settling,
+        engaging, parking) the pose of the commanded leg extensions (forward kinematics),
+        so a descent after a power loss shows as the path it commands."""
+        poses = np.array(cue_poses, dtype=float)
+        outside = np.flatnonzero(codes != MODE_CODES["neutral"])
+        neutral = self.config.geometry.neutral_leg_length
+        guess = np.zeros(6)
+        for i in outside:
+            try:
+                guess = forward_kinematics(self.config.geometry, neutral + extensions[i], guess)
+            except WorkspaceError:  # legs no pose has (cannot happen inside the stroke)
+                poses[i] = np.nan
+                continue
+            poses[i] = cab_pose(guess)
+        return poses
 
     def _loop_gap_now(self) -> float:
         """Largest connect-joint separation in the data now [m]."""
