@@ -6,8 +6,9 @@ Runs at the motion rate (an integer multiple of the physics step). Each tick:
    quintic lift to neutral over ``engage_time``) -> ``neutral`` -> cueing inputs faded in
    over ``fade_time`` -> ... ``parking`` (a controlled descent at ``park_speed`` onto the
    end-stop cushions, past the stop margin neutral keeps, slowing to 5 % of it in the last
-   ``cushion_length``: 0.005 m/s at the stop by default) -> ``settled``. :meth:`power_loss` / :meth:`emergency_stop` fade the cue out
-   at once and park on the accumulator's pressure;
+   ``cushion_length``: 0.005 m/s at the stop by default) -> ``settled``.
+   :meth:`power_loss` / :meth:`emergency_stop` fade the cue out at once and park on the
+   accumulator's pressure;
 2. **low-pass** of the faded cue (2nd order, ``lowpass_frequency``), against stepping from a
    host running slower than the motion rate;
 3. **geometric transformation**: inverse kinematics to six jack extensions;
