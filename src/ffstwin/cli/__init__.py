@@ -234,6 +234,17 @@ def _motion(args: argparse.Namespace) -> int:
             f"phase lag {m['phase_lag_deg']:.2f} deg, "
             f"tracking error {m['tracking_error_percent']:.2f} % of amplitude"
         )
+    v, a = (
+        m.get("leg_velocity_limited_fraction", 0.0),
+        m.get("leg_acceleration_limited_fraction", 0.0),
+    )
+    if v > 0 or a > 0:
+        print(
+            f"  warning: the cue was limited: a leg at its velocity limit "
+            f"{m['leg_velocity_limit']:.2f} m/s in {v:.0%} of the ticks, at its acceleration "
+            f"limit {m['leg_acceleration_limit']:.1f} m/s^2 in {a:.0%} (beyond what the jacks "
+            f"can do; see metrics.json)"
+        )
     if "park_time" in m:
         print(
             f"  parked {m['park_time']:.2f} s after the power loss, "

@@ -31,6 +31,7 @@ from ffstwin.mjcf.stewart_kinematics import (
     leg_jacobian,
 )
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
+from ffstwin.sim.jack_capability import jack_capability
 from ffstwin.sim.motion_base import build_motion_base, jack_params, preloaded_states
 from ffstwin.sim.native_loop import ACCUMULATOR, run_motion
 from ffstwin.sim.recording import STATE_SPEC, LoadedLog, StateLog
@@ -138,6 +139,8 @@ class MotionRecord:
     prp_specific_force: np.ndarray | None = (
         None  # (n, 3) accelerometer at the PRP, site frame [m/s^2]
     )
+    leg_velocity_limit: float = math.inf  # m/s the motion control held the commands to
+    leg_acceleration_limit: float = math.inf  # m/s^2
 
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns of ``ffstwin motion``."""
@@ -207,10 +210,18 @@ class MotionBaseSimulation:
             np.column_stack([self._tops, self._joints]), dtype=np.int64
         )
         self._load_u = np.array([m.actuator(f"{n}_load").id for n in JACKS], dtype=np.int64)
-        self.leg_inertia = (
-            c.load_feedforward
-            * leg_inertia(self.model, c.geometry)
-            / c.jack_params.cylinder.piston_area
+        inertia = leg_inertia(self.model, c.geometry)
+        self.leg_inertia = c.load_feedforward * inertia / c.jack_params.cylinder.piston_area
+        preload = preloaded_states(c.geometry, c.jack_params)
+        self.capability = jack_capability(
+            c.jack_params,
+            preload[:, STATE["pressure_a"]] - preload[:, STATE["pressure_b"]],
+            inertia,
+        )
+        # the motion control commands no leg faster than its valve can move it under the load
+        self.control = dataclasses.replace(
+            c.control,
+            leg_velocity_limit=min(c.control.leg_velocity_limit, self.capability.velocity_limit()),
         )
 
     def __enter__(self) -> MotionBaseSimulation:
@@ -238,7 +249,7 @@ class MotionBaseSimulation:
             coupling.reset_controllers()  # the pressure high-passes seeded with the preload
         mc = MotionControl(
             c.geometry,
-            c.control,
+            self.control,
             dt=self.steps_per_tick * self.model.opt.timestep,
             start_mode=mode,
             initial_extension=sim.data.qpos[self._jack_q],
@@ -416,6 +427,8 @@ class MotionBaseSimulation:
             leg_velocity=qvel[:, self._jack_v],
             mode=[MODES[int(x)] for x in codes],
             prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]]),
+            leg_velocity_limit=self.control.leg_velocity_limit,
+            leg_acceleration_limit=self.control.leg_acceleration_limit,
         )
 
     def _commanded_poses(self, cue_poses, extensions, codes) -> np.ndarray:
