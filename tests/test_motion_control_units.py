@@ -176,3 +176,23 @@ def test_compiled_leg_extensions_match_the_kinematics():
         # the compiled legs take a cab pose; the kinematics a world pose
         world = world_pose(pose)
         np.testing.assert_allclose(out, leg_lengths(G, world) - G.neutral_leg_length, atol=1e-12)
+
+
+def test_leg_accelerations_scale_down_together_to_the_pressure_available():
+    # two legs asking 4 and -2 m/s^2; leg 0 needs 1e6 Pa per m/s^2 of its own and 5e5 per
+    # m/s^2 of leg 1's: 4e6 - 1e6 = 3e6 Pa against 1.5e6 available -> both scale by 0.5
+    from ffstwin.controllers.motion_kernels import limit_legs
+
+    dt = 1e-3
+    target = np.array([4.0 * dt * dt, -2.0 * dt * dt])  # from rest: a = target / dt^2
+    ext, rate = np.zeros(2), np.zeros(2)
+    p = np.zeros(4 + 2)
+    p[:4] = [1e6, 5e5, 0.0, 0.0]  # leg_pressure, row-major (leg 1 unchecked: 0 available)
+    p[4:] = [1.5e6, 0.0]
+    limit_legs(target, ext, rate, dt, 10.0, 10.0, -1.0, 1.0, p, 0)
+    np.testing.assert_allclose(rate, [0.5 * 4.0 * dt, 0.5 * -2.0 * dt], rtol=1e-12)
+    # within the margin: untouched
+    ext, rate = np.zeros(2), np.zeros(2)
+    p[4] = 4e6
+    limit_legs(target, ext, rate, dt, 10.0, 10.0, -1.0, 1.0, p, 0)
+    np.testing.assert_allclose(rate, [4.0 * dt, -2.0 * dt], rtol=1e-12)

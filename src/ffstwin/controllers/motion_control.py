@@ -82,10 +82,21 @@ def quintic(s: float) -> float:
 
 
 def pack_motion_params(
-    geometry: StewartGeometry, params: MotionControlParams, dt: float
+    geometry: StewartGeometry,
+    params: MotionControlParams,
+    dt: float,
+    leg_pressure=None,
+    pressure_available=None,
 ) -> np.ndarray:
-    """The parameter vector (``MC_PARAM``) of :func:`motion_tick`."""
+    """The parameter vector (``MC_PARAM``) of :func:`motion_tick`; ``leg_pressure`` (6, 6)
+    [Pa per m/s^2] and ``pressure_available`` (6,) [Pa] bound the legs' accelerations by the
+    dynamic pressure they need (none if not given)."""
     row = np.zeros(len(MC_PARAM))
+    if leg_pressure is not None:
+        lp = MC_PARAM["leg_pressure00"]
+        row[lp : lp + 36] = np.asarray(leg_pressure, dtype=float).reshape(36)
+        pa = MC_PARAM["pressure_available0"]
+        row[pa : pa + 6] = np.asarray(pressure_available, dtype=float).reshape(6)
     for name in MC_PARAM:
         if hasattr(params, name):
             row[MC_PARAM[name]] = getattr(params, name)
@@ -111,6 +122,9 @@ class MotionControl:
         geometry: the base; params: limits; dt: motion tick [s];
         start_mode: "settled" (on the cushions) or "neutral" (already engaged).
         initial_extension: the jacks' present extensions [m] (default: the mode's nominal).
+        leg_pressure, pressure_available: the legs' inertia over the piston area (6, 6)
+            [Pa per m/s^2] and each leg's dynamic pressure margin (6,) [Pa]: the leg
+            accelerations are scaled down together to stay within it (default: no check).
     """
 
     def __init__(
@@ -120,6 +134,8 @@ class MotionControl:
         dt: float = 2e-3,
         start_mode: str = "settled",
         initial_extension=None,
+        leg_pressure=None,
+        pressure_available=None,
     ):
         if start_mode not in ("settled", "neutral"):
             raise FfstwinError(
@@ -131,7 +147,9 @@ class MotionControl:
         self.half = geometry.jack_stroke / 2
         self.neutral_length = geometry.neutral_leg_length
         self.bottom = -self.half + self.params.stop_margin
-        self.packed = pack_motion_params(geometry, self.params, self.dt)
+        self.packed = pack_motion_params(
+            geometry, self.params, self.dt, leg_pressure, pressure_available
+        )
         self.platform_anchors = np.ascontiguousarray(geometry.platform_anchors, dtype=float)
         self.base_anchors = np.ascontiguousarray(geometry.base_anchors, dtype=float)
         self.neutral = np.ascontiguousarray(geometry.neutral_leg_length, dtype=float)

@@ -54,12 +54,38 @@ def cushion(e, soft, cushion_length):
             )
 
 
+@njit(inline="always")
+def _leg_acceleration(target, extension, rate, i, dt, acceleration_limit):
+    """The acceleration leg ``i`` would need to reach its target this tick, within the limit."""
+    v_req = (target[i] - extension[i]) / dt
+    return min(max((v_req - rate[i]) / dt, -acceleration_limit), acceleration_limit)
+
+
 @njit
-def limit_legs(target, extension, rate, dt, acceleration_limit, velocity_limit, low, high):
-    """In place on ``extension``/``rate``: follow ``target`` within the leg limits."""
-    for i in range(target.shape[0]):
-        v_req = (target[i] - extension[i]) / dt
-        a = min(max((v_req - rate[i]) / dt, -acceleration_limit), acceleration_limit)
+def limit_legs(
+    target, extension, rate, dt, acceleration_limit, velocity_limit, low, high, p, pressure
+):
+    """In place on ``extension``/``rate``: follow ``target`` within the leg limits.
+
+    The leg accelerations, each within ``acceleration_limit``, are then scaled down together
+    (their direction kept: a rigid motion stays one) until the dynamic pressure they need,
+    ``leg_pressure @ a``, is within every leg's ``pressure_available`` (params ``p`` from
+    index ``pressure`` on; a leg with 0 available is not checked).
+    """
+    n = target.shape[0]
+    scale = 1.0
+    for i in range(n):
+        available = p[pressure + n * n + i]
+        if available > 0.0:
+            need = 0.0
+            for j in range(n):
+                need += p[pressure + n * i + j] * _leg_acceleration(
+                    target, extension, rate, j, dt, acceleration_limit
+                )
+            if abs(need) > available:
+                scale = min(scale, available / abs(need))
+    for i in range(n):
+        a = scale * _leg_acceleration(target, extension, rate, i, dt, acceleration_limit)
         r = min(max(rate[i] + a * dt, -velocity_limit), velocity_limit)
         rate[i] = r
         extension[i] = min(max(extension[i] + r * dt, low), high)
@@ -73,7 +99,8 @@ _LX, _LV, _EXT, _RATE, _FROM, _TGT = (
 _MODE, _MT, _FADE, _FT, _PL = (
     MC_STATE[n] for n in ("mode", "mode_time", "fade", "fade_target", "power_lost")
 )
-_ET, _FT_P, _PS, _WN, _Z, _VL, _AL, _CL, _SM, _DT, _HALF, _H0 = range(len(MC_PARAM))
+_ET, _FT_P, _PS, _WN, _Z, _VL, _AL, _CL, _SM, _DT, _HALF, _H0 = range(12)
+_LP = MC_PARAM["leg_pressure00"]
 
 
 @njit(inline="always")
@@ -161,5 +188,5 @@ def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
     low = -p[_HALF] if mode == 3.0 else bottom  # parking may pass the stop margin
     for i in range(6):
         low = min(low, ext[i])  # a start below it is kept
-    limit_legs(target, ext, rate, dt, p[_AL], p[_VL], low, p[_HALF] - p[_SM])
+    limit_legs(target, ext, rate, dt, p[_AL], p[_VL], low, p[_HALF] - p[_SM], p, _LP)
     return w if state[_MODE] == 2.0 else 0.0

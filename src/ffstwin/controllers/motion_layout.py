@@ -40,5 +40,9 @@ MC_PARAM = {
             "half_stroke",
             "neutral_height",
         )
+        # the legs' inertia over the piston area [Pa per m/s^2], row-major, and each leg's
+        # dynamic pressure available [Pa] (0: no pressure check)
+        + tuple(f"leg_pressure{i}{j}" for i in range(6) for j in range(6))
+        + tuple(f"pressure_available{i}" for i in range(6))
     )
 }

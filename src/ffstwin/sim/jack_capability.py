@@ -14,9 +14,10 @@ can add (P_S - P_R)(1 - 2 margin) - |dp_L| in its adverse direction. The legs' i
 (:func:`ffstwin.sim.motion_run.leg_inertia`) turns leg accelerations into leg forces. Two
 bounds follow: ``acceleration``, every leg accelerating alike (a heave: the signed row sums),
 and ``acceleration_any``, any leg pattern at once (the absolute row sums; the legs of a
-rotation push against each other, so this one is about 9x lower). The motion control's
-per-leg limit is set by the velocity; the acceleration bounds are reported (a per-leg limit
-at ``acceleration_any`` would clip the rated 0.6 g heave).
+rotation push against each other, so this one is about 9x lower). A per-leg limit at
+``acceleration_any`` would clip the rated 0.6 g heave and 300 deg/s^2 pitch, so the motion
+control checks the pressure itself: it scales each tick's leg accelerations down together
+until ``leg_inertia @ a / A`` is within every leg's ``pressure_available``.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ class JackCapability:
     acceleration: float  # m/s^2: all legs alike (heave), within the chamber pressure margins
     acceleration_any: float  # m/s^2: any pattern of legs at once, within the margins
     static_load_pressure: np.ndarray  # (6,) Pa, p_A - p_B holding the payload at neutral
+    pressure_available: np.ndarray  # (6,) Pa a leg can add for acceleration, either way
     pressure_margin: float  # of P_S above return that no chamber goes below
 
     def velocity_limit(self, margin: float = 0.85) -> float:
@@ -75,5 +77,6 @@ def jack_capability(
         float(np.min(available * area / alike)),
         float(np.min(available * area / any_pattern)),
         load,
+        available,
         pressure_margin,
     )

@@ -223,6 +223,9 @@ class MotionBaseSimulation:
             c.control,
             leg_velocity_limit=min(c.control.leg_velocity_limit, self.capability.velocity_limit()),
         )
+        # ... and scales the legs' accelerations down together where they would need more
+        # dynamic pressure than a leg has (MotionControl's pressure check)
+        self._leg_pressure = inertia / c.jack_params.cylinder.piston_area
 
     def __enter__(self) -> MotionBaseSimulation:
         self.sim.__enter__()
@@ -253,6 +256,8 @@ class MotionBaseSimulation:
             dt=self.steps_per_tick * self.model.opt.timestep,
             start_mode=mode,
             initial_extension=sim.data.qpos[self._jack_q],
+            leg_pressure=self._leg_pressure,
+            pressure_available=self.capability.pressure_available,
         )
         sim.data.ctrl[self._jack_u] = mc.extension
         mujoco.mj_forward(self.model, sim.data)

@@ -7,6 +7,10 @@
   of 3 s, i.e. <= 0.5 m/s and 0.5 m/s^2), with the full payload.
 * ``power-loss``: a heave sine, then the pump stops at t = 4 s: the motion control drops
   the cue and parks the base on the accumulator's pressure.
+* ``combined``: all six DOFs at once, each a sine at its own frequency (0.29-0.61 Hz, no
+  common period) of a quarter of its excursion, reduced to its rated acceleration: the
+  rated envelope taken together, which no jack set can fly in full; the motion control
+  limits it to what the jacks can do and the run reports how much.
 """
 
 from __future__ import annotations
@@ -40,7 +44,14 @@ EXCURSIONS = {
     "pitch": math.radians(20.0),
     "yaw": math.radians(25.0),
 }
-PROFILE_NAMES = ("engage", *(f"sine-{d}" for d in DOF_NAMES), "envelope", "power-loss")
+PROFILE_NAMES = (
+    "engage",
+    *(f"sine-{d}" for d in DOF_NAMES),
+    "envelope",
+    "combined",
+    "power-loss",
+)
+COMBINED_FREQUENCIES = (0.29, 0.37, 0.41, 0.47, 0.53, 0.61)  # Hz, surge .. yaw
 ACCELERATION_LIMIT = 0.6 * 9.81  # m/s^2, the base's rated linear acceleration
 ANGULAR_ACCELERATION_LIMIT = math.radians(300.0)  # rad/s^2
 SINE_FADE = 2.0  # s of neutral before a sine profile's cue starts
@@ -203,6 +214,23 @@ def make_profile(
             start_mode="neutral",
             events=((0.0, "fade_in"),),
             meta={"excursions": EXCURSIONS},
+        )
+    if name == "combined":
+        amplitudes = [
+            rated_amplitude(d, f, 0.25)
+            for d, f in zip(DOF_NAMES, COMBINED_FREQUENCIES, strict=True)
+        ]
+        cues = [
+            sine_cue(d, a, f, start=SINE_FADE)
+            for d, a, f in zip(DOF_NAMES, amplitudes, COMBINED_FREQUENCIES, strict=True)
+        ]
+        return MotionProfile(
+            "combined",
+            SINE_FADE + 20.0,
+            lambda t: np.sum([c(t) for c in cues], axis=0),
+            start_mode="neutral",
+            events=((0.0, "fade_in"),),
+            meta={"frequencies": COMBINED_FREQUENCIES, "amplitudes": amplitudes},
         )
     cue = sine_cue("heave", 0.10, 0.3, start=2.0)  # power-loss, the last of PROFILE_NAMES
     return MotionProfile(
