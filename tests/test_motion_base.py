@@ -81,8 +81,8 @@ def test_engage_from_cushions_and_power_loss_park(base):
     rec = base.run(loss)
     m = profile_metrics(loss, rec, G, -G.jack_stroke / 2)
     assert m["final_mode"] == "settled"
-    # it comes to rest on its end-stop cushions (the stop's soft contact lets it in by
-    # ~0.01 mm under the payload), landing at most 0.02 m/s in the last 10 mm
+    # it comes to rest on its end-stop cushions (their soft contact lets it in by ~0.01 mm
+    # under the payload), landing at most 0.02 m/s in the last 10 mm
     assert abs(m["hard_stop_clearance_min_m"]) < 1e-4
     assert m["landing_speed_max"] < 0.02
     # and the commanded pose is the descent it commands, not neutral: 1 mm at the end

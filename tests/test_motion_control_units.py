@@ -103,6 +103,7 @@ def test_servo_terms_and_saturation():
         position_offset=0.001,
         velocity_gain=0.0,
         acceleration_gain=0.0,
+        computation_delay=0,  # the terms of one sample; the delay is tested below
     )
     dt = 5e-4
     s = JackServo(dataclasses.replace(p, interpolation_steps=2), 2, dt)
@@ -133,6 +134,7 @@ def test_servo_velocity_acceleration_and_load_pressure_terms():
         acceleration_gain=5e-4,
         pressure_gain=0.0,
         interpolation_steps=2,
+        computation_delay=0,
     )
     s = JackServo(p, 1, dt)
     s.reset(np.zeros(1), np.zeros(1))
@@ -196,3 +198,50 @@ def test_leg_accelerations_scale_down_together_to_the_pressure_available():
     p[4] = 4e6
     limit_legs(target, ext, rate, dt, 10.0, 10.0, -1.0, 1.0, p, 0)
     np.testing.assert_allclose(rate, [4.0 * dt, -2.0 * dt], rtol=1e-12)
+
+
+def test_the_computation_delay_applies_each_sample_one_later():
+    dt = 5e-4
+    p = JackServoParams(
+        position_gain=4.0,
+        velocity_feedforward=0.0,
+        velocity_gain=0.0,
+        acceleration_gain=0.0,
+        pressure_gain=0.0,
+        interpolation_steps=1,
+    )
+    now = JackServo(dataclasses.replace(p, computation_delay=0), 1, dt)
+    late = JackServo(dataclasses.replace(p, computation_delay=1), 1, dt)
+    for s in (now, late):
+        s.reset(np.zeros(1), np.zeros(1))
+    outs = []
+    for x in (0.0, 1e-3, -2e-3, 0.5e-3):
+        outs.append((now(np.zeros(1), np.full(1, x), np.zeros(1))[0],
+                     late(np.zeros(1), np.full(1, x), np.zeros(1))[0]))  # fmt: skip
+    direct = [a for a, _ in outs]
+    assert [b for _, b in outs] == [0.0, *direct[:-1]]
+
+
+def test_sensor_noise_is_a_reproducible_hash_with_the_stated_statistics():
+    from ffstwin.controllers.jack_servo_kernel import gaussian
+
+    draws = np.array([gaussian(7, 3, k, 0) for k in range(20000)])
+    # 20 000 standard normals: the mean within 4 sigma/sqrt(n) = 0.028, the std within 2 %
+    assert abs(draws.mean()) < 0.028 and abs(draws.std() - 1.0) < 0.02
+    assert gaussian(7, 3, 11, 0) == draws[11]  # a pure function of its arguments
+    other = np.array([gaussian(7, 4, k, 0) for k in range(20000)])
+    assert abs(np.corrcoef(draws, other)[0, 1]) < 0.03  # streams (actuators) independent
+    # through the servo: position noise and quantisation at the stated size
+    dt = 5e-4
+    p = JackServoParams(position_gain=1.0, velocity_feedforward=0.0, velocity_gain=0.0,
+                        acceleration_gain=0.0, pressure_gain=0.0, computation_delay=0,
+                        position_noise=1e-6, interpolation_steps=1)  # fmt: skip
+    s = JackServo(p, 1, dt)
+    s.reset(np.zeros(1), np.zeros(1))
+    currents = np.array([s(np.zeros(1), np.zeros(1), np.zeros(1))[0] for _ in range(5000)])
+    assert np.std(currents) == pytest.approx(1.0 * 1e-6, rel=0.05)  # KP times the noise
+    q = dataclasses.replace(p, position_noise=0.0, position_resolution=1e-3)
+    s = JackServo(q, 1, dt)
+    s.reset(np.zeros(1), np.zeros(1))
+    assert s(np.zeros(1), np.full(1, 0.0004), np.zeros(1))[0] == 0.0  # reads 0 mm
+    assert s(np.zeros(1), np.full(1, 0.0006), np.zeros(1))[0] == pytest.approx(-1e-3)

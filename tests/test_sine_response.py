@@ -90,3 +90,17 @@ def test_grid_and_unwrap():
     true = -np.linspace(0.0, 300.0, 30)
     wrapped = (true + 180.0) % 360.0 - 180.0
     assert unwrap_deg(wrapped) == pytest.approx(true)
+
+
+def test_noise_reads_as_noise_not_as_a_transient():
+    # white sensor noise of 5 % of the response on a settled point: the halves differ by the
+    # noise, which the tolerance follows (3 sigma of the residual's own scatter)
+    f = 1.0
+    gain, phase = exact(f)
+    rng = np.random.default_rng(2)
+    amp = 0.01 * 10 ** (gain / 20)
+    run = second_order_run(f, disturbance=lambda t: 0.05 * amp * rng.standard_normal(t.size))
+    point, _ = measure(run, f)
+    assert point.settled
+    assert point.gain_db == pytest.approx(gain, abs=0.1)
+    assert point.phase_deg == pytest.approx(phase, abs=1.0)

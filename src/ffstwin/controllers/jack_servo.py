@@ -22,18 +22,27 @@ Per jack, at the servo rate (the physics step), with SI signals:
    commanded acceleration the interpolation's change of rate spread over one motion tick;
 6. **compensation network**: a biquad notch (``notch_frequency`` [rad/s], widths
    ``notch_damping_zero``/``notch_damping_pole``) against a mechanical resonance, bypassed
-   when ``notch_frequency`` is 0; then saturation at ``current_limit`` [A].
+   when ``notch_frequency`` is 0; then saturation at ``current_limit`` [A];
+7. **sampling**: one sample per physics step (2 kHz on the motion base's 0.5 ms step); with
+   ``computation_delay`` 1 each current is applied one sample after its sensors were read,
+   as a servo card computes (off by default: with it, the loop rings at ~60 Hz within 10 mm
+   of the stroke's ends, where the short oil column is stiff - a design across the stroke
+   is open); the leg transducer quantised at ``position_resolution`` with white
+   ``position_noise``, ``pressure_noise`` on p_A - p_B, both off by default and on in the
+   QTG runs (:data:`ffstwin.qtg.motion_frequency_response.SENSOR_NOISE`); the noise is a hash
+   of (``noise_seed``, actuator, sample), so a rollout reproduces it from the state.
 
 Defaults, designed on the default motion base (``ffstwin analyze motion --design``; the
 method: :mod:`ffstwin.sim.motion_servo_design`): the jack's velocity gain is 8.4 m/s per A at
 the static load, so KP = 6 A/m is a position-loop gain of 50 1/s against oil-column modes of
 6.5-19 Hz; Fig 29 alone (pressure feedback 1.5e-9 A/Pa, no velocity or acceleration terms)
 left them with damping ratios of 0.01-0.07 and the surge/sway mode at +17 to +25 dB. With
-KDP 4e-9 A/Pa above 0.5 Hz on the deviation from the load pressure, KV 0.05 A s/m and KA
-5e-4 A s^2/m, the linearised twin's modes to 40 Hz have damping >= 0.20 holding and heaving at
-0.03 and 0.1 m/s (the slowest: surge/sway 3.8-4.5 Hz); the twin's steady-state response at
-the QTG amplitudes peaks at +1.8 dB (surge, 4 Hz), +2.4 dB (heave, 20 Hz), lags 2-3 deg at
-1 Hz (see ``ffstwin qtg motion``).
+KDP 4e-9 A/Pa above 0.5 Hz on the deviation from the load pressure (the inverse dynamics
+fed forward in full: ``MotionBaseConfig.load_feedforward``), KV 0.05 A s/m and KA 5e-4
+A s^2/m, the linearised twin's modes to 40 Hz have damping >= 0.20 holding and heaving at
+0.03 and 0.1 m/s (the slowest: surge/sway 3.8-4.5 Hz), and the nonlinear twin's steady-state
+response at the QTG amplitudes, sensor noise on, stays within +3 dB to 20 Hz, lagging about
+3 deg at 1 Hz (``ffstwin qtg motion``).
 
 The servo runs natively inside the MuJoCo step (:mod:`ffstwin.sim.coupling`), one
 :func:`~ffstwin.controllers.jack_servo_kernel.servo_sample` per jack and physics step; its
@@ -80,6 +89,7 @@ SERVO_STATE = {
             "command_rate",  # the interpolation's rate this step [m/s]
             "command_acceleration",  # its last change, spread over one tick [m/s^2]
             "acceleration_steps",  # steps left to apply it [-]
+            "delayed_command",  # the current computed last sample, applied this one [A]
         )
     )
 }
@@ -111,6 +121,11 @@ SERVO_PARAM = {
             "velocity_gain",
             "acceleration_gain",
             "pressure_reference_offset",
+            "computation_delay",
+            "position_resolution",
+            "position_noise",
+            "pressure_noise",
+            "noise_seed",
         )
     )
 }
@@ -144,6 +159,14 @@ _XOFF, _POFF, _IOFF = _P["position_offset"], _P["pressure_offset"], _P["valve_nu
 _NINT, _DT = _P["interpolation_steps"], _P["timestep"]
 _KV, _KA = _P["velocity_gain"], _P["acceleration_gain"]
 _PREF = _P["pressure_reference_offset"]
+_DELAY, _QRES, _QNOISE, _PNOISE, _SEED = (
+    _P["computation_delay"],
+    _P["position_resolution"],
+    _P["position_noise"],
+    _P["pressure_noise"],
+    _P["noise_seed"],
+)
+_DC = _S["delayed_command"]
 _VL, _R, _AC, _AN = (
     _S["last_velocity"],
     _S["command_rate"],
@@ -164,6 +187,11 @@ class JackServoParams:
     acceleration_gain: float = 5e-4  # KA [A s^2/m], on (commanded - measured) acceleration
     pressure_reference_offset: int = 0  # the load-pressure reference is the ctrl of the
     # actuator this many places after the jack's (0: none, the pressure feedback sees p_A - p_B)
+    computation_delay: int = 0  # samples between reading the sensors and the current: 0 or 1
+    position_resolution: float = 0.0  # [m] leg transducer quantisation step (0: none)
+    position_noise: float = 0.0  # [m] RMS white noise on the leg transducer
+    pressure_noise: float = 0.0  # [Pa] RMS white noise on p_A - p_B
+    noise_seed: int = 0  # the noise is a hash of (seed, actuator, sample): reproducible
     notch_frequency: float = 0.0  # [rad/s], 0 = bypass
     notch_damping_zero: float = 0.05
     notch_damping_pole: float = 0.7
@@ -197,6 +225,11 @@ class JackServoParams:
         check_range(o, "valve_null_offset", self.valve_null_offset, "A", -1.0, 1.0)
         check_int_range(o, "interpolation_steps", self.interpolation_steps, 1, 100_000)
         check_int_range(o, "pressure_reference_offset", self.pressure_reference_offset, 0, 1000)
+        check_int_range(o, "computation_delay", self.computation_delay, 0, 1)
+        check_range(o, "position_resolution", self.position_resolution, "m", 0.0, 0.01)
+        check_range(o, "position_noise", self.position_noise, "m", 0.0, 0.01)
+        check_range(o, "pressure_noise", self.pressure_noise, "Pa", 0.0, 1e7)
+        check_int_range(o, "noise_seed", self.noise_seed, 0, 2**31 - 1)
 
     def packed(self, dt: float) -> np.ndarray:
         """Parameter row (``SERVO_PARAM``) with the filters discretised for ``dt`` [s]."""
@@ -232,6 +265,11 @@ class JackServoParams:
             velocity_gain=self.velocity_gain,
             acceleration_gain=self.acceleration_gain,
             pressure_reference_offset=float(self.pressure_reference_offset),
+            computation_delay=float(self.computation_delay),
+            position_resolution=self.position_resolution,
+            position_noise=self.position_noise,
+            pressure_noise=self.pressure_noise,
+            noise_seed=float(self.noise_seed),
         )
         for name, v in values.items():
             row[_P[name]] = v
@@ -269,6 +307,7 @@ class JackServo:
         self.dt = dt
         self.packed = np.ascontiguousarray(np.stack([p.packed(dt) for p in plist]))
         self.states = np.zeros((count, len(SERVO_STATE)))
+        self.samples = 0  # the sample index the sensor noise hashes
         self.current = np.zeros(count)
 
     def reset(self, extension, pressure_difference) -> None:
@@ -299,5 +338,8 @@ class JackServo:
                 float(pressure_difference[k]),
                 float(velocity[k]),
                 float(pressure_reference[k]),
+                self.samples,
+                k,
             )
+        self.samples += 1
         return self.current

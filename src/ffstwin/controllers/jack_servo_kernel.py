@@ -3,6 +3,9 @@ each jack's EHV actuator and by :class:`~ffstwin.controllers.jack_servo.JackServ
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 from numba import njit
 
 from ffstwin.controllers.jack_servo import (
@@ -13,6 +16,8 @@ from ffstwin.controllers.jack_servo import (
     _B0,
     _B1,
     _B2,
+    _DC,
+    _DELAY,
     _DT,
     _DX,
     _HPA,
@@ -29,9 +34,13 @@ from ffstwin.controllers.jack_servo import (
     _LIM,
     _N,
     _NINT,
+    _PNOISE,
     _POFF,
     _PSC,
+    _QNOISE,
+    _QRES,
     _R,
+    _SEED,
     _T,
     _U,
     _VL,
@@ -41,11 +50,37 @@ from ffstwin.controllers.jack_servo import (
     _Z,
 )
 
-__all__ = ["servo_sample"]
+__all__ = ["servo_sample", "gaussian"]
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+
+
+@njit(inline="always")
+def _mix(z):
+    """splitmix64's finaliser: a well-mixed 64-bit hash of z."""
+    z = (z ^ (z >> np.uint64(30))) * _M1
+    z = (z ^ (z >> np.uint64(27))) * _M2
+    return z ^ (z >> np.uint64(31))
 
 
 @njit
-def servo_sample(p, s, target, length_raw, pressure_raw, velocity, pressure_reference):
+def gaussian(seed, stream, sample, channel):
+    """A standard normal number that is a pure function of its integer arguments (Box-Muller
+    on two splitmix64 hashes): sensor noise a rollout reproduces from the state alone."""
+    z = _mix(np.uint64(seed) * _GOLDEN + np.uint64(stream))
+    z = _mix(z + np.uint64(sample) * _GOLDEN)
+    z = _mix(z + np.uint64(channel))
+    u1 = (float(z >> np.uint64(11)) + 0.5) / 9007199254740992.0  # (0, 1)
+    u2 = float(_mix(z + _GOLDEN) >> np.uint64(11)) / 9007199254740992.0
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@njit
+def servo_sample(
+    p, s, target, length_raw, pressure_raw, velocity, pressure_reference, sample, stream
+):
     """One sample of one jack servo (Fig 29); updates the states ``s`` in place.
 
     Args:
@@ -57,6 +92,9 @@ def servo_sample(p, s, target, length_raw, pressure_raw, velocity, pressure_refe
         pressure_reference: the load pressure the commanded motion needs [Pa] (the motion
             computer's inverse dynamics; 0 if none): the pressure feedback acts on
             p_A - p_B less it, the oscillation, not the commanded acceleration.
+        sample, stream: the sample's index (time / step) and the actuator's id, whose hash
+            is the sensor noise (``position_noise``/``pressure_noise``, quantisation at
+            ``position_resolution``).
 
     Returns:
         the valve current [A], saturated; NaN propagates (the hydraulics then report it).
@@ -80,6 +118,13 @@ def servo_sample(p, s, target, length_raw, pressure_raw, velocity, pressure_refe
         acceleration = s[_AC]
     measured_acceleration = (velocity - s[_VL]) / p[_DT]
     s[_VL] = velocity
+    seed = int(p[_SEED])
+    if p[_QNOISE] > 0.0:
+        length_raw = length_raw + p[_QNOISE] * gaussian(seed, stream, sample, 0)
+    if p[_QRES] > 0.0:
+        length_raw = p[_QRES] * math.floor(length_raw / p[_QRES] + 0.5)
+    if p[_PNOISE] > 0.0:
+        pressure_raw = pressure_raw + p[_PNOISE] * gaussian(seed, stream, sample, 1)
     measured = length_raw * p[_XS] + p[_XOFF]
     dp = pressure_raw * p[_PSC] + p[_POFF] - pressure_reference
     hp = p[_HPA] * s[_HY] + p[_HPG] * (dp - s[_HX])
@@ -102,5 +147,7 @@ def servo_sample(p, s, target, length_raw, pressure_raw, velocity, pressure_refe
         out = lim
     elif out < -lim:
         out = -lim
+    if p[_DELAY] > 0.0:  # computed now, applied at the next sample
+        out, s[_DC] = s[_DC], out
     s[_U] = out
     return out

@@ -49,10 +49,21 @@ PHASE_STEP = 15.0  # deg: the -90 deg interval is bisected until its step is bel
 MAX_SETTLE = 24.0  # s of sine before the fit window, at most
 
 
+# Sensor imperfections the QTG runs with (a magnetostrictive leg transducer, 0.1 % of a
+# 20 MPa pressure transducer), unless the configuration sets its own
+SENSOR_NOISE = {"position_resolution": 1e-6, "position_noise": 1e-6, "pressure_noise": 2e4}
+
+
 def qtg_config(base: MotionBaseConfig | None = None) -> MotionBaseConfig:
-    """The base's configuration with a 0.5 s cue fade (the tests start from neutral)."""
+    """The base's configuration with a 0.5 s cue fade (the tests start from neutral) and, where
+    its servo has none, the sensor noise of ``SENSOR_NOISE``."""
     base = base or MotionBaseConfig()
-    return dataclasses.replace(base, control=dataclasses.replace(base.control, fade_time=0.5))
+    servo = base.servo
+    if not (servo.position_resolution or servo.position_noise or servo.pressure_noise):
+        servo = dataclasses.replace(servo, **SENSOR_NOISE)
+    return dataclasses.replace(
+        base, servo=servo, control=dataclasses.replace(base.control, fade_time=0.5)
+    )
 
 
 def qtg_amplitude(dof: str, frequency: float, fraction: float = 0.10) -> float:

@@ -9,8 +9,10 @@ measured in three steps:
    leak in) to the command and to the response over those periods, and separately over the
    first and the second half of them;
 3. the point is *settled* when the two halves agree (gain within ``tolerance_db``, phase
-   within ``tolerance_deg``); if they do not, the settling time doubles and the point is run
-   again, up to ``max_settle``; a point that never settles is reported as such.
+   within ``tolerance_deg``, or within three standard deviations of what the fit's residual
+   alone would make them differ by, if that is more: noisy sensors read as noise, not as a
+   transient); if they do not, the settling time doubles and the point is run again, up to
+   ``max_settle``; a point that never settles is reported as such.
 
 The residual of the fit (RMS over the response amplitude) is reported as the distortion: a
 limit cycle, a cavitating jack or a ring at another frequency shows there.
@@ -113,7 +115,13 @@ def measure(
         g2, p2 = _relative(fit_sine(t, cmd, frequency, tm, t1), fit_sine(t, y, frequency, tm, t1))
         drift_db = g2 - g1
         drift_deg = (p2 - p1 + 180.0) % 360.0 - 180.0
-        settled = abs(drift_db) <= tolerance_db and abs(drift_deg) <= tolerance_deg
+        # the halves' difference white residual alone would give: each half's amplitude and
+        # phase scatter by (r / a) sqrt(2 / n_half) (relative, rad), their difference sqrt 2
+        n_half = max(1, int(np.count_nonzero((t >= t0 - 1e-12) & (t <= tm + 1e-12))))
+        scatter = 2.0 * whole_y.residual_rms / max(whole_y.amplitude, 1e-300) / math.sqrt(n_half)
+        tol_db = max(tolerance_db, 3.0 * 20.0 / math.log(10.0) * scatter)
+        tol_deg = max(tolerance_deg, 3.0 * math.degrees(scatter))
+        settled = abs(drift_db) <= tol_db and abs(drift_deg) <= tol_deg
         if settled or 2 * settle > max_settle:
             break
         settle *= 2

@@ -34,7 +34,14 @@ from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation
 
 __all__ = ["MotionLinearModel", "NamedMode"]
 
-_FILTERS = ("highpass_input", "highpass_output", "notch_z1", "notch_z2", "last_velocity")
+_FILTERS = (
+    "highpass_input",
+    "highpass_output",
+    "notch_z1",
+    "notch_z2",
+    "last_velocity",
+    "delayed_command",
+)
 _HYDRAULICS = 5  # coil current, spool position and velocity, both pressures
 
 

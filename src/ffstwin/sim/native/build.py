@@ -112,7 +112,8 @@ def actuator_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt,
         if offset > 0 and actuator_id + offset < ctrl.shape[0]:
             reference = ctrl[actuator_id + offset]
         valve = servo_sample(cparams, act_dot[:n], command, length,
-                             hyd[PRESSURE_A] - hyd[PRESSURE_B], velocity, reference)
+                             hyd[PRESSURE_A] - hyd[PRESSURE_B], velocity, reference,
+                             int(now / dt + 0.5), actuator_id)
     elif controller == CONTROLLER_PID:
         valve = pid_sample(cparams, act_dot[:n], command, length)
     elif controller == CONTROLLER_COLUMN:
