@@ -129,3 +129,24 @@ def test_the_linear_model_predicts_the_twins_steady_state_response():
         for p, h in zip(fr.points[dof]["qtg"], lm.frequency_response(dof, fs), strict=True):
             assert p.gain_db == pytest.approx(20 * math.log10(abs(h)), abs=1.0), (dof, p)
             assert p.phase_deg == pytest.approx(math.degrees(np.angle(h)), abs=10.0), (dof, p)
+
+
+def test_a_long_sine_at_the_old_surge_peak_agrees_with_the_report():
+    # independent of the QTG code: 20 s of surge sine at the old 6.2 Hz peak through the
+    # plain profile runner, gain fitted on its last 3 s (whole periods), against the report's
+    # steady-state point: within 0.5 dB (the report runs with sensor noise, this run without)
+    from ffstwin.qtg.motion_frequency_response import qtg_amplitude
+    from ffstwin.qtg.response_metrics import sine_fit
+    from ffstwin.sim.scenarios.motion_profiles import make_profile
+
+    f = 6.2
+    a = qtg_amplitude("surge", f)
+    profile = make_profile("sine-surge", a, f, duration=20.0)
+    with MotionBaseSimulation() as mb:
+        rec = mb.run(profile)
+    t0 = rec.t[-1] - 3.0
+    cmd, _ = sine_fit(rec.t, rec.pose_cmd[:, 0], f, t0)
+    out, _ = sine_fit(rec.t, rec.pose[:, 0], f, t0)
+    long_gain = 20 * math.log10(out / cmd)
+    fr = frequency_response(("surge",), (f,), amplitudes={"qtg": 1.0}, refine=False)
+    assert fr.points["surge"]["qtg"][0].gain_db == pytest.approx(long_gain, abs=0.5)
