@@ -53,3 +53,15 @@ def test_transport_delay_of_a_command_step():
     assert 4.0 < r["transport_delay_ms"] < 30.0
     assert r["half_step_ms"] > r["transport_delay_ms"]
     assert r["share_of_budget"] == pytest.approx(r["transport_delay_ms"] / 100.0)
+
+
+def test_leg_balance_in_heave():
+    from ffstwin.qtg.motion_tests import leg_balance
+
+    # the base is symmetric and the payload centred: in heave the six jacks move and carry
+    # alike. 1 % / 1 deg would show a jack out of balance (a leaking chamber, a mis-set
+    # offset); the twin's own spread is the sensor noise of the QTG runs
+    r = leg_balance()
+    assert r["extension_amplitude_spread_percent"] < 1.0
+    assert r["extension_phase_spread_deg"] < 1.0
+    assert r["pressure_difference_amplitude_spread_percent"] < 1.0

@@ -311,6 +311,14 @@ def _qtg_motion(args: argparse.Namespace) -> int:
             + f" (at most {max(v['share_of_budget'] for v in delays.values()):.0%} of the "
             "Level C/D 100 ms budget)"
         )
+    lb = r.get("leg_balance")
+    if lb:
+        print(
+            f"  leg balance ({lb['dof']} {lb['frequency_hz']:g} Hz): extensions within "
+            f"{lb['extension_amplitude_spread_percent']:.3f} % and "
+            f"{lb['extension_phase_spread_deg']:.3f} deg, p_A - p_B within "
+            f"{lb['pressure_difference_amplitude_spread_percent']:.3f} % of the mean"
+        )
     ta, rp = r["turn_around"], r["repeatability"]
     print(
         f"  turn-around ({ta['dof']} {ta['frequency_hz']:g} Hz): "

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ffstwin.qtg.motion_frequency_response import GRID, design_targets, frequency_response
-from ffstwin.qtg.motion_tests import repeatability, transport_delay, turn_around
+from ffstwin.qtg.motion_tests import leg_balance, repeatability, transport_delay, turn_around
 from ffstwin.visualization.qtg_plots import plot_bode
 
 __all__ = ["run_motion_qtg"]
@@ -26,6 +26,7 @@ def run_motion_qtg(out: str | Path, dofs=None, frequencies=None) -> dict:
         "frequency_response": fr.to_json(),
         "targets": design_targets(fr),
         "transport_delay": {d: transport_delay(d) for d in (dofs or DOF_NAMES)},
+        "leg_balance": leg_balance(),
         "turn_around": turn_around(),
         "repeatability": repeatability(),
         "files": {

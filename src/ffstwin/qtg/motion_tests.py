@@ -22,7 +22,13 @@ from ffstwin.qtg.response_metrics import sine_fit
 from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.scenarios.motion_profiles import rated_amplitude
 
-__all__ = ["turn_around", "repeatability", "transport_delay", "REPEATABILITY_TOLERANCE"]
+__all__ = [
+    "turn_around",
+    "repeatability",
+    "transport_delay",
+    "leg_balance",
+    "REPEATABILITY_TOLERANCE",
+]
 
 REPEATABILITY_TOLERANCE = 0.05 * 9.81  # m/s^2 (Part 60 3.c: +/-0.05 g)
 G0 = 9.81
@@ -181,3 +187,33 @@ def transport_delay(
         "half_step_ms": 1e3 * (first_crossing(0.5) - start),
         "share_of_budget": delay / TRANSPORT_DELAY_BUDGET,
     }
+
+
+def leg_balance(
+    dof: str = "heave", frequency: float = 0.5, config: MotionBaseConfig | None = None
+) -> dict:
+    """Leg balance: a symmetric motion (heave by default) at the QTG amplitude should move
+    and load every jack alike. Per jack the steady-state extension and p_A - p_B sines
+    (whole periods after 1.5 periods in); reported: each one's largest deviation from the six
+    jacks' mean amplitude [%], and the spread of their phases [deg]."""
+    from ffstwin.qtg.motion_frequency_response import qtg_amplitude
+
+    cfg = qtg_config(config)
+    a = qtg_amplitude(dof, frequency)
+    profile, fit_start = _sine_profile(dof, a, frequency, cfg.control.fade_time, fit_periods=4)
+    with MotionBaseSimulation(cfg) as mb:
+        rec = mb.run(profile)
+    out = {"dof": dof, "frequency_hz": frequency, "amplitude": a}
+    signals = {
+        "extension": rec.leg_length,
+        "pressure_difference": rec.pressure_a - rec.pressure_b,
+    }
+    for name, x in signals.items():
+        fits = [sine_fit(rec.t, x[:, k], frequency, fit_start) for k in range(6)]
+        amp = np.array([f[0] for f in fits])
+        phase = np.degrees(np.unwrap([f[1] for f in fits]))
+        out[f"{name}_amplitude_spread_percent"] = float(
+            100 * np.max(np.abs(amp - amp.mean())) / amp.mean()
+        )
+        out[f"{name}_phase_spread_deg"] = float(phase.max() - phase.min())
+    return out
