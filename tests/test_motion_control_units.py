@@ -245,3 +245,19 @@ def test_sensor_noise_is_a_reproducible_hash_with_the_stated_statistics():
     s.reset(np.zeros(1), np.zeros(1))
     assert s(np.zeros(1), np.full(1, 0.0004), np.zeros(1))[0] == 0.0  # reads 0 mm
     assert s(np.zeros(1), np.full(1, 0.0006), np.zeros(1))[0] == pytest.approx(-1e-3)
+
+
+def test_pressure_gain_falls_toward_the_stroke_ends():
+    # KDP * sqrt(1 - (A x / V_c)^2): with A / V_c = 1.6 1/m, at x = 0.5 m the factor is 0.6;
+    # the first high-pass sample of a 1e6 Pa step is its gain times 1e6
+    dt = 5e-4
+    p = JackServoParams(position_gain=0.0, velocity_feedforward=0.0, velocity_gain=0.0,
+                        acceleration_gain=0.0, pressure_gain=1e-9, computation_delay=0,
+                        pressure_gain_scheduling=1.6, interpolation_steps=1)  # fmt: skip
+    hp = p.packed(dt)[SERVO_PARAM["highpass_gain"]]
+    for x, factor in ((0.0, 1.0), (0.5, 0.6), (-0.5, 0.6)):
+        s = JackServo(p, 1, dt)
+        s.reset(np.full(1, x), np.zeros(1))
+        s(np.full(1, x), np.full(1, x), np.zeros(1))  # the high-pass seeded at 0 Pa
+        out = s(np.full(1, x), np.full(1, x), np.full(1, 1e6))[0]
+        assert out == pytest.approx(-1e-9 * factor * hp * 1e6, rel=1e-9)

@@ -23,11 +23,13 @@ Per jack, at the servo rate (the physics step), with SI signals:
 6. **compensation network**: a biquad notch (``notch_frequency`` [rad/s], widths
    ``notch_damping_zero``/``notch_damping_pole``) against a mechanical resonance, bypassed
    when ``notch_frequency`` is 0; then saturation at ``current_limit`` [A];
-7. **sampling**: one sample per physics step (2 kHz on the motion base's 0.5 ms step); with
-   ``computation_delay`` 1 each current is applied one sample after its sensors were read,
-   as a servo card computes (off by default: with it, the loop rings at ~60 Hz within 10 mm
-   of the stroke's ends, where the short oil column is stiff - a design across the stroke
-   is open); the leg transducer quantised at ``position_resolution`` with white
+7. **sampling**: one sample per physics step (2 kHz on the motion base's 0.5 ms step), each
+   current applied one sample after its sensors were read (``computation_delay`` 1, as a
+   servo card computes); toward the stroke's ends the oil column stiffens
+   (1 / (1 - (A x / V_c)^2)) and the pressure gain falls as sqrt(1 - (A x / V_c)^2)
+   (``pressure_gain_scheduling`` = A / V_c, set by the motion base): without it the delayed
+   loop rang at ~60 Hz within 10 mm of the stops; the leg transducer quantised at
+   ``position_resolution`` with white
    ``position_noise``, ``pressure_noise`` on p_A - p_B, both off by default and on in the
    QTG runs (:data:`ffstwin.qtg.motion_frequency_response.SENSOR_NOISE`); the noise is a hash
    of (``noise_seed``, actuator, sample), so a rollout reproduces it from the state.
@@ -37,12 +39,12 @@ method: :mod:`ffstwin.sim.motion_servo_design`): the jack's velocity gain is 8.4
 the static load, so KP = 6 A/m is a position-loop gain of 50 1/s against oil-column modes of
 6.5-19 Hz; Fig 29 alone (pressure feedback 1.5e-9 A/Pa, no velocity or acceleration terms)
 left them with damping ratios of 0.01-0.07 and the surge/sway mode at +17 to +25 dB. With
-KDP 4e-9 A/Pa above 0.5 Hz on the deviation from the load pressure (the inverse dynamics
-fed forward in full: ``MotionBaseConfig.load_feedforward``), KV 0.05 A s/m and KA 5e-4
-A s^2/m, the linearised twin's modes to 40 Hz have damping >= 0.20 holding and heaving at
-0.03 and 0.1 m/s (the slowest: surge/sway 3.8-4.5 Hz), and the nonlinear twin's steady-state
-response at the QTG amplitudes, sensor noise on, stays within +3 dB to 20 Hz, lagging about
-3 deg at 1 Hz (``ffstwin qtg motion``).
+KDP 4e-9 A/Pa above 0.5 Hz on the deviation from the load pressure (85 % of the inverse
+dynamics fed forward: ``MotionBaseConfig.load_feedforward``), KV 0.05 A s/m and KA 3.5e-4
+A s^2/m, with the one-sample delay, the linearised twin's modes to 40 Hz have damping >= 0.20
+holding and heaving at 0.03 and 0.1 m/s (the slowest: surge/sway 3.9-4.5 Hz), and the
+nonlinear twin's steady-state response at the QTG amplitudes, sensor noise on, stays within
++3 dB to 20 Hz, lagging about 3 deg at 1 Hz (``ffstwin qtg motion``).
 
 The servo runs natively inside the MuJoCo step (:mod:`ffstwin.sim.coupling`), one
 :func:`~ffstwin.controllers.jack_servo_kernel.servo_sample` per jack and physics step; its
@@ -126,6 +128,7 @@ SERVO_PARAM = {
             "position_noise",
             "pressure_noise",
             "noise_seed",
+            "pressure_gain_scheduling",
         )
     )
 }
@@ -167,6 +170,7 @@ _DELAY, _QRES, _QNOISE, _PNOISE, _SEED = (
     _P["noise_seed"],
 )
 _DC = _S["delayed_command"]
+_SCHED = _P["pressure_gain_scheduling"]
 _VL, _R, _AC, _AN = (
     _S["last_velocity"],
     _S["command_rate"],
@@ -184,14 +188,15 @@ class JackServoParams:
     pressure_gain: float = 4e-9  # [A/Pa]
     pressure_highpass: float = 2.0 * math.pi * 0.5  # [rad/s]
     velocity_gain: float = 0.05  # KV [A s/m], on (commanded - measured) jack velocity
-    acceleration_gain: float = 5e-4  # KA [A s^2/m], on (commanded - measured) acceleration
+    acceleration_gain: float = 3.5e-4  # KA [A s^2/m], on (commanded - measured) acceleration
     pressure_reference_offset: int = 0  # the load-pressure reference is the ctrl of the
     # actuator this many places after the jack's (0: none, the pressure feedback sees p_A - p_B)
-    computation_delay: int = 0  # samples between reading the sensors and the current: 0 or 1
+    computation_delay: int = 1  # samples between reading the sensors and the current: 0 or 1
     position_resolution: float = 0.0  # [m] leg transducer quantisation step (0: none)
     position_noise: float = 0.0  # [m] RMS white noise on the leg transducer
     pressure_noise: float = 0.0  # [Pa] RMS white noise on p_A - p_B
     noise_seed: int = 0  # the noise is a hash of (seed, actuator, sample): reproducible
+    pressure_gain_scheduling: float = 0.0  # A / V_c [1/m]: KDP * sqrt(1 - (A x / V_c)^2), 0: none
     notch_frequency: float = 0.0  # [rad/s], 0 = bypass
     notch_damping_zero: float = 0.05
     notch_damping_pole: float = 0.7
@@ -230,6 +235,7 @@ class JackServoParams:
         check_range(o, "position_noise", self.position_noise, "m", 0.0, 0.01)
         check_range(o, "pressure_noise", self.pressure_noise, "Pa", 0.0, 1e7)
         check_int_range(o, "noise_seed", self.noise_seed, 0, 2**31 - 1)
+        check_range(o, "pressure_gain_scheduling", self.pressure_gain_scheduling, "1/m", 0.0, 1e4)
 
     def packed(self, dt: float) -> np.ndarray:
         """Parameter row (``SERVO_PARAM``) with the filters discretised for ``dt`` [s]."""
@@ -270,6 +276,7 @@ class JackServoParams:
             position_noise=self.position_noise,
             pressure_noise=self.pressure_noise,
             noise_seed=float(self.noise_seed),
+            pressure_gain_scheduling=self.pressure_gain_scheduling,
         )
         for name, v in values.items():
             row[_P[name]] = v

@@ -40,6 +40,7 @@ from ffstwin.controllers.jack_servo import (
     _QNOISE,
     _QRES,
     _R,
+    _SCHED,
     _SEED,
     _T,
     _U,
@@ -130,12 +131,16 @@ def servo_sample(
     hp = p[_HPA] * s[_HY] + p[_HPG] * (dp - s[_HX])
     s[_HX] = dp
     s[_HY] = hp
+    kdp = p[_KDP]
+    if p[_SCHED] > 0.0:  # the oil column stiffens toward the stroke's ends: less feedback
+        r = p[_SCHED] * measured
+        kdp *= math.sqrt(max(0.0, 1.0 - r * r))
     u = (
         p[_KP] * (s[_X] - measured)
         + p[_KFF] * rate
         + p[_KV] * (rate - velocity)
         + p[_KA] * (acceleration - measured_acceleration)
-        - p[_KDP] * hp
+        - kdp * hp
     )
     # notch, direct form II transposed (a leaf kernel: nothing compiled from other files)
     y = p[_B0] * u + s[_Z]

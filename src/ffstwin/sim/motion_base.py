@@ -88,7 +88,12 @@ def build_motion_base(
     """
     spec = build_stewart_spec(geometry, timestep=timestep)
     params = jack or jack_params(geometry)
-    servo = dataclasses.replace(servo or JackServoParams(), pressure_reference_offset=1)
+    c = params.cylinder
+    servo = dataclasses.replace(
+        servo or JackServoParams(),
+        pressure_reference_offset=1,
+        pressure_gain_scheduling=c.piston_area / c.chamber_volume,
+    )
     for name in JACKS:  # jack<i>_load, the servo's pressure reference, follows its jack
         make_ehv_actuator(spec.actuator(name), params, controller=servo, timestep=timestep)
     return spec, spec.compile()

@@ -82,7 +82,7 @@ class MotionBaseConfig:
     control: MotionControlParams = field(default_factory=MotionControlParams)
     accumulator: AccumulatorParams = field(default_factory=AccumulatorParams)
     motion_rate: float = 500.0  # Hz, an integer divisor of the physics rate
-    load_feedforward: float = 1.0  # share of the inverse dynamics sent as load pressure [-]
+    load_feedforward: float = 0.85  # share of the inverse dynamics sent as load pressure [-]
     load_pressure_limit: float = 0.25  # of the supply pressure: the load reference's bound
 
     def __post_init__(self) -> None:
