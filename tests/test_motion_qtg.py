@@ -1,7 +1,5 @@
 """Motion-system QTG (Part 60 3.a-3.c) on the twin, and the Bode bookkeeping."""
 
-import math
-
 import pytest
 
 from ffstwin.qtg.motion_frequency_response import FrequencyResponse, frequency_response
@@ -35,7 +33,9 @@ def test_heave_frequency_response_turn_around_repeatability():
     assert abs(g[0]) < 0.2 and abs(g[1]) < 1.0
     assert all(p.settled for p in fr.points["heave"]["qtg"][:2])
     assert -ph[0] < 10.0 * 0.5  # lag at 0.5 Hz, under half the 1 Hz target
-    assert math.isfinite(g[2])
+    # at 20 Hz, the band's edge, the heave response lags between 45 and 90 deg (measured
+    # -74 deg: the servo's bandwidth ends there, it does not cross -90 deg inside the band)
+    assert -90.0 < ph[2] < -45.0
     ta = turn_around()
     assert ta["reversals"] >= 4 and ta["turnaround_peak_noise"] < 0.1 * 9.81
     rp = repeatability()
@@ -65,3 +65,21 @@ def test_leg_balance_in_heave():
     assert r["extension_amplitude_spread_percent"] < 1.0
     assert r["extension_phase_spread_deg"] < 1.0
     assert r["pressure_difference_amplitude_spread_percent"] < 1.0
+
+
+def test_targets_outside_the_measured_band_are_not_judged():
+    # a grid of 0.05 Hz alone does not reach 1 Hz: the lag is not judged (None, not failed);
+    # flatness (a point to 2 Hz) and the peak are
+    from ffstwin.qtg.motion_frequency_response import design_targets
+
+    pts = [_point(0.05, 0.1, -0.5)]
+    fr = FrequencyResponse(points={"heave": {"qtg": pts}}, pressure_min={"heave": {"qtg": [1]}})
+    r = design_targets(fr)["heave"]
+    assert r["lag_at_1hz"] is None and r["flat"] and r["peak"] and r["passed"]
+    assert not r["full_band"]
+    fr.points["heave"]["qtg"] = [_point(5.0, 3.5, -40.0)]  # above 2 Hz only, a high peak
+    r = design_targets(fr)["heave"]
+    assert r["flat"] is None and r["peak"] is False and not r["passed"]
+    fr.failures["heave"] = ["heave 5 Hz: cavitated"]
+    fr.points["heave"]["qtg"] = [_point(5.0, 1.0, -40.0)]
+    assert design_targets(fr)["heave"]["passed"] is False  # a failed run fails the DOF

@@ -305,11 +305,20 @@ def _qtg_motion(args: argparse.Namespace) -> int:
         print(f"  run failed: {failure}")
     delays = r.get("transport_delay", {})
     if delays:
+        shares = [v["share_of_budget"] for v in delays.values() if v["share_of_budget"] is not None]
         print(
             "  transport delay (a 3 mm or 3 mrad step at the motion command input to 5 % of it): "
-            + ", ".join(f"{d} {v['transport_delay_ms']:.1f} ms" for d, v in delays.items())
-            + f" (at most {max(v['share_of_budget'] for v in delays.values()):.0%} of the "
-            "Level C/D 100 ms budget)"
+            + ", ".join(
+                f"{d} {v['transport_delay_ms']:.1f} ms"
+                if v["transport_delay_ms"] is not None
+                else f"{d} no onset within 0.5 s"
+                for d, v in delays.items()
+            )
+            + (
+                f" (at most {max(shares):.0%} of the Level C/D 100 ms budget)"
+                if len(shares) == len(delays)
+                else ""
+            )
         )
     lb = r.get("leg_balance")
     if lb:

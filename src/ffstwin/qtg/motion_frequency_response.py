@@ -68,7 +68,8 @@ def qtg_config(base: MotionBaseConfig | None = None) -> MotionBaseConfig:
 
 def qtg_amplitude(dof: str, frequency: float, fraction: float = 0.10) -> float:
     """The QTG amplitude of ``dof`` at ``frequency`` [m or rad]."""
-    return rated_amplitude(dof, frequency, fraction, scale=1.0 if frequency <= 2.0 else 1 / 6)
+    scale = 1.0 if frequency <= 2.0 else HIGH_FREQUENCY_SCALE
+    return rated_amplitude(dof, frequency, fraction, scale=scale)
 
 
 @dataclass
@@ -77,7 +78,7 @@ class FrequencyResponse:
 
     points: dict[str, dict[str, list[SinePoint]]] = field(default_factory=dict)
     pressure_min: dict[str, dict[str, list[float]]] = field(default_factory=dict)  # Pa
-    failures: list[str] = field(default_factory=list)  # points whose run failed
+    failures: dict[str, list[str]] = field(default_factory=dict)  # dof -> runs that failed
 
     def series(self, dof: str, label: str = "qtg") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(frequencies [Hz], gain [dB], unwrapped phase [deg]) of one DOF and amplitude."""
@@ -136,7 +137,7 @@ class FrequencyResponse:
                 }
                 for dof, by_label in self.points.items()
             },
-            "failures": self.failures,
+            "failures": [m for messages in self.failures.values() for m in messages],
         }
 
 
@@ -150,13 +151,14 @@ TARGETS = {
 
 
 def design_targets(fr: FrequencyResponse, label: str = "qtg") -> dict:
-    """Per DOF, each target met (True/False) at amplitude ``label``, and ``passed``: all met,
-    every point settled and no run failed, over the measured band (``band_hz``; ``full_band``
-    when it spans 0.1-20 Hz)."""
+    """Per DOF, each target met (True/False) at amplitude ``label``, or None where the measured
+    band (``band_hz``; ``full_band`` when it spans 0.1-20 Hz) does not reach it (no point to
+    2 Hz, or 1 Hz outside it), and ``passed``: every target judged met, every point settled
+    and no run failed."""
     out = {}
     for dof, by_label in fr.points.items():
         pts = by_label.get(label) or []
-        failed = any(s.startswith(f"{dof} ") for s in fr.failures)
+        failed = bool(fr.failures.get(dof))
         if not pts:
             out[dof] = {"passed": False, "failed_runs": failed}
             continue
@@ -165,14 +167,15 @@ def design_targets(fr: FrequencyResponse, label: str = "qtg") -> dict:
         lag = -float(np.interp(math.log(1.0), np.log(f), ph)) if f[0] <= 1.0 <= f[-1] else None
         r = {
             "peak": bool(g.max() <= TARGETS["peak_gain_db"]),
-            "flat": bool(flat.size and flat.max() <= TARGETS["flat_db"]),
-            "lag_at_1hz": lag is not None and lag < TARGETS["lag_at_1hz_deg"],
+            "flat": bool(flat.max() <= TARGETS["flat_db"]) if flat.size else None,
+            "lag_at_1hz": bool(lag < TARGETS["lag_at_1hz_deg"]) if lag is not None else None,
             "settled": all(p.settled for p in pts),
             "failed_runs": failed,
             "band_hz": [float(f[0]), float(f[-1])],
             "full_band": bool(f[0] <= 0.1 + 1e-9 and f[-1] >= 20.0 - 1e-9),
         }
-        r["passed"] = r["peak"] and r["flat"] and r["lag_at_1hz"] and r["settled"] and not failed
+        judged = [r[k] for k in ("peak", "flat", "lag_at_1hz") if r[k] is not None]
+        r["passed"] = all(judged) and r["settled"] and not failed
         out[dof] = r
     return out
 
@@ -293,7 +296,8 @@ def frequency_response(
         pts, pmin = sweep.sorted()
         out.points.setdefault(dof, {})[label] = pts
         out.pressure_min.setdefault(dof, {})[label] = pmin
-        out.failures += sweep.failures
+        if sweep.failures:
+            out.failures.setdefault(dof, []).extend(sweep.failures)
         if histories is not None:
             histories.update(sweep.histories)
     return out

@@ -156,8 +156,9 @@ def transport_delay(
     """Transport delay of the motion system: a ``step`` [m or rad] at the motion command input
     (the cue, from neutral), to the onset of platform motion, the time the platform's pose in
     ``dof`` first passes ``onset`` of the step (linear interpolation between motion ticks;
-    also the time to half the step). Reported in ms and as a share of the Part 60 Level C/D
-    budget of 100 ms for the whole chain (the motion system's part of it)."""
+    also the time to half the step; None if the platform never gets there in 0.5 s).
+    Reported in ms and as a share of the Part 60 Level C/D budget of 100 ms for the whole
+    chain (the motion system's part of it)."""
     cfg = qtg_config(config)
     k = DOF_NAMES.index(dof)
     start = cfg.control.fade_time + 0.5
@@ -174,18 +175,22 @@ def transport_delay(
     i0 = int(np.searchsorted(rec.t, start))
     t, y = rec.t, (rec.pose[:, k] - rec.pose[i0, k]) / step  # from where the step found it
 
-    def first_crossing(level: float) -> float:
-        i = int(np.flatnonzero((t > t[i0]) & (y >= level))[0])
-        return float(t[i - 1] + (level - y[i - 1]) / (y[i] - y[i - 1]) * (t[i] - t[i - 1]))
+    def after_step(level: float) -> float | None:
+        """Seconds from the step until y first reaches ``level`` (None: within the run, never)."""
+        hits = np.flatnonzero((t > t[i0]) & (y >= level))
+        if hits.size == 0:
+            return None
+        i = int(hits[0])
+        return float(t[i - 1] + (level - y[i - 1]) / (y[i] - y[i - 1]) * (t[i] - t[i - 1])) - start
 
-    delay = first_crossing(onset) - start
+    delay, half = after_step(onset), after_step(0.5)
     return {
         "dof": dof,
         "step": step,
         "onset_fraction": onset,
-        "transport_delay_ms": 1e3 * delay,
-        "half_step_ms": 1e3 * (first_crossing(0.5) - start),
-        "share_of_budget": delay / TRANSPORT_DELAY_BUDGET,
+        "transport_delay_ms": None if delay is None else 1e3 * delay,
+        "half_step_ms": None if half is None else 1e3 * half,
+        "share_of_budget": None if delay is None else delay / TRANSPORT_DELAY_BUDGET,
     }
 
 

@@ -108,7 +108,7 @@ class MotionLinearModel:
         self.c_pose = np.zeros((6, len(keep)))
         self.c_pose[:, free : free + 6] = np.eye(6)
         self._velocity = slice(nv + free, nv + free + 6)
-        self.legs = leg_jacobian(cfg.geometry, np.zeros(6))  # d leg / d pose at neutral
+        self.legs = legs  # d leg / d pose at neutral
         self.velocity_feedforward = cfg.servo.velocity_feedforward + cfg.servo.velocity_gain
         self.acceleration_feedforward = cfg.servo.acceleration_gain
 

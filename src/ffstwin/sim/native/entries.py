@@ -88,7 +88,7 @@ ENTRIES = {
             "run_inputs",
             "ffstwin.sim.native.loops",
             "run_inputs",
-            _args("fns:i8[:] m:int d:int ctrl:f8[:]! ids:i8[:] inputs:f8[:,:] " + _HEALTH.strip()),
+            _args(_LOOP + "ids:i8[:] inputs:f8[:,:] " + _HEALTH.strip()),
         ),
         Entry(
             "run_motion",
