@@ -573,9 +573,18 @@ def test_qtg_motion_exits_1_when_repeatability_fails(capsys, tmp_path, monkeypat
     assert "(tolerance 0.05 g): FAIL" in capsys.readouterr().out
 
 
-def test_real_short_runs(capsys, tmp_path):
+def test_real_short_runs(capsys, tmp_path, monkeypatch):
     """A real linkage identification at the shortest chirp, and a real motion run that fails:
     its SimulationError is one line naming the state log, which is written."""
+    from ffstwin.sim import motion_run
+
+    real = motion_run.jack_capability
+    # the motion control's pressure check off (a budget 1000x the pressure a jack has)
+    monkeypatch.setattr(
+        motion_run,
+        "jack_capability",
+        lambda *a, **k: real(*a, **k, overshoot_allowance=1e-3),
+    )
     assert main(["analyze", "linkage", "--duration", "2", "--out", str(tmp_path / "l")]) == 0
     assert "coherent points" in capsys.readouterr().out
     assert (tmp_path / "l" / "chirp.csv").exists()
@@ -584,10 +593,10 @@ def test_real_short_runs(capsys, tmp_path):
         [
             "motion",
             "--profile",
-            "sine-surge",  # 0.8 m at 0.5 Hz: 0.8 g, beyond the 0.6 g rating; cavitates a jack
-            "--amplitude=0.8",
+            "sine-surge",  # 0.08 m at 2 Hz: 1.3 g, unchecked, cavitates a jack
+            "--amplitude=0.08",
             "--frequency",
-            "0.5",
+            "2",
             "--out",
             tmp_path / "m",
             "--no-plots",

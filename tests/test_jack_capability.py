@@ -45,11 +45,11 @@ def test_the_twins_jacks_flat_out_reach_the_capability(base):
     # capability (the legs' inclinations share the payload alike in heave, as at neutral)
     base.start("neutral")
     m, d = base.model, base.data
-    d.ctrl[base._jack_u] = 0.3
+    d.ctrl[base._jack_u] = 0.55
     speeds = []
-    for i in range(600):  # 0.3 s: about 0.2 m of travel, inside the stroke
+    for i in range(400):  # 0.2 s: about 0.3 m of travel, still 0.25 m short of the command
         mujoco.mj_step(m, d)
-        if i >= 400:
+        if i >= 200:
             speeds.append(d.qvel[base._jack_v].copy())
     v = np.mean(speeds, axis=0)
     assert np.all(np.abs(v - base.capability.velocity) < 0.05 * base.capability.velocity), v

@@ -17,7 +17,12 @@ from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.motion_metrics import profile_metrics, sine_tracking
 from ffstwin.sim.motion_base import jack_params, oil_column_modes, static_leg_forces
 from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
-from ffstwin.sim.scenarios.motion_profiles import EXCURSIONS, make_profile, rated_amplitude
+from ffstwin.sim.scenarios.motion_profiles import (
+    EXCURSIONS,
+    make_profile,
+    rated_amplitude,
+    rated_corners,
+)
 
 G = StewartGeometry()
 
@@ -90,6 +95,53 @@ def test_engage_from_cushions_and_power_loss_park(base):
     assert rec.pose_cmd[-1, 2] > 0.6  # heave: 0.6 m and more down (cab z is down)
     assert m["pressure_min_pa"] > 0.0  # no chamber ever cavitates (the kernel would raise)
     assert m["supply_pressure_min_pa"] > 5e6
+
+
+def _limited(m):
+    return max(
+        m["leg_velocity_limited_fraction"],
+        m["leg_acceleration_limited_fraction"],
+        m["leg_pressure_limited_fraction"],
+    )
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dof", DOF_NAMES)
+def test_the_rated_envelopes_hardest_sines_fly_unlimited(base, dof):
+    # the two corners of the DOF's rated envelope (full excursion at the rated velocity; the
+    # rated velocity at the rated acceleration), 0.1 % inside: no leg limit touched, tracked
+    # within 0.5 dB (measured <= 0.17 dB) and no chamber under 10 % of supply (measured >= 24 %)
+    supply = base.config.jack_params.supply.supply_pressure
+    for amplitude, f in rated_corners(dof):
+        profile = make_profile(f"sine-{dof}", amplitude=0.999 * amplitude, frequency=0.999 * f)
+        m = profile_metrics(profile, base.run(profile), G, -0.58)
+        assert _limited(m) == 0.0, (dof, amplitude, f, m)
+        assert abs(m["gain_db"]) < 0.5 and m["phase_lag_deg"] < 5.0, (dof, f, m["gain_db"])
+        assert m["pressure_min_pa"] > 0.1 * supply, (dof, f, m["pressure_min_pa"])
+
+
+@pytest.mark.slow
+def test_cues_beyond_the_rating_complete_limited_and_reported(base):
+    # issue 8's cases. 0.3 rad of pitch at 0.5 Hz (54 deg/s, 170 deg/s^2) is inside the
+    # rating: tracked within 1 dB, every chamber above 10 % of supply. Beyond it (surge 0.8 m
+    # at 0.5 Hz: 0.8 g; roll 0.349 rad at 1 Hz: 790 deg/s^2; surge 0.08 m at 2 Hz: 1.3 g) and
+    # the combined profile: the run completes, the limitation is reported, no chamber is
+    # emptied (measured >= 2.0 MPa: above 5 % of supply)
+    supply = base.config.jack_params.supply.supply_pressure
+    profile = make_profile("sine-pitch", amplitude=0.3, frequency=0.5)
+    m = profile_metrics(profile, base.run(profile), G, -0.58)
+    assert abs(m["gain_db"]) < 1.0 and m["pressure_min_pa"] > 0.1 * supply
+    assert _limited(m) == 0.0
+    for name, amplitude, f in (
+        ("sine-surge", 0.8, 0.5),
+        ("sine-roll", 0.349, 1.0),
+        ("sine-surge", 0.08, 2.0),
+        ("combined", None, None),
+    ):
+        profile = make_profile(name, amplitude=amplitude, frequency=f)
+        m = profile_metrics(profile, base.run(profile), G, -0.58)
+        assert _limited(m) > 0.0, (name, f)
+        assert m["pressure_min_pa"] > 0.05 * supply, (name, f, m["pressure_min_pa"])
 
 
 def test_rated_velocity_and_acceleration_in_heave(base):

@@ -191,13 +191,56 @@ def test_leg_accelerations_scale_down_together_to_the_pressure_available():
     p = np.zeros(4 + 2)
     p[:4] = [1e6, 5e5, 0.0, 0.0]  # leg_pressure, row-major (leg 1 unchecked: 0 available)
     p[4:] = [1.5e6, 0.0]
-    limit_legs(target, ext, rate, dt, 10.0, 10.0, -1.0, 1.0, p, 0)
+    limits = (10.0, 10.0, 10.0)  # acceleration, velocity, braking
+    limit_legs(target, target.copy(), ext, rate, dt, limits, -1.0, 1.0, p, 0)
     np.testing.assert_allclose(rate, [0.5 * 4.0 * dt, 0.5 * -2.0 * dt], rtol=1e-12)
     # within the margin: untouched
     ext, rate = np.zeros(2), np.zeros(2)
     p[4] = 4e6
-    limit_legs(target, ext, rate, dt, 10.0, 10.0, -1.0, 1.0, p, 0)
+    limit_legs(target, target.copy(), ext, rate, dt, limits, -1.0, 1.0, p, 0)
     np.testing.assert_allclose(rate, [4.0 * dt, -2.0 * dt], rtol=1e-12)
+
+
+def _follow(targets, dt, limits):
+    """One leg following ``targets`` through limit_legs (no pressure check): its extensions."""
+    from ffstwin.controllers.motion_kernels import limit_legs
+
+    ext, rate, prev = np.zeros(1), np.zeros(1), np.zeros(1)
+    p = np.zeros(2)
+    out = []
+    for x in targets:
+        tgt = np.array([x])
+        limit_legs(tgt, prev, ext, rate, dt, limits, -10.0, 10.0, p, 0)
+        prev[:] = tgt
+        out.append(ext[0])
+    return np.array(out)
+
+
+def test_a_feasible_leg_command_passes_the_limits_unchanged():
+    # a 0.1 m, 1 Hz sine ramped in from rest by a quintic over a period: its peaks (0.63 m/s,
+    # 4.4 m/s^2) inside 1 m/s and 8 m/s^2, the leg lands on it every tick (to round-off)
+    dt = 2e-3
+    t = np.arange(0, 3.0, dt)
+    ramp = np.clip(t, 0, 1) ** 3 * (10 - 15 * np.clip(t, 0, 1) + 6 * np.clip(t, 0, 1) ** 2)
+    x = 0.1 * ramp * np.sin(2 * np.pi * t)
+    np.testing.assert_allclose(_follow(x, dt, (8.0, 1.0, 4.0)), x, atol=1e-12)
+
+
+def test_a_leg_far_behind_closes_its_gap_on_the_braking_curve_without_overshoot():
+    # a 0.5 m step: the leg accelerates, cruises at 1 m/s, brakes at 4 m/s^2 and lands within
+    # the deadbeat band (2 braking dt^2 = 32 um) of the target, never past it by more
+    dt = 2e-3
+    e = _follow(np.full(1000, 0.5), dt, (8.0, 1.0, 4.0))
+    v = np.diff(e) / dt
+    assert e.max() <= 0.5 + 2 * 4.0 * dt * dt
+    assert abs(e[-1] - 0.5) < 1e-9
+    assert np.abs(v).max() <= 1.0 + 1e-12 and np.abs(np.diff(v)).max() / dt <= 8.0 + 1e-9
+    # a sine beyond the velocity limit (0.3 m at 1 Hz: 1.9 m/s) is cut, never overshot: the
+    # leg stays inside the target's range and reverses no harder than its limit
+    t = np.arange(0, 6.0, dt)
+    e = _follow(0.3 * np.sin(2 * np.pi * t), dt, (8.0, 1.0, 4.0))
+    assert np.abs(e).max() <= 0.3
+    assert np.abs(np.diff(e, 2)).max() / dt**2 <= 8.0 + 1e-9
 
 
 def test_the_computation_delay_applies_each_sample_one_later():

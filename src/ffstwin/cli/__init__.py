@@ -234,16 +234,17 @@ def _motion(args: argparse.Namespace) -> int:
             f"phase lag {m['phase_lag_deg']:.2f} deg, "
             f"tracking error {m['tracking_error_percent']:.2f} % of amplitude"
         )
-    v, a = (
+    v, a, p = (
         m.get("leg_velocity_limited_fraction", 0.0),
         m.get("leg_acceleration_limited_fraction", 0.0),
+        m.get("leg_pressure_limited_fraction", 0.0),
     )
-    if v > 0 or a > 0:
+    if v > 0 or a > 0 or p > 0:
         print(
             f"  warning: the cue was limited: a leg at its velocity limit "
             f"{m['leg_velocity_limit']:.2f} m/s in {v:.0%} of the ticks, at its acceleration "
-            f"limit {m['leg_acceleration_limit']:.1f} m/s^2 in {a:.0%} (beyond what the jacks "
-            f"can do; see metrics.json)"
+            f"limit {m['leg_acceleration_limit']:.1f} m/s^2 in {a:.0%}, at a jack's pressure "
+            f"budget in {p:.0%} (beyond what the jacks can do; see metrics.json)"
         )
     if "park_time" in m:
         print(
@@ -576,7 +577,7 @@ def build_parser() -> argparse.ArgumentParser:
     mo.add_argument(
         "--profile",
         required=True,
-        help="engage, sine-<dof> (surge/sway/heave/roll/pitch/yaw), envelope, power-loss",
+        help="engage, sine-<dof> (surge/sway/heave/roll/pitch/yaw), envelope, combined, power-loss",
     )
     mo.add_argument("--out", required=True)
     mo.add_argument(

@@ -200,7 +200,7 @@ class JackServoParams:
     notch_frequency: float = 0.0  # [rad/s], 0 = bypass
     notch_damping_zero: float = 0.05
     notch_damping_pole: float = 0.7
-    current_limit: float = 0.1  # [A]
+    current_limit: float = 0.2  # [A] (the motion-base valve's I_sat)
     position_scale: float = 1.0
     pressure_scale: float = 1.0
     current_scale: float = 1.0

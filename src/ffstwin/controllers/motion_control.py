@@ -13,7 +13,10 @@ Runs at the motion rate (an integer multiple of the physics step). Each tick:
    host running slower than the motion rate;
 3. **geometric transformation**: inverse kinematics to six jack extensions;
 4. **leg limits**: a smooth end-of-stroke cushion (soft limit over ``cushion_length`` that
-   never passes ``stroke/2 - stop_margin``), then per-leg velocity and acceleration limits.
+   never passes ``stroke/2 - stop_margin``), then per-leg velocity and acceleration limits:
+   deadbeat inside them, and a leg that falls behind closes its gap on a braking curve
+   (``leg_braking_acceleration``) instead of overshooting
+   (:func:`~ffstwin.controllers.motion_kernels.limit_legs`).
 
 Outputs are jack extensions from mid-stroke [m] and their rates [m/s] for the jack servos.
 """
@@ -45,8 +48,10 @@ class MotionControlParams:
     park_speed: float = 0.10  # m/s of jack retraction
     lowpass_frequency: float = 2 * math.pi * 30.0  # rad/s
     lowpass_damping: float = 0.7
-    leg_velocity_limit: float = 0.9  # m/s
-    leg_acceleration_limit: float = 8.0  # m/s^2 (0.8 g: the base is rated for 0.6 g)
+    leg_velocity_limit: float = 1.5  # m/s (the jacks' capability may hold it lower)
+    leg_acceleration_limit: float = 10.0  # m/s^2 (the pressure check is the tighter bound)
+    leg_braking_acceleration: float = 4.0  # m/s^2 a lagging leg plans to stop its gap with
+    # (at most leg_acceleration_limit: the tick uses the smaller)
     cushion_length: float = 0.10  # m
     stop_margin: float = 0.02  # m from the end stop the command never passes
 
@@ -66,6 +71,15 @@ class MotionControlParams:
             o,
             "leg_acceleration_limit",
             self.leg_acceleration_limit,
+            "m/s^2",
+            0.0,
+            1000.0,
+            low_open=True,
+        )
+        check_range(
+            o,
+            "leg_braking_acceleration",
+            self.leg_braking_acceleration,
             "m/s^2",
             0.0,
             1000.0,
@@ -100,6 +114,9 @@ def pack_motion_params(
     for name in MC_PARAM:
         if hasattr(params, name):
             row[MC_PARAM[name]] = getattr(params, name)
+    row[MC_PARAM["leg_braking_acceleration"]] = min(
+        params.leg_braking_acceleration, params.leg_acceleration_limit
+    )
     row[MC_PARAM["dt"]] = dt
     row[MC_PARAM["half_stroke"]] = geometry.jack_stroke / 2
     row[MC_PARAM["neutral_height"]] = geometry.neutral_height

@@ -55,22 +55,39 @@ def cushion(e, soft, cushion_length):
 
 
 @njit(inline="always")
-def _leg_acceleration(target, extension, rate, i, dt, acceleration_limit):
-    """The acceleration leg ``i`` would need to reach its target this tick, within the limit."""
-    v_req = (target[i] - extension[i]) / dt
-    return min(max((v_req - rate[i]) / dt, -acceleration_limit), acceleration_limit)
+def _leg_acceleration(target, previous, extension, rate, i, dt, limits, low, high):
+    """The acceleration leg ``i`` asks for this tick [m/s^2], within ``limits`` (acceleration,
+    velocity, braking): toward the rate that lands it on its target, or, when it is far off,
+    the rate from which it can close the gap braking at ``braking`` (no overshoot); and never
+    faster toward ``low``/``high`` than it can stop there at ``braking``."""
+    a_lim, v_lim, braking = limits
+    e = extension[i]
+    v_target = min(max((target[i] - previous[i]) / dt, -v_lim), v_lim)
+    gap = target[i] - e - v_target * dt  # left if the leg moved with its target
+    close = min(abs(gap) / dt, math.sqrt(2.0 * braking * abs(gap)))
+    up = min(v_lim, math.sqrt(2.0 * braking * max(high - e, 0.0)))
+    down = min(v_lim, math.sqrt(2.0 * braking * max(e - low, 0.0)))
+    v_want = min(max(v_target + math.copysign(close, gap), -down), up)
+    return min(max((v_want - rate[i]) / dt, -a_lim), a_lim)
 
 
 @njit
-def limit_legs(
-    target, extension, rate, dt, acceleration_limit, velocity_limit, low, high, p, pressure
-):
-    """In place on ``extension``/``rate``: follow ``target`` within the leg limits.
+def limit_legs(target, previous, extension, rate, dt, limits, low, high, p, pressure):
+    """In place on ``extension``/``rate``: follow ``target`` (``previous``: its value a tick
+    ago) within the leg limits ``limits`` = (acceleration [m/s^2], velocity [m/s], braking
+    [m/s^2]).
 
-    The leg accelerations, each within ``acceleration_limit``, are then scaled down together
-    (their direction kept: a rigid motion stays one) until the dynamic pressure they need,
-    ``leg_pressure @ a``, is within every leg's ``pressure_available`` (params ``p`` from
-    index ``pressure`` on; a leg with 0 available is not checked).
+    Inside the limits the leg lands on its target every tick (deadbeat: a feasible command
+    passes unchanged). A leg that falls behind - a cue beyond its velocity or acceleration -
+    closes the gap at the rate sqrt(2 braking gap) relative to its target, the most from which
+    it can still stop braking at ``braking``: it never overshoots and swings back at full
+    acceleration, which is what turns a clipped cue into pressure spikes in the jacks. Toward
+    the stroke ends ``low``/``high`` a leg is held to the speed it can stop from at
+    ``braking`` (a leg running into the clamp would stop in one tick: a pressure spike). The leg
+    accelerations are then scaled down together (their direction kept: a rigid motion stays
+    one) until the dynamic pressure they need, ``leg_pressure @ a``, is within every leg's
+    ``pressure_available`` (params ``p`` from index ``pressure`` on; a leg with 0 available is
+    not checked).
     """
     n = target.shape[0]
     scale = 1.0
@@ -80,26 +97,29 @@ def limit_legs(
             need = 0.0
             for j in range(n):
                 need += p[pressure + n * i + j] * _leg_acceleration(
-                    target, extension, rate, j, dt, acceleration_limit
+                    target, previous, extension, rate, j, dt, limits, low, high
                 )
             if abs(need) > available:
                 scale = min(scale, available / abs(need))
+    v_lim = limits[1]
     for i in range(n):
-        a = scale * _leg_acceleration(target, extension, rate, i, dt, acceleration_limit)
-        r = min(max(rate[i] + a * dt, -velocity_limit), velocity_limit)
+        a = scale * _leg_acceleration(target, previous, extension, rate, i, dt, limits, low, high)
+        r = min(max(rate[i] + a * dt, -v_lim), v_lim)
         rate[i] = r
         extension[i] = min(max(extension[i] + r * dt, low), high)
 
 
 # -- the whole tick of the motion control module, compiled ------------------------------------
-_LX, _LV, _EXT, _RATE, _FROM, _TGT = (
+_LX, _LV, _EXT, _RATE, _FROM, _TGT, _PREV = (
     MC_STATE[f"{n}0"]
-    for n in ("lowpass_x", "lowpass_v", "extension", "rate", "engage_from", "target")
-)
+    for n in (
+        "lowpass_x", "lowpass_v", "extension", "rate", "engage_from", "target", "target_previous"
+    )
+)  # fmt: skip
 _MODE, _MT, _FADE, _FT, _PL = (
     MC_STATE[n] for n in ("mode", "mode_time", "fade", "fade_target", "power_lost")
 )
-_ET, _FT_P, _PS, _WN, _Z, _VL, _AL, _CL, _SM, _DT, _HALF, _H0 = range(12)
+_ET, _FT_P, _PS, _WN, _Z, _VL, _AL, _CL, _SM, _DT, _HALF, _H0, _BR = range(13)
 _LP = MC_PARAM["leg_pressure00"]
 
 
@@ -156,12 +176,16 @@ def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
         v[k] += dt * acc
         x[k] += dt * v[k]
     target = state[_TGT : _TGT + 6]
+    previous = state[_PREV : _PREV + 6]
+    for i in range(6):
+        previous[i] = target[i]
     leg_extensions(x, platform_anchors, base_anchors, p[_H0], neutral_length, target)
     ext = state[_EXT : _EXT + 6]
     rate = state[_RATE : _RATE + 6]
-    if mode == 0.0:
+    if mode == 0.0:  # resting: the target is where the legs are (an engage starts from there)
         for i in range(6):
             rate[i] = 0.0
+            target[i] = ext[i]
         return 0.0
     bottom = -p[_HALF] + p[_SM]
     if mode == 1.0:
@@ -188,5 +212,6 @@ def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
     low = -p[_HALF] if mode == 3.0 else bottom  # parking may pass the stop margin
     for i in range(6):
         low = min(low, ext[i])  # a start below it is kept
-    limit_legs(target, ext, rate, dt, p[_AL], p[_VL], low, p[_HALF] - p[_SM], p, _LP)
+    limits = (p[_AL], p[_VL], p[_BR])
+    limit_legs(target, previous, ext, rate, dt, limits, low, p[_HALF] - p[_SM], p, _LP)
     return w if state[_MODE] == 2.0 else 0.0

@@ -20,6 +20,7 @@ MC_STATE = {
         + tuple(f"rate{k}" for k in range(6))
         + tuple(f"engage_from{k}" for k in range(6))
         + tuple(f"target{k}" for k in range(6))
+        + tuple(f"target_previous{k}" for k in range(6))
     )
 }
 # Parameter vector: the limits (MotionControlParams), the tick, the stroke.
@@ -39,6 +40,7 @@ MC_PARAM = {
             "dt",
             "half_stroke",
             "neutral_height",
+            "leg_braking_acceleration",
         )
         # the legs' inertia over the piston area [Pa per m/s^2], row-major, and each leg's
         # dynamic pressure available [Pa] (0: no pressure check)

@@ -40,19 +40,26 @@ def sine_tracking(record: MotionRecord, dof: str, frequency: float, fit_start: f
 
 def cue_limitation(record: MotionRecord) -> dict:
     """How much the motion control's leg limits cut the cue: the share of the motion ticks in
-    neutral (cueing) in which a commanded leg ran at its velocity or acceleration limit
-    (within 0.1 %); engaging and parking follow their own profiles."""
+    neutral (cueing) in which a commanded leg ran at its velocity or acceleration limit, or
+    the legs' accelerations were scaled down to a leg's pressure budget (within 0.1 %);
+    engaging and parking follow their own profiles."""
     dt = record.t[1] - record.t[0] if record.t.size > 1 else math.inf
     rate = np.diff(record.leg_length_cmd, axis=0) / dt
     acc = np.diff(rate, axis=0) / dt
     cueing = np.array([m == "neutral" for m in record.mode])
     vel = np.any(np.abs(rate) >= 0.999 * record.leg_velocity_limit, axis=1)[cueing[1:]]
     accel = np.any(np.abs(acc) >= 0.999 * record.leg_acceleration_limit, axis=1)[cueing[2:]]
+    if record.leg_pressure is not None and acc.size:
+        need = np.abs(acc @ np.asarray(record.leg_pressure).T)
+        pressure = np.any(need >= 0.999 * record.pressure_budget, axis=1)[cueing[2:]]
+    else:
+        pressure = np.zeros(0, dtype=bool)
     return {
         "leg_velocity_limit": record.leg_velocity_limit,
         "leg_acceleration_limit": record.leg_acceleration_limit,
         "leg_velocity_limited_fraction": float(vel.mean()) if vel.size else 0.0,
         "leg_acceleration_limited_fraction": float(accel.mean()) if accel.size else 0.0,
+        "leg_pressure_limited_fraction": float(pressure.mean()) if pressure.size else 0.0,
     }
 
 

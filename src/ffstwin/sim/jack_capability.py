@@ -17,7 +17,14 @@ and ``acceleration_any``, any leg pattern at once (the absolute row sums; the le
 rotation push against each other, so this one is about 9x lower). A per-leg limit at
 ``acceleration_any`` would clip the rated 0.6 g heave and 300 deg/s^2 pitch, so the motion
 control checks the pressure itself: it scales each tick's leg accelerations down together
-until ``leg_inertia @ a / A`` is within every leg's ``pressure_available``.
+until ``leg_inertia @ a / A`` is within every leg's ``pressure_budget``: the available pressure
+over ``overshoot_allowance`` (1.7). The bound is on the *commanded* accelerations, and the
+closed loop amplifies them: by its gain (+1 dB at 2 Hz, up to +3 dB, the QTG's bound, at its
+peak), and more where a limited command's acceleration has a corner (a clipped sine near the
+surge-pitch mode: leg pressures 1.5x those commanded). With 1/1.41 of the pressure a 0.08 m,
+2 Hz surge (1.3 g) cavitated a jack; with 1/1.7 it, 0.12 m at 2 Hz and 0.35 rad of roll at
+1 Hz fly limited with every chamber above 2 MPa, while the rated envelope's hardest sine (300
+deg/s^2 of pitch, 6.96 MPa at neutral) stays inside the budget (8.25 MPa) and is not limited.
 """
 
 from __future__ import annotations
@@ -41,6 +48,13 @@ class JackCapability:
     static_load_pressure: np.ndarray  # (6,) Pa, p_A - p_B holding the payload at neutral
     pressure_available: np.ndarray  # (6,) Pa a leg can add for acceleration, either way
     pressure_margin: float  # of P_S above return that no chamber goes below
+    overshoot_allowance: float  # budget = available / this: room for the loop's overshoot
+
+    @property
+    def pressure_budget(self) -> np.ndarray:
+        """(6,) Pa of dynamic pressure the motion control lets the commanded leg accelerations
+        need: ``pressure_available / overshoot_allowance``."""
+        return self.pressure_available / self.overshoot_allowance
 
     def velocity_limit(self, margin: float = 0.85) -> float:
         """The motion control's leg velocity limit [m/s]: ``margin`` of the velocity (the
@@ -53,6 +67,7 @@ def jack_capability(
     static_load_pressure: np.ndarray,
     leg_inertia: np.ndarray,
     pressure_margin: float = 0.1,
+    overshoot_allowance: float = 1.7,
 ) -> JackCapability:
     """Capability of jacks with ``params`` holding ``static_load_pressure`` (6,) [Pa], legs of
     inertia ``leg_inertia`` (6, 6) [kg] (see the module doc)."""
@@ -79,4 +94,5 @@ def jack_capability(
         load,
         available,
         pressure_margin,
+        overshoot_allowance,
     )

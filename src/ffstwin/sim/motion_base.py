@@ -7,8 +7,12 @@ Jack sizing (defaults for :class:`~ffstwin.mjcf.stewart_geometry.StewartGeometry
   (11.5 t on six legs tilted 28 deg), and a 0.6 g sway needs 70 kN of the worst jack,
   well under A P_S = 174 kN, so the valve keeps a pressure drop to pass flow;
 * chamber volume at mid-stroke A (stroke/2 + 0.05 m dead length) + 0.5 L of hose = 5.98 L;
-* valve: port width 80 mm x 1 mm travel (Q = 425 L/min at the static load, 0.84 m/s of jack
-  speed), I_sat = 0.1 A; spool omega_n = 2 pi 60 Hz, zeta 0.7: its -90 deg frequency, 60 Hz,
+* valve: port width 160 mm x 1 mm travel (Q = 848 L/min at the static load, 1.68 m/s of jack
+  speed: the motion control's 85 % of it, 1.43 m/s, covers the 1.27 m/s legs of the rated
+  60 deg/s pitch), I_sat = 0.2 A, radial clearance 0.5 um. Per ampere of current and near null
+  it is the valve of half the port width, I_sat and clearance (w sqrt(x^2 + c^2) is the same):
+  the servo's loop gain and its design are those of that valve, the flow at full opening is
+  twice it. Spool omega_n = 2 pi 60 Hz, zeta 0.7: its -90 deg frequency, 60 Hz,
   is 3.1x the highest oil-column mode of the loaded base (heave, 19.1 Hz; the six modes of
   the platform on the six oil springs k_h = 2 beta A^2 / V = 3.56e7 N/m are 6.9, 6.9, 11.1,
   15.9, 17.2, 19.1 Hz - see :func:`oil_column_modes`).
@@ -61,9 +65,10 @@ def jack_params(
         valve=ServoValveParams(
             spool_natural_frequency=2 * math.pi * 60.0,
             spool_damping_ratio=0.7,
-            saturation_current=0.1,
+            saturation_current=0.2,
             spool_travel_limit=1e-3,
-            port_width=0.08,
+            port_width=0.16,
+            radial_clearance=0.5e-6,
         ),
         supply=HydraulicSupplyParams(supply_pressure=supply_pressure),
         cylinder=CylinderParams(

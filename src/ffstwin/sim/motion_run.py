@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 
 from ffstwin.controllers.jack_servo import SERVO_STATE, JackServoParams
-from ffstwin.controllers.motion_control import MODES, MotionControl, MotionControlParams
+from ffstwin.controllers.motion_control import MODES, MotionControl, MotionControlParams, quintic
 from ffstwin.controllers.motion_layout import EVENT_CODES, MODE_CODES
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP
@@ -141,6 +141,10 @@ class MotionRecord:
     )
     leg_velocity_limit: float = math.inf  # m/s the motion control held the commands to
     leg_acceleration_limit: float = math.inf  # m/s^2
+    # the pressure check: leg inertia over the piston area (6, 6) [Pa per m/s^2] and each
+    # leg's budget (6,) [Pa] the commanded accelerations were held to (None: no check)
+    leg_pressure: np.ndarray | None = None
+    pressure_budget: np.ndarray | None = None
 
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns of ``ffstwin motion``."""
@@ -219,9 +223,15 @@ class MotionBaseSimulation:
             inertia,
         )
         # the motion control commands no leg faster than its valve can move it under the load
+        # and plans a lagging leg's catch-up no harder than its pressure budget allows for
+        # any leg pattern (else the braking curve promises more than the pressure check gives)
+        cap = self.capability
         self.control = dataclasses.replace(
             c.control,
-            leg_velocity_limit=min(c.control.leg_velocity_limit, self.capability.velocity_limit()),
+            leg_velocity_limit=min(c.control.leg_velocity_limit, cap.velocity_limit()),
+            leg_braking_acceleration=min(
+                c.control.leg_braking_acceleration, cap.acceleration_any / cap.overshoot_allowance
+            ),
         )
         # ... and scales the legs' accelerations down together where they would need more
         # dynamic pressure than a leg has (MotionControl's pressure check)
@@ -257,7 +267,7 @@ class MotionBaseSimulation:
             start_mode=mode,
             initial_extension=sim.data.qpos[self._jack_q],
             leg_pressure=self._leg_pressure,
-            pressure_available=self.capability.pressure_available,
+            pressure_available=self.capability.pressure_budget,
         )
         sim.data.ctrl[self._jack_u] = mc.extension
         mujoco.mj_forward(self.model, sim.data)
@@ -434,6 +444,8 @@ class MotionBaseSimulation:
             prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]]),
             leg_velocity_limit=self.control.leg_velocity_limit,
             leg_acceleration_limit=self.control.leg_acceleration_limit,
+            leg_pressure=self._leg_pressure,
+            pressure_budget=self.capability.pressure_budget,
         )
 
     def _commanded_poses(self, cue_poses, extensions, codes) -> np.ndarray:
@@ -463,14 +475,20 @@ class MotionBaseSimulation:
 def sine_cue(
     dof: str, amplitude: float, frequency: float, start: float = 0.0
 ) -> Callable[[float], np.ndarray]:
-    """Single-DOF sine cue with a smooth 1-period ramp-in from ``start`` [s]."""
+    """Single-DOF sine cue ramped in over one period from ``start`` [s].
+
+    The amplitude envelope is a quintic step (zero slope and curvature at both ends): the cue's
+    acceleration never steps, and its envelope terms (2 r' w A cos, r'' A sin) keep the ramp's
+    acceleration below the steady sine's w^2 A. A linear ramp steps the acceleration by
+    2 f w A at its end, which rang the oil columns to 1.4x the steady leg accelerations.
+    """
     k = DOF_NAMES.index(dof)
 
     def cue(t: float) -> np.ndarray:
         pose = np.zeros(6)
         tau = t - start
         if tau > 0:
-            ramp = min(1.0, tau * frequency)
+            ramp = quintic(tau * frequency)
             pose[k] = amplitude * ramp * math.sin(2 * math.pi * frequency * tau)
         return pose
 

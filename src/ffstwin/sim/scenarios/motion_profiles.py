@@ -8,9 +8,17 @@
 * ``power-loss``: a heave sine, then the pump stops at t = 4 s: the motion control drops
   the cue and parks the base on the accumulator's pressure.
 * ``combined``: all six DOFs at once, each a sine at its own frequency (0.29-0.61 Hz, no
-  common period) of a quarter of its excursion, reduced to its rated acceleration: the
-  rated envelope taken together, which no jack set can fly in full; the motion control
-  limits it to what the jacks can do and the run reports how much.
+  common period) of half its excursion, reduced to half its rated velocity and
+  acceleration: taken together, more than the jacks can fly (legs at their velocity limit a
+  third of the time); the motion control limits it and the run reports how much. (At three
+  quarters of the ratings together a jack cavitates and the run stops with one line: the
+  pressure check is the neutral pose's, and a leg leaving its velocity limit steps its
+  acceleration.)
+
+The rated envelope of one DOF: its excursion (``EXCURSIONS``), velocity
+(``VELOCITY_LIMITS``) and acceleration (0.6 g, 300 deg/s^2); :func:`rated_corners` gives
+its two hardest sines, which the twin flies unlimited with every chamber above 20 % of supply
+(tests/test_motion_base.py).
 """
 
 from __future__ import annotations
@@ -26,6 +34,10 @@ from ffstwin.sim.motion_run import MotionProfile, sine_cue
 
 __all__ = [
     "EXCURSIONS",
+    "VELOCITY_LIMITS",
+    "ACCELERATION_LIMIT",
+    "ANGULAR_ACCELERATION_LIMIT",
+    "rated_corners",
     "PROFILE_NAMES",
     "MIN_FREQUENCY",
     "MAX_FREQUENCY",
@@ -54,6 +66,16 @@ PROFILE_NAMES = (
 COMBINED_FREQUENCIES = (0.29, 0.37, 0.41, 0.47, 0.53, 0.61)  # Hz, surge .. yaw
 ACCELERATION_LIMIT = 0.6 * 9.81  # m/s^2, the base's rated linear acceleration
 ANGULAR_ACCELERATION_LIMIT = math.radians(300.0)  # rad/s^2
+# Rated single-axis velocities (SI): the jacks' valves are sized for them (the fastest legs,
+# 1.27 m/s at 60 deg/s of pitch, within the motion control's 1.43 m/s leg limit).
+VELOCITY_LIMITS = {
+    "surge": 1.0,
+    "sway": 1.0,
+    "heave": 0.8,
+    "roll": math.radians(60.0),
+    "pitch": math.radians(60.0),
+    "yaw": math.radians(60.0),
+}
 SINE_FADE = 2.0  # s of neutral before a sine profile's cue starts
 # A sine profile runs the fade, a one-period ramp and at least 4 periods: 2 s + 5 / f, so
 # 102 s at 0.05 Hz (and 5002 s at 1 mHz). Above 50 Hz the 500 Hz motion rate samples a
@@ -66,10 +88,20 @@ def rated_amplitude(
     dof: str, frequency: float, fraction: float = 0.10, scale: float = 1.0
 ) -> float:
     """``fraction`` of the DOF's excursion, reduced where it would exceed ``scale`` times the
-    base's rated acceleration (0.6 g linear, 300 deg/s^2 angular) at ``frequency`` [Hz]."""
+    base's rated acceleration (0.6 g linear, 300 deg/s^2 angular) or its rated velocity
+    (``VELOCITY_LIMITS``) at ``frequency`` [Hz]."""
     w = 2 * math.pi * frequency
     limit = ACCELERATION_LIMIT if DOF_NAMES.index(dof) < 3 else ANGULAR_ACCELERATION_LIMIT
-    return min(fraction * EXCURSIONS[dof], scale * limit / (w * w))
+    return min(fraction * EXCURSIONS[dof], scale * limit / (w * w), VELOCITY_LIMITS[dof] / w)
+
+
+def rated_corners(dof: str) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The two hardest sines of the DOF's rated envelope, ((amplitude, frequency [Hz]), ...):
+    full excursion at the rated velocity, and the rated velocity at the rated acceleration
+    (a sine inside the envelope has amplitude, A w and A w^2 within all three)."""
+    a = ACCELERATION_LIMIT if DOF_NAMES.index(dof) < 3 else ANGULAR_ACCELERATION_LIMIT
+    v, x = VELOCITY_LIMITS[dof], EXCURSIONS[dof]
+    return (x, v / x / (2 * math.pi)), (v * v / a, a / v / (2 * math.pi))
 
 
 def _envelope_cue(move: float = 3.0, hold: float = 0.5, start: float = 2.5):
@@ -217,8 +249,7 @@ def make_profile(
         )
     if name == "combined":
         amplitudes = [
-            rated_amplitude(d, f, 0.25)
-            for d, f in zip(DOF_NAMES, COMBINED_FREQUENCIES, strict=True)
+            rated_amplitude(d, f, 0.5) for d, f in zip(DOF_NAMES, COMBINED_FREQUENCIES, strict=True)
         ]
         cues = [
             sine_cue(d, a, f, start=SINE_FADE)
