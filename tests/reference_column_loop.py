@@ -41,6 +41,7 @@ def python_loop(config, pilot, trim, duration, feel=None):
         g = config.geometry
         link = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "linkage_spring")
         last_rate = d.qvel[cs._col_v]
+        compensation = cs.loop(feel).static_compensation(dt)
         for k in range(1, n + 1):
             t = d.time
             d.ctrl[cs._pilot] = pilot(t)
@@ -65,6 +66,8 @@ def python_loop(config, pilot, trim, duration, feel=None):
                     - applied
                     - inertia_term
                 )
+            dp = d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]]
+            shift, bias = compensation(force, dp)
             loadcell_torque = lever * force
             if filt is not None:
                 loadcell_torque = filt(loadcell_torque)
@@ -87,6 +90,8 @@ def python_loop(config, pilot, trim, duration, feel=None):
                 loadcell_torque,
                 inertia * acc,
                 dt,
+                shift,
+                bias,
                 **extra,
             )
             d.ctrl[cs._cyl] = current

@@ -43,9 +43,10 @@ def test_loadcell_rings_with_the_compliant_linkage_only():
     _, rigid = _run("position", "pilot-step", "rigid")
     # the issue's tolerance: within 5 % of the linear model (measured 12.02 Hz, 4.5 %)
     assert abs(compliant["loadcell_ring_hz"] - f_linear) < 0.05 * f_linear
+    # the rigid link has no linkage mode: nothing above 1 % of the load step rings there
     assert (
-        abs(rigid["loadcell_ring_hz"] - f_link) > 0.5 * f_link
-    )  # the rigid link rings at its oil column
+        rigid["loadcell_ring_hz"] is None or abs(rigid["loadcell_ring_hz"] - f_link) > 0.5 * f_link
+    )
 
 
 def test_column_cli_writes_csv_and_metrics(tmp_path, capsys):
@@ -100,9 +101,9 @@ def test_lqr_follower_passes_part60_without_the_12_hz_ring():
     rec, m = _run("lqr", "release")
     assert m["part60"]["passed"]
     # after the release the load cell of the position follower rings at the linkage mode;
-    # the state feedback moves the dominant residual well below it
-    f_ring, _ = ring_frequency(rec.t, rec.loadcell_force, 1.0, 1.6)
-    assert f_ring < 10.0
+    # under the state feedback nothing above 1 % of the released load rings there
+    f_ring, _ = ring_frequency(rec.t, rec.loadcell_force, 1.0, 1.6, floor=0.01 * 860.0)
+    assert f_ring is None or f_ring < 10.0
 
 
 @pytest.mark.parametrize("linkage", ["compliant", "rigid"])
@@ -111,3 +112,62 @@ def test_every_scheme_runs_on_both_linkages(scheme, linkage):
     rec, m = _run(scheme, "release", linkage)
     assert m["valve_current_max_a"] < 0.02  # never saturated
     assert abs(rec.column_position[-1]) < 2e-3  # back on trim after the release
+
+
+SCHEMES = ["position", "velocity", "digital", "lqr"]
+
+
+@pytest.mark.parametrize("linkage", ["compliant", "rigid"])
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_a_steady_pilot_force_settles_the_column_on_the_feel_model(scheme, linkage):
+    # issue 9: within 1 % of the feel model's static angle F R_p / G (measured <= 0.58 %; it
+    # was +10 % on the compliant linkage, +3.2 % on the rigid one, from the linkage stretch and
+    # the valve leakage), and the same run without the compensation is the old, soft column
+    import numpy as np
+
+    for compensated, bound in ((True, 0.01), (False, None)):
+        cfg = ColumnConfig(scheme=scheme, linkage=linkage, static_compensation=compensated)
+        with ColumnSimulation(cfg) as cs:
+            rec = cs.run("pilot-step", duration=3.0)
+        static = rec.pilot_force[-1] * cfg.geometry.pilot_lever / cfg.feel.scheduled_spring_rate
+        error = np.mean(rec.column_position[rec.t > 2.5]) / static - 1.0
+        if bound is not None:
+            assert abs(error) < bound, (scheme, linkage, error)
+        else:
+            assert error > 0.005, (scheme, linkage, error)  # beyond the model, as it was
+
+
+@pytest.mark.parametrize("linkage", ["compliant", "rigid"])
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_every_scheme_settles_without_a_limit_cycle(scheme, linkage):
+    # issue 9: after a release or a trim step the pressure difference stays within 2 % of supply
+    # peak to peak over the last 0.5 s (digital and LQR on the rigid linkage rang at 55 and
+    # 115 Hz with 70-100 % of supply); measured <= 0.1 %
+    cfg = ColumnConfig(scheme=scheme, linkage=linkage)
+    with ColumnSimulation(cfg) as cs:
+        for name in ("release", "trim-step"):
+            rec = cs.run(name, duration=3.0)
+            m = column_metrics(name, rec, cfg, DT, cs.params.supply.supply_pressure)
+            assert not m["limit_cycle"]["detected"], (scheme, linkage, name, m["limit_cycle"])
+            assert m["limit_cycle"]["ripple_fraction"] < 0.005
+
+
+def test_the_ring_detector_reports_a_ring_and_nothing_where_none_is():
+    import numpy as np
+
+    from ffstwin.qtg.column_metrics import limit_cycle, ring_frequency
+
+    t = np.arange(0, 0.6, 5e-4)
+    trend = 100.0 * (1 - np.exp(-t / 0.05))  # a step response, nothing oscillating
+    f, _ = ring_frequency(t, trend, 0.0, 0.6, floor=1.0)
+    assert f is None
+    ring = trend + 5.0 * np.exp(-t / 0.2) * np.sin(2 * np.pi * 12.0 * t)
+    f, pp = ring_frequency(t, ring, 0.0, 0.6, floor=1.0)
+    assert f == pytest.approx(12.0, abs=0.2) and pp > 1.0
+    # a sustained 115 Hz swing of 10 % of an 8 MPa supply is a limit cycle; 0.5 % is not
+    t = np.arange(0, 2.0, 5e-4)
+    for amplitude, detected in ((0.4e6, True), (0.02e6, False)):
+        lc = limit_cycle(t, 1e6 + amplitude * np.sin(2 * np.pi * 115.0 * t), 8e6)
+        assert lc["detected"] is detected
+        if detected:
+            assert lc["frequency_hz"] == pytest.approx(115.0, abs=1.0)

@@ -457,20 +457,34 @@ def _column(args: argparse.Namespace) -> int:
         f"control loading, {args.scheme} follower, {args.input}, {args.linkage} linkage -> "
         f"{Path(args.out).resolve()}"
     )
-    if "loadcell_ring_hz" in m:
+    if m.get("loadcell_ring_hz") is not None:
         print(
             f"  load cell rings at {m['loadcell_ring_hz']:.2f} Hz "
             f"({m['loadcell_ring_peak_to_peak_n']:.1f} N p-p)"
+        )
+    elif "loadcell_ring_hz" in m:
+        print("  load cell: no ring (under 1 % of the load step)")
+    lc = m.get("limit_cycle") or {"detected": False}
+    if lc["detected"]:
+        at = f" at {lc['frequency_hz']:.1f} Hz" if lc["frequency_hz"] is not None else ""
+        print(
+            f"  LIMIT CYCLE{at}: p_A - p_B swings {lc['ripple_fraction']:.1%} of supply peak to "
+            f"peak over the last 0.5 s (bound 2 %)"
+        )
+    elif "ripple_fraction" in lc:
+        print(
+            f"  settled: p_A - p_B within {lc['ripple_fraction']:.2%} of supply over the last 0.5 s"
         )
     if "part60" in m:
         print(
             f"  time to first zero: model {m['time_to_first_zero_model_s']:.4f} s, column "
             f"{m['time_to_first_zero_column_s']:.4f} s; Part 60 free response: "
-            f"{'PASS' if m['part60']['passed'] else 'FAIL'}"
+            f"{'PASS' if m['part60']['passed'] and not lc['detected'] else 'FAIL'}"
         )
     for key, path in r["files"].items():
         print(f"  {key:8s} {Path(path).resolve()}")
-    return 0
+    failed = lc["detected"] or ("part60" in m and not m["part60"]["passed"])
+    return 1 if failed else 0
 
 
 def _feel_study(args: argparse.Namespace) -> int:

@@ -76,7 +76,9 @@ def run_column(
         except SimulationError as err:
             failure, rec = err, err.partial
         metrics = (
-            column_metrics(input_name, rec, cfg, cs.model.opt.timestep)
+            column_metrics(
+                input_name, rec, cfg, cs.model.opt.timestep, cs.params.supply.supply_pressure
+            )
             if failure is None
             else {"failure": str(failure)}
         )

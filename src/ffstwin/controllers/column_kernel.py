@@ -130,6 +130,11 @@ def column_sample(
     else:
         raw = p[_P.piston_mass_gear] * acceleration - cylinder_force - inertia_term
     s[_S.loadcell_force] = raw
+    a = p[_P.static_filter]
+    s[_S.static_force] += a * (raw - s[_S.static_force])
+    s[_S.static_pressure] += a * (pressure_difference - s[_S.static_pressure])
+    shift = -p[_P.static_compliance] * s[_S.static_force]
+    leak = p[_P.leakage_current_gain] * s[_S.static_pressure]
     torque = p[_P.lever] * raw
     if p[_P.filter_on] != 0.0:
         z1, z2 = _S.filter_z1, _S.filter_z2
@@ -147,7 +152,7 @@ def column_sample(
     ppa = p[_P.piston_per_angle]
     limit = p[_P.current_limit]
     if follower == 0.0:
-        i = _sat(p[_P.position_gain_only] * (ppa * angle - piston), limit)
+        i = _sat(p[_P.position_gain_only] * (ppa * angle + shift - piston) + leak, limit)
     elif follower == 3.0:
         rb, al, area = p[_P.base_lever], p[_P.gear_ratio], p[_P.lqr_area]
         fps = p[_P.flow_per_spool]
@@ -155,7 +160,7 @@ def column_sample(
         p_ref = -torque / (ppa * area)
         theta = qpos[int(p[_P.column_qpos])]
         dtheta = qvel[dof]
-        e0 = piston - al * xb_ref
+        e0 = piston - al * xb_ref - shift
         e1 = pressure_difference - p_ref
         e2 = fps * spool_position - area * al * vb_ref
         e3 = fps * spool_velocity - area * al * rb * acc
@@ -170,12 +175,13 @@ def column_sample(
             + p[k + 4] * e4
             + p[k + 5] * e5
         )
-        i = _sat(ppa * rate / p[_P.flow_gain] - feedback, limit)
+        i = _sat(ppa * rate / p[_P.flow_gain] - feedback + leak, limit)
     else:
-        x_cmd = ppa * angle
+        x_cmd = ppa * angle + shift
         v_cmd = ppa * rate
         i = _sat(
-            v_cmd / p[_P.flow_gain]
+            leak
+            + v_cmd / p[_P.flow_gain]
             + p[_P.position_gain] * (x_cmd - piston)
             + p[_P.rate_gain] * (v_cmd - piston_rate),
             limit,

@@ -13,7 +13,10 @@ Every physics step (2 kHz), inside the MuJoCo step of the column's EHV actuator:
 3. the **feel model**: Eq 24/25 (:class:`~ffstwin.controllers.feel.SecondOrderFeel`) or the
    forward/aft-mass model (:class:`~ffstwin.controllers.feel.ForwardAftFeel`), trim torque
    from the actuator's ctrl [N m];
-4. the **follower** (Fig 46 position, Fig 50 velocity, Fig 56 digital, LQR) -> valve current.
+4. the **follower** (Fig 46 position, Fig 50 velocity, Fig 56 digital, LQR) -> valve current,
+   its piston reference shifted and its current biased by the static compensation
+   (:mod:`~ffstwin.controllers.static_compensation`: the linkage stretch and the valve's
+   leakage flow under a steady load).
 
 The arithmetic is that of the Python classes, operation for operation, so the native loop
 and the Python objects agree to the last bit (``tests/test_column_loop.py``). Its states are
@@ -29,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffstwin.controllers.feel import ForwardAftFeel, NonlinearForces, SecondOrderFeel
+from ffstwin.controllers.static_compensation import StaticCompensation
 
 __all__ = [
     "ColumnLoop",
@@ -58,6 +62,8 @@ COLUMN_STATE = {
             "filter_z1",
             "filter_z2",  # compensation filter memories (direct form II transposed)
             "last_column_rate",  # the column rate at the last step start [rad/s]
+            "static_force",  # the load-cell force, low-passed (static compensation) [N]
+            "static_pressure",  # p_A - p_B, low-passed (static compensation) [Pa]
         )
     )
 }
@@ -112,6 +118,10 @@ COLUMN_PARAM = {
             "base_lever",
             "gear_ratio",
             "flow_per_spool",
+            # static compensation: piston reference shift -compliance * F, leakage current
+            "static_compliance",
+            "leakage_current_gain",
+            "static_filter",
             # compensation filter
             "filter_b0",
             "filter_b1",
@@ -147,6 +157,9 @@ class ColumnLoop:
         loadcell_inertial: m_lc alpha R_b [kg m/rad] (Eq 35). lever: alpha R_b [m].
         loadcell_filter: biquad (b0, b1, b2, a1, a2) on the load-cell torque, or None.
         flow_per_spool: valve flow per spool displacement [m^2/s] (LQR's flow measurement).
+        static_compliance, leakage_current_gain, static_filter_hz: the static compensation
+            (:mod:`ffstwin.controllers.static_compensation`): 1/k [m/N], C_p / C_i [A/Pa],
+            the low-pass [Hz] (0, 0: off).
     """
 
     feel: SecondOrderFeel | ForwardAftFeel
@@ -161,6 +174,15 @@ class ColumnLoop:
     lever: float
     loadcell_filter: tuple[float, float, float, float, float] | None
     flow_per_spool: float
+    static_compliance: float = 0.0
+    leakage_current_gain: float = 0.0
+    static_filter_hz: float = 0.0
+
+    def static_compensation(self, dt: float) -> StaticCompensation:
+        """The loop's static compensation (its Python object, at rest) at step ``dt``."""
+        return StaticCompensation(
+            self.static_compliance, self.leakage_current_gain, self.static_filter_hz, dt
+        )
 
     def packed(self, dt: float) -> np.ndarray:
         """The parameter row (``COLUMN_PARAM``); ``dt`` is the step the loop runs at [s]."""
@@ -181,8 +203,11 @@ class ColumnLoop:
             "loadcell_inertial",
             "lever",
             "flow_per_spool",
+            "static_compliance",
+            "leakage_current_gain",
         ):
             put(name, getattr(self, name))
+        put("static_filter", self.static_compensation(dt).smoothing)
         for j in range(3):
             put(f"linkage_bias{j}", self.linkage_bias[j])
         feel = self.feel

@@ -36,6 +36,7 @@ __all__ = [
 
 
 _APPENDIX_B = ColumnLinearParams()  # the Appendix B constants, from their parameter object
+RIGID_ACCELERATION_GAIN = 2.5e-5  # A s^2/m, the digital servo's on the rigid linkage
 
 
 @dataclass(frozen=True)
@@ -73,10 +74,22 @@ class PositionFollower:
         pass
 
     def current(
-        self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt
+        self,
+        angle,
+        rate,
+        acceleration,
+        piston,
+        piston_rate,
+        loadcell_torque,
+        model_torque,
+        dt,
+        shift=0.0,
+        bias=0.0,
     ) -> float:
         g = self.geometry
-        return _sat(self.gain * (g.piston_per_angle * angle - piston), g.current_limit)
+        return _sat(
+            self.gain * (g.piston_per_angle * angle + shift - piston) + bias, g.current_limit
+        )
 
 
 class VelocityFollower:
@@ -103,13 +116,24 @@ class VelocityFollower:
         pass
 
     def current(
-        self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt
+        self,
+        angle,
+        rate,
+        acceleration,
+        piston,
+        piston_rate,
+        loadcell_torque,
+        model_torque,
+        dt,
+        shift=0.0,
+        bias=0.0,
     ) -> float:
         g = self.geometry
-        x_cmd = g.piston_per_angle * angle
+        x_cmd = g.piston_per_angle * angle + shift
         v_cmd = g.piston_per_angle * rate
         i = (
-            v_cmd / self.flow_gain
+            bias
+            + v_cmd / self.flow_gain
             + self.position_gain * (x_cmd - piston)
             + self.rate_gain * (v_cmd - piston_rate)
         )
@@ -159,12 +183,16 @@ class DigitalServo(VelocityFollower):
     def __init__(
         self,
         geometry: FollowerGeometry | None = None,
-        acceleration_gain: float = 5.0e-5,
+        acceleration_gain: float | None = None,
         force_gain: float = 0.0,
         loadcell_lowpass: float = 2 * math.pi * 30.0,
+        rigid: bool = False,
         **kw,
     ):
         super().__init__(geometry, **kw)
+        self.rigid = rigid
+        if acceleration_gain is None:
+            acceleration_gain = RIGID_ACCELERATION_GAIN if rigid else 5.0e-5
         self.acceleration_gain = acceleration_gain
         self.force_gain = force_gain
         self.loadcell_lowpass = loadcell_lowpass
@@ -180,11 +208,30 @@ class DigitalServo(VelocityFollower):
         return lowpass2_coefficients(self.loadcell_lowpass, dt)
 
     def current(
-        self, angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt
+        self,
+        angle,
+        rate,
+        acceleration,
+        piston,
+        piston_rate,
+        loadcell_torque,
+        model_torque,
+        dt,
+        shift=0.0,
+        bias=0.0,
     ) -> float:
         g = self.geometry
         base = super().current(
-            angle, rate, acceleration, piston, piston_rate, loadcell_torque, model_torque, dt
+            angle,
+            rate,
+            acceleration,
+            piston,
+            piston_rate,
+            loadcell_torque,
+            model_torque,
+            dt,
+            shift,
+            bias,
         )
         i = (
             base
@@ -197,10 +244,14 @@ class DigitalServo(VelocityFollower):
 class LqrFollower(VelocityFollower):
     """Quadratic-optimal state feedback (the thesis' proposed cure, its reference [30]).
 
-    Design plant: the Appendix B compliant linkage without the model loop, states
-    [x_p, p, q_i, q_i', x_b, x_b'] and input i (valve 2nd order, Eq 26-28, 30, 33), solved with
-    ``control.lqr`` under Bryson weights (``scales``: the acceptable excursion of each state;
-    the current's is I_sat). In the loop the states are deviations from the model reference
+    Design plant: the Appendix B linkage without the model loop, input i (valve 2nd order,
+    Eq 26-28, 30, 33), solved with ``control.lqr`` under Bryson weights (``scales``: the
+    acceptable excursion of each state; the current's is I_sat). Compliant (default): states
+    [x_p, p, q_i, q_i', x_b, x_b']. ``rigid``: x_p = alpha x_b (Eq 31), states
+    [p, q_i, q_i', x_b, x_b'] with x_b'' = alpha R_b^2 A p / J; the piston-position gain is 0
+    (the column's carries it). The gains of one linkage on the other are not stable margins: on
+    the rigid linkage the compliant design's pressure gain let the oil column (100 Hz) ring in a
+    limit cycle of 100 % of supply. In the loop the states are deviations from the model reference
     (x_b,ref = R_b theta_m, x_p,ref = alpha x_b,ref, q_i,ref = A x_p,ref', p_ref = the pressure
     that statically balances the load-cell force), the valve flow is measured through the spool
     position, on top of the flow feed-forward.
@@ -213,13 +264,17 @@ class LqrFollower(VelocityFollower):
         self,
         geometry: FollowerGeometry | None = None,
         linear=None,
-        scales=(1e-2, 2e6, 1e-3, 1.0, 3e-3, 0.5),
+        scales=None,
+        rigid: bool = False,
         **kw,
     ):
         import control as ct
         import numpy as np
 
         super().__init__(geometry, **kw)
+        self.rigid = rigid
+        if scales is None:  # rigid: the column's position held 6x tighter (static accuracy)
+            scales = (1e-2, 2e6, 1e-3, 1.0, 5e-4 if rigid else 3e-3, 0.5)
         p = linear or ColumnLinearParams()
         k, c, a, beta, ve, cp = (
             p.linkage_stiffness,
@@ -249,10 +304,23 @@ class LqrFollower(VelocityFollower):
             ]
         )
         bmat = np.array([[0.0], [0.0], [0.0], [ci * wn**2], [0.0], [0.0]])
+        if rigid:  # drop x_p (= alpha x_b): the pressure drives the column through the crank
+            amat = np.array(
+                [
+                    [-4 * beta * cp / ve, 4 * beta / ve, 0, 0, -4 * a * beta * al / ve],
+                    [0, 0, 1, 0, 0],
+                    [0, -(wn**2), -2 * xi * wn, 0, 0],
+                    [0, 0, 0, 0, 1],
+                    [al * rb**2 * a / j, 0, 0, 0, 0],
+                ]
+            )
+            bmat = bmat[1:]
+            scales = scales[1:]
         q = np.diag([1.0 / s**2 for s in scales])
         r = np.array([[1.0 / self.geometry.current_limit**2]])
         gain, _, poles = ct.lqr(amat, bmat, q, r)
-        self.gain = np.asarray(gain).ravel()
+        gain = np.asarray(gain).ravel()
+        self.gain = np.concatenate([[0.0], gain]) if rigid else gain
         self.closed_loop_poles = poles
         self.valve_flow_gain = ci
         self.area = a
@@ -267,10 +335,12 @@ class LqrFollower(VelocityFollower):
         loadcell_torque,
         model_torque,
         dt,
+        shift=0.0,
+        bias=0.0,
         state=None,
     ) -> float:
         """``state``: (p [Pa], q_i [m^3/s], q_i' [m^3/s^2], theta [rad], theta' [rad/s])
-        measured."""
+        measured; ``shift``/``bias``: the static compensation's (:class:`StaticCompensation`)."""
         g = self.geometry
         p, qi, dqi, theta, dtheta = state
         rb, al = g.base_lever, g.gear_ratio
@@ -278,7 +348,7 @@ class LqrFollower(VelocityFollower):
         # the pressure that statically carries the link force (the load cell) is not an error
         p_ref = -loadcell_torque / (g.piston_per_angle * self.area)
         e = (
-            piston - al * xb_ref,
+            piston - al * xb_ref - shift,
             p - p_ref,
             qi - self.area * al * vb_ref,
             dqi - self.area * al * rb * acceleration,
@@ -288,5 +358,5 @@ class LqrFollower(VelocityFollower):
         feedback = 0.0
         for k_j, e_j in zip(self.gain, e, strict=True):  # left to right, as the native loop sums
             feedback = feedback + float(k_j) * e_j
-        i = g.piston_per_angle * rate / self.flow_gain - feedback
+        i = g.piston_per_angle * rate / self.flow_gain - feedback + bias
         return _sat(i, g.current_limit)

@@ -7,30 +7,80 @@ import numpy as np
 from ffstwin.qtg.control_dynamics import analyse_free_response, compare_free_responses
 from ffstwin.sim.column_run import ColumnConfig, ColumnRecord, reference_model_response
 
-__all__ = ["ring_frequency", "column_metrics", "RELEASE_TIME"]
+__all__ = ["ring_frequency", "limit_cycle", "column_metrics", "RELEASE_TIME"]
 
 RELEASE_TIME = 1.0  # s, the pilot lets go in the "release" input
+LIMIT_CYCLE_FRACTION = 0.02  # of supply, p_A - p_B peak to peak at the end of a run
+RING_FLOOR_FRACTION = 0.01  # of the load-cell step: a smaller ring is not reported
 
 
 def ring_frequency(
-    t: np.ndarray, y: np.ndarray, start: float, stop: float, band=(5.0, 200.0)
-) -> tuple[float, float]:
-    """Dominant oscillation [Hz] of ``y`` in [start, stop] after removing a smooth trend, and its
-    peak-to-peak amplitude; the trend is a degree-7 polynomial fit (the response itself)."""
+    t: np.ndarray,
+    y: np.ndarray,
+    start: float,
+    stop: float,
+    band=(5.0, 200.0),
+    floor: float = 0.0,
+) -> tuple[float | None, float]:
+    """Dominant oscillation of ``y`` in [start, stop] after removing a smooth trend (a degree-7
+    polynomial: the response itself): (frequency [Hz], peak-to-peak [units of y]).
+
+    The frequency is the periodogram's peak inside ``band``, refined and confirmed by a
+    least-squares sinusoid there; it is None - nothing rings - when the peak sits on the band's
+    edge (a trend leaking in, not a ring: it read 5.19 and 20.05 Hz where nothing rang) or the
+    sinusoid's peak-to-peak is under ``floor``. The peak-to-peak is the sinusoid's.
+    """
     from scipy.signal import (
         periodogram,  # here, not at module top: scipy.signal takes ~1 s to import
     )
 
     sel = (t >= start) & (t <= stop)
-    tt, yy = t[sel], y[sel]
-    resid = yy - np.polyval(np.polyfit(tt - tt[0], yy, 7), tt - tt[0])
+    tt, yy = t[sel] - t[sel][0], y[sel]
+    resid = yy - np.polyval(np.polyfit(tt, yy, 7), tt)
     fs = 1.0 / float(np.median(np.diff(tt)))
     f, p = periodogram(resid, fs=fs, nfft=1 << 16)
-    m = (f >= band[0]) & (f <= band[1])
-    return float(f[m][np.argmax(p[m])]), float(np.ptp(resid))
+    m = np.flatnonzero((f >= band[0]) & (f <= band[1]))
+    k = m[np.argmax(p[m])]
+    peak = float(f[k])
+    w = 2 * np.pi * peak
+    basis = np.column_stack([np.sin(w * tt), np.cos(w * tt)])
+    (a, b), *_ = np.linalg.lstsq(basis, resid, rcond=None)
+    amplitude = 2.0 * float(np.hypot(a, b))
+    edge = 1.0 / (tt[-1] if tt[-1] > 0 else 1.0)  # a periodogram bin of the window
+    on_edge = peak - band[0] < edge or band[1] - peak < edge
+    return (None if on_edge or amplitude < floor else peak), amplitude
 
 
-def column_metrics(input_name: str, record: ColumnRecord, config: ColumnConfig, dt: float) -> dict:
+def limit_cycle(
+    t: np.ndarray, pressure_difference: np.ndarray, supply: float, window: float = 0.5
+) -> dict:
+    """What oscillates at the end of a run: the peak-to-peak of p_A - p_B over the last
+    ``window`` seconds as a share of the supply, and the frequency it rings at. A settled
+    loop leaves a flat pressure; a limit cycle (the digital and LQR followers on the rigid
+    linkage rang at 55 and 115 Hz with 70-100 % of supply) shows here whatever the response
+    did before. Detected at 2 % of supply (issue 9's bound)."""
+    sel = t >= t[-1] - window
+    ripple = float(np.ptp(pressure_difference[sel])) / supply
+    detected = ripple > LIMIT_CYCLE_FRACTION
+    frequency = None
+    if detected:
+        frequency, _ = ring_frequency(t, pressure_difference, t[-1] - window, t[-1], (1.0, 900.0))
+    return {"detected": detected, "ripple_fraction": ripple, "frequency_hz": frequency}
+
+
+def column_metrics(
+    input_name: str,
+    record: ColumnRecord,
+    config: ColumnConfig,
+    dt: float,
+    supply_pressure: float | None = None,
+) -> dict:
+    """The run's figures; ``supply_pressure`` [Pa] (default the column actuator's) scales the
+    limit-cycle check."""
+    if supply_pressure is None:
+        from ffstwin.sim.column_run import column_actuator_params
+
+        supply_pressure = column_actuator_params().supply.supply_pressure
     out = {
         "input": input_name,
         "scheme": config.scheme,
@@ -44,8 +94,12 @@ def column_metrics(input_name: str, record: ColumnRecord, config: ColumnConfig, 
             np.abs(record.column_position - record.model_angle).max()
         ),
     }
+    out["limit_cycle"] = limit_cycle(record.t, record.pressure_difference, supply_pressure)
     if input_name in ("pilot-step", "trim-step"):
-        f, amp = ring_frequency(record.t, record.loadcell_force, 0.1, 0.7)
+        step = abs(float(np.mean(record.loadcell_force[record.t >= record.t[-1] - 0.2])))
+        f, amp = ring_frequency(
+            record.t, record.loadcell_force, 0.1, 0.7, floor=RING_FLOOR_FRACTION * step
+        )
         out["loadcell_ring_hz"], out["loadcell_ring_peak_to_peak_n"] = f, amp
     if input_name == "release":
         t_ref, ref = reference_model_response(input_name, config, dt)

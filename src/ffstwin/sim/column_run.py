@@ -115,6 +115,10 @@ class ColumnConfig:
     # LQR followers unstable unfiltered), none for the compliant one. The digital servo always
     # uses its own compensation filter.
     loadcell_lowpass_hz: float | None = None
+    # the followers' static compensation (ffstwin.controllers.static_compensation): the
+    # linkage stretch and the valve leakage under a steady load, low-passed at this [Hz]
+    static_compensation: bool = True
+    static_filter_hz: float = 2.0
 
     def __post_init__(self) -> None:
         if self.scheme not in SCHEMES:
@@ -220,7 +224,8 @@ class ColumnSimulation:
                 cfg.geometry.gear_ratio,
                 cfg.geometry.base_lever,
                 self.params.valve.saturation_current,
-            )
+            ),
+            **({"rigid": cfg.linkage == "rigid"} if cfg.scheme in ("digital", "lqr") else {}),
         )
         # the addresses the loop reads are those of this spec once compiled
         probe = self.spec.compile()
@@ -265,6 +270,11 @@ class ColumnSimulation:
         bias = (
             tuple(float(b) for b in m.actuator_biasprm[link, :3]) if link >= 0 else (0.0, 0.0, 0.0)
         )
+        # C_p / C_i: the current that passes the cross-port leakage per pascal held
+        leakage = 1.0 / (
+            self.params.cylinder.internal_leakage_resistance * ColumnLinearParams().valve_flow_gain
+        )
+        on = cfg.static_compensation
         return ColumnLoop(
             feel=feel,
             follower=self.follower,
@@ -281,6 +291,9 @@ class ColumnSimulation:
             flow_per_spool=valve.saturation_current
             / valve.spool_travel_limit
             * ColumnLinearParams().valve_flow_gain,
+            static_compliance=-1.0 / bias[1] if link >= 0 and on else 0.0,
+            leakage_current_gain=leakage if on else 0.0,
+            static_filter_hz=cfg.static_filter_hz,
         )
 
     def __enter__(self) -> ColumnSimulation:
