@@ -168,7 +168,9 @@ def _analyze_motion(out, search=False, evaluations=200, log=print):
     return {"servo": servo, "operating_points": [point], "cost": -0.1, "files": {"modes": out}}
 
 
-def _column(scheme, input_name, linkage, out, rerun_path, video_path, feel, plots):
+def _column(
+    scheme, input_name, linkage, out, rerun_path, video_path, feel, plots, position_gain_scale
+):
     _is_out_dir(out)
     return {"metrics": {}, "files": {}}
 

@@ -143,13 +143,51 @@ def test_every_scheme_settles_without_a_limit_cycle(scheme, linkage):
     # issue 9: after a release or a trim step the pressure difference stays within 2 % of supply
     # peak to peak over the last 0.5 s (digital and LQR on the rigid linkage rang at 55 and
     # 115 Hz with 70-100 % of supply); measured <= 0.1 %
+    # ... and the oscillation monitor never trips on a default run
     cfg = ColumnConfig(scheme=scheme, linkage=linkage)
     with ColumnSimulation(cfg) as cs:
-        for name in ("release", "trim-step"):
+        for name in ("release", "trim-step", "pilot-step"):
             rec = cs.run(name, duration=3.0)
             m = column_metrics(name, rec, cfg, DT, cs.params.supply.supply_pressure)
             assert not m["limit_cycle"]["detected"], (scheme, linkage, name, m["limit_cycle"])
             assert m["limit_cycle"]["ripple_fraction"] < 0.005
+            assert not m["oscillation_trip"]["tripped"], (scheme, linkage, name)
+
+
+@pytest.mark.parametrize(
+    "scheme, linkage, trip_by",
+    [("digital", "rigid", 0.1), ("position", "compliant", 0.45)],
+)
+def test_a_mistuned_loop_trips_the_oscillation_monitor(scheme, linkage, trip_by):
+    # three times the position gain: the loop oscillates after the trim step at 0.1 s (the
+    # monitor off, it rings on: a limit cycle); the monitor trips within ``trip_by`` of the step
+    # (measured 0.061 and 0.42 s: three cycles of the 60 Hz and 12 Hz swing once it exceeds 1 %
+    # of supply), nulls the valve and opens the bypass: the chambers equalise and
+    # the column is left free (no pressure difference over the last 0.5 s)
+    import dataclasses
+
+    import numpy as np
+
+    from ffstwin.controllers.oscillation_monitor import OscillationMonitorParams
+
+    cfg = ColumnConfig(scheme=scheme, linkage=linkage, position_gain_scale=3.0)
+    with ColumnSimulation(cfg) as cs:
+        rec = cs.run("trim-step", duration=2.0)
+        supply = cs.params.supply.supply_pressure
+    m = column_metrics("trim-step", rec, cfg, DT, supply)
+    assert m["oscillation_trip"]["tripped"]
+    assert 0.1 < m["oscillation_trip"]["time_s"] < 0.1 + trip_by
+    after = rec.t > m["oscillation_trip"]["time_s"]
+    assert np.all(rec.valve_current[after] == 0.0)
+    assert np.abs(rec.pressure_difference[rec.t > 1.5]).max() < 1e-3 * supply
+    off = dataclasses.replace(cfg, monitor=OscillationMonitorParams(enabled=False))
+    with ColumnSimulation(off) as cs:
+        try:
+            rec = cs.run("trim-step", duration=2.0)
+        except Exception:  # noqa: BLE001 - an unchecked oscillation may also cavitate
+            return
+    m = column_metrics("trim-step", rec, off, DT, supply)
+    assert m["limit_cycle"]["ripple_fraction"] > 0.02 and not m["oscillation_trip"]["tripped"]
 
 
 def test_the_ring_detector_reports_a_ring_and_nothing_where_none_is():
@@ -171,3 +209,13 @@ def test_the_ring_detector_reports_a_ring_and_nothing_where_none_is():
         assert lc["detected"] is detected
         if detected:
             assert lc["frequency_hz"] == pytest.approx(115.0, abs=1.0)
+
+
+def test_the_column_cli_reports_a_trip_and_exits_1(tmp_path, capsys):
+    from ffstwin.cli import main
+
+    argv = ["column", "--scheme", "digital", "--linkage", "rigid", "--input", "trim-step"]
+    argv += ["--position-gain-scale", "3", "--out", str(tmp_path), "--no-plots"]
+    assert main(argv) == 1
+    out = capsys.readouterr().out
+    assert "OSCILLATION TRIP at t=0.16" in out and "settled" in out

@@ -441,6 +441,8 @@ def _qtg_control_dynamics(args: argparse.Namespace) -> int:
 def _column(args: argparse.Namespace) -> int:
     from ffstwin.cli.column import run_column
 
+    scale = check.number("--position-gain-scale", args.position_gain_scale, "", 0.0, 100.0,
+                         low_open=True)  # fmt: skip
     _outputs(args)
     r = run_column(
         args.scheme,
@@ -451,6 +453,7 @@ def _column(args: argparse.Namespace) -> int:
         video_path=args.video,
         feel=args.feel,
         plots=not args.no_plots,
+        position_gain_scale=scale,
     )
     m = r["metrics"]
     print(
@@ -464,6 +467,12 @@ def _column(args: argparse.Namespace) -> int:
         )
     elif "loadcell_ring_hz" in m:
         print("  load cell: no ring (under 1 % of the load step)")
+    trip = m.get("oscillation_trip") or {"tripped": False}
+    if trip["tripped"]:
+        print(
+            f"  OSCILLATION TRIP at t={trip['time_s']:.4f} s: the monitor held the valve at null "
+            "and opened the bypass (a sustained oscillation of p_A - p_B)"
+        )
     lc = m.get("limit_cycle") or {"detected": False}
     if lc["detected"]:
         at = f" at {lc['frequency_hz']:.1f} Hz" if lc["frequency_hz"] is not None else ""
@@ -483,7 +492,7 @@ def _column(args: argparse.Namespace) -> int:
         )
     for key, path in r["files"].items():
         print(f"  {key:8s} {Path(path).resolve()}")
-    failed = lc["detected"] or ("part60" in m and not m["part60"]["passed"])
+    failed = lc["detected"] or trip["tripped"] or ("part60" in m and not m["part60"]["passed"])
     return 1 if failed else 0
 
 
@@ -645,6 +654,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="Eq 24/25 model, or the forward/aft-mass model with breakout, friction and stops",
     )
     co.add_argument("--out", required=True)
+    co.add_argument(
+        "--position-gain-scale",
+        type=float,
+        default=1.0,
+        help="the follower's position gain times this, in (0, 100] (default 1; e.g. 3 "
+        "mistunes the loop and provokes the oscillation trip)",
+    )
     _common(co)
     co.set_defaults(func=_column)
     fs = sub.add_parser("feel-study", help="control-feel studies on the column twin")

@@ -32,6 +32,7 @@ def run_column(
     video_path=None,
     feel: str = "eq24",
     plots: bool = True,
+    position_gain_scale: float = 1.0,
 ) -> dict:
     """Run a follower ``scheme`` on an input with a linkage and write its outputs into ``out``.
 
@@ -41,6 +42,7 @@ def run_column(
         out: output directory (created).
         rerun_path, video_path: also write a rerun recording / an MP4 replay there.
         plots: write the PNG plot (False for sweeps).
+        position_gain_scale: the follower's position gain times this (a mistuned loop).
 
     Returns:
         {"metrics", "files"}. On a failure the CSV, log and metrics up to it are still written
@@ -48,7 +50,7 @@ def run_column(
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    cfg = ColumnConfig(scheme=scheme, linkage=linkage)
+    cfg = ColumnConfig(scheme=scheme, linkage=linkage, position_gain_scale=position_gain_scale)
     name = f"{scheme}_{input_name}_{linkage}" + ("" if feel == "eq24" else f"_{feel}")
     files = {}
     with ColumnSimulation(cfg) as cs:

@@ -194,5 +194,38 @@ def column_sample(
                 + p[_P.force_gain] * (model_torque - torque),
                 limit,
             )
+    if p[_P.monitor_on] != 0.0:
+        i = _monitor(p, s, pressure_difference, dt, i)
     s[_S.valve_command] = i
     return i
+
+
+@njit(inline="always")
+def _monitor(p, s, pressure_difference, dt, i):
+    """The oscillation monitor's step (``ffstwin.controllers.oscillation_monitor``): returns the
+    valve current, null once tripped."""
+    s[_S.monitor_clock] += dt
+    hp = p[_P.monitor_highpass] * (
+        s[_S.monitor_highpass_out] + pressure_difference - s[_S.monitor_last_pressure]
+    )
+    if s[_S.monitor_clock] <= dt:  # the first step: no difference to take yet
+        hp = 0.0
+    last = s[_S.monitor_highpass_out]
+    s[_S.monitor_highpass_out] = hp
+    s[_S.monitor_last_pressure] = pressure_difference
+    if (hp > 0.0) != (last > 0.0) and last != 0.0:  # a half cycle ended: judge its peak
+        peak = s[_S.monitor_peak]
+        if (
+            peak > p[_P.monitor_threshold]
+            and peak >= p[_P.monitor_persistence] * s[_S.monitor_last_peak]
+        ):
+            s[_S.monitor_count] += 1.0
+        else:
+            s[_S.monitor_count] = 0.0
+        s[_S.monitor_last_peak] = peak
+        s[_S.monitor_peak] = 0.0
+    s[_S.monitor_peak] = max(s[_S.monitor_peak], abs(hp))
+    if s[_S.tripped] == 0.0 and s[_S.monitor_count] >= p[_P.monitor_half_cycles]:
+        s[_S.tripped] = 1.0
+        s[_S.trip_time] = s[_S.monitor_clock]
+    return 0.0 if s[_S.tripped] != 0.0 else i

@@ -16,7 +16,9 @@ Every physics step (2 kHz), inside the MuJoCo step of the column's EHV actuator:
 4. the **follower** (Fig 46 position, Fig 50 velocity, Fig 56 digital, LQR) -> valve current,
    its piston reference shifted and its current biased by the static compensation
    (:mod:`~ffstwin.controllers.static_compensation`: the linkage stretch and the valve's
-   leakage flow under a steady load).
+   leakage flow under a steady load);
+5. the **oscillation monitor** (:mod:`~ffstwin.controllers.oscillation_monitor`) on p_A - p_B:
+   a sustained oscillation trips the channel (valve to null, bypass open; latched).
 
 The arithmetic is that of the Python classes, operation for operation, so the native loop
 and the Python objects agree to the last bit (``tests/test_column_loop.py``). Its states are
@@ -32,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffstwin.controllers.feel import ForwardAftFeel, NonlinearForces, SecondOrderFeel
+from ffstwin.controllers.oscillation_monitor import OscillationMonitorParams
 from ffstwin.controllers.static_compensation import StaticCompensation
 
 __all__ = [
@@ -64,6 +67,15 @@ COLUMN_STATE = {
             "last_column_rate",  # the column rate at the last step start [rad/s]
             "static_force",  # the load-cell force, low-passed (static compensation) [N]
             "static_pressure",  # p_A - p_B, low-passed (static compensation) [Pa]
+            # oscillation monitor (ffstwin.controllers.oscillation_monitor)
+            "monitor_highpass_out",  # high-passed p_A - p_B [Pa]
+            "monitor_last_pressure",  # p_A - p_B of the last step [Pa]
+            "monitor_peak",  # the present half cycle's largest |high-passed| [Pa]
+            "monitor_last_peak",  # the last half cycle's [Pa]
+            "monitor_count",  # half cycles in a row above the threshold, not decaying
+            "monitor_clock",  # s since the loop started
+            "tripped",  # 1 once the monitor tripped the channel (latched)
+            "trip_time",  # monitor_clock when it tripped [s]
         )
     )
 }
@@ -122,6 +134,13 @@ COLUMN_PARAM = {
             "static_compliance",
             "leakage_current_gain",
             "static_filter",
+            # oscillation monitor
+            "monitor_on",
+            "monitor_highpass",
+            "monitor_threshold",
+            "monitor_persistence",
+            "monitor_half_cycles",
+            "bypass_decay",
             # compensation filter
             "filter_b0",
             "filter_b1",
@@ -160,6 +179,7 @@ class ColumnLoop:
         static_compliance, leakage_current_gain, static_filter_hz: the static compensation
             (:mod:`ffstwin.controllers.static_compensation`): 1/k [m/N], C_p / C_i [A/Pa],
             the low-pass [Hz] (0, 0: off).
+        monitor: the oscillation monitor (None: off); supply_pressure [Pa] scales it.
     """
 
     feel: SecondOrderFeel | ForwardAftFeel
@@ -177,6 +197,8 @@ class ColumnLoop:
     static_compliance: float = 0.0
     leakage_current_gain: float = 0.0
     static_filter_hz: float = 0.0
+    monitor: OscillationMonitorParams | None = None
+    supply_pressure: float = 0.0  # Pa, scales the monitor's threshold
 
     def static_compensation(self, dt: float) -> StaticCompensation:
         """The loop's static compensation (its Python object, at rest) at step ``dt``."""
@@ -208,6 +230,9 @@ class ColumnLoop:
         ):
             put(name, getattr(self, name))
         put("static_filter", self.static_compensation(dt).smoothing)
+        if self.monitor is not None:
+            for name, value in self.monitor.coefficients(dt, self.supply_pressure).items():
+                put(name, value)
         for j in range(3):
             put(f"linkage_bias{j}", self.linkage_bias[j])
         feel = self.feel

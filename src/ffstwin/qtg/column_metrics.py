@@ -95,6 +95,11 @@ def column_metrics(
         ),
     }
     out["limit_cycle"] = limit_cycle(record.t, record.pressure_difference, supply_pressure)
+    tripped = record.tripped is not None and bool(np.any(record.tripped > 0))
+    out["oscillation_trip"] = {
+        "tripped": tripped,
+        "time_s": float(record.t[np.argmax(record.tripped > 0)]) if tripped else None,
+    }
     if input_name in ("pilot-step", "trim-step"):
         step = abs(float(np.mean(record.loadcell_force[record.t >= record.t[-1] - 0.2])))
         f, amp = ring_frequency(

@@ -34,6 +34,7 @@ from ffstwin.controllers.followers import (
     PositionFollower,
     VelocityFollower,
 )
+from ffstwin.controllers.oscillation_monitor import OscillationMonitorParams
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry, LinkageForce, build_column_spec
 from ffstwin.sim.coupling import actuator_block, make_ehv_actuator
@@ -47,6 +48,7 @@ from ffstwin.sim.hydraulics import (
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.runner import reference_times, run_steps
 from ffstwin.sim.simulation import Simulation
+from ffstwin.validation import check_range
 
 __all__ = [
     "column_actuator_params",
@@ -119,8 +121,15 @@ class ColumnConfig:
     # linkage stretch and the valve leakage under a steady load, low-passed at this [Hz]
     static_compensation: bool = True
     static_filter_hz: float = 2.0
+    monitor: OscillationMonitorParams = field(default_factory=OscillationMonitorParams)
+    # the follower's position gain(s) times this: a tuning study, or a mistuned loop
+    position_gain_scale: float = 1.0
 
     def __post_init__(self) -> None:
+        check_range(
+            "ColumnConfig", "position_gain_scale", self.position_gain_scale, "-", 0.0, 1e3,
+            low_open=True,
+        )  # fmt: skip
         if self.scheme not in SCHEMES:
             raise FfstwinError(
                 f"unknown follower scheme {self.scheme!r}; known: {', '.join(SCHEMES)}"
@@ -137,6 +146,7 @@ class ColumnRecord:
     loadcell_force: np.ndarray
     pilot_force: np.ndarray
     valve_current: np.ndarray
+    tripped: np.ndarray | None = None  # (n,) 1 once the oscillation monitor tripped
 
     def columns(self) -> dict[str, np.ndarray]:
         return {
@@ -171,6 +181,17 @@ def _input_profile(name: str, cfg: ColumnConfig):
         (lambda t: 0.0),
         3.0,
     )
+
+
+def _scale_position_gain(follower, scale: float) -> None:
+    """Multiply the follower's position feedback (the LQR's position-error gains) by ``scale``."""
+    if isinstance(follower, PositionFollower):
+        follower.gain *= scale
+    elif isinstance(follower, LqrFollower):
+        follower.gain = follower.gain.copy()
+        follower.gain[[0, 4]] *= scale
+    else:
+        follower.position_gain *= scale
 
 
 def reference_model_response(
@@ -227,6 +248,8 @@ class ColumnSimulation:
             ),
             **({"rigid": cfg.linkage == "rigid"} if cfg.scheme in ("digital", "lqr") else {}),
         )
+        if cfg.position_gain_scale != 1.0:
+            _scale_position_gain(self.follower, cfg.position_gain_scale)
         # the addresses the loop reads are those of this spec once compiled
         probe = self.spec.compile()
         self._loadcell = LinkageForce(
@@ -294,6 +317,8 @@ class ColumnSimulation:
             static_compliance=-1.0 / bias[1] if link >= 0 and on else 0.0,
             leakage_current_gain=leakage if on else 0.0,
             static_filter_hz=cfg.static_filter_hz,
+            monitor=cfg.monitor,
+            supply_pressure=self.params.supply.supply_pressure,
         )
 
     def __enter__(self) -> ColumnSimulation:
@@ -365,6 +390,7 @@ class ColumnSimulation:
             loadcell_force=act[:, adr + COLUMN_STATE["loadcell_force"]],
             pilot_force=ctrl[:, self._pilot],
             valve_current=act[:, adr + COLUMN_STATE["valve_command"]],
+            tripped=act[:, adr + COLUMN_STATE["tripped"]],
         )
 
 

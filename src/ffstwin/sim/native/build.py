@@ -126,6 +126,13 @@ def actuator_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt,
     if code == 0:
         code = advance_actuator(hyd, act_dot[n + STATUS_COUNT:], valve, length, velocity,
                                 row[MODEL_OFFSET:MODEL_OFFSET + MODEL_PARAM_SIZE], dt)
+    if code == 0 and controller == CONTROLLER_COLUMN and act_dot[COLUMN_TRIPPED] != 0.0:
+        # the tripped channel's bypass: the chambers equalise (exact for the bypass alone)
+        new = act_dot[n + STATUS_COUNT:]
+        mean = 0.5 * (new[PRESSURE_A] + new[PRESSURE_B])
+        decay = cparams[COLUMN_BYPASS_DECAY]
+        new[PRESSURE_A] = mean + (new[PRESSURE_A] - mean) * decay
+        new[PRESSURE_B] = mean + (new[PRESSURE_B] - mean) * decay
     if code != 0:
         for j in range(act.shape[0]):
             act_dot[j] = 0.0
@@ -179,6 +186,7 @@ STATUS_TIMESTEP = 6  # see ffstwin.sim.hydraulics.STATUS
 
 
 def _constants() -> dict[str, float | int]:
+    from ffstwin.controllers.column_loop import COLUMN_PARAM, COLUMN_STATE
     from ffstwin.controllers.jack_servo import SERVO_PARAM
     from ffstwin.sim import struct_offsets
     from ffstwin.sim.actuators import layout
@@ -202,6 +210,8 @@ def _constants() -> dict[str, float | int]:
         CONTROLLER_JACK_SERVO=layout.CONTROLLERS["jack_servo"],
         CONTROLLER_PID=layout.CONTROLLERS["pid"],
         CONTROLLER_COLUMN=layout.CONTROLLERS["column"],
+        COLUMN_TRIPPED=COLUMN_STATE["tripped"],
+        COLUMN_BYPASS_DECAY=COLUMN_PARAM["bypass_decay"],
         PISTON_AREA_SLOT=layout.MODEL_OFFSET + PARAM["piston_area"],
         SPOOL_POSITION=STATE["spool_position"],
         SPOOL_VELOCITY=STATE["spool_velocity"],
