@@ -12,8 +12,8 @@ from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 DT = 5e-4
 
 
-def _run(scheme, input_name, linkage="compliant"):
-    cfg = ColumnConfig(scheme=scheme, linkage=linkage)
+def _run(scheme, input_name, linkage="compliant", **kw):
+    cfg = ColumnConfig(scheme=scheme, linkage=linkage, **kw)
     with ColumnSimulation(cfg) as cs:
         rec = cs.run(input_name)
     return rec, column_metrics(input_name, rec, cfg, DT)
@@ -24,11 +24,14 @@ def test_velocity_follower_passes_part60_and_position_follower_lags():
     _, vel = _run("velocity", "release")
     _, pos = _run("position", "release")
     assert vel["part60"]["passed"]
-    assert abs(vel["time_to_first_zero_column_s"] - vel["time_to_first_zero_model_s"]) < 0.1
-    lag_pos = pos["time_to_first_zero_column_s"] - pos["time_to_first_zero_model_s"]
-    lag_vel = vel["time_to_first_zero_column_s"] - vel["time_to_first_zero_model_s"]
+    v, p = vel["free_response"], pos["free_response"]
+    # the model is critically damped (3.3 % overshoot): judged on 0.9 -> 0.1 A_d
+    assert v["kind"].startswith("critically")
+    lag_pos = p["time_90_to_10_column_s"] - p["time_90_to_10_model_s"]
+    lag_vel = v["time_90_to_10_column_s"] - v["time_90_to_10_model_s"]
+    assert abs(lag_vel) < 0.1 * v["time_90_to_10_model_s"]
     assert lag_pos > 0.02 and lag_pos > lag_vel + 0.02  # measurably later (thesis Fig 48 vs Fig 52)
-    assert not pos["part60"]["passed"]  # first zero ~19 % late: outside Part 60's +/-10 %
+    assert not pos["part60"]["passed"]  # 41 % late: outside Part 60's +/-10 %
 
 
 @pytest.mark.slow
@@ -39,13 +42,18 @@ def test_loadcell_rings_with_the_compliant_linkage_only():
     f_linear = [f for f, z in modes(compliant_closed()) if 0.8 * f_link < f < 1.2 * f_link][
         0
     ]  # 11.50 Hz
-    _, compliant = _run("position", "pilot-step", "compliant")
-    _, rigid = _run("position", "pilot-step", "rigid")
+    # the thesis' loop (no inertia or static compensation), as Appendix B's linear model has it
+    thesis = {"inertia_compensation": False, "static_compensation": False}
+    _, compliant = _run("position", "pilot-step", "compliant", **thesis)
+    _, rigid = _run("position", "pilot-step", "rigid", **thesis)
     # the issue's tolerance: within 5 % of the linear model (measured 12.02 Hz, 4.5 %)
     assert abs(compliant["loadcell_ring_hz"] - f_linear) < 0.05 * f_linear
-    # the rigid link has no linkage mode: nothing above 1 % of the load step rings there
-    assert (
-        rigid["loadcell_ring_hz"] is None or abs(rigid["loadcell_ring_hz"] - f_link) > 0.5 * f_link
+    # the rigid link has no linkage mode: what rings there (the 20 Hz load-cell low-pass's own
+    # 17 Hz mode, damping 0.55) is off the linkage frequency and weaker than its ring
+    f_rigid = rigid["loadcell_ring_hz"]
+    assert f_rigid is None or (
+        abs(f_rigid - f_link) > 0.3 * f_link
+        and rigid["loadcell_ring_peak_to_peak_n"] < compliant["loadcell_ring_peak_to_peak_n"]
     )
 
 
@@ -155,22 +163,22 @@ def test_every_scheme_settles_without_a_limit_cycle(scheme, linkage):
 
 
 @pytest.mark.parametrize(
-    "scheme, linkage, trip_by",
-    [("digital", "rigid", 0.1), ("position", "compliant", 0.45)],
+    "scheme, linkage, scale, trip_by",
+    [("digital", "rigid", 3.0, 0.1), ("velocity", "rigid", 4.0, 0.1)],
 )
-def test_a_mistuned_loop_trips_the_oscillation_monitor(scheme, linkage, trip_by):
-    # three times the position gain: the loop oscillates after the trim step at 0.1 s (the
-    # monitor off, it rings on: a limit cycle); the monitor trips within ``trip_by`` of the step
-    # (measured 0.061 and 0.42 s: three cycles of the 60 Hz and 12 Hz swing once it exceeds 1 %
-    # of supply), nulls the valve and opens the bypass: the chambers equalise and
-    # the column is left free (no pressure difference over the last 0.5 s)
+def test_a_mistuned_loop_trips_the_oscillation_monitor(scheme, linkage, scale, trip_by):
+    # three or four times the position gain: the loop oscillates after the trim step at 0.1 s
+    # (the monitor off, it rings on: a limit cycle, or it cavitates); the monitor trips within
+    # ``trip_by`` of the step (measured 0.063 and 0.068 s: three cycles of the ~60 Hz swing once
+    # it exceeds 1 % of supply), nulls the valve and opens the bypass: the chambers equalise
+    # and the column is left free (no pressure difference over the last 0.5 s)
     import dataclasses
 
     import numpy as np
 
     from ffstwin.controllers.oscillation_monitor import OscillationMonitorParams
 
-    cfg = ColumnConfig(scheme=scheme, linkage=linkage, position_gain_scale=3.0)
+    cfg = ColumnConfig(scheme=scheme, linkage=linkage, position_gain_scale=scale)
     with ColumnSimulation(cfg) as cs:
         rec = cs.run("trim-step", duration=2.0)
         supply = cs.params.supply.supply_pressure
@@ -219,3 +227,28 @@ def test_the_column_cli_reports_a_trip_and_exits_1(tmp_path, capsys):
     assert main(argv) == 1
     out = capsys.readouterr().out
     assert "OSCILLATION TRIP at t=0.16" in out and "settled" in out
+
+
+def test_the_part60_reference_is_the_exact_eq24_solution():
+    # the stand-alone model under the pilot step is the analytic 2nd-order step response to
+    # round-off, and its free response after the release takes 0.1444 s from 0.9 to 0.1 A_d
+    # (the loop's semi-implicit Euler model: 0.1452 s)
+    import numpy as np
+
+    from ffstwin.qtg.control_dynamics import analyse_free_response
+    from ffstwin.sim.column_run import reference_model_response
+
+    cfg = ColumnConfig()
+    f = cfg.feel
+    inertia, b, g = f.inertia, f.scheduled_damping, f.scheduled_spring_rate
+    wn, z = math.sqrt(g / inertia), b / (2 * math.sqrt(g * inertia))
+    t, y = reference_model_response("pilot-step", cfg, DT)
+    static = 0.3 * cfg.geometry.stop_angle
+    tau, wd = np.clip(t - 0.1, 0, None), wn * math.sqrt(1 - z * z)
+    exact = static * (
+        1 - np.exp(-z * wn * tau) * (np.cos(wd * tau) + z / math.sqrt(1 - z * z) * np.sin(wd * tau))
+    )
+    np.testing.assert_allclose(y, exact, rtol=0, atol=1e-12 * static)
+    t, y = reference_model_response("release", cfg, DT)
+    a = analyse_free_response(t[t >= 1.0], y[t >= 1.0])
+    assert a.time_90_to_10 == pytest.approx(0.14438, abs=2e-5)

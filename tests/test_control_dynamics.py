@@ -157,3 +157,35 @@ def test_files_that_are_not_utf8_csv_text(tmp_path):
         read_response_csv(tmp_path / "bin.csv")
     with pytest.raises(ScenarioError, match="is a directory, not a CSV file"):
         read_response_csv(tmp_path)
+
+
+def test_an_exact_response_with_measurement_noise_passes():
+    # issue 9: 0.25 % of A_d white noise on an exact underdamped response; the crossings are
+    # passages through the +/-5 % residual band, so the noise adds none (it made 40)
+    z, wn = 0.15, 2 * math.pi * 2
+    t, x = free(z, wn)
+    noisy = x + 0.0025 * np.random.default_rng(5).standard_normal(x.size)
+    ref, resp = analyse_free_response(t, x), analyse_free_response(t, noisy)
+    res = compare_free_responses(ref, resp)
+    assert res.passed, res.table()
+    assert len(resp.zero_crossings) == len(ref.zero_crossings)
+    # timed within 2 ms of the noise-free crossings (the first within 0.5 ms: its slope is
+    # ~10 A_d/s; the sixth's, 5 half cycles decayed, is ~10x less steep)
+    np.testing.assert_allclose(resp.zero_crossings, ref.zero_crossings, atol=2e-3)
+    assert abs(resp.zero_crossings[0] - ref.zero_crossings[0]) < 5e-4
+
+
+def test_a_critically_damped_reference_needs_a_critically_damped_response():
+    # Part 60: against a critically damped reference the simulator must be critically damped
+    # too; an 8 % overshoot with the right 0.9 -> 0.1 time still fails, on that criterion alone
+    ref = analyse_free_response(*free(0.75, 15.5))
+    same = analyse_free_response(*free(0.75, 15.5))
+    assert ref.critically_damped and compare_free_responses(ref, same).passed
+    # zeta 0.63 overshoots 7.7 %; its wn chosen so 0.9 -> 0.1 A_d matches within 10 %
+    under = analyse_free_response(*free(0.63, 13.6))
+    res = compare_free_responses(ref, under)
+    failed = [c.name for c in res.criteria if c.judged and not c.passed]
+    assert failed == ["response critically damped [% Ad]"], res.table()
+    # the timings from the release are reported, not judged
+    info = [c for c in res.criteria if not c.judged]
+    assert [c.name for c in info] == ["time release -> 0.1 Ad [s]"] and "info" in res.table()

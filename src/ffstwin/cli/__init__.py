@@ -438,6 +438,14 @@ def _qtg_control_dynamics(args: argparse.Namespace) -> int:
     return 0 if result.passed else 1
 
 
+def _seconds(v: float | None) -> str:
+    return "none" if v is None else f"{v:.4f} s"
+
+
+def _deviation(ref: float | None, value: float | None) -> str:
+    return "" if ref is None or value is None or ref == 0 else f" ({(value - ref) / ref:+.1%})"
+
+
 def _column(args: argparse.Namespace) -> int:
     from ffstwin.cli.column import run_column
 
@@ -485,9 +493,20 @@ def _column(args: argparse.Namespace) -> int:
             f"  settled: p_A - p_B within {lc['ripple_fraction']:.2%} of supply over the last 0.5 s"
         )
     if "part60" in m:
+        fr = m["free_response"]
+        key = "time_90_to_10" if fr["kind"].startswith("critically") else "time_to_first_zero"
+        label = "0.9 -> 0.1 A_d" if key == "time_90_to_10" else "0.9 A_d -> first zero"
+        since = "release_to_10" if key == "time_90_to_10" else "release_to_first_zero"
+        model, column = fr[f"{key}_model_s"], fr[f"{key}_column_s"]
         print(
-            f"  time to first zero: model {m['time_to_first_zero_model_s']:.4f} s, column "
-            f"{m['time_to_first_zero_column_s']:.4f} s; Part 60 free response: "
+            f"  free response ({fr['kind']}): {label} model {_seconds(model)}, column "
+            f"{_seconds(column)}{_deviation(model, column)}; from the release model "
+            f"{_seconds(fr[f'{since}_model_s'])}, column {_seconds(fr[f'{since}_column_s'])}"
+            f"{_deviation(fr[f'{since}_model_s'], fr[f'{since}_column_s'])}; overshoot model "
+            f"{fr['overshoot_model_fraction']:.1%}, column {fr['overshoot_column_fraction']:.1%}"
+        )
+        print(
+            "  Part 60 free response: "
             f"{'PASS' if m['part60']['passed'] and not lc['detected'] else 'FAIL'}"
         )
     for key, path in r["files"].items():

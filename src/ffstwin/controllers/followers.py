@@ -185,7 +185,7 @@ class DigitalServo(VelocityFollower):
         geometry: FollowerGeometry | None = None,
         acceleration_gain: float | None = None,
         force_gain: float = 0.0,
-        loadcell_lowpass: float = 2 * math.pi * 30.0,
+        loadcell_lowpass: float | None = None,
         rigid: bool = False,
         **kw,
     ):
@@ -195,7 +195,8 @@ class DigitalServo(VelocityFollower):
             acceleration_gain = RIGID_ACCELERATION_GAIN if rigid else 5.0e-5
         self.acceleration_gain = acceleration_gain
         self.force_gain = force_gain
-        self.loadcell_lowpass = loadcell_lowpass
+        # rad/s; default 20 Hz, as the other followers' rigid load-cell low-pass (column_run)
+        self.loadcell_lowpass = 2 * math.pi * 20.0 if loadcell_lowpass is None else loadcell_lowpass
 
     def compensation(
         self, dt: float, linkage_frequency: float | None

@@ -113,6 +113,19 @@ def column_metrics(
         b = analyse_free_response(record.t[sel], record.column_position[sel])
         result = compare_free_responses(a, b)
         out["part60"] = result.to_json()
-        out["time_to_first_zero_model_s"] = a.time_to_first_zero
-        out["time_to_first_zero_column_s"] = b.time_to_first_zero
+        out["free_response"] = {
+            "kind": result.kind,
+            **{
+                f"{what}_{who}_s": getattr(r, what)
+                for what in (
+                    "time_to_first_zero",
+                    "time_90_to_10",
+                    "release_to_first_zero",
+                    "release_to_10",
+                )
+                for who, r in (("model", a), ("column", b))
+            },
+            "overshoot_model_fraction": a.peak_overshoot / abs(a.initial_displacement),
+            "overshoot_column_fraction": b.peak_overshoot / abs(b.initial_displacement),
+        }
     return out

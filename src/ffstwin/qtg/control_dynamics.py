@@ -9,7 +9,16 @@ the trim position x_f (the mean of the last 10 % of the record). Criteria:
   +/-10 (n+1) % (P1 +/-20 %, P2 +/-30 %, ...); the amplitude of every significant overshoot
   (> 5 % of A_d) within +/-10 % of the reference's first overshoot amplitude; the number of
   significant overshoots within +/-1;
-* critically damped / overdamped: time from 0.9 A_d to 0.1 A_d within +/-10 %.
+* critically damped / overdamped: time from 0.9 A_d to 0.1 A_d within +/-10 %, and the
+  response must be critically damped or overdamped as well (no overshoot beyond 5 % of A_d).
+
+Both timings are also reported from the release (the largest displacement), not judged: a
+response that leaves 1.0 A_d later reads +12 % from the release where it passes from 0.9 A_d.
+
+Measurement noise: a zero crossing is a passage through the residual band (+/-5 % of A_d, the
+band an overshoot must leave to count), timed at the median of the sign changes inside it, so
+the noise of a recorded response does not add crossings (0.25 % noise on an exact response
+made 40 spurious ones).
 """
 
 from __future__ import annotations
@@ -33,7 +42,7 @@ __all__ = [
 ]
 
 MIN_SAMPLES = 20
-SIGNIFICANT = 0.05  # an overshoot counts beyond 5 % of A_d
+SIGNIFICANT = 0.05  # an overshoot counts beyond 5 % of A_d; also the residual band
 
 
 @dataclass
@@ -47,6 +56,7 @@ class FreeResponse:
     zero_crossings: list[float]
     overshoots: list[float]  # |amplitude| of each half cycle after the first zero crossing
     t_10: float | None
+    peak_overshoot: float = 0.0  # the largest excursion past the trim, opposite to A_d
 
     @property
     def significant_overshoots(self) -> list[float]:
@@ -68,6 +78,19 @@ class FreeResponse:
     @property
     def time_90_to_10(self) -> float | None:
         return None if self.t_10 is None else self.t_10 - self.t_90
+
+    @property
+    def release_to_first_zero(self) -> float | None:
+        return self.zero_crossings[0] - self.release_time if self.zero_crossings else None
+
+    @property
+    def release_to_10(self) -> float | None:
+        return None if self.t_10 is None else self.t_10 - self.release_time
+
+    @property
+    def critically_damped(self) -> bool:
+        """No overshoot beyond 5 % of A_d (critically damped or overdamped)."""
+        return self.peak_overshoot <= SIGNIFICANT * abs(self.initial_displacement)
 
 
 def read_response_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -185,11 +208,8 @@ def analyse_free_response(t: np.ndarray, x: np.ndarray) -> FreeResponse:
             if j > 0
             else float(ts[0])
         )
-    sign = np.sign(s)
-    idx = np.flatnonzero((sign[:-1] * sign[1:] < 0))
-    zeros = [_crossing(ts, s, k) for k in idx]
+    zeros, bounds = _band_crossings(ts, s, SIGNIFICANT)
     overs = []
-    bounds = list(idx) + [len(s) - 1]
     for a, b in zip(bounds[:-1], bounds[1:], strict=True):
         overs.append(float(np.max(np.abs(s[a + 1 : b + 1])) * abs(ad)))
     return FreeResponse(
@@ -200,7 +220,30 @@ def analyse_free_response(t: np.ndarray, x: np.ndarray) -> FreeResponse:
         zero_crossings=zeros,
         overshoots=overs,
         t_10=t10,
+        peak_overshoot=float(max(0.0, -np.min(s)) * abs(ad)),
     )
+
+
+def _band_crossings(t, s, band):
+    """Zero crossings of the normalised response ``s`` (starting at +1) as passages through
+    [-band, band]: each timed at the median of the sign changes inside the passage. Returns
+    (times, sample indices bounding the half cycles: each passage's last sign change, then the
+    record's end)."""
+    times, bounds = [], []
+    side = 1.0
+    last_out = 0  # the last sample on the present side, beyond the band
+    for i in range(len(s)):
+        if side * s[i] >= band:
+            last_out = i
+        elif side * s[i] <= -band:
+            w = slice(last_out, i + 1)
+            changes = np.flatnonzero(np.sign(s[w][:-1]) * np.sign(s[w][1:]) <= 0) + last_out
+            changes = [k for k in changes if s[k] != s[k + 1]]
+            times.append(float(np.median([_crossing(t, s, k) for k in changes])))
+            bounds.append(int(changes[-1]))
+            side = -side
+            last_out = i
+    return times, bounds + [len(s) - 1]
 
 
 @dataclass
@@ -210,6 +253,7 @@ class Criterion:
     response: float | None
     tolerance: str
     passed: bool
+    judged: bool = True  # False: reported only
 
     def as_dict(self) -> dict:
         return {
@@ -218,6 +262,7 @@ class Criterion:
             "response": self.response,
             "tolerance": self.tolerance,
             "passed": self.passed,
+            "judged": self.judged,
         }
 
 
@@ -228,7 +273,8 @@ class ComparisonResult:
 
     @property
     def passed(self) -> bool:
-        return bool(self.criteria) and all(c.passed for c in self.criteria)
+        judged = [c for c in self.criteria if c.judged]
+        return bool(judged) and all(c.passed for c in judged)
 
     def to_json(self) -> dict:
         return {
@@ -248,7 +294,7 @@ class ComparisonResult:
 
             lines.append(
                 f"{c.name:34s} {fmt(c.reference)} {fmt(c.response)} {c.tolerance:>22s}  "
-                f"{'PASS' if c.passed else 'FAIL'}"
+                f"{('PASS' if c.passed else 'FAIL') if c.judged else 'info'}"
             )
         lines.append(f"overall ({self.kind}): {'PASS' if self.passed else 'FAIL'}")
         return "\n".join(lines)
@@ -257,6 +303,12 @@ class ComparisonResult:
 def _relative(name, ref, resp, tol):
     ok = ref is not None and resp is not None and abs(resp - ref) <= tol * abs(ref)
     return Criterion(name, ref, resp, f"+/-{tol * 100:.0f} %", bool(ok))
+
+
+def _info(name, ref, resp):
+    """A timing reported beside the judged ones, with its deviation: not a verdict."""
+    dev = "" if ref is None or resp is None or ref == 0 else f"{(resp - ref) / abs(ref):+.1%}"
+    return Criterion(name, ref, resp, dev, True, judged=False)
 
 
 def compare_free_responses(reference: FreeResponse, response: FreeResponse) -> ComparisonResult:
@@ -268,6 +320,19 @@ def compare_free_responses(reference: FreeResponse, response: FreeResponse) -> C
                 "time 0.9 Ad -> 0.1 Ad [s]", reference.time_90_to_10, response.time_90_to_10, 0.10
             )
         )
+        ad = abs(response.initial_displacement)
+        res.criteria.append(
+            Criterion(
+                "response critically damped [% Ad]",
+                100 * reference.peak_overshoot / abs(reference.initial_displacement),
+                100 * response.peak_overshoot / ad if ad else None,
+                "overshoot <= 5 % Ad",
+                response.critically_damped,
+            )
+        )
+        res.criteria.append(
+            _info("time release -> 0.1 Ad [s]", reference.release_to_10, response.release_to_10)
+        )
         return res
     res = ComparisonResult("underdamped")
     res.criteria.append(
@@ -276,6 +341,13 @@ def compare_free_responses(reference: FreeResponse, response: FreeResponse) -> C
             reference.time_to_first_zero,
             response.time_to_first_zero,
             0.10,
+        )
+    )
+    res.criteria.append(
+        _info(
+            "time release -> first zero [s]",
+            reference.release_to_first_zero,
+            response.release_to_first_zero,
         )
     )
     n_sig = len(reference.significant_overshoots)

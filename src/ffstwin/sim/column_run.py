@@ -17,6 +17,7 @@ response Part 60 judges).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -67,6 +68,11 @@ SCHEMES = {
     "lqr": LqrFollower,
 }
 INPUTS = ("trim-step", "pilot-step", "release")
+# The rigid linkage's load cell carries the oil column's ring (~100 Hz) into the model; a 20 Hz
+# low-pass keeps every loop mode below the valve's at damping >= 0.17 on the linearised twin
+# with the inertia-compensated model (30 Hz left the velocity and digital followers at 0.09 and
+# 0.045, and the oscillation monitor tripped them; 10 Hz delays the free response 10 %).
+RIGID_LOADCELL_LOWPASS_HZ = 20.0
 
 
 def column_actuator_params(timestep: float = 5e-4) -> EhvActuatorParams:
@@ -112,7 +118,7 @@ class ColumnConfig:
     scheme: str = "velocity"
     feel: FeelParams = field(default_factory=FeelParams)
     deflection_fraction: float = 0.30  # of the throw to the stop
-    # 2nd-order low-pass on the load cell into the model [Hz]; None: 30 Hz for the rigid
+    # 2nd-order low-pass on the load cell into the model [Hz]; None: 20 Hz for the rigid
     # linkage (its load cell carries the ~100 Hz oil-column ring, which drives the velocity and
     # LQR followers unstable unfiltered), none for the compliant one. The digital servo always
     # uses its own compensation filter.
@@ -122,6 +128,9 @@ class ColumnConfig:
     static_compensation: bool = True
     static_filter_hz: float = 2.0
     monitor: OscillationMonitorParams = field(default_factory=OscillationMonitorParams)
+    # the in-loop Eq 24 model's inertia less the column's own (the load cell, in the linkage,
+    # does not feel it): the pilot then feels the model's inertia, not model + column
+    inertia_compensation: bool = True
     # the follower's position gain(s) times this: a tuning study, or a mistuned loop
     position_gain_scale: float = 1.0
 
@@ -197,15 +206,40 @@ def _scale_position_gain(follower, scale: float) -> None:
 def reference_model_response(
     name: str, cfg: ColumnConfig, dt: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The stand-alone model (thesis "model" curves) under the same input."""
+    """The stand-alone model (thesis "model" curves) under the same input: Eq 24/25, I theta''
+    + B theta' + G theta = R_p F(t) + T(t), solved exactly on the grid k dt.
+
+    The inputs are piecewise linear (steps at 0.1 s, the release's 0.4 s ramp and its let-go
+    at 1.0 s), so each piece is propagated with the exact first-order-hold transition
+    (``scipy.signal.lsim``), its start state carried over and its input taken from the
+    right-hand limit at a step: the semi-implicit Euler model the loop runs (what this returned
+    before) is 0.5 % slow at 2 kHz (0.9 -> 0.1 A_d 0.1452 vs 0.1444 s), enough to flip a
+    +/-10 % verdict near its edge.
+    """
+    from scipy.signal import lsim
+
     pilot, trim, duration = _input_profile(name, cfg)
-    feel = SecondOrderFeel(cfg.feel)
+    f = cfg.feel
+    inertia, b, g = f.inertia, f.scheduled_damping, f.scheduled_spring_rate
+    a = np.array([[0.0, 1.0], [-g / inertia, -b / inertia]])
+    bmat = np.array([[0.0], [1.0 / inertia]])
+    system = (a, bmat, np.array([[1.0, 0.0]]), np.array([[0.0]]))
     n = int(round(duration / dt))
     t = np.arange(n + 1) * dt
+    torque = np.array([pilot(tk) * cfg.geometry.pilot_lever + trim(tk) for tk in t])
     out = np.zeros(n + 1)
-    for k in range(n):
-        feel.trim = trim(t[k])
-        out[k + 1] = feel.step(pilot(t[k]) * cfg.geometry.pilot_lever, dt)[0]
+    state = np.zeros(2)
+    breaks = [int(round(tb / dt)) for tb in (0.1, 1.0) if tb < duration] + [n]
+    start = 0
+    for stop in breaks:
+        seg = t[start : stop + 1]
+        u = torque[start : stop + 1].copy()
+        if stop < n:  # the step happens at t[stop]: this piece ends on its left-hand value
+            u[-1] = u[-2] + (u[-2] - u[-3]) if len(u) > 2 else u[-2]
+        _, y, x = lsim(system, u, seg - seg[0], X0=state, interp=True)
+        out[start : stop + 1] = np.atleast_1d(y)
+        state = np.atleast_2d(x)[-1]
+        start = stop
     return t, out
 
 
@@ -214,7 +248,7 @@ def loadcell_filter(cfg: ColumnConfig, follower, dt: float):
 
     The digital servo's own: a notch at the linkage resonance (compliant) or its low-pass
     against the oil-column ring (rigid). The other followers: ``cfg.loadcell_lowpass_hz``,
-    by default 30 Hz for the rigid linkage and none for the compliant one.
+    by default 20 Hz for the rigid linkage and none for the compliant one.
     """
     if isinstance(follower, DigitalServo):
         compliant = cfg.linkage == "compliant"
@@ -222,7 +256,7 @@ def loadcell_filter(cfg: ColumnConfig, follower, dt: float):
     fc = (
         cfg.loadcell_lowpass_hz
         if cfg.loadcell_lowpass_hz is not None
-        else (30.0 if cfg.linkage == "rigid" else 0.0)
+        else (RIGID_LOADCELL_LOWPASS_HZ if cfg.linkage == "rigid" else 0.0)
     )
     return lowpass2_coefficients(2 * math.pi * fc, dt) if fc > 0.0 else None
 
@@ -262,7 +296,7 @@ class ColumnSimulation:
         self._column_qpos = int(probe.jnt_qposadr[probe.joint("column").id])
         self._probe = probe
         self.native_loop = native_loop
-        controller = self.loop(SecondOrderFeel(cfg.feel)) if native_loop else None
+        controller = self.loop(SecondOrderFeel(self.loop_feel_params)) if native_loop else None
         make_ehv_actuator(
             self.spec.actuator("cylinder"),
             self.params,
@@ -283,6 +317,24 @@ class ColumnSimulation:
             cfg.geometry.gear_ratio,
             cfg.geometry.base_lever,
         )
+
+    @property
+    def loop_feel_params(self) -> FeelParams:
+        """The Eq 24/25 parameters the loop's model runs with: ``config.feel``, its inertia less
+        the column's J when ``inertia_compensation`` is on. The load cell sits in the linkage,
+        so the column's own inertia is outside what it measures: a model of inertia I driven by
+        it leaves the pilot (and a free response) with I + J, a damping ratio of 0.58 instead
+        of the model's 0.73 and an 11 % overshoot instead of 3.3 %."""
+        f, j = self.config.feel, self.config.geometry.column_inertia
+        if not self.config.inertia_compensation:
+            return f
+        if f.inertia <= j:
+            raise FfstwinError(
+                f"ColumnConfig.feel.inertia {f.inertia:g} N m s^2 must exceed the column's own "
+                f"inertia {j:g} N m s^2 for the inertia compensation (or set "
+                "inertia_compensation=False)"
+            )
+        return dataclasses.replace(f, inertia=f.inertia - j)
 
     def loop(self, feel) -> ColumnLoop:
         """The native loop's parameters with ``feel`` (a SecondOrderFeel or ForwardAftFeel)."""
@@ -352,10 +404,9 @@ class ColumnSimulation:
             raise FfstwinError(
                 "run_custom needs the native loop (ColumnSimulation(native_loop=True))"
             )
-        cfg = self.config
         sim, m = self.sim, self.model
         self.sim.coupling.set_controller(
-            "cylinder", self.loop(SecondOrderFeel(cfg.feel) if feel is None else feel)
+            "cylinder", self.loop(SecondOrderFeel(self.loop_feel_params) if feel is None else feel)
         )
         sim.reset()
         dt = m.opt.timestep
