@@ -438,6 +438,65 @@ def _qtg_control_dynamics(args: argparse.Namespace) -> int:
     return 0 if result.passed else 1
 
 
+def _qtg_control_static(args: argparse.Namespace) -> int:
+    from ffstwin.cli.qtg_control import run_control_static
+
+    scale = check.number("--spring-rate-scale", args.spring_rate_scale, "", 0.0, 10.0,
+                         low_open=True)  # fmt: skip
+    check.output_dir("--out", args.out)
+    r = run_control_static(args.out, args.scheme, args.linkage, scale)
+    print(
+        f"Part 60 static check, {args.scheme} follower, {args.linkage} linkage, feel spring "
+        f"rate x{scale:g} against the feel model -> {Path(args.out).resolve()}"
+    )
+    print(r["result"].table())
+    for key, path in r["files"].items():
+        print(f"  {key:8s} {Path(path).resolve()}")
+    return 0 if r["result"].passed else 1
+
+
+def _qtg_control_free(args: argparse.Namespace) -> int:
+    from ffstwin.cli.qtg_control import run_control_free
+    from ffstwin.sim.column_run import SCHEMES
+
+    schemes = (
+        None if args.schemes is None else check.names("--schemes", args.schemes, SCHEMES, "scheme")
+    )
+    check.output_dir("--out", args.out)
+    r = run_control_free(args.out, schemes)
+    print(f"Part 60 free response (release from 30 % of the throw) -> {Path(args.out).resolve()}")
+    print(
+        f"  {'scheme':9s} {'linkage':9s} {'judged on':22s} {'model':>8s} {'column':>8s} "
+        f"{'dev':>7s} {'from release':>13s} {'dev':>7s} {'overshoot':>10s} {'damping':>9s}  result"
+    )
+    for row in r["rows"]:
+        crit = row["kind"].startswith("critically")
+        key = "time_90_to_10" if crit else "time_to_first_zero"
+        since = "release_to_10" if crit else "release_to_first_zero"
+        damping = next(
+            (c["passed"] for c in row["criteria"] if c["name"].startswith("response crit")), None
+        )
+        model, column = row[f"{key}_model_s"], row[f"{key}_column_s"]
+        rel_model, rel_column = row[f"{since}_model_s"], row[f"{since}_column_s"]
+        print(
+            f"  {row['scheme']:9s} {row['linkage']:9s} "
+            f"{'0.9 -> 0.1 A_d' if crit else '0.9 A_d -> 1st zero':22s} "
+            f"{_seconds(model):>8s} {_seconds(column):>8s} {_deviation(model, column):>7s} "
+            f"{_seconds(rel_column):>13s} {_deviation(rel_model, rel_column):>7s} "
+            f"{row['overshoot_column_fraction']:>9.1%} "
+            f"{'n/a' if damping is None else ('ok' if damping else 'FAIL'):>9s}  "
+            f"{'PASS' if row['passed'] else 'FAIL'}"
+        )
+    first = r["rows"][0]
+    print(
+        f"  model overshoot {first['overshoot_model_fraction']:.1%}; timings from the release "
+        "reported, not judged"
+    )
+    for key, path in r["files"].items():
+        print(f"  {key:8s} {Path(path).resolve()}")
+    return 0 if all(row["passed"] for row in r["rows"]) else 1
+
+
 def _seconds(v: float | None) -> str:
     return "none" if v is None else f"{v:.4f} s"
 
@@ -660,6 +719,33 @@ def build_parser() -> argparse.ArgumentParser:
     qc.add_argument("--response", required=True, help="CSV with columns t,position (simulator)")
     qc.add_argument("--json", help="write the result (with an overall boolean 'passed') here")
     qc.set_defaults(func=_qtg_control_dynamics)
+    qs = qsub.add_parser(
+        "control-static",
+        help="Part 60 static check of the column twin: force vs position in a slow sweep",
+    )
+    qs.add_argument("--out", required=True)
+    qs.add_argument(
+        "--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity"
+    )
+    qs.add_argument("--linkage", choices=("compliant", "rigid"), default="compliant")
+    qs.add_argument(
+        "--spring-rate-scale",
+        type=float,
+        default=1.0,
+        help="the twin's feel spring rate times this, in (0, 10] (default 1), against the "
+        "unscaled feel model: 1.2 is a 20 %% steeper gradient",
+    )
+    qs.set_defaults(func=_qtg_control_static)
+    qf = qsub.add_parser(
+        "control-free",
+        help="Part 60 free response of every follower on both linkages, as a table",
+    )
+    qf.add_argument("--out", required=True)
+    qf.add_argument(
+        "--schemes",
+        help="comma-separated followers (default all: position, velocity, digital, lqr)",
+    )
+    qf.set_defaults(func=_qtg_control_free)
     co = sub.add_parser("column", help="run the elevator control-loading twin")
     co.add_argument(
         "--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity"

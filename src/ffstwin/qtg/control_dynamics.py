@@ -258,11 +258,11 @@ class Criterion:
     def as_dict(self) -> dict:
         return {
             "name": self.name,
-            "reference": self.reference,
-            "response": self.response,
+            "reference": None if self.reference is None else float(self.reference),
+            "response": None if self.response is None else float(self.response),
             "tolerance": self.tolerance,
-            "passed": self.passed,
-            "judged": self.judged,
+            "passed": bool(self.passed),
+            "judged": bool(self.judged),
         }
 
 
