@@ -444,9 +444,10 @@ def _qtg_control_static(args: argparse.Namespace) -> int:
     scale = check.number("--spring-rate-scale", args.spring_rate_scale, "", 0.0, 10.0,
                          low_open=True)  # fmt: skip
     check.output_dir("--out", args.out)
-    r = run_control_static(args.out, args.scheme, args.linkage, scale)
+    r = run_control_static(args.out, args.scheme, args.linkage, scale, args.feel)
     print(
-        f"Part 60 static check, {args.scheme} follower, {args.linkage} linkage, feel spring "
+        f"Part 60 static check, {args.scheme} follower, {args.linkage} linkage, {args.feel} feel"
+        f", spring "
         f"rate x{scale:g} against the feel model -> {Path(args.out).resolve()}"
     )
     print(r["result"].table())
@@ -734,6 +735,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=1.0,
         help="the twin's feel spring rate times this, in (0, 10] (default 1), against the "
         "unscaled feel model: 1.2 is a 20 %% steeper gradient",
+    )
+    qs.add_argument(
+        "--feel",
+        choices=("eq24", "forward-aft"),
+        default="eq24",
+        help="Eq 24/25 model, or the forward/aft-mass model with breakout, friction and stops",
     )
     qs.set_defaults(func=_qtg_control_static)
     qf = qsub.add_parser(

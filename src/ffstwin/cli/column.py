@@ -58,20 +58,11 @@ def run_column(
         failure = None
         try:
             if feel == "forward-aft":
-                from ffstwin.controllers.feel import ForwardAftFeel, NonlinearForces
+                from ffstwin.controllers.feel import forward_aft_default
                 from ffstwin.sim.column_run import _input_profile
 
                 pilot, trim, duration = _input_profile(input_name, cfg)
-                model = ForwardAftFeel(
-                    cfg.feel,
-                    forces=NonlinearForces(
-                        coulomb=2.0,
-                        viscous=5.0,
-                        breakout=3.0,
-                        soft_stop_stiffness=5e3,
-                        hard_stop_stiffness=5e4,
-                    ),
-                )
+                model = forward_aft_default(cfg.feel)
                 rec = cs.run_custom(pilot, trim, duration, feel=model, log=log)
             else:
                 rec = cs.run(input_name, log=log)

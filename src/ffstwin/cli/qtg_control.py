@@ -12,19 +12,27 @@ __all__ = ["run_control_static", "run_control_free"]
 
 
 def run_control_static(
-    out: str | Path, scheme: str, linkage: str, spring_rate_scale: float = 1.0
+    out: str | Path,
+    scheme: str,
+    linkage: str,
+    spring_rate_scale: float = 1.0,
+    feel: str = "eq24",
 ) -> dict:
-    """The static sweep of the twin (its feel's spring rate times ``spring_rate_scale``)
-    against the default feel model; writes ``static_sweep.csv`` and ``control_static.json``."""
-    from ffstwin.qtg.control_static import scaled_feel, static_check, static_sweep
+    """The static sweep of the twin (its feel's spring rate times ``spring_rate_scale``; Eq 24
+    or the forward/aft model) against the unscaled feel model; writes ``static_sweep.csv`` and
+    ``control_static.json``."""
+    from ffstwin.controllers.feel import forward_aft_default
+    from ffstwin.qtg.control_static import model_sweep, scaled_feel, static_check, static_sweep
     from ffstwin.sim.column_run import ColumnConfig
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     reference = ColumnConfig(scheme=scheme, linkage=linkage)
-    sweep = static_sweep(scaled_feel(reference, spring_rate_scale))
-    g = reference.geometry
-    result = static_check(sweep, reference.feel, g.pilot_lever, g.stop_angle)
+    twin = scaled_feel(reference, spring_rate_scale)
+    aft = feel == "forward-aft"
+    sweep = static_sweep(twin, feel=forward_aft_default(twin.feel) if aft else None)
+    model = model_sweep(reference, feel=forward_aft_default(reference.feel) if aft else None)
+    result = static_check(sweep, model, reference.geometry.stop_angle)
     files = {
         "csv": str(
             write_csv(
@@ -33,7 +41,12 @@ def run_control_static(
             )
         )
     }
-    doc = {"scheme": scheme, "linkage": linkage, "spring_rate_scale": spring_rate_scale}
+    doc = {
+        "scheme": scheme,
+        "linkage": linkage,
+        "feel": feel,
+        "spring_rate_scale": spring_rate_scale,
+    }
     doc.update(result.to_json())
     (out / "control_static.json").write_text(json.dumps(doc, indent=2))
     files["json"] = str(out / "control_static.json")

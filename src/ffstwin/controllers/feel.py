@@ -233,3 +233,20 @@ class ForwardAftFeel:
             self._count = 0
             self.aft.step(self._cable, dt * self.aft_every)
         return self.angle, self.rate, self.acceleration
+
+
+def forward_aft_default(aft: FeelParams | None = None) -> ForwardAftFeel:
+    """The forward/aft model ``ffstwin column --feel forward-aft`` and ``qtg control-static
+    --feel forward-aft`` fly: ``aft`` (default Eq 24/25) behind a 1 N m s^2 forward mass with
+    3 N m of breakout, 2 N m of Coulomb and 5 N m s/rad of viscous friction, a soft stop of
+    5e3 N m/rad from 12 deg and a hard stop of 5e4 N m/rad from 14 deg."""
+    return ForwardAftFeel(
+        aft,
+        forces=NonlinearForces(
+            coulomb=2.0,
+            viscous=5.0,
+            breakout=3.0,
+            soft_stop_stiffness=5e3,
+            hard_stop_stiffness=5e4,
+        ),
+    )

@@ -3,10 +3,10 @@ column's force against its position in a slow sweep, compared with the feel mode
 
 The pilot force ramps slowly from 0 to the force that holds 90 % of the throw, to minus it and
 back to 0 (a triangle of ``period`` seconds, 40 s: the column moves at <= 0.03 rad/s); the twin
-records the grip force and the column angle. The reference is the feel model's own static
-characteristic, computed from its parameters - never from the twin: R_p F = G theta + B theta'
-(+ the breakout and Coulomb friction of the forward/aft model, signed with the motion; its
-cable in series with the spring), the viscous term at the rate the column actually moved.
+records the grip force and the column angle. The reference is the feel model alone under the
+same grip force (:func:`model_sweep`, run in Python, no column, actuator or loop): for Eq 24/25
+its law R_p F = G theta + B theta' (:func:`reference_force`, checked against it), for the
+forward/aft model with its breakout, friction, cable and stops.
 
 Criteria, with the Part 60 pitch tolerances:
 
@@ -32,7 +32,7 @@ import numpy as np
 
 from ffstwin.qtg.control_dynamics import ComparisonResult, Criterion
 
-__all__ = ["StaticSweep", "static_sweep", "static_check", "LB"]
+__all__ = ["StaticSweep", "static_sweep", "model_sweep", "static_check", "reference_force", "LB"]
 
 LB = 4.4482216  # N per pound-force
 FORCE_TOLERANCE = 0.10  # of the reference force ...
@@ -87,13 +87,23 @@ def static_sweep(config, period: float = 40.0, feel=None) -> StaticSweep:
 
 def reference_force(angle, rate, feel_params, lever: float, forces=None, cable=None):
     """The feel model's grip force [N] at ``angle`` [rad] moving at ``rate`` [rad/s] (module
-    doc): (G_eff theta + B theta' + sign(theta') (breakout + Coulomb)) / R_p."""
+    doc): (G_eff theta + B theta' + the forward mass's nonlinear torque) / R_p; G_eff is the
+    spring in series with the ``cable`` stiffness. The breakout holds only at rest (the
+    model's deadband on a still column), so a moving column has none."""
     g, b = feel_params.scheduled_spring_rate, feel_params.scheduled_damping
     if cable is not None:  # spring and cable in series
         g = 1.0 / (1.0 / g + 1.0 / cable)
-    torque = g * np.asarray(angle) + b * np.asarray(rate)
+    angle, rate = np.asarray(angle, dtype=float), np.asarray(rate, dtype=float)
+    torque = g * angle + b * rate
     if forces is not None:
-        torque = torque + np.sign(rate) * (forces.breakout + forces.coulomb)
+        torque = (
+            torque
+            + forces.viscous * rate
+            + forces.coulomb * np.tanh(rate / forces.coulomb_velocity)
+            + np.sign(angle)
+            * forces.soft_stop_stiffness
+            * np.clip(np.abs(angle) - forces.soft_stop_angle, 0.0, None)
+        )
     return torque / lever
 
 
@@ -120,14 +130,48 @@ def _branch_difference(x, y, up, down, grid):
     return 0.5 * np.abs(at(up) - at(down))
 
 
-def static_check(
-    sweep: StaticSweep, reference, lever: float, stop: float, forces=None, cable=None
-) -> ComparisonResult:
-    """The Part 60 static criteria (module doc) of ``sweep`` against the feel parameters
-    ``reference`` (a FeelParams), grip lever R_p [m], throw ``stop`` [rad]."""
+def model_sweep(config, period: float = 40.0, feel=None, dt: float = 5e-4) -> StaticSweep:
+    """The stand-alone feel model (``feel``, default Eq 24/25 of ``config.feel``) driven by the
+    sweep's grip force: the reference the twin is held to, run in Python on its own."""
+    from ffstwin.controllers.feel import SecondOrderFeel
+
+    model = SecondOrderFeel(config.feel) if feel is None else feel
+    pilot = _triangle(peak_force(config), period)
+    n = int(round(period / dt))
+    t = np.arange(n + 1) * dt
+    force = np.array([pilot(tk) for tk in t])
+    angle = np.zeros(n + 1)
+    lever = config.geometry.pilot_lever
+    for k in range(n):
+        angle[k + 1] = model.step(force[k] * lever, dt)[0]
+    return StaticSweep(t, force, angle, np.gradient(angle, t))
+
+
+def _branch(s: StaticSweep, rising: bool, positive: bool) -> np.ndarray:
+    """Samples of ``s`` with the force rising (or falling) on the positive (or negative) side."""
+    df = np.gradient(s.force, s.t)
+    return ((df > 0) if rising else (df < 0)) & ((s.angle > 0) == positive)
+
+
+def _on_branches(reference: StaticSweep, sweep: StaticSweep) -> np.ndarray:
+    """The reference's force at each of ``sweep``'s positions, on the same branch (force
+    rising or falling) and side of neutral, interpolated."""
+    out = np.full(sweep.t.size, np.nan)
+    for rising in (True, False):
+        for positive in (True, False):
+            r, m = _branch(reference, rising, positive), _branch(sweep, rising, positive)
+            order = np.argsort(reference.angle[r])
+            out[m] = np.interp(sweep.angle[m], reference.angle[r][order], reference.force[r][order])
+    return out
+
+
+def static_check(sweep: StaticSweep, reference: StaticSweep, stop: float) -> ComparisonResult:
+    """The Part 60 static criteria (module doc) of the twin's ``sweep`` against the feel
+    model's ``reference`` sweep (:func:`model_sweep`), throw ``stop`` [rad]."""
     res = ComparisonResult("static (pitch)")
-    ref = reference_force(sweep.angle, sweep.rate, reference, lever, forces, cable)
+    ref = _on_branches(reference, sweep)
     in_range = (np.abs(sweep.angle) >= 0.1 * stop) & (np.abs(sweep.angle) <= 0.9 * stop)
+    in_range &= np.isfinite(ref)
     err = np.abs(sweep.force - ref)[in_range]
     allowed = np.maximum(FORCE_TOLERANCE * np.abs(ref[in_range]), FORCE_FLOOR)
     worst = int(np.argmax(err / allowed))
@@ -140,45 +184,45 @@ def static_check(
             bool(np.all(err <= allowed)),
         )
     )
-    moved = np.flatnonzero(np.abs(sweep.angle) > MOVED)
-    breakout = float(abs(sweep.force[moved[0]])) if moved.size else None
-    ref_breakout = 0.0 if forces is None else (forces.breakout) / lever
-    g_ref = reference_force(1.0, 0.0, reference, lever, None, cable)
-    # the reference's force to move 0.1 deg: its breakout plus the spring's share
-    ref_moved = ref_breakout + g_ref * MOVED
+    breakouts = []
+    for s in (reference, sweep):
+        moved = np.flatnonzero(np.abs(s.angle) > MOVED)
+        breakouts.append(float(abs(s.force[moved[0]])) if moved.size else None)
+    ref_breakout, breakout = breakouts
     res.criteria.append(
         Criterion(
             "breakout [N]",
-            float(ref_moved),
+            ref_breakout,
             breakout,
             "+/-2 lb (8.9 N)",
-            breakout is not None and abs(breakout - ref_moved) <= BREAKOUT_TOLERANCE,
+            None not in breakouts and abs(breakout - ref_breakout) <= BREAKOUT_TOLERANCE,
         )
     )
-    up, down = _branches(sweep)
     per_deg = math.radians(1.0)
-    grads = [_gradient(sweep.angle, sweep.force, sel, stop) for sel in (up, down)]
-    gradient = 0.5 * sum(grads) * per_deg
-    ref_gradient = float(g_ref) * per_deg
+    grads = []
+    for s in (reference, sweep):
+        up, down = _branches(s)
+        grads.append(0.5 * per_deg * sum(_gradient(s.angle, s.force, m, stop) for m in (up, down)))
+    ref_gradient, gradient = grads
     res.criteria.append(
         Criterion(
             "gradient [N/deg]",
             ref_gradient,
             gradient,
             "+/-10 %",
-            abs(gradient - ref_gradient) <= FORCE_TOLERANCE * ref_gradient,
+            bool(abs(gradient - ref_gradient) <= FORCE_TOLERANCE * abs(ref_gradient)),
         )
     )
     grid = np.linspace(0.3 * stop, 0.7 * stop, 9)
-    friction = float(np.mean(_branch_difference(sweep.angle, sweep.force, up, down, grid)))
-    # the model's, the same way: its force on the sweep's path (viscous and Coulomb parts)
-    ref_friction = float(np.mean(_branch_difference(sweep.angle, ref, up, down, grid)))
-    res.criteria.append(Criterion("friction [N]", ref_friction, friction, "", True, judged=False))
-    fgrid = np.linspace(0.3, 0.7, 9) * float(np.max(np.abs(sweep.force)))
-    hyst = float(np.mean(_branch_difference(sweep.force, sweep.angle, up, down, fgrid)))
-    res.criteria.append(
-        Criterion("hysteresis [deg]", None, 2 * math.degrees(hyst), "", True, judged=False)
-    )
+    frictions, hystereses = [], []
+    for s in (reference, sweep):
+        up, down = _branches(s)
+        frictions.append(float(np.mean(_branch_difference(s.angle, s.force, up, down, grid))))
+        fgrid = np.linspace(0.3, 0.7, 9) * float(np.max(np.abs(s.force)))
+        hyst = np.mean(_branch_difference(s.force, s.angle, up, down, fgrid))
+        hystereses.append(2 * math.degrees(float(hyst)))
+    res.criteria.append(Criterion("friction [N]", *frictions, "", True, judged=False))
+    res.criteria.append(Criterion("hysteresis [deg]", *hystereses, "", True, judged=False))
     return res
 
 
