@@ -138,12 +138,14 @@ def _qtg(out, dofs, frequencies):
     }
 
 
-def _analyze_column(out, params):
+def _analyze_column(out, params, twin_modes):
     _is_out_dir(out)
     margin = {"gain_margin_db": 10.0, "phase_crossover_hz": 20.0}
+    both = {"rigid_open": margin, "compliant_open": margin}
     return {
         "modes": {"rigid_closed": [(11.5, 0.1)]},
-        "margins": {"linkage_frequency_hz": 12.0, "rigid_open": margin, "compliant_open": margin},
+        "margins": {"linkage_frequency_hz": 12.0, **both, "with_gmax_equal_g": both},
+        "twin_modes": {"velocity/rigid": [(57.7, 0.2)]},
         "files": {},
     }
 

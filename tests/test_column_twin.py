@@ -252,3 +252,15 @@ def test_the_part60_reference_is_the_exact_eq24_solution():
     t, y = reference_model_response("release", cfg, DT)
     a = analyse_free_response(t[t >= 1.0], y[t >= 1.0])
     assert a.time_90_to_10 == pytest.approx(0.14438, abs=2e-5)
+
+
+def test_the_linearised_twin_has_every_loop_mode_damped():
+    # the followers' design check (ffstwin.sim.column_linear): no mode of any scheme on either
+    # linkage grows; the rigid linkage's damped >= 0.15 (measured >= 0.166), the compliant
+    # linkage's 12 Hz load-cell ring the least damped (>= 0.05, measured 0.053 digital)
+    from ffstwin.sim.column_linear import twin_modes
+
+    for scheme in SCHEMES:
+        for linkage, floor in (("rigid", 0.15), ("compliant", 0.05)):
+            least = twin_modes(scheme, linkage)[0]
+            assert least.damping >= floor, (scheme, linkage, least.frequency, least.damping)

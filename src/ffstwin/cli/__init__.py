@@ -400,11 +400,16 @@ def _analyze_column(args: argparse.Namespace) -> int:
     mg = r["margins"]
     print(f"  linkage resonance sqrt(k a^2 Rb^2 / J): {mg['linkage_frequency_hz']:.2f} Hz")
     for name in ("rigid_open", "compliant_open"):
-        m = mg[name]
+        m, g = mg[name], mg["with_gmax_equal_g"][name]
         print(
             f"  {name:17s} gain margin {m['gain_margin_db']:.1f} dB at the -180 deg crossing, "
-            f"{m['phase_crossover_hz']:.1f} Hz"
+            f"{m['phase_crossover_hz']:.1f} Hz (Gmax = 2G; with Gmax = G: "
+            f"{g['gain_margin_db']:.1f} dB)"
         )
+    if r.get("twin_modes"):
+        print("  the twin linearised (least-damped modes 1-400 Hz):")
+        for name, ms in r["twin_modes"].items():
+            print(f"    {name:19s} " + ", ".join(f"{f:.1f} Hz/{z:.3f}" for f, z in ms[:3]))
     for key, path in r["files"].items():
         print(f"  {key:10s} {Path(path).resolve()}")
     return 0
