@@ -188,6 +188,10 @@ def _feel(sweep, out, scheme, plots):
                 "setting": {name: v},
                 "stop": "contact",
                 "peak_loadcell_n": 1.0,
+                "stop_contact_force_peak_n": 2.0,
+                "stop_contact_impulse_n_s": 0.1,
+                "stop_contact_time_s": 0.05,
+                "stop_penetration_m": 1e-4,
                 "penetration_rad": 0.0,
                 "rebound_rad": 0.0,
             }

@@ -52,3 +52,31 @@ def test_contact_and_model_stops(tmp_path, capsys):
     assert (tmp_path / "end_stop_loops.png").exists() and (
         tmp_path / "end_stop_study.json"
     ).exists()
+
+
+def test_the_stop_contact_force_is_measured_from_mujocos_contact():
+    # issue 9: the load cell does not see the stop (same peak within 0.1 %), the contact force
+    # does: a stop with 5x and 15x the time constant is 25x and 225x softer, its peak force
+    # several times lower (measured 6708 / 1286 / 428 N), its impulse alike within 3 % (it
+    # holds the same push for the same time) and its penetration deeper
+    rows = end_stop_study("stop_timeconst", [0.002, 0.01, 0.03])
+    lc = [r["peak_loadcell_n"] for r in rows]
+    assert max(lc) - min(lc) < 1e-3 * max(lc)
+    peak = [r["stop_contact_force_peak_n"] for r in rows]
+    assert peak[0] > 4 * peak[1] and peak[1] > 2.5 * peak[2]
+    impulse = [r["stop_contact_impulse_n_s"] for r in rows]
+    assert max(impulse) - min(impulse) < 0.03 * max(impulse)
+    depth = [r["stop_penetration_m"] for r in rows]
+    assert depth[0] < depth[1] < depth[2]
+    # the model stop is not a contact: no contact force
+    model = end_stop_study("hard_stop_stiffness", [2e4])
+    assert model[0]["stop_contact_force_peak_n"] == 0.0
+
+
+def test_the_loop_parameters_sweep_with_the_contact_stop():
+    assert parse_sweep("linkage_stiffness=5e5,2e6") == ("linkage_stiffness", [5e5, 2e6])
+    assert parse_sweep("position_gain_scale=0.5,2")[0] == "position_gain_scale"
+    with pytest.raises(FfstwinError, match="position_gain_scale"):
+        parse_sweep("position_gain_scale=5000")
+    rows = end_stop_study("position_gain_scale", [0.5, 2.0])
+    assert all(r["stop"] == "contact" and r["stop_contact_force_peak_n"] > 0 for r in rows)

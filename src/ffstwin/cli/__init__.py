@@ -592,14 +592,17 @@ def _feel_study(args: argparse.Namespace) -> int:
     print(f"end-stop feel study, sweep {r['sweep']} -> {Path(args.out).resolve()}")
     print(
         f"  {'setting':>14s} {'stop':>8s} {'peak load cell [N]':>19s} "
-        f"{'penetration [deg]':>18s} {'rebound [deg]':>14s}"
+        f"{'penetration [deg]':>18s} {'rebound [deg]':>14s} {'contact peak [N]':>17s} "
+        f"{'impulse [N s]':>14s} {'contact [ms]':>13s} {'depth [mm]':>11s}"
     )
     for row in r["summary"]:
         v = row["setting"][r["sweep"]]
         print(
             f"  {v:14.5g} {row['stop']:>8s} {row['peak_loadcell_n']:19.1f} "
             f"{math.degrees(row['penetration_rad']):18.3f} "
-            f"{math.degrees(row['rebound_rad']):14.3f}"
+            f"{math.degrees(row['rebound_rad']):14.3f} "
+            f"{row['stop_contact_force_peak_n']:17.1f} {row['stop_contact_impulse_n_s']:14.2f} "
+            f"{1e3 * row['stop_contact_time_s']:13.1f} {1e3 * row['stop_penetration_m']:11.3f}"
         )
     for key, path in r["files"].items():
         print(f"  {key:6s} {Path(path).resolve()}")

@@ -7,6 +7,15 @@ fixed block: MuJoCo contact with ``stop_timeconst``, ``stop_dampratio``, ``stop_
 ``push_force`` over 0.6 s, holds 0.4 s and is released; per setting the study reports the
 peak load-cell and pilot forces, the penetration beyond the stop angle, the rebound after
 release, and keeps the force-position loop.
+
+The contact stop is measured where the feel is made: MuJoCo's own contact between the stop pad
+and its block, recomputed from every logged state (``mj_setState`` + ``mj_forward``,
+``mj_contactForce``): the peak normal force, its impulse, the contact time and the deepest
+penetration. The load cell does not see the stop (3353 N for stop time constants of 0.002,
+0.01 and 0.03 s alike: the stop acts on the column, on its side of the cell) while the contact
+force scales with the stop's stiffness (6708/1286/428 N; penetration 0.12/0.77/2.37 mm). Two
+loop parameters sweep with the contact stop too: the ``linkage_stiffness`` [N/m] and the
+follower's ``position_gain_scale``.
 """
 
 from __future__ import annotations
@@ -20,6 +29,7 @@ from ffstwin.controllers.feel import FeelParams, ForwardAftFeel, NonlinearForces
 from ffstwin.errors import FfstwinError, ParameterError
 from ffstwin.mjcf.column import ColumnGeometry
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
+from ffstwin.sim.recording import StateLog
 
 __all__ = ["SWEEPABLE", "MAX_SETTINGS", "parse_sweep", "end_stop_study"]
 
@@ -29,7 +39,8 @@ MODEL = {
     "hard_stop_damping": "N m s/rad",
     "hard_stop_angle": "rad",
 }
-SWEEPABLE = {**CONTACT, **MODEL}
+LOOP = {"linkage_stiffness": "N/m", "position_gain_scale": "-"}
+SWEEPABLE = {**CONTACT, **MODEL, **LOOP}
 PUSH_FORCE = 700.0  # N at the grip: 1.3x the spring torque at the 15 deg stop
 MAX_SETTINGS = 20  # values per sweep: each is a 2 s run of the column twin
 FORWARD_INERTIA = 1.0  # N m s^2, the forward mass of the model-stop runs
@@ -102,6 +113,11 @@ def _setting(name: str, value: float) -> tuple[ColumnGeometry, NonlinearForces |
         ParameterError: ``value`` out of the parameter's range.
     """
     geometry = ColumnGeometry()
+    if name == "position_gain_scale":
+        ColumnConfig(position_gain_scale=value)  # its range check
+        return geometry, None
+    if name == "linkage_stiffness":
+        return dataclasses.replace(geometry, linkage_stiffness=value), None
     if name == "stop_width":
         return dataclasses.replace(geometry, stop_solimp=(*geometry.stop_solimp[:2], value)), None
     if name in CONTACT:
@@ -117,6 +133,37 @@ def _setting(name: str, value: float) -> tuple[ColumnGeometry, NonlinearForces |
         name: value,
     }
     return geometry, NonlinearForces(**kw)
+
+
+def stop_contact(model, states: np.ndarray, pad: str = "stop_pad") -> dict:
+    """The stop pad's contact over a run's logged ``states`` (module doc): peak normal force
+    [N], impulse [N s], time in contact [s], deepest penetration [m]."""
+    import mujoco
+
+    from ffstwin.sim.recording import STATE_SPEC
+
+    pad_id = model.geom(pad).id
+    d = mujoco.MjData(model)
+    wrench = np.zeros(6)
+    force = np.zeros(len(states))
+    depth = np.zeros(len(states))
+    for k, row in enumerate(states):
+        mujoco.mj_setState(model, d, row, STATE_SPEC)
+        mujoco.mj_forward(model, d)
+        for j in range(d.ncon):
+            c = d.contact[j]
+            if pad_id in (c.geom1, c.geom2):
+                mujoco.mj_contactForce(model, d, j, wrench)
+                force[k] += wrench[0]
+                depth[k] = max(depth[k], -c.dist)
+    dt = model.opt.timestep
+    touching = force > 0.0
+    return {
+        "stop_contact_force_peak_n": float(force.max()),
+        "stop_contact_impulse_n_s": float(force.sum() * dt),
+        "stop_contact_time_s": float(touching.sum() * dt),
+        "stop_penetration_m": float(depth.max()),
+    }
 
 
 def _pilot(push: float):
@@ -137,9 +184,12 @@ def end_stop_study(
                 FeelParams(), forward_inertia=FORWARD_INERTIA, forces=forces, aft_every=40
             )
             stop_angle, kind = forces.hard_stop_angle, "model"
-        cfg = ColumnConfig(geometry=geometry, scheme=scheme)
+        scale = v if name == "position_gain_scale" else 1.0
+        cfg = ColumnConfig(geometry=geometry, scheme=scheme, position_gain_scale=scale)
         with ColumnSimulation(cfg) as cs:
-            rec = cs.run_custom(_pilot(push_force), lambda t: 0.0, 2.0, feel=feel)
+            log = StateLog(cs.model, "", capacity=4100)
+            rec = cs.run_custom(_pilot(push_force), lambda t: 0.0, 2.0, feel=feel, log=log)
+            contact = stop_contact(cs.model, log.states)
         theta = rec.column_position
         k_peak = int(np.argmax(theta))
         release = int(np.flatnonzero(rec.t >= 1.0)[0])
@@ -160,6 +210,7 @@ def end_stop_study(
                 "peak_angle_rad": float(theta[k_peak]),
                 "penetration_rad": float(max(0.0, theta[k_peak] - stop_angle)),
                 "rebound_rad": rebound,
+                **contact,
                 "loop": {
                     "angle": theta.tolist()[::4],
                     "pilot_force": rec.pilot_force.tolist()[::4],
