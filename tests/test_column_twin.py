@@ -264,3 +264,23 @@ def test_the_linearised_twin_has_every_loop_mode_damped():
         for linkage, floor in (("rigid", 0.15), ("compliant", 0.05)):
             least = twin_modes(scheme, linkage)[0]
             assert least.damping >= floor, (scheme, linkage, least.frequency, least.damping)
+
+
+@pytest.mark.parametrize("linkage", ["compliant", "rigid"])
+def test_the_mechanism_is_drawn_and_only_drawn(linkage):
+    # issue 9: linkage, bell crank, load cell and stops visible in replays (group <= 2), none
+    # of them with mass, contact or stiffness: the physics is that of the undrawn model
+    import mujoco
+
+    from ffstwin.mjcf.column import ColumnGeometry, build_column_spec
+
+    m = build_column_spec(ColumnGeometry(), linkage).compile()
+    for name in ("stop_pad_drawn", "forward_stop_drawn", "aft_stop_drawn", "bell_crank",
+                 "load_cell"):  # fmt: skip
+        g = m.geom(name)
+        assert g.group[0] <= 2 and g.contype[0] == 0 and g.conaffinity[0] == 0, name
+    t = m.tendon("linkage_drawn").id
+    assert m.tendon_stiffness[t].max() == 0 and m.tendon_damping[t] == 0
+    assert not m.tendon_limited[t] and m.tendon_width[t] > 0
+    assert not any(m.actuator_trnid[i, 0] == t and m.actuator_trntype[i] ==
+                   mujoco.mjtTrn.mjTRN_TENDON for i in range(m.nu))  # fmt: skip

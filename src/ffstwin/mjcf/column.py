@@ -16,7 +16,11 @@
     cell is then A p - m_p x_p'' (:func:`linkage_force`); ``loadcell`` is absent.
 * ``pilot``: a motor on the column hinge with gear R_p: ctrl = pilot force at the grip [N].
 * forward/aft **end stops**: real contacts between the column's stop pads and two fixed
-  blocks, with tunable solref/solimp (``default class="end_stop"``).
+  blocks, with tunable solref/solimp (``default class="end_stop"``, collision group 3);
+* drawn (``visual`` class, group 2; no mass, no contact): the stop pad and blocks, the bell
+  crank's bracket, the load cell at the rod end and the link (``linkage_drawn``, a spatial
+  tendon column base -> bell crank -> load cell with no stiffness: only drawn), so replays show
+  the mechanism.
 """
 
 from __future__ import annotations
@@ -196,6 +200,39 @@ def build_column_spec(
             rgba=[0.7, 0.1, 0.1, 1],
         )
 
+    # the stops drawn (their contact geoms are in the hidden collision group 3, menagerie style)
+    col.add_geom(
+        name="stop_pad_drawn",
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[0.026, 0, 0],  # a little proud of the 20 mm tube, to be seen
+        pos=[0, 0, pad_r],
+        default=visual,
+        rgba=[0.8, 0.2, 0.2, 1],
+    )
+    for name, sgn in (("forward_stop", 1.0), ("aft_stop", -1.0)):
+        a = sgn * (g.stop_angle + 0.02 / pad_r + 0.01 / pad_r)
+        w.add_geom(
+            name=f"{name}_drawn",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[0.01, 0.03, 0.03],
+            pos=[pad_r * math.sin(a), 0, pad_r * math.cos(a)],
+            euler=[0, a, 0],
+            default=visual,
+            rgba=[0.7, 0.1, 0.1, 1],
+        )
+    # the bell crank's bracket, on the frame between the column base and the actuator rod (the
+    # crank ratio alpha itself acts through the ``linkage`` tendon's coefficients)
+    w.add_geom(
+        name="bell_crank",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.018, 0.03, 0],
+        pos=[0.06, 0, -rb - 0.025],
+        quat=[0.7071068, 0.7071068, 0, 0],
+        material="steel",
+        default=visual,
+    )
+    w.add_site(name="bell_crank", pos=[0.06, 0, -rb - 0.025], size=[0.008, 0, 0])
+
     # actuator piston below the column, moving along x; x_b = R_b theta in the same sense
     cyl = w.add_body(name="cylinder_barrel", pos=[0.35, 0, -rb - 0.05])
     cyl.add_geom(
@@ -230,6 +267,23 @@ def build_column_spec(
         default=visual,
     )
     piston.add_site(name="rod_end", pos=[-0.24, 0, 0], size=[0.012, 0, 0])
+    # the load cell at the rod end, between the rod and the link
+    piston.add_geom(
+        name="load_cell",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.016, 0.012, 0],
+        pos=[-0.252, 0, 0],
+        quat=[0.7071068, 0, 0.7071068, 0],
+        rgba=[0.15, 0.45, 0.85, 1],
+        default=visual,
+    )
+    piston.add_site(name="load_cell", pos=[-0.264, 0, 0], size=[0.008, 0, 0])
+    # the link drawn: column base -> bell crank -> load cell (a spatial tendon with no
+    # stiffness, actuator or limit: it is only drawn; the physics is the ``linkage`` tendon)
+    drawn = spec.add_tendon(name="linkage_drawn", width=0.006, rgba=[0.9, 0.6, 0.1, 1])
+    drawn.wrap_site("column_base")
+    drawn.wrap_site("bell_crank")
+    drawn.wrap_site("load_cell")
 
     if linkage == "compliant":
         tendon = spec.add_tendon(name="linkage")
