@@ -187,20 +187,20 @@ def build_column_spec(
         default=stop,
         rgba=[0.8, 0.2, 0.2, 1],
     )
-    # fixed stop blocks at +/- stop_angle along the pad's arc (the pad's surface meets them there)
+    # fixed stop blocks at +/- stop_angle along the pad's arc (the pad's surface meets them
+    # there), each as its contact geom (hidden collision group 3, menagerie style) and drawn
     for name, sgn in (("forward_stop", 1.0), ("aft_stop", -1.0)):
         a = sgn * (g.stop_angle + 0.02 / pad_r + 0.01 / pad_r)
-        w.add_geom(
-            name=name,
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[0.01, 0.03, 0.03],
-            pos=[pad_r * math.sin(a), 0, pad_r * math.cos(a)],
-            euler=[0, a, 0],
-            default=stop,
-            rgba=[0.7, 0.1, 0.1, 1],
-        )
-
-    # the stops drawn (their contact geoms are in the hidden collision group 3, menagerie style)
+        for suffix, cls in (("", stop), ("_drawn", visual)):
+            w.add_geom(
+                name=name + suffix,
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[0.01, 0.03, 0.03],
+                pos=[pad_r * math.sin(a), 0, pad_r * math.cos(a)],
+                euler=[0, a, 0],
+                default=cls,
+                rgba=[0.7, 0.1, 0.1, 1],
+            )
     col.add_geom(
         name="stop_pad_drawn",
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -209,17 +209,6 @@ def build_column_spec(
         default=visual,
         rgba=[0.8, 0.2, 0.2, 1],
     )
-    for name, sgn in (("forward_stop", 1.0), ("aft_stop", -1.0)):
-        a = sgn * (g.stop_angle + 0.02 / pad_r + 0.01 / pad_r)
-        w.add_geom(
-            name=f"{name}_drawn",
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[0.01, 0.03, 0.03],
-            pos=[pad_r * math.sin(a), 0, pad_r * math.cos(a)],
-            euler=[0, a, 0],
-            default=visual,
-            rgba=[0.7, 0.1, 0.1, 1],
-        )
     # the bell crank's bracket, on the frame between the column base and the actuator rod (the
     # crank ratio alpha itself acts through the ``linkage`` tendon's coefficients)
     w.add_geom(
