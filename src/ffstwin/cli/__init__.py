@@ -503,6 +503,34 @@ def _qtg_control_free(args: argparse.Namespace) -> int:
     return 0 if all(row["passed"] for row in r["rows"]) else 1
 
 
+def _print_host(h: dict | None) -> None:
+    if not h:
+        return
+    if "trim_rate_deg_s" in h:
+        print(
+            f"  trim follows {h['trim_command_deg']:g} deg at {h['measured_rate_deg_s']:.3f} "
+            f"deg/s (trim rate {h['trim_rate_deg_s']:g}), within {h['lag_during_ramp_deg']:.3f} "
+            f"deg while moving, {h['final_error_fraction']:+.2%} at the end"
+        )
+    elif "autopilot_command_deg" in h:
+        when = (
+            f"disengaged at t={h['disengaged_at_s']:.3f} s (pilot "
+            f"{h['pilot_force_at_disengage_n']:.1f} N, override {h['override_force_n']:.1f} N)"
+            if h["disengaged"]
+            else "never disengaged"
+        )
+        print(
+            f"  autopilot back-drove the column to {h['column_before_override_deg']:.3f} deg "
+            f"(command {h['autopilot_command_deg']:g}); {when}"
+        )
+    else:
+        print(
+            f"  stick force per g {h['stick_force_per_g_n']:.1f} N/g (by hand "
+            f"{h['stick_force_per_g_design_n']:.1f}: {h['error_fraction']:+.2%}), "
+            f"{h['load_factor_per_rad']:g} g/rad, g-feel {h['g_feel_n_per_g']:g} N/g"
+        )
+
+
 def _seconds(v: float | None) -> str:
     return "none" if v is None else f"{v:.4f} s"
 
@@ -516,6 +544,8 @@ def _column(args: argparse.Namespace) -> int:
 
     scale = check.number("--position-gain-scale", args.position_gain_scale, "", 0.0, 100.0,
                          low_open=True)  # fmt: skip
+    if args.feel != "eq24" and args.input in ("trim-follow", "autopilot-override", "pull-up"):
+        raise ArgumentError(f"--input {args.input} runs with --feel eq24 only")
     _outputs(args)
     r = run_column(
         args.scheme,
@@ -540,6 +570,7 @@ def _column(args: argparse.Namespace) -> int:
         )
     elif "loadcell_ring_hz" in m:
         print("  load cell: no ring (under 1 % of the load step)")
+    _print_host(m.get("host"))
     trip = m.get("oscillation_trip") or {"tripped": False}
     if trip["tripped"]:
         print(
@@ -765,7 +796,16 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument(
         "--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity"
     )
-    co.add_argument("--input", choices=("trim-step", "pilot-step", "release"), default="release")
+    co.add_argument(
+        "--input",
+        choices=(
+            "trim-step", "pilot-step", "release", "trim-follow", "autopilot-override", "pull-up"
+        ),
+        default="release",
+        help="open-loop inputs, or a host scenario: trim following at the trim rate, the "
+        "autopilot back-driving the column until the pilot overrides it, a pull-up measuring "
+        "the stick force per g (Eq 24 feel only)",
+    )  # fmt: skip
     co.add_argument("--linkage", choices=("compliant", "rigid"), default="compliant")
     co.add_argument(
         "--feel",

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ffstwin.errors import SimulationError
 from ffstwin.qtg.column_metrics import column_metrics
+from ffstwin.sim.column_host import HOST_SCENARIOS, host_scenario
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.tables import write_csv
@@ -55,7 +56,7 @@ def run_column(
     files = {}
     with ColumnSimulation(cfg) as cs:
         log = StateLog(cs.model, cs.spec.to_xml(), {"run": name, "ehv_actuators": ["cylinder"]})
-        failure = None
+        failure, host_metrics = None, None
         try:
             if feel == "forward-aft":
                 from ffstwin.controllers.feel import forward_aft_default
@@ -64,6 +65,8 @@ def run_column(
                 pilot, trim, duration = _input_profile(input_name, cfg)
                 model = forward_aft_default(cfg.feel)
                 rec = cs.run_custom(pilot, trim, duration, feel=model, log=log)
+            elif input_name in HOST_SCENARIOS:
+                rec, host_metrics = host_scenario(input_name, cs, log=log)
             else:
                 rec = cs.run(input_name, log=log)
         except SimulationError as err:
@@ -76,6 +79,8 @@ def run_column(
             else {"failure": str(failure)}
         )
         metrics["feel"] = feel
+        if host_metrics is not None:
+            metrics["host"] = host_metrics
         cols = rec.columns()
         files["csv"] = str(write_csv(out / f"{name}.csv", cols))
         files["log"] = str(log.save(out / f"{name}.npz"))

@@ -1,0 +1,194 @@
+"""The control-loading twin driven by a host computer, tick by tick (issue 9's host functions).
+
+:func:`run_host` steps the column twin natively for one host period at a time (``rate``, 200
+Hz), between ticks handing the host what a control loader's host reads - the column's angle
+and rate, the load cell, the model's angle, the pilot's force at the grip inferred from the
+load cell - and taking back the pilot force [N] and the trim torque [N m] for the next period.
+Three scenarios built on :mod:`ffstwin.controllers.host_functions`:
+
+* ``trim-follow``: the trim command steps to 5 deg at 0.5 s; the trim (and the unloaded
+  column with it) follows at the 1 deg/s trim rate;
+* ``autopilot-override``: the autopilot back-drives the column to 5 deg; from 3 s the pilot
+  pushes against it, ramping to 150 N; above 25 lb for 0.1 s the autopilot disengages;
+* ``pull-up``: a slow pull to -0.8 of the throw with the host's load factor n = 1 - k_n theta
+  (k_n = 20 g/rad) and a 20 N/g g-feel: the stick force per g the twin shows is
+  G / (R_p k_n) + F/g by hand.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ffstwin.controllers.column_loop import COLUMN_STATE
+from ffstwin.controllers.feel import SecondOrderFeel
+from ffstwin.controllers.host_functions import AutopilotBackdrive, StickForcePerG, TrimFollower
+from ffstwin.errors import SimulationError
+from ffstwin.sim.coupling import actuator_block
+from ffstwin.sim.recording import StateLog
+from ffstwin.sim.runner import run_steps
+
+__all__ = ["HostObservation", "run_host", "HOST_SCENARIOS", "host_scenario", "LOAD_FACTOR_PER_RAD"]
+
+HOST_RATE = 200.0  # Hz
+LOAD_FACTOR_PER_RAD = 20.0  # g per rad of column, the pull-up's static manoeuvre (0.35 g/deg)
+FORCE_PER_G = 20.0  # N/g of g-feel in the pull-up
+
+
+@dataclass(frozen=True)
+class HostObservation:
+    """What the host reads at a tick (SI; angles forward positive)."""
+
+    column_angle: float
+    column_rate: float
+    model_angle: float
+    loadcell_force: float
+    grip_force: float  # the pilot's force at the grip the load cell implies [N]
+
+
+def _observe(cs, base: int) -> HostObservation:
+    """The observation of ``cs``'s present state; ``base``: its loop's first state in act."""
+    d = cs.sim.data
+    lc = float(d.act[base + COLUMN_STATE["loadcell_force"]])
+    g = cs.config.geometry
+    return HostObservation(
+        column_angle=float(d.qpos[cs._col_q]),
+        column_rate=float(d.qvel[cs._col_v]),
+        model_angle=float(d.act[base + COLUMN_STATE["feel_angle"]]),
+        loadcell_force=lc,
+        grip_force=lc * g.gear_ratio * g.base_lever / g.pilot_lever,
+    )
+
+
+def run_host(
+    cs,
+    host: Callable[[float, HostObservation, float], tuple[float, float]],
+    duration: float,
+    rate: float = HOST_RATE,
+    log: StateLog | None = None,
+):
+    """Run ``host(t, observation, host_dt) -> (pilot_force, trim_torque)`` once per host tick
+    for ``duration`` [s] on the entered :class:`~ffstwin.sim.column_run.ColumnSimulation`
+    ``cs``; returns its :class:`ColumnRecord`.
+
+    Raises:
+        SimulationError: on a failure (``error.partial`` holds the record so far).
+    """
+    sim, m = cs.sim, cs.model
+    sim.coupling.set_controller("cylinder", cs.loop(SecondOrderFeel(cs.loop_feel_params)))
+    sim.reset()
+    per = max(1, int(round(1.0 / (rate * m.opt.timestep))))
+    host_dt = per * m.opt.timestep
+    ticks = int(round(duration / host_dt))
+    log = log if log is not None else StateLog(m, "", capacity=ticks * per + 1)
+    base = actuator_block(m, cs._cyl).controller_adr
+    try:
+        for k in range(ticks):
+            pilot, trim = host(k * host_dt, _observe(cs, base), host_dt)
+            controls = np.tile([float(pilot), float(trim)], (per, 1))
+            run_steps(sim, controls, actuators=[cs._pilot, cs._cyl], log=log)
+    except SimulationError as err:
+        err.partial = cs.record(log)
+        raise
+    return cs.record(log)
+
+
+def _trim_follow(cfg):
+    trim = TrimFollower(cfg.feel.scheduled_spring_rate)
+    command = math.radians(5.0)
+    return (
+        (lambda t, obs, dt: (0.0, trim(command if t >= 0.5 else 0.0, dt))),
+        7.0,
+        {
+            "trim_command_rad": command,
+            "trim_rate_rad_s": trim.trim_rate,
+            "start_s": 0.5,
+        },
+    )
+
+
+def _autopilot(cfg):
+    ap = AutopilotBackdrive(cfg.feel.scheduled_spring_rate)
+    command = math.radians(5.0)
+    state = {"ap": ap}
+
+    def host(t, obs, dt):
+        pilot = -150.0 * min(1.0, max(0.0, (t - 3.0) / 1.0))  # pushing aft against it
+        return pilot, ap(t, command, obs.grip_force, dt)
+
+    return host, 6.0, {"autopilot_command_rad": command, "state": state}
+
+
+def _pull_up(cfg):
+    g = cfg.geometry
+    feel = StickForcePerG(FORCE_PER_G)
+    peak = 0.8 * g.stop_angle * cfg.feel.scheduled_spring_rate / g.pilot_lever
+
+    def host(t, obs, dt):
+        n = 1.0 - LOAD_FACTOR_PER_RAD * obs.column_angle
+        pilot = -peak * min(1.0, t / 8.0)
+        return pilot, feel.torque(n, g.pilot_lever)
+
+    design = cfg.feel.scheduled_spring_rate / (g.pilot_lever * LOAD_FACTOR_PER_RAD) + FORCE_PER_G
+    return host, 10.0, {"stick_force_per_g_design_n": design}
+
+
+HOST_SCENARIOS = {
+    "trim-follow": _trim_follow,
+    "autopilot-override": _autopilot,
+    "pull-up": _pull_up,
+}
+
+
+def host_scenario(name: str, cs, log: StateLog | None = None) -> tuple[object, dict]:
+    """Run host scenario ``name`` on ``cs`` (logging into ``log``); (record, metrics)."""
+    host, duration, meta = HOST_SCENARIOS[name](cs.config)
+    rec = run_host(cs, host, duration, log=log)
+    return rec, _metrics(name, rec, meta)
+
+
+def _metrics(name, rec, meta) -> dict:
+    t, theta = rec.t, rec.column_position
+    if name == "trim-follow":
+        c, r, t0 = meta["trim_command_rad"], meta["trim_rate_rad_s"], meta["start_s"]
+        ideal = np.clip((t - t0) * r, 0.0, c)
+        ramp = (t > t0 + 1.0) & (t < t0 + c / r)
+        final = float(np.mean(theta[t > t[-1] - 0.5]))
+        return {
+            "trim_command_deg": math.degrees(c),
+            "trim_rate_deg_s": math.degrees(r),
+            "measured_rate_deg_s": math.degrees(float(np.polyfit(t[ramp], theta[ramp], 1)[0])),
+            "lag_during_ramp_deg": math.degrees(float(np.max(np.abs(theta - ideal)[ramp]))),
+            "final_error_fraction": final / c - 1.0,
+        }
+    if name == "autopilot-override":
+        ap = meta["state"]["ap"]
+        c = meta["autopilot_command_rad"]
+        held = (t > 2.0) & (t < 3.0)
+        return {
+            "autopilot_command_deg": math.degrees(c),
+            "column_before_override_deg": math.degrees(float(np.mean(theta[held]))),
+            "disengaged": not ap.engaged,
+            "disengaged_at_s": ap.disengaged_at,
+            "override_force_n": ap.params.override_force,
+            "pilot_force_at_disengage_n": (
+                None
+                if ap.disengaged_at is None
+                else float(abs(rec.pilot_force[np.argmin(np.abs(t - ap.disengaged_at))]))
+            ),
+        }
+    # pull-up: the slope of grip force over (n - 1) on the quasi-static pull
+    n1 = -LOAD_FACTOR_PER_RAD * theta
+    sel = (t > 2.0) & (t < 8.0)
+    slope = float(np.polyfit(n1[sel], -rec.pilot_force[sel], 1)[0])
+    design = meta["stick_force_per_g_design_n"]
+    return {
+        "stick_force_per_g_n": slope,
+        "stick_force_per_g_design_n": design,
+        "error_fraction": slope / design - 1.0,
+        "load_factor_per_rad": LOAD_FACTOR_PER_RAD,
+        "g_feel_n_per_g": FORCE_PER_G,
+    }
