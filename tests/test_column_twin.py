@@ -284,3 +284,29 @@ def test_the_mechanism_is_drawn_and_only_drawn(linkage):
     assert not m.tendon_limited[t] and m.tendon_width[t] > 0
     assert not any(m.actuator_trnid[i, 0] == t and m.actuator_trntype[i] ==
                    mujoco.mjtTrn.mjTRN_TENDON for i in range(m.nu))  # fmt: skip
+
+
+@pytest.mark.parametrize("stiffness_scale", [0.5, 1.5])
+def test_a_linkage_off_its_nominal_stiffness_leaves_the_stretch_error_by_hand(stiffness_scale):
+    # the controller assumes the nominal k; the linkage is k s. The compensation then misses
+    # the stretch by F (1/(k s) - 1/k), i.e. a column angle error of F (1/s - 1) / (k alpha R_b)
+    # over the static angle theta = R_p F_p / G, F = G theta / (alpha R_b) the link's force;
+    # on top, the 0.46 % the compensation leaves at nominal (measured +7.23 % and -1.80 %)
+    import dataclasses
+
+    import numpy as np
+
+    from ffstwin.mjcf.column import ColumnGeometry
+
+    nominal = ColumnGeometry()
+    k = nominal.linkage_stiffness
+    g = dataclasses.replace(nominal, linkage_stiffness=k * stiffness_scale)
+    cfg = ColumnConfig(geometry=g, controller_linkage_stiffness=k)
+    with ColumnSimulation(cfg) as cs:
+        rec = cs.run("pilot-step", duration=3.0)
+    theta = rec.pilot_force[-1] * g.pilot_lever / cfg.feel.scheduled_spring_rate
+    lever = g.gear_ratio * g.base_lever
+    link_force = cfg.feel.scheduled_spring_rate * theta / lever
+    hand = link_force * (1 / stiffness_scale - 1) / (k * lever) / theta + 0.0046
+    error = np.mean(rec.column_position[rec.t > 2.5]) / theta - 1.0
+    assert error == pytest.approx(hand, abs=0.003)

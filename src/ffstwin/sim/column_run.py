@@ -131,6 +131,9 @@ class ColumnConfig:
     # the in-loop Eq 24 model's inertia less the column's own (the load cell, in the linkage,
     # does not feel it): the pilot then feels the model's inertia, not model + column
     inertia_compensation: bool = True
+    # the linkage stiffness the static compensation assumes [N/m] (None: the geometry's own,
+    # the designer's nominal); a robustness study sets the geometry's off and this nominal
+    controller_linkage_stiffness: float | None = None
     # the follower's position gain(s) times this: a tuning study, or a mistuned loop
     position_gain_scale: float = 1.0
 
@@ -350,6 +353,10 @@ class ColumnSimulation:
             self.params.cylinder.internal_leakage_resistance * ColumnLinearParams().valve_flow_gain
         )
         on = cfg.static_compensation
+        assumed = (
+            -bias[1] if cfg.controller_linkage_stiffness is None
+            else cfg.controller_linkage_stiffness
+        )  # fmt: skip
         return ColumnLoop(
             feel=feel,
             follower=self.follower,
@@ -366,7 +373,7 @@ class ColumnSimulation:
             flow_per_spool=valve.saturation_current
             / valve.spool_travel_limit
             * ColumnLinearParams().valve_flow_gain,
-            static_compliance=-1.0 / bias[1] if link >= 0 and on else 0.0,
+            static_compliance=1.0 / assumed if link >= 0 and on else 0.0,
             leakage_current_gain=leakage if on else 0.0,
             static_filter_hz=cfg.static_filter_hz,
             monitor=cfg.monitor,
