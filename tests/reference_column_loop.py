@@ -42,6 +42,7 @@ def python_loop(config, pilot, trim, duration, feel=None):
         link = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "linkage_spring")
         last_rate = d.qvel[cs._col_v]
         compensation = cs.loop(feel).static_compensation(dt)
+        feel_angle = 0.0  # the model's angle before the present step (the MRAC's reference)
         for k in range(1, n + 1):
             t = d.time
             d.ctrl[cs._pilot] = pilot(t)
@@ -67,11 +68,18 @@ def python_loop(config, pilot, trim, duration, feel=None):
                     - inertia_term
                 )
             dp = d.act[adr + STATE["pressure_a"]] - d.act[adr + STATE["pressure_b"]]
-            shift, bias = compensation(force, dp)
+            shift, bias = compensation(
+                force,
+                dp,
+                d.qpos[cs._col_q],
+                feel_angle,
+                config.geometry.gear_ratio * config.geometry.base_lever,
+            )
             loadcell_torque = lever * force
             if filt is not None:
                 loadcell_torque = filt(loadcell_torque)
             angle, rate, acc = feel.step(loadcell_torque, dt)
+            feel_angle = angle
             extra = {}
             if getattr(follower, "needs_state", False):
                 extra["state"] = (

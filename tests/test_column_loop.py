@@ -19,7 +19,7 @@ TOL = 1e-13
 
 
 @pytest.mark.parametrize("linkage", ["compliant", "rigid"])
-@pytest.mark.parametrize("scheme", ["position", "velocity", "digital", "lqr"])
+@pytest.mark.parametrize("scheme", ["position", "velocity", "digital", "lqr", "mrac"])
 def test_native_loop_equals_the_python_loop(scheme, linkage):
     cfg = ColumnConfig(scheme=scheme, linkage=linkage)
     pilot, trim, _ = _input_profile("pilot-step", cfg)

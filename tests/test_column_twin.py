@@ -122,7 +122,7 @@ def test_every_scheme_runs_on_both_linkages(scheme, linkage):
     assert abs(rec.column_position[-1]) < 2e-3  # back on trim after the release
 
 
-SCHEMES = ["position", "velocity", "digital", "lqr"]
+SCHEMES = ["position", "velocity", "digital", "lqr", "mrac"]
 
 
 @pytest.mark.parametrize("linkage", ["compliant", "rigid"])
@@ -310,3 +310,31 @@ def test_a_linkage_off_its_nominal_stiffness_leaves_the_stretch_error_by_hand(st
     hand = link_force * (1 / stiffness_scale - 1) / (k * lever) / theta + 0.0046
     error = np.mean(rec.column_position[rec.t > 2.5]) / theta - 1.0
     assert error == pytest.approx(hand, abs=0.003)
+
+
+@pytest.mark.parametrize("stiffness_scale", [0.5, 1.0, 1.5])
+def test_the_mrac_follower_keeps_part60_with_the_linkage_off_by_half(stiffness_scale):
+    # issue 9: the model-reference adaptive follower, its controller told the nominal
+    # stiffness, the linkage at 0.5x / 1x / 1.5x it, no retuning: the adapted compliance puts
+    # the column on the model under a steady force (within 0.1 %, measured 0.000 %; the digital
+    # servo it is built on: +7.2 % / +0.46 % / -1.8 %), and the Part 60 free response and static
+    # checks pass (0.9 -> 0.1 A_d measured -6.5 / +2.1 / +0.2 %)
+    import dataclasses
+
+    import numpy as np
+
+    from ffstwin.mjcf.column import ColumnGeometry
+    from ffstwin.qtg.control_static import model_sweep, static_check, static_sweep
+
+    nominal = ColumnGeometry()
+    k = nominal.linkage_stiffness
+    g = dataclasses.replace(nominal, linkage_stiffness=k * stiffness_scale)
+    cfg = ColumnConfig(scheme="mrac", geometry=g, controller_linkage_stiffness=k)
+    with ColumnSimulation(cfg) as cs:
+        release = cs.run("release")
+        m = column_metrics("release", release, cfg, DT, cs.params.supply.supply_pressure)
+        steady = cs.run("pilot-step", duration=3.0)
+    assert m["part60"]["passed"] and not m["oscillation_trip"]["tripped"]
+    theta = steady.pilot_force[-1] * g.pilot_lever / cfg.feel.scheduled_spring_rate
+    assert abs(np.mean(steady.column_position[steady.t > 2.5]) / theta - 1.0) < 1e-3
+    assert static_check(static_sweep(cfg), model_sweep(cfg), g.stop_angle).passed

@@ -765,7 +765,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     qs.add_argument("--out", required=True)
     qs.add_argument(
-        "--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity"
+        "--scheme", choices=("position", "velocity", "digital", "lqr", "mrac"), default="velocity"
     )
     qs.add_argument("--linkage", choices=("compliant", "rigid"), default="compliant")
     qs.add_argument(
@@ -789,12 +789,12 @@ def build_parser() -> argparse.ArgumentParser:
     qf.add_argument("--out", required=True)
     qf.add_argument(
         "--schemes",
-        help="comma-separated followers (default all: position, velocity, digital, lqr)",
+        help="comma-separated followers (default all: position, velocity, digital, lqr, mrac)",
     )
     qf.set_defaults(func=_qtg_control_free)
     co = sub.add_parser("column", help="run the elevator control-loading twin")
     co.add_argument(
-        "--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity"
+        "--scheme", choices=("position", "velocity", "digital", "lqr", "mrac"), default="velocity"
     )
     co.add_argument(
         "--input",
@@ -833,7 +833,7 @@ def build_parser() -> argparse.ArgumentParser:
         "or model-stop (hard_stop_stiffness, hard_stop_damping, hard_stop_angle) parameter",
     )
     es.add_argument(
-        "--scheme", choices=("position", "velocity", "digital", "lqr"), default="velocity"
+        "--scheme", choices=("position", "velocity", "digital", "lqr", "mrac"), default="velocity"
     )
     es.add_argument("--out", required=True)
     _common(es, video=False)

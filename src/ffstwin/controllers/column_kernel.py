@@ -89,6 +89,17 @@ def _forward_aft(p, s, applied, trim, dt):
     return acc
 
 
+@njit(inline="always")
+def _adapt_compliance(p, s, column_angle, a, dt):
+    """``StaticCompensation.adapt``, the same operations."""
+    s[_S.static_error] += a * (column_angle - s[_S.feel_angle] - s[_S.static_error])
+    f = s[_S.static_force]
+    floor = p[_P.adaptation_floor]
+    step = p[_P.adaptation_rate] * dt * s[_S.static_error] * p[_P.piston_per_angle] * f
+    adjust = s[_S.compliance_adjust] + step / (f * f + floor * floor)
+    s[_S.compliance_adjust] = min(max(adjust, p[_P.adjust_low]), p[_P.adjust_high])
+
+
 @njit
 def column_sample(
     p,
@@ -133,7 +144,9 @@ def column_sample(
     a = p[_P.static_filter]
     s[_S.static_force] += a * (raw - s[_S.static_force])
     s[_S.static_pressure] += a * (pressure_difference - s[_S.static_pressure])
-    shift = -p[_P.static_compliance] * s[_S.static_force]
+    if p[_P.adaptation_rate] > 0.0:  # MRAC: the compliance from the static model error
+        _adapt_compliance(p, s, qpos[int(p[_P.column_qpos])], a, dt)
+    shift = -(p[_P.static_compliance] + s[_S.compliance_adjust]) * s[_S.static_force]
     leak = p[_P.leakage_current_gain] * s[_S.static_pressure]
     torque = p[_P.lever] * raw
     if p[_P.filter_on] != 0.0:

@@ -67,6 +67,8 @@ COLUMN_STATE = {
             "last_column_rate",  # the column rate at the last step start [rad/s]
             "static_force",  # the load-cell force, low-passed (static compensation) [N]
             "static_pressure",  # p_A - p_B, low-passed (static compensation) [Pa]
+            "static_error",  # column angle - model angle, low-passed (MRAC) [rad]
+            "compliance_adjust",  # the adapted compliance less the assumed one (MRAC) [m/N]
             # oscillation monitor (ffstwin.controllers.oscillation_monitor)
             "monitor_highpass_out",  # high-passed p_A - p_B [Pa]
             "monitor_last_pressure",  # p_A - p_B of the last step [Pa]
@@ -134,6 +136,10 @@ COLUMN_PARAM = {
             "static_compliance",
             "leakage_current_gain",
             "static_filter",
+            "adaptation_rate",
+            "adaptation_floor",
+            "adjust_low",
+            "adjust_high",
             # oscillation monitor
             "monitor_on",
             "monitor_highpass",
@@ -152,7 +158,7 @@ COLUMN_PARAM = {
 }
 
 FEELS = {"eq24": 0, "forward-aft": 1}
-FOLLOWERS = {"position": 0, "velocity": 1, "digital": 2, "lqr": 3}
+FOLLOWERS = {"position": 0, "velocity": 1, "digital": 2, "lqr": 3, "mrac": 2}
 LOADCELLS = {"linkage": 1, "rigid": 2}
 
 # index records for the compiled code (numba freezes namedtuple globals as constants)
@@ -197,13 +203,18 @@ class ColumnLoop:
     static_compliance: float = 0.0
     leakage_current_gain: float = 0.0
     static_filter_hz: float = 0.0
+    compliance_adaptation: float = 0.0  # 1/s, the MRAC follower's (0: none)
     monitor: OscillationMonitorParams | None = None
     supply_pressure: float = 0.0  # Pa, scales the monitor's threshold
 
     def static_compensation(self, dt: float) -> StaticCompensation:
         """The loop's static compensation (its Python object, at rest) at step ``dt``."""
         return StaticCompensation(
-            self.static_compliance, self.leakage_current_gain, self.static_filter_hz, dt
+            self.static_compliance,
+            self.leakage_current_gain,
+            self.static_filter_hz,
+            dt,
+            adaptation_rate=self.compliance_adaptation,
         )
 
     def packed(self, dt: float) -> np.ndarray:
@@ -229,7 +240,13 @@ class ColumnLoop:
             "leakage_current_gain",
         ):
             put(name, getattr(self, name))
-        put("static_filter", self.static_compensation(dt).smoothing)
+        comp = self.static_compensation(dt)
+        put("static_filter", comp.smoothing)
+        put("adaptation_rate", comp.adaptation_rate)
+        put("adaptation_floor", comp.adaptation_floor)
+        low, high = comp.adjust_bounds
+        put("adjust_low", low)
+        put("adjust_high", high)
         if self.monitor is not None:
             for name, value in self.monitor.coefficients(dt, self.supply_pressure).items():
                 put(name, value)
@@ -268,7 +285,7 @@ class ColumnLoop:
             put("flow_gain", fo.flow_gain)
             put("position_gain", fo.position_gain)
             put("rate_gain", fo.rate_gain)
-        if fo.name == "digital":
+        if fo.name in ("digital", "mrac"):
             put("acceleration_gain", fo.acceleration_gain)
             put("force_gain", fo.force_gain)
         if fo.name == "lqr":

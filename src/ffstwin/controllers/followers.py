@@ -29,6 +29,7 @@ __all__ = [
     "VelocityFollower",
     "DigitalServo",
     "LqrFollower",
+    "MracFollower",
     "Biquad",
     "NotchFilter",
     "LowPass2",
@@ -240,6 +241,23 @@ class DigitalServo(VelocityFollower):
             + self.force_gain * (model_torque - loadcell_torque)
         )
         return _sat(i, g.current_limit)
+
+
+class MracFollower(DigitalServo):
+    """The model-reference adaptive follower (thesis conclusion, MRAC): the digital servo,
+    whose static compensation adapts the linkage compliance from the model-following error
+    (:meth:`~ffstwin.controllers.static_compensation.StaticCompensation.adapt`, at
+    ``compliance_adaptation`` 1/s) instead of assuming it: a linkage off its nominal stiffness
+    by +/-50 % still puts the column on the model under load, with no retuning."""
+
+    name = "mrac"
+
+    def __init__(self, geometry=None, compliance_adaptation: float = 4.0, **kw):
+        super().__init__(geometry, **kw)
+        self.compliance_adaptation = check_range(
+            "MracFollower", "compliance_adaptation", compliance_adaptation, "1/s", 0.0, 1e3,
+            low_open=True,
+        )  # fmt: skip
 
 
 class LqrFollower(VelocityFollower):

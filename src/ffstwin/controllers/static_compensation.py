@@ -41,6 +41,11 @@ class StaticCompensation:
     dt: float  # the step it is called at [s]
     force: float = 0.0
     pressure: float = 0.0
+    # MRAC (the ``mrac`` follower): the compliance adapted from the model-following error
+    adaptation_rate: float = 0.0  # 1/s; 0: the compliance is the assumed one
+    adaptation_floor: float = 50.0  # N: the normalisation's floor (no adaptation unloaded)
+    error: float = 0.0  # column - model angle, low-passed [rad]
+    adjust: float = 0.0  # adapted compliance less the assumed [m/N]
 
     def __post_init__(self) -> None:
         o = type(self).__name__
@@ -48,6 +53,25 @@ class StaticCompensation:
         check_range(o, "leakage_current_gain", self.leakage_current_gain, "A/Pa", 0.0, 1.0)
         check_range(o, "filter_hz", self.filter_hz, "Hz", 0.0, 1e4)
         check_range(o, "dt", self.dt, "s", 0.0, 1.0, low_open=True)
+        check_range(o, "adaptation_rate", self.adaptation_rate, "1/s", 0.0, 1e3)
+        check_range(o, "adaptation_floor", self.adaptation_floor, "N", 0.0, 1e6, low_open=True)
+
+    @property
+    def adjust_bounds(self) -> tuple[float, float]:
+        """The adapted compliance stays in [0, 4] x the assumed one (at least 1e-6 m/N of
+        room: a rigid linkage's residual)."""
+        return -self.compliance, max(3.0 * self.compliance, 1e-6)
+
+    def adapt(self, column_angle: float, model_angle: float, piston_per_angle: float) -> None:
+        """One MRAC step: the column's static lead over the model, F (c - c^) / (alpha R_b),
+        drives c^ by the normalised gradient c^' = rate e alpha R_b F / (F^2 + floor^2): c^
+        converges to the linkage's compliance at ``adaptation_rate`` while loaded."""
+        a = self.smoothing
+        self.error += a * (column_angle - model_angle - self.error)
+        f = self.force
+        step = self.adaptation_rate * self.dt * self.error * piston_per_angle * f
+        low, high = self.adjust_bounds
+        self.adjust = min(max(self.adjust + step / (f * f + self.adaptation_floor**2), low), high)
 
     @property
     def smoothing(self) -> float:
@@ -55,8 +79,20 @@ class StaticCompensation:
         w = 2 * math.pi * self.filter_hz
         return self.dt * w / (1 + self.dt * w) if w > 0 else 1.0
 
-    def __call__(self, force: float, pressure_difference: float) -> tuple[float, float]:
+    def __call__(
+        self,
+        force: float,
+        pressure_difference: float,
+        column_angle: float = 0.0,
+        model_angle: float = 0.0,
+        piston_per_angle: float = 0.0,
+    ) -> tuple[float, float]:
+        """One step; the angles (the measured column's and the model's before this step) and
+        alpha R_b feed the MRAC adaptation when it is on."""
         a = self.smoothing
         self.force += a * (force - self.force)
         self.pressure += a * (pressure_difference - self.pressure)
-        return -self.compliance * self.force, self.leakage_current_gain * self.pressure
+        if self.adaptation_rate > 0.0:
+            self.adapt(column_angle, model_angle, piston_per_angle)
+        shift = -(self.compliance + self.adjust) * self.force
+        return shift, self.leakage_current_gain * self.pressure

@@ -32,6 +32,7 @@ from ffstwin.controllers.followers import (
     DigitalServo,
     FollowerGeometry,
     LqrFollower,
+    MracFollower,
     PositionFollower,
     VelocityFollower,
 )
@@ -66,6 +67,7 @@ SCHEMES = {
     "velocity": VelocityFollower,
     "digital": DigitalServo,
     "lqr": LqrFollower,
+    "mrac": MracFollower,
 }
 INPUTS = ("trim-step", "pilot-step", "release")
 # The rigid linkage's load cell carries the oil column's ring (~100 Hz) into the model; a 20 Hz
@@ -253,7 +255,7 @@ def loadcell_filter(cfg: ColumnConfig, follower, dt: float):
     against the oil-column ring (rigid). The other followers: ``cfg.loadcell_lowpass_hz``,
     by default 20 Hz for the rigid linkage and none for the compliant one.
     """
-    if isinstance(follower, DigitalServo):
+    if isinstance(follower, DigitalServo):  # and the MRAC follower built on it
         compliant = cfg.linkage == "compliant"
         return follower.compensation(dt, cfg.geometry.linkage_frequency if compliant else None)
     fc = (
@@ -283,7 +285,11 @@ class ColumnSimulation:
                 cfg.geometry.base_lever,
                 self.params.valve.saturation_current,
             ),
-            **({"rigid": cfg.linkage == "rigid"} if cfg.scheme in ("digital", "lqr") else {}),
+            **(
+                {"rigid": cfg.linkage == "rigid"}
+                if cfg.scheme in ("digital", "lqr", "mrac")
+                else {}
+            ),
         )
         if cfg.position_gain_scale != 1.0:
             _scale_position_gain(self.follower, cfg.position_gain_scale)
@@ -376,6 +382,9 @@ class ColumnSimulation:
             static_compliance=1.0 / assumed if link >= 0 and on else 0.0,
             leakage_current_gain=leakage if on else 0.0,
             static_filter_hz=cfg.static_filter_hz,
+            compliance_adaptation=(
+                getattr(self.follower, "compliance_adaptation", 0.0) if on else 0.0
+            ),
             monitor=cfg.monitor,
             supply_pressure=self.params.supply.supply_pressure,
         )
