@@ -1,0 +1,63 @@
+"""Aircraft frames and specific force for motion cueing (thesis 9.4, Fig 26).
+
+Axes: aircraft body axes x forward, y right, z down (the cab pose convention of
+:mod:`ffstwin.mjcf.stewart_kinematics`: the cueing's output pose is the platform's command with
+no further sign change). Euler angles (phi, theta, psi) roll, pitch, yaw, R = Rz(psi) Ry(theta)
+Rx(phi) from body to the earth frame (x north, y east, z down).
+
+Specific force f = a - g [m/s^2], what an accelerometer reads: in level flight f = (0, 0, -g)
+in body axes (the seat pushes up, z is down). The washout is fed the specific force at the
+pilot reference point (PRP), not at the CG: f_PRP = f_CG + w' x r + w x (w x r) with r the PRP
+from the CG in body axes, w the body rates [rad/s] and w' their derivative.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ffstwin.mjcf.stewart_kinematics import rotation
+
+__all__ = [
+    "GRAVITY",
+    "body_to_earth",
+    "euler_rates",
+    "specific_force_at",
+    "gravity_specific_force",
+]
+
+GRAVITY = 9.80665  # m/s^2
+
+
+def body_to_earth(phi: float, theta: float, psi: float) -> np.ndarray:
+    """L_IS of Fig 26 (body/simulator axes -> earth axes), R = Rz(psi) Ry(theta) Rx(phi): the
+    same rotation as the platform kinematics' (:func:`ffstwin.mjcf.stewart_kinematics.rotation`)."""
+    return rotation(phi, theta, psi)
+
+
+def euler_rates(phi: float, theta: float, rates) -> np.ndarray:
+    """T_S of Fig 26: Euler angle rates (phi', theta', psi') of body rates (p, q, r) [rad/s]."""
+    p, q, r = rates
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, tt = math.cos(theta), math.tan(theta)
+    if abs(ct) < 1e-9:
+        raise ValueError(f"Euler rates are singular at pitch {theta} rad (+/-90 deg)")
+    return np.array([p + (q * sf + r * cf) * tt, q * cf - r * sf, (q * sf + r * cf) / ct])
+
+
+def gravity_specific_force(phi: float, theta: float) -> np.ndarray:
+    """The specific force of standing still tilted by (phi, theta), body axes: -R^T g."""
+    return -body_to_earth(phi, theta, 0.0).T @ np.array([0.0, 0.0, GRAVITY])
+
+
+def specific_force_at(f_cg, rates, angular_acceleration, r) -> np.ndarray:
+    """Specific force [m/s^2] at a point ``r`` [m] from the CG (body axes), from the CG's
+    ``f_cg``, the body ``rates`` [rad/s] and their derivative [rad/s^2]: rigid-body transfer."""
+    w = np.asarray(rates, dtype=float)
+    r = np.asarray(r, dtype=float)
+    return (
+        np.asarray(f_cg, dtype=float)
+        + np.cross(np.asarray(angular_acceleration, dtype=float), r)
+        + np.cross(w, np.cross(w, r))
+    )
