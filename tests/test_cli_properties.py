@@ -78,7 +78,17 @@ def _part_a(out, names, rerun_path, video_path, video_experiment, video_slowdown
 
 
 def _motion(
-    profile_name, out, amplitude, frequency, duration, rerun_path, video_path, config, plots
+    profile_name,
+    out,
+    amplitude,
+    frequency,
+    duration,
+    rerun_path,
+    video_path,
+    config,
+    plots,
+    washout,
+    preset,
 ):
     _is_out_dir(out)
     # the checks let through only what runs

@@ -210,6 +210,10 @@ def _motion(args: argparse.Namespace) -> int:
     from ffstwin.sim.scenarios.motion_profiles import check_profile_args
 
     check_profile_args(args.profile, args.amplitude, args.frequency, args.duration)
+    csv_profile = args.profile.lower().endswith(".csv")
+    for opt, value in (("--washout", args.washout), ("--preset", args.preset)):
+        if value is not None and not csv_profile:
+            raise ArgumentError(f"{opt}: only for a flight-profile FILE.csv --profile")
     _outputs(args)
     result = run_motion(
         args.profile,
@@ -217,6 +221,8 @@ def _motion(args: argparse.Namespace) -> int:
         amplitude=args.amplitude,
         frequency=args.frequency,
         duration=args.duration,
+        washout=args.washout,
+        preset=args.preset,
         rerun_path=args.rerun,
         video_path=args.video,
         plots=not args.no_plots,
@@ -718,9 +724,17 @@ def build_parser() -> argparse.ArgumentParser:
     mo.add_argument(
         "--profile",
         required=True,
-        help="engage, sine-<dof> (surge/sway/heave/roll/pitch/yaw), envelope, combined, power-loss",
+        help="engage, sine-<dof> (surge/sway/heave/roll/pitch/yaw), envelope, combined, "
+        "power-loss, or FILE.csv (a flight profile: t,f_x,f_y,f_z,omega_x,omega_y,omega_z, "
+        "body axes, specific force at the PRP) through the washout",
     )
     mo.add_argument("--out", required=True)
+    mo.add_argument(
+        "--washout", choices=("classical",), help="flight profiles only (default classical)"
+    )
+    mo.add_argument(
+        "--preset", choices=("simona", "jaxa"), help="flight profiles only (default simona)"
+    )
     mo.add_argument(
         "--amplitude",
         type=float,

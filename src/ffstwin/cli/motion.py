@@ -36,6 +36,24 @@ def _signals(rec: MotionRecord) -> dict[str, np.ndarray]:
     return cols
 
 
+def _csv_columns(profile, rec: MotionRecord) -> dict[str, np.ndarray]:
+    """The record's columns; for a flight profile also the aircraft's inputs at each tick and
+    the cab's measured specific force at the PRP (its accelerometer, cab axes)."""
+    cols = rec.columns()
+    flight = profile.meta.get("flight")
+    if flight is None:
+        return cols
+    inputs = np.array([np.concatenate(flight.at(t)) for t in rec.t])
+    for k, n in enumerate(("f_x", "f_y", "f_z", "omega_x", "omega_y", "omega_z")):
+        cols[n] = inputs[:, k]
+    if rec.prp_specific_force is not None:
+        # the PRP site's axes are MuJoCo's (x forward, y left, z up): to cab axes, y and z flip
+        f = rec.prp_specific_force * np.array([1.0, -1.0, -1.0])
+        for k, n in enumerate(("f_sim_x", "f_sim_y", "f_sim_z")):
+            cols[n] = f[:, k]
+    return cols
+
+
 def run_motion(
     profile_name: str,
     out: str | Path,
@@ -46,11 +64,14 @@ def run_motion(
     video_path: str | Path | None = None,
     config: MotionBaseConfig | None = None,
     plots: bool = True,
+    washout: str | None = None,
+    preset: str | None = None,
 ) -> dict:
     """Run one profile and write its outputs into ``out``; returns {"metrics", "files"}.
 
     Args:
-        profile_name, amplitude, frequency, duration: the profile (:func:`make_profile`).
+        profile_name, amplitude, frequency, duration: the profile (:func:`make_profile`);
+            washout, preset: a flight-profile CSV's cueing.
         out: output directory (created).
         rerun_path, video_path: also write a rerun recording / an MP4 replay there.
         config: the motion base (default ``MotionBaseConfig()``).
@@ -62,7 +83,9 @@ def run_motion(
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    profile = make_profile(profile_name, amplitude, frequency, duration=duration)
+    profile = make_profile(
+        profile_name, amplitude, frequency, duration=duration, washout=washout, preset=preset
+    )
     files = {}
     with (
         PlotWorker() if plots else contextlib.nullcontext() as worker,
@@ -98,7 +121,7 @@ def run_motion(
                 rec.pressure_a - rec.pressure_b,
                 out / f"{profile.name}.png",
             )
-        files["csv"] = str(write_csv(out / f"{profile.name}.csv", rec.columns()))
+        files["csv"] = str(write_csv(out / f"{profile.name}.csv", _csv_columns(profile, rec)))
         files["log"] = str(log.save(out / f"{profile.name}.npz"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")

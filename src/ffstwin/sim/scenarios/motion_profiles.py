@@ -148,6 +148,19 @@ def check_profile_args(
         FfstwinError: naming the option (``--profile``, ``--amplitude``, ``--frequency``), the
             value and what is allowed.
     """
+    if name.lower().endswith(".csv"):
+        from ffstwin.errors import ScenarioError
+        from ffstwin.washout.flight_profile import read_flight_profile
+
+        given = [o for o, v in (("--amplitude", amplitude), ("--frequency", frequency),
+                                ("--duration", duration)) if v is not None]  # fmt: skip
+        if given:
+            raise FfstwinError(f"{', '.join(given)}: only for the sine-<dof> profiles")
+        try:
+            read_flight_profile(name)
+        except ScenarioError as err:
+            raise FfstwinError(f"--profile: {err}") from None
+        return
     if name not in PROFILE_NAMES:
         if name.startswith("sine-"):
             raise FfstwinError(
@@ -202,6 +215,8 @@ def make_profile(
     frequency: float | None = None,
     engage_time: float = 5.0,
     duration: float | None = None,
+    washout: str | None = None,
+    preset: str | None = None,
 ) -> MotionProfile:
     """The built-in profile ``name`` (see module doc). Amplitude in m or rad, frequency in Hz.
 
@@ -209,6 +224,12 @@ def make_profile(
         FfstwinError: from :func:`check_profile_args`.
     """
     check_profile_args(name, amplitude, frequency, duration)
+    if name.lower().endswith(".csv"):
+        from ffstwin.washout.cueing import cueing_profile
+        from ffstwin.washout.flight_profile import read_flight_profile
+
+        return cueing_profile(read_flight_profile(name), washout or "classical",
+                              preset or "simona")  # fmt: skip
     if name == "engage":
         return MotionProfile(
             "engage",

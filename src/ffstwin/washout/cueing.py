@@ -1,0 +1,54 @@
+"""A flight profile through the washout into a motion-base profile (open loop: the classical
+washout needs nothing back from the base)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ffstwin.errors import FfstwinError
+from ffstwin.washout.classical import PRESETS, ClassicalWashout
+from ffstwin.washout.flight_profile import FlightProfile
+
+__all__ = ["WASHOUTS", "cueing_profile", "washout_cues"]
+
+WASHOUTS = ("classical",)
+TAIL = 2.0  # s of the last input held after the profile's end
+
+
+def washout_cues(flight: FlightProfile, preset: str, dt: float, n: int) -> np.ndarray:
+    """The washout's cab pose (n, 6) at ticks k dt of ``flight`` (inputs interpolated)."""
+    washout = ClassicalWashout(PRESETS[preset], dt)
+    out = np.zeros((n, 6))
+    for k in range(n):
+        out[k] = washout(*flight.at(k * dt))
+    return out
+
+
+def cueing_profile(
+    flight: FlightProfile, washout: str = "classical", preset: str = "simona",
+    motion_rate: float = 500.0,
+):  # fmt: skip
+    """The :class:`~ffstwin.sim.motion_run.MotionProfile` of ``flight`` through ``washout``
+    with ``preset``: neutral start, the cue faded in from t = 0, ``TAIL`` s after the end."""
+    from ffstwin.sim.motion_run import MotionProfile
+
+    if washout not in WASHOUTS:
+        raise FfstwinError(f"--washout: unknown {washout!r}; known: {', '.join(WASHOUTS)}")
+    if preset not in PRESETS:
+        raise FfstwinError(f"--preset: unknown {preset!r}; known: {', '.join(sorted(PRESETS))}")
+    duration = flight.duration + TAIL
+    dt = 1.0 / motion_rate
+    n = int(round(duration * motion_rate)) + 1
+    cues = washout_cues(flight, preset, dt, n)
+
+    def cue(t: float) -> np.ndarray:
+        return cues[min(n - 1, max(0, int(round(t / dt))))]
+
+    return MotionProfile(
+        flight.name,
+        duration,
+        cue,
+        start_mode="neutral",
+        events=((0.0, "fade_in"),),
+        meta={"washout": washout, "preset": preset, "flight": flight},
+    )

@@ -1,0 +1,117 @@
+"""Flight profiles: the aircraft's specific force and body rates at the PRP over time.
+
+CSV format (UTF-8, a byte-order mark allowed): the header exactly
+``t,f_x,f_y,f_z,omega_x,omega_y,omega_z``, optionally followed by ``phi,theta,psi``; SI, aircraft
+body axes (x forward, y right, z down), the specific force f = a - g at the pilot reference
+point, so level unaccelerated flight reads f_z = -9.81. Time strictly increasing, every value
+finite, at least two rows. A malformed file is a :class:`~ffstwin.errors.ScenarioError` naming
+the row (1-based, the header is row 1) or the column.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ffstwin.errors import ScenarioError
+
+__all__ = ["FlightProfile", "read_flight_profile", "COLUMNS", "EULER_COLUMNS"]
+
+COLUMNS = ("t", "f_x", "f_y", "f_z", "omega_x", "omega_y", "omega_z")
+EULER_COLUMNS = ("phi", "theta", "psi")
+
+
+@dataclass
+class FlightProfile:
+    """Time [s], specific force (n, 3) [m/s^2], body rates (n, 3) [rad/s], Euler angles (n, 3)
+    [rad] or None."""
+
+    name: str
+    t: np.ndarray
+    specific_force: np.ndarray
+    rates: np.ndarray
+    euler: np.ndarray | None = None
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1])
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(f, w) at time ``t`` [s], linearly interpolated, held beyond the ends."""
+        f = np.array([np.interp(t, self.t, self.specific_force[:, k]) for k in range(3)])
+        w = np.array([np.interp(t, self.t, self.rates[:, k]) for k in range(3)])
+        return f, w
+
+
+def read_flight_profile(path: str | Path) -> FlightProfile:
+    """Read a profile CSV (module doc).
+
+    Raises:
+        ScenarioError: naming what is wrong, and where.
+    """
+    path = Path(path)
+    name = repr(str(path))
+    if not path.is_file():
+        raise ScenarioError(f"{name} is not a readable file")
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as f:
+            rows = list(csv.reader(f))
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(
+            f"{name} is not UTF-8 text (it holds the byte 0x{exc.object[exc.start]:02x}): "
+            "expected a flight-profile CSV"
+        ) from None
+    except csv.Error as exc:
+        raise ScenarioError(f"{name} is not a readable CSV: {exc}") from None
+    except OSError as exc:
+        raise ScenarioError(f"cannot read {name}: {exc.strerror or exc}") from None
+    if not rows:
+        raise ScenarioError(f"{name} is empty")
+    header = [h.strip() for h in rows[0]]
+    allowed = (list(COLUMNS), list(COLUMNS + EULER_COLUMNS))
+    if header not in allowed:
+        for k, want in enumerate(COLUMNS + EULER_COLUMNS):
+            if k >= len(header) or header[k] != want:
+                got = header[k] if k < len(header) else "nothing"
+                break
+        raise ScenarioError(
+            f"{name}: header column {k + 1} must be {want!r}, got {got!r} (the header is "
+            f"exactly {','.join(COLUMNS)}, optionally followed by {','.join(EULER_COLUMNS)})"
+        )
+    values = []
+    for row_no, row in enumerate(rows[1:], start=2):
+        if not row or all(not c.strip() for c in row):
+            continue
+        if len(row) != len(header):
+            raise ScenarioError(
+                f"{name} row {row_no}: {len(row)} values, the header has {len(header)}"
+            )
+        out = []
+        for col, cell in zip(header, row, strict=True):
+            try:
+                v = float(cell)
+            except ValueError:
+                raise ScenarioError(
+                    f"{name} row {row_no}, column {col!r}: not a number: {cell[:40]!r}"
+                ) from None
+            if not math.isfinite(v):
+                raise ScenarioError(f"{name} row {row_no}, column {col!r}: not finite ({v})")
+            out.append(v)
+        if values and out[0] <= values[-1][0]:
+            raise ScenarioError(
+                f"{name} row {row_no}, column 't': time must increase, {out[0]:g} s after "
+                f"{values[-1][0]:g} s"
+            )
+        values.append(out)
+    if len(values) < 2:
+        raise ScenarioError(f"{name} has {len(values)} data rows; a profile needs at least 2")
+    a = np.array(values)
+    if a[0, 0] < 0:
+        raise ScenarioError(f"{name} row 2, column 't': time starts at {a[0, 0]:g} s, not >= 0")
+    return FlightProfile(
+        path.stem, a[:, 0], a[:, 1:4], a[:, 4:7], a[:, 7:10] if a.shape[1] == 10 else None
+    )
