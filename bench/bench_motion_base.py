@@ -16,10 +16,12 @@ import time
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 from ffstwin.mjcf.stewart import build_stewart_spec
 from ffstwin.sim.motion_run import MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.simulation import Simulation
+from ffstwin.washout.cueing import cueing_profile
 from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 
 CHUNK = 4  # a new command every 2 ms, as the motion control sends them
@@ -40,6 +42,19 @@ def _stepper(sim_seconds, reset, model, data, actuators, check):
         return elapsed / (n * CHUNK)
 
     return run
+
+
+def _step_flight_profile():
+    """12 s of flight: level, 1 m/s^2 forward for 6 s, a 5 deg/s roll-rate pulse, level."""
+    from ffstwin.washout.flight_profile import FlightProfile
+
+    t = np.arange(0.0, 12.0, 0.02)
+    f = np.zeros((t.size, 3))
+    f[:, 2] = -9.80665
+    f[(t > 2.0) & (t < 8.0), 0] = 1.0
+    w = np.zeros((t.size, 3))
+    w[(t > 3.0) & (t < 4.0), 0] = np.radians(5.0)
+    return FlightProfile("bench", t, f, w)
 
 
 def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
@@ -67,6 +82,15 @@ def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
             start = time.perf_counter()
             mb.run(profile)
             walls.append(time.perf_counter() - start)
+        # the cueing chain: a flight profile through the classical washout, then the base
+        flight = _step_flight_profile()
+        cueing_profile(flight)  # scipy's first import outside the timing
+        cueing_walls = []
+        for _ in range(pairs):
+            start = time.perf_counter()
+            mb.run(cueing_profile(flight))
+            cueing_walls.append(time.perf_counter() - start)
+        cueing_seconds = cueing_profile(flight).duration
     cli = first_step_seconds(
         ffstwin_command("motion", "--profile", "sine-heave", "--frequency", "1", "--out", "{tmp}")
     )
@@ -82,6 +106,11 @@ def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
             "sim_seconds": profile.duration,
             "wall_s": statistics.median(walls),
             "real_time_factor": profile.duration / statistics.median(walls),
+        },
+        "cueing_chain": {
+            "sim_seconds": cueing_seconds,
+            "wall_s": statistics.median(cueing_walls),
+            "real_time_factor": cueing_seconds / statistics.median(cueing_walls),
         },
         "cli_sine_heave_1hz": {
             **cli,
@@ -104,6 +133,10 @@ def main() -> None:
     print(
         f"full closed loop (native motion control at 500 Hz, every tick logged): "
         f"{r['closed_loop']['real_time_factor']:.1f}x real time"
+    )
+    print(
+        "cueing chain (flight profile -> classical washout -> motion control -> servos -> "
+        f"hydraulics -> platform): {r['cueing_chain']['real_time_factor']:.1f}x real time"
     )
     c = r["cli_sine_heave_1hz"]
     print(

@@ -30,7 +30,7 @@ import numpy as np
 
 from ffstwin.validation import check_range
 from ffstwin.washout.frames import GRAVITY, body_to_earth, euler_rates
-from ffstwin.washout.lti import DiscreteLti
+from ffstwin.washout.lti import ChannelBank, DiscreteLti
 
 __all__ = ["ClassicalWashoutParams", "ClassicalWashout", "PRESETS"]
 
@@ -110,10 +110,6 @@ def tilt_tf(w: float, zeta: float) -> tuple[list, list]:
     return [w * w], [1.0, 2 * zeta * w, w * w]
 
 
-def _soft(u: float, limit: float) -> float:
-    return limit * math.tanh(u / limit)
-
-
 class ClassicalWashout:
     """The washout's state; call once per motion tick of ``dt`` [s] (module doc)."""
 
@@ -135,12 +131,17 @@ class ClassicalWashout:
         ]
         self.tilt_filters = [DiscreteLti(*tilt_tf(p.tilt_frequency, p.tilt_damping), dt)
                              for _ in range(2)]  # fmt: skip
+        # all eight channels stepped as one: inputs (a_x, a_y, a_z, Euler rates, f_x, f_y)
+        self.bank = ChannelBank([*self.translational, *self.rotational, *self.tilt_filters])
+        self._gain_t = np.array(p.translational_gain)
+        self._gain_r = np.array(p.rotational_gain)
+        self._limit_f = np.array(p.specific_force_limit)
+        self._limit_w = np.array(p.rate_limit)
         self.tilt = np.zeros(2)  # roll, pitch [rad]
         self.pose = np.zeros(6)
 
     def reset(self) -> None:
-        for f in (*self.translational, *self.rotational, *self.tilt_filters):
-            f.reset()
+        self.bank.reset()
         self.tilt[:] = 0.0
         self.pose[:] = 0.0
 
@@ -152,46 +153,22 @@ class ClassicalWashout:
         if f.shape != (3,) or w.shape != (3,) or not (np.all(np.isfinite(f)) and
                                                       np.all(np.isfinite(w))):  # fmt: skip
             raise ValueError(f"washout input must be finite 3-vectors, got f={f}, w={w}")
-        # scaled about the 1 g of level flight (a sustained 1 g is not a cue to scale away)
-        g_body = np.array([0.0, 0.0, -GRAVITY])
-        fs = np.array(
-            [
-                _soft(k * (fi - gi), lim)
-                for k, fi, gi, lim in zip(
-                    p.translational_gain, f, g_body, p.specific_force_limit, strict=True
-                )
-            ]
-        )
-        ws = np.array(
-            [
-                _soft(k * wi, lim)
-                for k, wi, lim in zip(p.rotational_gain, w, p.rate_limit, strict=True)
-            ]  # fmt: skip
-        )
+        # scaled about the 1 g of level flight (a sustained 1 g is not a cue to scale away),
+        # softly limited: limit tanh(u / limit)
+        fs = self._limit_f * np.tanh(self._gain_t * (f - _G_BODY) / self._limit_f)
+        ws = self._limit_w * np.tanh(self._gain_r * w / self._limit_w)
         roll, pitch, yaw = self.pose[3:]
         # the cab's specific force in the earth frame with the 1 g removed: a = L_IS f + g
-        f_cab = fs + g_body
-        a = body_to_earth(roll, pitch, yaw) @ f_cab + np.array([0.0, 0.0, GRAVITY])
-        position = [ch(ai) for ch, ai in zip(self.translational, a, strict=True)]
-        # tilt coordination: low-passed scaled f_x, f_y, held by gravity, rate-limited
+        a = body_to_earth(roll, pitch, yaw) @ (fs + _G_BODY) + _G_EARTH
+        u = np.concatenate([a, euler_rates(roll, pitch, ws), fs[:2]])
+        y = self.bank(u)
+        # tilt coordination: the low-passed scaled f_x, f_y held by gravity, rate-limited
         step = p.tilt_rate_limit * self.dt
-        lx = self.tilt_filters[0](fs[0])
-        ly = self.tilt_filters[1](fs[1])
-        want = np.array(
-            [-math.asin(max(-1.0, min(1.0, ly / GRAVITY))),
-             math.asin(max(-1.0, min(1.0, lx / GRAVITY)))]
-        )  # fmt: skip
+        want = np.arcsin(np.clip(np.array([-y[7], y[6]]) / GRAVITY, -1.0, 1.0))
         self.tilt += np.clip(want - self.tilt, -step, step)
-        rates_e = euler_rates(roll, pitch, ws)
-        angles = [ch(ri) for ch, ri in zip(self.rotational, rates_e, strict=True)]
-        self.pose = np.array(
-            [
-                position[0],
-                position[1],
-                position[2],
-                angles[0] + self.tilt[0],
-                angles[1] + self.tilt[1],
-                angles[2],
-            ]
-        )
+        self.pose = np.array([y[0], y[1], y[2], y[3] + self.tilt[0], y[4] + self.tilt[1], y[5]])
         return self.pose.copy()
+
+
+_G_BODY = np.array([0.0, 0.0, -GRAVITY])  # level flight's specific force, body axes
+_G_EARTH = np.array([0.0, 0.0, GRAVITY])  # gravity, earth axes (z down)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["DiscreteLti"]
+__all__ = ["DiscreteLti", "ChannelBank"]
 
 
 class DiscreteLti:
@@ -54,3 +54,32 @@ class DiscreteLti:
         for zk in np.atleast_1d(z):
             out.append(self.c @ np.linalg.solve(zk * np.eye(n) - self.a, self.b) + self.d)
         return np.array(out)
+
+
+class ChannelBank:
+    """Several :class:`DiscreteLti` channels stepped together: one block-diagonal state, one
+    matrix product a tick (channel k takes input u[k], gives output y[k])."""
+
+    def __init__(self, channels: list[DiscreteLti]):
+        sizes = [c.a.shape[0] for c in channels]
+        n, m = sum(sizes), len(channels)
+        self.a = np.zeros((n, n))
+        self.b = np.zeros((n, m))
+        self.c = np.zeros((m, n))
+        self.d = np.array([c.d for c in channels])
+        i = 0
+        for k, (ch, size) in enumerate(zip(channels, sizes, strict=True)):
+            self.a[i : i + size, i : i + size] = ch.a
+            self.b[i : i + size, k] = ch.b
+            self.c[k, i : i + size] = ch.c
+            i += size
+        self.channels = channels
+        self.x = np.zeros(n)
+
+    def reset(self) -> None:
+        self.x[:] = 0.0
+
+    def __call__(self, u: np.ndarray) -> np.ndarray:
+        y = self.c @ self.x + self.d * u
+        self.x = self.a @ self.x + self.b @ u
+        return y
