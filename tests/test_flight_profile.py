@@ -83,3 +83,13 @@ def test_a_flight_profile_drives_the_base_through_the_washout(tmp_path, capsys):
     assert abs(np.mean(d["f_sim_x"][d["t"] > 13.0])) < 0.05
     assert np.degrees(np.mean(d["pitch"][late])) == pytest.approx(3.5, abs=0.2)
     assert np.all(np.isfinite(d["f_x"])) and d["f_x"][np.argmin(abs(d["t"] - 5.0))] == 1.0
+    # the run is scored: the legs used a fifth of their stroke at most, nothing sway or roll
+    # was perceived that the aircraft did not give, and the x cue's onset, held by a
+    # rate-limited tilt, is missing at first and lingers once the aircraft's is gone
+    import json
+
+    m = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert max(m["leg_use"]) < 0.25
+    p = m["perception"]
+    assert p["y"]["false_cue_fraction"] == 0 and p["roll"]["spurious_cue_fraction"] == 0
+    assert 0 < p["x"]["missing_cue_fraction"] < 0.2 and p["x"]["false_cue_fraction"] < 0.2

@@ -28,15 +28,15 @@ def test_the_canals_wash_out_a_held_rate_by_hand(name, tau_l, tau_a):
 def test_the_otoliths_pass_a_sustained_specific_force():
     # steady specific force is perceived (unit DC gain), z about its 1 g
     f = np.zeros((T.size, 3))
-    f[:, 2] = -9.81
+    f[:, 2] = -9.80665
     f[T >= 1.0, 0] = 1.0
     _, pf = perceive(MODELS["telban"], T, np.zeros((T.size, 3)), f)
-    assert pf[-1, 0] == pytest.approx(1.0, rel=1e-3) and pf[-1, 2] == pytest.approx(-9.81)
+    assert pf[-1, 0] == pytest.approx(1.0, rel=1e-3) and pf[-1, 2] == pytest.approx(-9.80665)
 
 
 def test_the_scores_of_perfect_reversed_and_missing_cues():
     f = np.zeros((T.size, 3))
-    f[:, 2] = -9.81
+    f[:, 2] = -9.80665
     f[(T > 5) & (T < 15), 0] = 1.0
     w = np.zeros((T.size, 3))
     w[(T > 5) & (T < 6), 1] = math.radians(20.0)
@@ -53,3 +53,8 @@ def test_the_scores_of_perfect_reversed_and_missing_cues():
     s = score(m, T, w, f, np.zeros_like(w), still)
     assert s["x"]["missing_cue_fraction"] > 0.15 and s["x"]["false_cue_fraction"] == 0.0
     assert s["pitch"]["missing_cue_fraction"] > 0.0
+    # a cab cue where the aircraft has none is spurious, not false
+    extra = f.copy()
+    extra[(T > 30) & (T < 35), 1] = 1.0
+    s = score(m, T, w, f, w, extra)["y"]
+    assert s["spurious_cue_fraction"] > 0.05 and s["false_cue_fraction"] == 0.0

@@ -119,4 +119,39 @@ def profile_metrics(
         out["impact_zone_m"] = IMPACT_ZONE
         out["hard_stop_clearance_min_m"] = float(ext.min() + geometry.jack_stroke / 2)
         out["supply_pressure_min_pa"] = float(record.supply_pressure.min())
+    if "flight" in profile.meta:
+        out.update(cueing_metrics(profile.meta["flight"], record, geometry))
+    return out
+
+
+def cab_body_rates(record: MotionRecord) -> np.ndarray:
+    """The cab's body rates (p, q, r) [rad/s] (n, 3) from its measured attitude: the Euler
+    rates differentiated, then the inverse of T_S."""
+    phi, theta, psi = record.pose[:, 3], record.pose[:, 4], record.pose[:, 5]
+    dphi, dtheta, dpsi = (np.gradient(a, record.t) for a in (phi, theta, psi))
+    return np.column_stack(
+        [
+            dphi - dpsi * np.sin(theta),
+            dtheta * np.cos(phi) + dpsi * np.sin(phi) * np.cos(theta),
+            -dtheta * np.sin(phi) + dpsi * np.cos(phi) * np.cos(theta),
+        ]
+    )
+
+
+def cueing_metrics(flight, record: MotionRecord, geometry: StewartGeometry) -> dict:
+    """A flight profile's run: the perception scores of the cab against the aircraft (Telban &
+    Cardullo; the cab's specific force from its PRP accelerometer, its rates from its
+    attitude) and each leg's use of its stroke (the largest |extension| over half the stroke)."""
+    from ffstwin.washout.perception import MODELS, score
+
+    f_ac = np.column_stack([np.interp(record.t, flight.t, flight.specific_force[:, k])
+                            for k in range(3)])  # fmt: skip
+    w_ac = np.column_stack([np.interp(record.t, flight.t, flight.rates[:, k]) for k in range(3)])
+    out = {}
+    if record.prp_specific_force is not None:
+        f_cab = record.prp_specific_force * np.array([1.0, -1.0, -1.0])  # MuJoCo -> cab axes
+        out["perception"] = score(MODELS["telban"], record.t, w_ac, f_ac,
+                                  cab_body_rates(record), f_cab)  # fmt: skip
+    ext = record.leg_length - geometry.neutral_leg_length
+    out["leg_use"] = (np.abs(ext).max(axis=0) / (geometry.jack_stroke / 2)).tolist()
     return out

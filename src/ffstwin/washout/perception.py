@@ -16,8 +16,11 @@ them):
   thesis' thresholds 2.5 deg/s and 0.02 m/s^2 on every axis (section 9.4).
 
 A **false cue** is the cab's perceived signal above threshold with the opposite sign of the
-aircraft's; a **missing cue** the aircraft's above threshold while the cab's is below it. Both
-are reported as the share of the run's samples.
+aircraft's (the aircraft's beyond a tenth of the threshold: a sign); a **spurious cue** the cab's
+above threshold while the aircraft's is within a tenth of it; a **missing cue** the aircraft's
+above threshold while the cab's is below it. Each is reported as the share of the run's
+samples. Both signals start from rest in level flight (0 rates, 1 g down); z is scored about
+that 1 g.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ffstwin.washout.frames import GRAVITY
 from ffstwin.washout.lti import DiscreteLti
 
 __all__ = ["PerceptionModel", "MODELS", "perceive", "score"]
@@ -69,17 +73,17 @@ MODELS = {
 
 def perceive(model: PerceptionModel, t: np.ndarray, rates, specific_force) -> tuple:
     """Perceived angular velocity (n, 3) and specific force (n, 3) of signals sampled at ``t``
-    (uniform), each axis through the model's canal / otolith (started at the first sample's
-    steady state)."""
+    (uniform), each axis through the model's canal / otolith, started at rest in level flight
+    (no rate, 1 g down)."""
     dt = float(t[1] - t[0])
     rates = np.asarray(rates, dtype=float)
     force = np.asarray(specific_force, dtype=float)
     out_w, out_f = np.zeros_like(rates), np.zeros_like(force)
     for k in range(3):
         canal = DiscreteLti(*model.canal, dt)
-        canal.reset(rates[0, k])
+        canal.reset(0.0)
         otolith = DiscreteLti(*model.otolith, dt)
-        otolith.reset(force[0, k])
+        otolith.reset(-GRAVITY if k == 2 else 0.0)
         for i in range(len(t)):
             out_w[i, k] = canal(rates[i, k])
             out_f[i, k] = otolith(force[i, k])
@@ -89,11 +93,14 @@ def perceive(model: PerceptionModel, t: np.ndarray, rates, specific_force) -> tu
 def _axis_score(aircraft: np.ndarray, cab: np.ndarray, threshold: float) -> dict:
     above_cab = np.abs(cab) > threshold
     above_ac = np.abs(aircraft) > threshold
-    false = above_cab & (np.sign(cab) != np.sign(aircraft))
+    signed = np.abs(aircraft) > 0.1 * threshold
+    false = above_cab & signed & (np.sign(cab) != np.sign(aircraft))
+    spurious = above_cab & ~signed
     missing = above_ac & ~above_cab
     return {
         "perceived_error_rms": float(np.sqrt(np.mean((cab - aircraft) ** 2))),
         "false_cue_fraction": float(np.mean(false)),
+        "spurious_cue_fraction": float(np.mean(spurious)),
         "missing_cue_fraction": float(np.mean(missing)),
         "threshold": threshold,
     }
@@ -115,8 +122,6 @@ def score(
     for k, axis in enumerate(("roll", "pitch", "yaw")):
         out[axis] = _axis_score(wa[:, k], wc[:, k], model.rate_threshold[k])
     for k, axis in enumerate(("x", "y", "z")):
-        # about 1 g on z: the otoliths' steady load is not a cue
-        fa_k = fa[:, k] - fa[0, k] if axis == "z" else fa[:, k]
-        fc_k = fc[:, k] - fc[0, k] if axis == "z" else fc[:, k]
-        out[axis] = _axis_score(fa_k, fc_k, model.force_threshold[k])
+        one_g = -GRAVITY if axis == "z" else 0.0  # the otoliths' steady load is not a cue
+        out[axis] = _axis_score(fa[:, k] - one_g, fc[:, k] - one_g, model.force_threshold[k])
     return out
