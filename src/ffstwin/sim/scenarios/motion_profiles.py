@@ -129,6 +129,7 @@ def _envelope_cue(move: float = 3.0, hold: float = 0.5, start: float = 2.5):
 
 
 MAX_SINE_DURATION = 3600.0  # s
+MAX_FLIGHT_DURATION = 900.0  # s of a flight profile
 
 
 def check_profile_args(
@@ -157,9 +158,15 @@ def check_profile_args(
         if given:
             raise FfstwinError(f"{', '.join(given)}: only for the sine-<dof> profiles")
         try:
-            read_flight_profile(name)
+            flight = read_flight_profile(name)
         except ScenarioError as err:
             raise FfstwinError(f"--profile: {err}") from None
+        if flight.duration > MAX_FLIGHT_DURATION:
+            raise FfstwinError(
+                f"--profile {name!r}: {flight.duration:g} s of flight; at most "
+                f"{MAX_FLIGHT_DURATION:g} s a run (its state log keeps every 2 ms tick: "
+                "~1.2 GB at the limit); split the profile"
+            )
         return
     if name not in PROFILE_NAMES:
         if name.startswith("sine-"):
