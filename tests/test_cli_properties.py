@@ -89,6 +89,7 @@ def _motion(
     plots,
     washout,
     preset,
+    effects,
 ):
     _is_out_dir(out)
     # the checks let through only what runs

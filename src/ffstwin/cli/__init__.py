@@ -211,7 +211,14 @@ def _motion(args: argparse.Namespace) -> int:
 
     check_profile_args(args.profile, args.amplitude, args.frequency, args.duration)
     csv_profile = args.profile.lower().endswith(".csv")
-    for opt, value in (("--washout", args.washout), ("--preset", args.preset)):
+    from ffstwin.washout.effects import EFFECTS
+
+    effects = (
+        None if args.effects is None else tuple(check.names("--effects", args.effects, EFFECTS,
+                                                            "effect"))
+    )  # fmt: skip
+    for opt, value in (("--washout", args.washout), ("--preset", args.preset),
+                       ("--effects", args.effects)):  # fmt: skip
         if value is not None and not csv_profile:
             raise ArgumentError(f"{opt}: only for a flight-profile FILE.csv --profile")
     _outputs(args)
@@ -223,6 +230,7 @@ def _motion(args: argparse.Namespace) -> int:
         duration=args.duration,
         washout=args.washout,
         preset=args.preset,
+        effects=effects,
         rerun_path=args.rerun,
         video_path=args.video,
         plots=not args.no_plots,
@@ -734,6 +742,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     mo.add_argument(
         "--preset", choices=("simona", "jaxa"), help="flight profiles only (default simona)"
+    )
+    mo.add_argument(
+        "--effects",
+        help="flight profiles only: comma-separated special effects added to the cue "
+        "(rumble, buffet, turbulence, touchdown)",
     )
     mo.add_argument(
         "--amplitude",

@@ -66,12 +66,13 @@ def run_motion(
     plots: bool = True,
     washout: str | None = None,
     preset: str | None = None,
+    effects: tuple[str, ...] | None = None,
 ) -> dict:
     """Run one profile and write its outputs into ``out``; returns {"metrics", "files"}.
 
     Args:
         profile_name, amplitude, frequency, duration: the profile (:func:`make_profile`);
-            washout, preset: a flight-profile CSV's cueing.
+            washout, preset, effects: a flight-profile CSV's cueing and special effects.
         out: output directory (created).
         rerun_path, video_path: also write a rerun recording / an MP4 replay there.
         config: the motion base (default ``MotionBaseConfig()``).
@@ -84,7 +85,13 @@ def run_motion(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     profile = make_profile(
-        profile_name, amplitude, frequency, duration=duration, washout=washout, preset=preset
+        profile_name,
+        amplitude,
+        frequency,
+        duration=duration,
+        washout=washout,
+        preset=preset,
+        effects=effects,
     )
     files = {}
     with (

@@ -121,6 +121,29 @@ def profile_metrics(
         out["supply_pressure_min_pa"] = float(record.supply_pressure.min())
     if "flight" in profile.meta:
         out.update(cueing_metrics(profile.meta["flight"], record, geometry))
+        out.update(effect_metrics(profile.meta.get("effects", ()), record))
+    return out
+
+
+def effect_metrics(effects, record: MotionRecord) -> dict:
+    """Each random effect's band: the PSD its spec asks for and the one the cab's PRP
+    accelerometer shows there (heave, g^2/Hz, Welch)."""
+    from ffstwin.washout.effects import AXES, EFFECTS, RandomEffect, psd
+
+    out = {}
+    if record.prp_specific_force is None:
+        return out
+    f_cab = record.prp_specific_force * np.array([1.0, -1.0, -1.0])
+    dt = float(record.t[1] - record.t[0])
+    for name in effects:
+        e = EFFECTS[name]
+        if isinstance(e, RandomEffect):
+            axis = AXES.index(e.axis)
+            out.setdefault("effects", {})[name] = {
+                "band_hz": list(e.band),
+                "target_psd_g2_hz": e.level,
+                "prp_psd_g2_hz": psd(f_cab[:, axis], dt, e.band),
+            }
     return out
 
 

@@ -30,10 +30,18 @@ def washout_cues(flight: FlightProfile, preset: str, dt: float, n: int) -> np.nd
 
 def cueing_profile(
     flight: FlightProfile, washout: str = "classical", preset: str = "simona",
-    motion_rate: float = 500.0,
+    motion_rate: float = 500.0, effects: tuple[str, ...] = (),
 ):  # fmt: skip
     """The :class:`~ffstwin.sim.motion_run.MotionProfile` of ``flight`` through ``washout``
-    with ``preset``: neutral start, the cue faded in from t = 0, ``TAIL`` s after the end."""
+    with ``preset``, plus the special ``effects`` (:mod:`ffstwin.washout.effects`) on the
+    washout's output: neutral start, the cue faded in from t = 0, ``TAIL`` s after the end."""
+    from ffstwin.washout.effects import EFFECTS, effect_poses
+
+    unknown = [e for e in effects if e not in EFFECTS]
+    if unknown:
+        raise FfstwinError(
+            f"--effects: unknown {', '.join(map(repr, unknown))}; known: {', '.join(EFFECTS)}"
+        )
     from ffstwin.sim.motion_run import MotionProfile
 
     if washout not in WASHOUTS:
@@ -43,7 +51,7 @@ def cueing_profile(
     duration = flight.duration + TAIL
     dt = 1.0 / motion_rate
     n = int(round(duration * motion_rate)) + 1
-    cues = washout_cues(flight, preset, dt, n)
+    cues = washout_cues(flight, preset, dt, n) + effect_poses(effects, n, dt)
 
     def cue(t: float) -> np.ndarray:
         return cues[min(n - 1, max(0, int(round(t / dt))))]
@@ -54,5 +62,5 @@ def cueing_profile(
         cue,
         start_mode="neutral",
         events=((0.0, "fade_in"),),
-        meta={"washout": washout, "preset": preset, "flight": flight},
+        meta={"washout": washout, "preset": preset, "flight": flight, "effects": tuple(effects)},
     )

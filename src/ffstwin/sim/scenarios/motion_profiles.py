@@ -224,6 +224,7 @@ def make_profile(
     duration: float | None = None,
     washout: str | None = None,
     preset: str | None = None,
+    effects: tuple[str, ...] | None = None,
 ) -> MotionProfile:
     """The built-in profile ``name`` (see module doc). Amplitude in m or rad, frequency in Hz.
 
@@ -236,7 +237,7 @@ def make_profile(
         from ffstwin.washout.flight_profile import read_flight_profile
 
         return cueing_profile(read_flight_profile(name), washout or "classical",
-                              preset or "simona")  # fmt: skip
+                              preset or "simona", effects=tuple(effects or ()))  # fmt: skip
     if name == "engage":
         return MotionProfile(
             "engage",
