@@ -83,6 +83,12 @@ def test_a_flight_profile_drives_the_base_through_the_washout(tmp_path, capsys):
     assert abs(np.mean(d["f_sim_x"][d["t"] > 13.0])) < 0.05
     assert np.degrees(np.mean(d["pitch"][late])) == pytest.approx(3.5, abs=0.2)
     assert np.all(np.isfinite(d["f_x"])) and d["f_x"][np.argmin(abs(d["t"] - 5.0))] == 1.0
+    # the PRP gyro, cab axes: the tilt's pitch rate as the measured attitude changes (within
+    # 1e-3 rad/s of d(pitch)/dt; level in roll, so body q is the Euler rate)
+    moving = (d["t"] > 2.0) & (d["t"] < 4.0)
+    q = np.gradient(d["pitch"], d["t"])
+    assert np.abs(d["omega_sim_y"][moving] - q[moving]).max() < 1e-3
+    assert q[moving].max() > 0.02
     # the run is scored: the legs used a fifth of their stroke at most, nothing sway or roll
     # was perceived that the aircraft did not give, and the x cue's onset, held by a
     # rate-limited tilt, is missing at first and lingers once the aircraft's is gone

@@ -51,6 +51,10 @@ def _csv_columns(profile, rec: MotionRecord) -> dict[str, np.ndarray]:
         f = rec.prp_specific_force * np.array([1.0, -1.0, -1.0])
         for k, n in enumerate(("f_sim_x", "f_sim_y", "f_sim_z")):
             cols[n] = f[:, k]
+    if rec.prp_angular_velocity is not None:
+        w = rec.prp_angular_velocity * np.array([1.0, -1.0, -1.0])  # the same axes flip
+        for k, n in enumerate(("omega_sim_x", "omega_sim_y", "omega_sim_z")):
+            cols[n] = w[:, k]
     return cols
 
 

@@ -163,8 +163,8 @@ def cab_body_rates(record: MotionRecord) -> np.ndarray:
 
 def cueing_metrics(flight, record: MotionRecord, geometry: StewartGeometry) -> dict:
     """A flight profile's run: the perception scores of the cab against the aircraft (Telban &
-    Cardullo; the cab's specific force from its PRP accelerometer, its rates from its
-    attitude) and each leg's use of its stroke (the largest |extension| over half the stroke)."""
+    Cardullo; the cab's specific force and rates from its PRP accelerometer and gyro, cab
+    axes) and each leg's use of its stroke (the largest |extension| over half the stroke)."""
     from ffstwin.washout.perception import MODELS, score
 
     f_ac = np.column_stack([np.interp(record.t, flight.t, flight.specific_force[:, k])
@@ -173,8 +173,12 @@ def cueing_metrics(flight, record: MotionRecord, geometry: StewartGeometry) -> d
     out = {}
     if record.prp_specific_force is not None:
         f_cab = record.prp_specific_force * np.array([1.0, -1.0, -1.0])  # MuJoCo -> cab axes
-        out["perception"] = score(MODELS["telban"], record.t, w_ac, f_ac,
-                                  cab_body_rates(record), f_cab)  # fmt: skip
+        w_cab = (
+            record.prp_angular_velocity * np.array([1.0, -1.0, -1.0])
+            if record.prp_angular_velocity is not None
+            else cab_body_rates(record)
+        )
+        out["perception"] = score(MODELS["telban"], record.t, w_ac, f_ac, w_cab, f_cab)
     ext = record.leg_length - geometry.neutral_leg_length
     out["leg_use"] = (np.abs(ext).max(axis=0) / (geometry.jack_stroke / 2)).tolist()
     return out

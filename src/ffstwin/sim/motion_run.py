@@ -139,6 +139,7 @@ class MotionRecord:
     prp_specific_force: np.ndarray | None = (
         None  # (n, 3) accelerometer at the PRP, site frame [m/s^2]
     )
+    prp_angular_velocity: np.ndarray | None = None  # (n, 3) gyro at the PRP, site frame [rad/s]
     leg_velocity_limit: float = math.inf  # m/s the motion control held the commands to
     leg_acceleration_limit: float = math.inf  # m/s^2
     # the pressure check: leg inertia over the piston area (6, 6) [Pa per m/s^2] and each
@@ -206,7 +207,11 @@ class MotionBaseSimulation:
         self._tops = np.array([m.site(f"leg{i}_top").id for i in range(6)])
         self._joints = np.array([m.site(f"platform_joint{i}").id for i in range(6)])
         acc = m.sensor("prp_accelerometer")
-        self._acc_adr = np.arange(int(acc.adr[0]), int(acc.adr[0]) + 3, dtype=np.int64)
+        gyro = m.sensor("prp_gyro")
+        # sampled every tick: the PRP accelerometer, then its gyro (site frame)
+        self._acc_adr = np.concatenate(
+            [np.arange(int(s.adr[0]), int(s.adr[0]) + 3) for s in (acc, gyro)]
+        ).astype(np.int64)
         self._jack_v = np.ascontiguousarray(self._jack_v, dtype=np.int64)
         self._jack_u = np.ascontiguousarray(self._jack_u, dtype=np.int64)
         self._start_mode = "neutral"
@@ -352,7 +357,7 @@ class MotionBaseSimulation:
             "extensions": np.zeros((n, 6)),
             "modes": np.zeros(n),
             "supplies": np.zeros(n),
-            "sensors": np.zeros((n, 3)),
+            "sensors": np.zeros((n, 6)),
             "gaps": np.zeros(n),
         }
         initial_extension = mc.extension.copy()
@@ -441,7 +446,8 @@ class MotionBaseSimulation:
             supply_pressure=np.concatenate([[ps0], out["supplies"][:k]]),
             leg_velocity=qvel[:, self._jack_v],
             mode=[MODES[int(x)] for x in codes],
-            prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]]),
+            prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]])[:, :3],
+            prp_angular_velocity=np.vstack([first_sensors, out["sensors"][:k]])[:, 3:],
             leg_velocity_limit=self.control.leg_velocity_limit,
             leg_acceleration_limit=self.control.leg_acceleration_limit,
             leg_pressure=self._leg_pressure,
