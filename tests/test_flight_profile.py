@@ -27,8 +27,11 @@ def test_a_good_file_reads_with_or_without_euler_angles_and_a_bom(tmp_path):
                encoding="utf-8-sig")  # fmt: skip
     fp = read_flight_profile(p)
     assert fp.duration == 1.0 and fp.euler is None
-    f, w = fp.at(0.5)
-    np.testing.assert_allclose(f, [0.5, 0, -9.81]) and np.testing.assert_allclose(w, [0, 0.05, 0])
+    f, w = fp.sample(0.5)
+    np.testing.assert_allclose(f, [0.5, 0, -9.81])
+    np.testing.assert_allclose(w, [0, 0.05, 0])
+    f, w = fp.sample([0.0, 0.25, 2.0])  # many times at once, held beyond the end
+    np.testing.assert_allclose(f[:, 0], [0.0, 0.25, 1.0])
     p = _write(tmp_path / "b.csv", f"{HEADER},phi,theta,psi\n0,0,0,-9.81,0,0,0,0,0,0\n"
                "2,0,0,-9.81,0,0,0,0.1,0,0\n")  # fmt: skip
     assert read_flight_profile(p).euler.shape == (2, 3)

@@ -192,12 +192,14 @@ def test_leg_accelerations_scale_down_together_to_the_pressure_available():
     p[:4] = [1e6, 5e5, 0.0, 0.0]  # leg_pressure, row-major (leg 1 unchecked: 0 available)
     p[4:] = [1.5e6, 0.0]
     limits = (10.0, 10.0, 10.0)  # acceleration, velocity, braking
-    limit_legs(target, target.copy(), ext, rate, dt, limits, -1.0, 1.0, p, 0)
+    acc = np.zeros(2)
+    limit_legs(target, target.copy(), ext, rate, acc, dt, limits, -1.0, 1.0, p, 0)
     np.testing.assert_allclose(rate, [0.5 * 4.0 * dt, 0.5 * -2.0 * dt], rtol=1e-12)
+    np.testing.assert_allclose(acc, [0.5 * 4.0, 0.5 * -2.0], rtol=1e-9)
     # within the margin: untouched
     ext, rate = np.zeros(2), np.zeros(2)
     p[4] = 4e6
-    limit_legs(target, target.copy(), ext, rate, dt, limits, -1.0, 1.0, p, 0)
+    limit_legs(target, target.copy(), ext, rate, acc, dt, limits, -1.0, 1.0, p, 0)
     np.testing.assert_allclose(rate, [4.0 * dt, -2.0 * dt], rtol=1e-12)
 
 
@@ -205,12 +207,12 @@ def _follow(targets, dt, limits):
     """One leg following ``targets`` through limit_legs (no pressure check): its extensions."""
     from ffstwin.controllers.motion_kernels import limit_legs
 
-    ext, rate, prev = np.zeros(1), np.zeros(1), np.zeros(1)
+    ext, rate, prev, acc = np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1)
     p = np.zeros(2)
     out = []
     for x in targets:
         tgt = np.array([x])
-        limit_legs(tgt, prev, ext, rate, dt, limits, -10.0, 10.0, p, 0)
+        limit_legs(tgt, prev, ext, rate, acc, dt, limits, -10.0, 10.0, p, 0)
         prev[:] = tgt
         out.append(ext[0])
     return np.array(out)

@@ -38,23 +38,17 @@ def _signals(rec: MotionRecord) -> dict[str, np.ndarray]:
 
 def _csv_columns(profile, rec: MotionRecord) -> dict[str, np.ndarray]:
     """The record's columns; for a flight profile also the aircraft's inputs at each tick and
-    the cab's measured specific force at the PRP (its accelerometer, cab axes)."""
+    the cab's PRP accelerometer and gyro (cab axes)."""
     cols = rec.columns()
     flight = profile.meta.get("flight")
     if flight is None:
         return cols
-    inputs = np.array([np.concatenate(flight.at(t)) for t in rec.t])
-    for k, n in enumerate(("f_x", "f_y", "f_z", "omega_x", "omega_y", "omega_z")):
-        cols[n] = inputs[:, k]
-    if rec.prp_specific_force is not None:
-        # the PRP site's axes are MuJoCo's (x forward, y left, z up): to cab axes, y and z flip
-        f = rec.prp_specific_force * np.array([1.0, -1.0, -1.0])
-        for k, n in enumerate(("f_sim_x", "f_sim_y", "f_sim_z")):
-            cols[n] = f[:, k]
-    if rec.prp_angular_velocity is not None:
-        w = rec.prp_angular_velocity * np.array([1.0, -1.0, -1.0])  # the same axes flip
-        for k, n in enumerate(("omega_sim_x", "omega_sim_y", "omega_sim_z")):
-            cols[n] = w[:, k]
+    f, w = flight.sample(rec.t)
+    sensed = {"f_sim": rec.cab_specific_force(), "omega_sim": rec.cab_angular_velocity()}
+    for prefix, values in (("f", f), ("omega", w), *sensed.items()):
+        if values is not None:
+            for k, axis in enumerate("xyz"):
+                cols[f"{prefix}_{axis}"] = values[:, k]
     return cols
 
 

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffstwin.controllers.feel import ForwardAftFeel, NonlinearForces, SecondOrderFeel
+from ffstwin.controllers.followers import DigitalServo
 from ffstwin.controllers.oscillation_monitor import OscillationMonitorParams
 from ffstwin.controllers.static_compensation import StaticCompensation
 
@@ -285,7 +286,7 @@ class ColumnLoop:
             put("flow_gain", fo.flow_gain)
             put("position_gain", fo.position_gain)
             put("rate_gain", fo.rate_gain)
-        if fo.name in ("digital", "mrac"):
+        if isinstance(fo, DigitalServo):  # and the MRAC follower built on it
             put("acceleration_gain", fo.acceleration_gain)
             put("force_gain", fo.force_gain)
         if fo.name == "lqr":

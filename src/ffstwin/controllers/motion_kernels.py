@@ -72,10 +72,10 @@ def _leg_acceleration(target, previous, extension, rate, i, dt, limits, low, hig
 
 
 @njit
-def limit_legs(target, previous, extension, rate, dt, limits, low, high, p, pressure):
+def limit_legs(target, previous, extension, rate, acceleration, dt, limits, low, high, p, pressure):
     """In place on ``extension``/``rate``: follow ``target`` (``previous``: its value a tick
     ago) within the leg limits ``limits`` = (acceleration [m/s^2], velocity [m/s], braking
-    [m/s^2]).
+    [m/s^2]); ``acceleration`` receives each leg's commanded acceleration [m/s^2].
 
     Inside the limits the leg lands on its target every tick (deadbeat: a feasible command
     passes unchanged). A leg that falls behind - a cue beyond its velocity or acceleration -
@@ -90,30 +90,33 @@ def limit_legs(target, previous, extension, rate, dt, limits, low, high, p, pres
     not checked).
     """
     n = target.shape[0]
+    for i in range(n):
+        acceleration[i] = _leg_acceleration(
+            target, previous, extension, rate, i, dt, limits, low, high
+        )
     scale = 1.0
     for i in range(n):
         available = p[pressure + n * n + i]
         if available > 0.0:
             need = 0.0
             for j in range(n):
-                need += p[pressure + n * i + j] * _leg_acceleration(
-                    target, previous, extension, rate, j, dt, limits, low, high
-                )
+                need += p[pressure + n * i + j] * acceleration[j]
             if abs(need) > available:
                 scale = min(scale, available / abs(need))
     v_lim = limits[1]
     for i in range(n):
-        a = scale * _leg_acceleration(target, previous, extension, rate, i, dt, limits, low, high)
-        r = min(max(rate[i] + a * dt, -v_lim), v_lim)
+        acceleration[i] *= scale
+        r = min(max(rate[i] + acceleration[i] * dt, -v_lim), v_lim)
         rate[i] = r
         extension[i] = min(max(extension[i] + r * dt, low), high)
 
 
 # -- the whole tick of the motion control module, compiled ------------------------------------
-_LX, _LV, _EXT, _RATE, _FROM, _TGT, _PREV = (
+_LX, _LV, _EXT, _RATE, _FROM, _TGT, _PREV, _ACC = (
     MC_STATE[f"{n}0"]
     for n in (
-        "lowpass_x", "lowpass_v", "extension", "rate", "engage_from", "target", "target_previous"
+        "lowpass_x", "lowpass_v", "extension", "rate", "engage_from", "target", "target_previous",
+        "acceleration",
     )
 )  # fmt: skip
 _MODE, _MT, _FADE, _FT, _PL = (
@@ -186,6 +189,7 @@ def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
         for i in range(6):
             rate[i] = 0.0
             target[i] = ext[i]
+            state[_ACC + i] = 0.0
         return 0.0
     bottom = -p[_HALF] + p[_SM]
     if mode == 1.0:
@@ -213,5 +217,6 @@ def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
     for i in range(6):
         low = min(low, ext[i])  # a start below it is kept
     limits = (p[_AL], p[_VL], p[_BR])
-    limit_legs(target, previous, ext, rate, dt, limits, low, p[_HALF] - p[_SM], p, _LP)
+    acc = state[_ACC : _ACC + 6]
+    limit_legs(target, previous, ext, rate, acc, dt, limits, low, p[_HALF] - p[_SM], p, _LP)
     return w if state[_MODE] == 2.0 else 0.0

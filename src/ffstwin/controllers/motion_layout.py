@@ -21,6 +21,7 @@ MC_STATE = {
         + tuple(f"engage_from{k}" for k in range(6))
         + tuple(f"target{k}" for k in range(6))
         + tuple(f"target_previous{k}" for k in range(6))
+        + tuple(f"acceleration{k}" for k in range(6))  # the legs' commanded [m/s^2]
     )
 }
 # Parameter vector: the limits (MotionControlParams), the tick, the stroke.

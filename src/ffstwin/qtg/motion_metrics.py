@@ -128,17 +128,17 @@ def profile_metrics(
 def effect_metrics(effects, record: MotionRecord) -> dict:
     """Each random effect's band: the PSD its spec asks for and the one the cab's PRP
     accelerometer shows there (heave, g^2/Hz, Welch)."""
-    from ffstwin.washout.effects import AXES, EFFECTS, RandomEffect, psd
+    from ffstwin.washout.effects import EFFECTS, RandomEffect, psd
 
     out = {}
-    if record.prp_specific_force is None:
+    f_cab = record.cab_specific_force()
+    if f_cab is None:
         return out
-    f_cab = record.prp_specific_force * np.array([1.0, -1.0, -1.0])
     dt = float(record.t[1] - record.t[0])
     for name in effects:
         e = EFFECTS[name]
         if isinstance(e, RandomEffect):
-            axis = AXES.index(e.axis)
+            axis = DOF_NAMES.index(e.axis)
             out.setdefault("effects", {})[name] = {
                 "band_hz": list(e.band),
                 "target_psd_g2_hz": e.level,
@@ -147,37 +147,16 @@ def effect_metrics(effects, record: MotionRecord) -> dict:
     return out
 
 
-def cab_body_rates(record: MotionRecord) -> np.ndarray:
-    """The cab's body rates (p, q, r) [rad/s] (n, 3) from its measured attitude: the Euler
-    rates differentiated, then the inverse of T_S."""
-    phi, theta, psi = record.pose[:, 3], record.pose[:, 4], record.pose[:, 5]
-    dphi, dtheta, dpsi = (np.gradient(a, record.t) for a in (phi, theta, psi))
-    return np.column_stack(
-        [
-            dphi - dpsi * np.sin(theta),
-            dtheta * np.cos(phi) + dpsi * np.sin(phi) * np.cos(theta),
-            -dtheta * np.sin(phi) + dpsi * np.cos(phi) * np.cos(theta),
-        ]
-    )
-
-
 def cueing_metrics(flight, record: MotionRecord, geometry: StewartGeometry) -> dict:
     """A flight profile's run: the perception scores of the cab against the aircraft (Telban &
     Cardullo; the cab's specific force and rates from its PRP accelerometer and gyro, cab
     axes) and each leg's use of its stroke (the largest |extension| over half the stroke)."""
     from ffstwin.washout.perception import MODELS, score
 
-    f_ac = np.column_stack([np.interp(record.t, flight.t, flight.specific_force[:, k])
-                            for k in range(3)])  # fmt: skip
-    w_ac = np.column_stack([np.interp(record.t, flight.t, flight.rates[:, k]) for k in range(3)])
+    f_ac, w_ac = flight.sample(record.t)
+    f_cab, w_cab = record.cab_specific_force(), record.cab_angular_velocity()
     out = {}
-    if record.prp_specific_force is not None:
-        f_cab = record.prp_specific_force * np.array([1.0, -1.0, -1.0])  # MuJoCo -> cab axes
-        w_cab = (
-            record.prp_angular_velocity * np.array([1.0, -1.0, -1.0])
-            if record.prp_angular_velocity is not None
-            else cab_body_rates(record)
-        )
+    if f_cab is not None and w_cab is not None:
         out["perception"] = score(MODELS["telban"], record.t, w_ac, f_ac, w_cab, f_cab)
     ext = record.leg_length - geometry.neutral_leg_length
     out["leg_use"] = (np.abs(ext).max(axis=0) / (geometry.jack_stroke / 2)).tolist()

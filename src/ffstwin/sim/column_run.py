@@ -214,12 +214,12 @@ def reference_model_response(
     """The stand-alone model (thesis "model" curves) under the same input: Eq 24/25, I theta''
     + B theta' + G theta = R_p F(t) + T(t), solved exactly on the grid k dt.
 
-    The inputs are piecewise linear (steps at 0.1 s, the release's 0.4 s ramp and its let-go
-    at 1.0 s), so each piece is propagated with the exact first-order-hold transition
-    (``scipy.signal.lsim``), its start state carried over and its input taken from the
-    right-hand limit at a step: the semi-implicit Euler model the loop runs (what this returned
-    before) is 0.5 % slow at 2 kHz (0.9 -> 0.1 A_d 0.1452 vs 0.1444 s), enough to flip a
-    +/-10 % verdict near its edge.
+    The inputs are piecewise linear (steps, the release's 0.4 s ramp and its let-go), so each
+    piece between the steps - samples where the input's left limit differs from its value - is
+    propagated with the exact first-order-hold transition (``scipy.signal.lsim``), its start
+    state carried over, ending on the left limit: the semi-implicit Euler model the loop runs
+    (what this returned before) is 0.5 % slow at 2 kHz (0.9 -> 0.1 A_d 0.1452 vs 0.1444 s),
+    enough to flip a +/-10 % verdict near its edge.
     """
     from scipy.signal import lsim
 
@@ -231,17 +231,22 @@ def reference_model_response(
     system = (a, bmat, np.array([[1.0, 0.0]]), np.array([[0.0]]))
     n = int(round(duration / dt))
     t = np.arange(n + 1) * dt
-    torque = np.array([pilot(tk) * cfg.geometry.pilot_lever + trim(tk) for tk in t])
+
+    def torque(tk: float) -> float:
+        return pilot(tk) * cfg.geometry.pilot_lever + trim(tk)
+
+    eps = 1e-9 * dt
+    right = np.array([torque(tk) for tk in t])
+    left = np.array([torque(tk - eps) for tk in t])
+    jump = 1e-6 * max(1.0, float(np.abs(right).max()))  # a step, not a slope times eps
+    steps = [k for k in range(1, n) if abs(left[k] - right[k]) > jump]
     out = np.zeros(n + 1)
     state = np.zeros(2)
-    breaks = [int(round(tb / dt)) for tb in (0.1, 1.0) if tb < duration] + [n]
     start = 0
-    for stop in breaks:
-        seg = t[start : stop + 1]
-        u = torque[start : stop + 1].copy()
-        if stop < n:  # the step happens at t[stop]: this piece ends on its left-hand value
-            u[-1] = u[-2] + (u[-2] - u[-3]) if len(u) > 2 else u[-2]
-        _, y, x = lsim(system, u, seg - seg[0], X0=state, interp=True)
+    for stop in [*steps, n]:
+        u = right[start : stop + 1].copy()
+        u[-1] = left[stop]  # the piece ends on the input's left limit
+        _, y, x = lsim(system, u, t[start : stop + 1] - t[start], X0=state, interp=True)
         out[start : stop + 1] = np.atleast_1d(y)
         state = np.atleast_2d(x)[-1]
         start = stop
@@ -287,7 +292,7 @@ class ColumnSimulation:
             ),
             **(
                 {"rigid": cfg.linkage == "rigid"}
-                if cfg.scheme in ("digital", "lqr", "mrac")
+                if issubclass(SCHEMES[cfg.scheme], (DigitalServo, LqrFollower))
                 else {}
             ),
         )

@@ -147,6 +147,15 @@ class MotionRecord:
     leg_pressure: np.ndarray | None = None
     pressure_budget: np.ndarray | None = None
 
+    def cab_specific_force(self) -> np.ndarray | None:
+        """The PRP accelerometer in cab axes (x forward, y right, z down) [m/s^2], (n, 3)."""
+        return None if self.prp_specific_force is None else self.prp_specific_force * _CAB_AXES
+
+    def cab_angular_velocity(self) -> np.ndarray | None:
+        """The PRP gyro in cab axes [rad/s], (n, 3)."""
+        w = self.prp_angular_velocity
+        return None if w is None else w * _CAB_AXES
+
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns of ``ffstwin motion``."""
         cols = {"t": self.t}
@@ -161,6 +170,9 @@ class MotionRecord:
             cols[f"pressure_b_{k}"] = self.pressure_b[:, k]
             cols[f"current_{k}"] = self.current[:, k]
         return cols
+
+
+_CAB_AXES = np.array([1.0, -1.0, -1.0])  # the PRP site's MuJoCo axes (y left, z up) -> cab
 
 
 def leg_inertia(model: mujoco.MjModel, geometry: StewartGeometry) -> np.ndarray:
@@ -484,9 +496,8 @@ def sine_cue(
     """Single-DOF sine cue ramped in over one period from ``start`` [s].
 
     The amplitude envelope is a quintic step (zero slope and curvature at both ends): the cue's
-    acceleration never steps, and its envelope terms (2 r' w A cos, r'' A sin) keep the ramp's
-    acceleration below the steady sine's w^2 A. A linear ramp steps the acceleration by
-    2 f w A at its end, which rang the oil columns to 1.4x the steady leg accelerations.
+    acceleration never steps (a linear ramp steps it by 2 f w A at its end), and its envelope
+    terms (2 r' w A cos, r'' A sin) lift the ramp's peak acceleration to 1.11 w^2 A at most.
     """
     k = DOF_NAMES.index(dof)
 

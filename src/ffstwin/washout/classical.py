@@ -116,23 +116,17 @@ class ClassicalWashout:
     def __init__(self, params: ClassicalWashoutParams | None = None, dt: float = 2e-3):
         p = self.params = params or ClassicalWashoutParams()
         self.dt = check_range(type(self).__name__, "dt", dt, "s", 0.0, 0.1, low_open=True)
-        self.translational = [
-            DiscreteLti(*translational_tf(w, z, b), dt)
-            for w, z, b in zip(
-                p.translational_frequency,
-                p.translational_damping,
-                p.translational_break,
-                strict=True,
-            )
-        ]
-        self.rotational = [
-            DiscreteLti(*rotational_tf(w, z), dt)
-            for w, z in zip(p.rotational_frequency, p.rotational_damping, strict=True)
-        ]
-        self.tilt_filters = [DiscreteLti(*tilt_tf(p.tilt_frequency, p.tilt_damping), dt)
-                             for _ in range(2)]  # fmt: skip
         # all eight channels stepped as one: inputs (a_x, a_y, a_z, Euler rates, f_x, f_y)
-        self.bank = ChannelBank([*self.translational, *self.rotational, *self.tilt_filters])
+        self.bank = ChannelBank(
+            [
+                *(DiscreteLti(*translational_tf(w, z, b), dt)
+                  for w, z, b in zip(p.translational_frequency, p.translational_damping,
+                                     p.translational_break, strict=True)),
+                *(DiscreteLti(*rotational_tf(w, z), dt)
+                  for w, z in zip(p.rotational_frequency, p.rotational_damping, strict=True)),
+                *(DiscreteLti(*tilt_tf(p.tilt_frequency, p.tilt_damping), dt) for _ in range(2)),
+            ]
+        )  # fmt: skip
         self._gain_t = np.array(p.translational_gain)
         self._gain_r = np.array(p.rotational_gain)
         self._limit_f = np.array(p.specific_force_limit)

@@ -18,10 +18,7 @@ TAIL = 2.0  # s of the last input held after the profile's end
 def washout_cues(flight: FlightProfile, preset: str, dt: float, n: int) -> np.ndarray:
     """The washout's cab pose (n, 6) at ticks k dt of ``flight`` (inputs interpolated)."""
     washout = ClassicalWashout(PRESETS[preset], dt)
-    t = np.arange(n) * dt
-    # the inputs at every tick at once (linear interpolation, held beyond the ends)
-    f = np.column_stack([np.interp(t, flight.t, flight.specific_force[:, k]) for k in range(3)])
-    w = np.column_stack([np.interp(t, flight.t, flight.rates[:, k]) for k in range(3)])
+    f, w = flight.sample(np.arange(n) * dt)  # every tick's inputs at once
     out = np.zeros((n, 6))
     for k in range(n):
         out[k] = washout(f[k], w[k])

@@ -20,12 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.validation import check_range
 from ffstwin.washout.frames import GRAVITY
 
 __all__ = ["RandomEffect", "TouchdownBump", "EFFECTS", "effect_poses", "psd"]
-
-AXES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
 
 @dataclass(frozen=True)
@@ -40,7 +39,7 @@ class RandomEffect:
 
     def __post_init__(self) -> None:
         o = type(self).__name__
-        if self.axis not in AXES[:3]:
+        if self.axis not in DOF_NAMES[:3]:
             raise ValueError(f"{o}.axis must be surge, sway or heave, got {self.axis!r}")
         check_range(o, "level", self.level, "g^2/Hz", 0.0, 1.0, low_open=True)
         check_range(o, "band[0]", self.band[0], "Hz", 0.0, 100.0, low_open=True)
@@ -100,7 +99,7 @@ def effect_poses(names, n: int, dt: float) -> np.ndarray:
     out = np.zeros((n, 6))
     for name in names:
         effect = EFFECTS[name]
-        axis = AXES.index(effect.axis) if isinstance(effect, RandomEffect) else 2
+        axis = DOF_NAMES.index(effect.axis) if isinstance(effect, RandomEffect) else 2
         out[:, axis] += effect.displacement(n, dt)
     return out
 

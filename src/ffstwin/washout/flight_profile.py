@@ -40,10 +40,12 @@ class FlightProfile:
     def duration(self) -> float:
         return float(self.t[-1])
 
-    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(f, w) at time ``t`` [s], linearly interpolated, held beyond the ends."""
-        f = np.array([np.interp(t, self.t, self.specific_force[:, k]) for k in range(3)])
-        w = np.array([np.interp(t, self.t, self.rates[:, k]) for k in range(3)])
+    def sample(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """(f, w) at times ``t`` [s], (n, 3) each (or (3,) for a scalar ``t``): linearly
+        interpolated, held beyond the ends."""
+        t = np.asarray(t, dtype=float)
+        f = np.stack([np.interp(t, self.t, self.specific_force[:, k]) for k in range(3)], -1)
+        w = np.stack([np.interp(t, self.t, self.rates[:, k]) for k in range(3)], -1)
         return f, w
 
 

@@ -73,7 +73,6 @@ class ChannelBank:
             self.b[i : i + size, k] = ch.b
             self.c[k, i : i + size] = ch.c
             i += size
-        self.channels = channels
         self.x = np.zeros(n)
 
     def reset(self) -> None:
