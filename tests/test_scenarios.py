@@ -102,6 +102,10 @@ def test_the_default_scenario_end_to_end(tmp_path):
     assert s["motion"]["leg_use_of_usable_max"] < 0.8
     assert s["motion"]["tracking_error_max"]["translation_m"] < 0.01
     assert not s["column"]["tripped"] and s["column"]["pilot_force_peak_n"] > 100.0
+    # the interlocks did not fire on a healthy run: the legs tracked within a sixth of the
+    # 30 mm trip limit
+    assert s["motion"]["tracking_trip_s"] is None
+    assert s["motion"]["leg_tracking_error_max_m"] < 0.005
 
 
 def _run_fault(tmp_path, kind: str, duration: float):

@@ -29,6 +29,7 @@ def _flight(scenario: Scenario):
 
 
 def _summary(scenario, rec, flight, profile, wall: float, geometry) -> dict:
+    from ffstwin.controllers.loadcell_monitor import TRIP_CAUSES
     from ffstwin.qtg.motion_metrics import cueing_metrics
 
     m, c = rec.motion, rec.column
@@ -48,6 +49,8 @@ def _summary(scenario, rec, flight, profile, wall: float, geometry) -> dict:
             "pressure_max_pa": float(max(m.pressure_a.max(), m.pressure_b.max())),
             "leg_use_of_usable_max": cue["leg_use_of_usable_max"],
             "loop_gap_max_m": float(m.loop_gap.max()),
+            "leg_tracking_error_max_m": float(np.abs(m.leg_error).max()),
+            "tracking_trip_s": m.trip_time,
         },
         "column": {
             "loadcell_peak_n": float(np.abs(c.loadcell_force).max()),
@@ -58,6 +61,7 @@ def _summary(scenario, rec, flight, profile, wall: float, geometry) -> dict:
             "pilot_force_peak_n": float(np.abs(c.pilot_force).max()),
             "model_following_error_max_rad": float(np.abs(c.column_position - c.model_angle).max()),
             "tripped": bool(c.tripped.any()),
+            "trip_cause": TRIP_CAUSES[int(c.trip_cause[-1])],
         },
         "perception": cue.get("perception", {}),
         "washout": profile.meta.get("washout"),
@@ -84,6 +88,15 @@ def summary_rows(summary: dict) -> list[tuple[str, str]]:
             f"{m['pressure_min_pa'] / 1e6:.2f} .. {m['pressure_max_pa'] / 1e6:.2f} MPa",
         ),
         ("legs' use of usable stroke", f"{m['leg_use_of_usable_max']:.2f} (1 = cushion)"),
+        (
+            "leg tracking error max",
+            f"{m['leg_tracking_error_max_m'] * 1e3:.2f} mm"
+            + (
+                ""
+                if m["tracking_trip_s"] is None
+                else f" (tripped at {m['tracking_trip_s']:.3f} s)"
+            ),
+        ),
         ("load cell peak", f"{c['loadcell_peak_n']:.0f} N"),
         (
             "column travel",
@@ -91,13 +104,18 @@ def summary_rows(summary: dict) -> list[tuple[str, str]]:
             f"{np.degrees(c['column_angle_range_rad'][1]):+.1f} deg",
         ),  # fmt: skip
         ("model following error max", f"{np.degrees(c['model_following_error_max_rad']):.3f} deg"),
-        ("control loading tripped", "yes" if c["tripped"] else "no"),
+        ("control loading tripped", f"yes ({c['trip_cause']})" if c["tripped"] else "no"),
     ]
     for f in summary.get("faults", []):
-        after = f.get("parked_after_s", f.get("faded_out_after_s"))
-        when = "never" if after is None else f"{after:.2f} s after"
+        acted = {k: f[k] for k in ("tripped_after_s", "parked_after_s", "faded_out_after_s")
+                 if k in f}  # fmt: skip
+        when = ", ".join(
+            f"{k.removesuffix('_after_s').replace('_', ' ')} "
+            + ("never" if v is None else f"{v:.3f} s after")
+            for k, v in acted.items()
+        )
         rows.append((f"fault {f['fault']} at {f['time_s']:g} s",
-                     f"{f['interlock']}: {when}, final mode {f['final_mode']}"))  # fmt: skip
+                     f"{f['interlock']}: {when}; final mode {f['final_mode']}"))  # fmt: skip
     for axis, s in p.items():
         ratio = s["perceived_error_rms"] / s["threshold"]
         rows.append((f"perceived error {axis}",
@@ -172,7 +190,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True) -> dict:
                             "video": VIDEO})  # fmt: skip
             start = time.perf_counter()
             try:
-                rec = tw.run(profile, force, trim, log=log)
+                rec = tw.run(profile, force, trim, log=log, faults=scenario.faults)
             except SimulationError as err:
                 files["log"] = str(log.save(out / "twin.npz"))
                 (out / "summary.json").write_text(json.dumps({"failure": str(err)}, indent=2))

@@ -140,6 +140,9 @@ def column_sample(
         )
     else:
         raw = p[_P.piston_mass_gear] * acceleration - cylinder_force - inertia_term
+    raw = p[_P.loadcell_gain] * raw + p[_P.loadcell_offset]  # (1, 0: healthy; faults set them)
+    if p[_P.cell_monitor_on] != 0.0:
+        raw = _cell_monitor(p, s, raw, cylinder_force, dt)
     s[_S.loadcell_force] = raw  # what the cell reads
     md = int(p[_P.motion_dof])
     if md >= 0:  # the cab's angular acceleration loads the cell through the column's inertia:
@@ -214,8 +217,42 @@ def column_sample(
             )
     if p[_P.monitor_on] != 0.0:
         i = _monitor(p, s, pressure_difference, dt, i)
+    if s[_S.tripped] != 0.0:  # by either monitor: the valve to null (latched)
+        i = 0.0
     s[_S.valve_command] = i
     return i
+
+
+@njit(inline="always")
+def _trip(s, cause):
+    if s[_S.tripped] == 0.0:
+        s[_S.tripped] = 1.0
+        s[_S.trip_time] = s[_S.monitor_clock]
+        s[_S.trip_cause] = cause
+
+
+@njit(inline="always")
+def _cell_monitor(p, s, raw, cylinder_force, dt):
+    """The load-cell monitor's step (``ffstwin.controllers.loadcell_monitor``): returns the
+    reading the loop uses (the last good one for a rejected reading)."""
+    if abs(raw) > p[_P.cell_range]:
+        s[_S.loadcell_rejects] += 1.0
+        raw = s[_S.loadcell_good]
+    else:
+        s[_S.loadcell_rejects] = max(0.0, s[_S.loadcell_rejects] - p[_P.cell_reject_leak])
+        s[_S.loadcell_good] = raw
+    if s[_S.loadcell_rejects] >= p[_P.cell_reject_limit]:
+        _trip(s, 2.0)
+    # the cell's torque about the pivot and the cylinder's: equal and opposite when steady
+    total = p[_P.lever] * raw + p[_P.piston_per_angle] * cylinder_force
+    s[_S.cell_disagreement] += p[_P.cell_filter] * (total - s[_S.cell_disagreement])
+    if abs(s[_S.cell_disagreement]) > p[_P.cell_threshold]:
+        s[_S.cell_disagreement_time] += dt
+        if s[_S.cell_disagreement_time] >= p[_P.cell_persistence]:
+            _trip(s, 3.0)
+    else:
+        s[_S.cell_disagreement_time] = 0.0
+    return raw
 
 
 @njit(inline="always")
@@ -243,7 +280,6 @@ def _monitor(p, s, pressure_difference, dt, i):
         s[_S.monitor_last_peak] = peak
         s[_S.monitor_peak] = 0.0
     s[_S.monitor_peak] = max(s[_S.monitor_peak], abs(hp))
-    if s[_S.tripped] == 0.0 and s[_S.monitor_count] >= p[_P.monitor_half_cycles]:
-        s[_S.tripped] = 1.0
-        s[_S.trip_time] = s[_S.monitor_clock]
+    if s[_S.monitor_count] >= p[_P.monitor_half_cycles]:
+        _trip(s, 1.0)
     return 0.0 if s[_S.tripped] != 0.0 else i

@@ -18,7 +18,9 @@ Every physics step (2 kHz), inside the MuJoCo step of the column's EHV actuator:
    (:mod:`~ffstwin.controllers.static_compensation`: the linkage stretch and the valve's
    leakage flow under a steady load);
 5. the **oscillation monitor** (:mod:`~ffstwin.controllers.oscillation_monitor`) on p_A - p_B:
-   a sustained oscillation trips the channel (valve to null, bypass open; latched).
+   a sustained oscillation trips the channel (valve to null, bypass open; latched); the
+   **load-cell monitor** (:mod:`~ffstwin.controllers.loadcell_monitor`) on the reading of
+   step 1: out of range (rejected, counted) or disagreeing with the cylinder's force trips it.
 
 The arithmetic is that of the Python classes, operation for operation, so the native loop
 and the Python objects agree to the last bit (``tests/test_column_loop.py``). Its states are
@@ -35,6 +37,7 @@ import numpy as np
 
 from ffstwin.controllers.feel import ForwardAftFeel, NonlinearForces, SecondOrderFeel
 from ffstwin.controllers.followers import DigitalServo
+from ffstwin.controllers.loadcell_monitor import LoadCellMonitorParams
 from ffstwin.controllers.oscillation_monitor import OscillationMonitorParams
 from ffstwin.controllers.static_compensation import StaticCompensation
 
@@ -80,6 +83,12 @@ COLUMN_STATE = {
             "tripped",  # 1 once the monitor tripped the channel (latched)
             "trip_time",  # monitor_clock when it tripped [s]
             "last_motion_rate",  # the cab's angular rate about the hinge, last step [rad/s]
+            # load-cell monitor (ffstwin.controllers.loadcell_monitor)
+            "loadcell_good",  # the last reading in range [N]
+            "loadcell_rejects",  # the leaky count of rejected readings [-]
+            "cell_disagreement",  # cell + cylinder torque about the pivot, low-passed [N m]
+            "cell_disagreement_time",  # s it has been beyond the threshold
+            "trip_cause",  # TRIP_CAUSES code of the latched trip (0: none)
         )
     )
 }
@@ -159,6 +168,17 @@ COLUMN_PARAM = {
             # the platform's angular dof, differenced) times the inertia the load cell carries
             "motion_dof",
             "motion_inertia",
+            # the load cell's reading = gain x its force + offset (1, 0: healthy; the faults of
+            # ffstwin.sim.faults change them during a run) and its monitor
+            "loadcell_gain",
+            "loadcell_offset",
+            "cell_monitor_on",
+            "cell_range",
+            "cell_reject_leak",
+            "cell_reject_limit",
+            "cell_filter",
+            "cell_threshold",
+            "cell_persistence",
         )
     )
 }
@@ -192,6 +212,8 @@ class ColumnLoop:
             (:mod:`ffstwin.controllers.static_compensation`): 1/k [m/N], C_p / C_i [A/Pa],
             the low-pass [Hz] (0, 0: off).
         monitor: the oscillation monitor (None: off); supply_pressure [Pa] scales it.
+        loadcell_monitor: the load-cell monitor (None: off); with ``piston_area`` and
+            ``supply_pressure`` it sizes the cell's range.
     """
 
     feel: SecondOrderFeel | ForwardAftFeel
@@ -214,6 +236,8 @@ class ColumnLoop:
     supply_pressure: float = 0.0  # Pa, scales the monitor's threshold
     motion_dof: int = -1  # the cab's angular dof about the hinge axis (-1: a fixed column)
     motion_inertia: float = 0.0  # kg m^2 the load cell carries when the cab turns
+    loadcell_monitor: LoadCellMonitorParams | None = None
+    piston_area: float = 0.0  # m^2, sizes the load-cell monitor's range (the stall force)
 
     def static_compensation(self, dt: float) -> StaticCompensation:
         """The loop's static compensation (its Python object, at rest) at step ``dt``."""
@@ -259,6 +283,11 @@ class ColumnLoop:
         put("adjust_high", high)
         if self.monitor is not None:
             for name, value in self.monitor.coefficients(dt, self.supply_pressure).items():
+                put(name, value)
+        put("loadcell_gain", 1.0)
+        if self.loadcell_monitor is not None:
+            stall = g.piston_per_angle * self.piston_area * self.supply_pressure / self.lever
+            for name, value in self.loadcell_monitor.coefficients(dt, stall).items():
                 put(name, value)
         for j in range(3):
             put(f"linkage_bias{j}", self.linkage_bias[j])

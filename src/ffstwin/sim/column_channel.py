@@ -158,6 +158,8 @@ class ColumnChannel:
                 getattr(self.follower, "compliance_adaptation", 0.0) if on else 0.0
             ),
             monitor=cfg.monitor,
+            loadcell_monitor=cfg.loadcell_monitor,
+            piston_area=self.params.cylinder.piston_area,
             supply_pressure=self.params.supply.supply_pressure,
             motion_dof=self.motion_dof,
             motion_inertia=cfg.geometry.column_inertia,
@@ -185,4 +187,5 @@ class ColumnChannel:
             pilot_force=ctrl[:, self.pilot],
             valve_current=act[:, adr + COLUMN_STATE["valve_command"]],
             tripped=act[:, adr + COLUMN_STATE["tripped"]],
+            trip_cause=act[:, adr + COLUMN_STATE["trip_cause"]],
         )

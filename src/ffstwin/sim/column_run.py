@@ -33,6 +33,7 @@ from ffstwin.controllers.followers import (
     PositionFollower,
     VelocityFollower,
 )
+from ffstwin.controllers.loadcell_monitor import LoadCellMonitorParams
 from ffstwin.controllers.oscillation_monitor import OscillationMonitorParams
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry, build_column_spec
@@ -126,6 +127,7 @@ class ColumnConfig:
     static_compensation: bool = True
     static_filter_hz: float = 2.0
     monitor: OscillationMonitorParams = field(default_factory=OscillationMonitorParams)
+    loadcell_monitor: LoadCellMonitorParams = field(default_factory=LoadCellMonitorParams)
     # the in-loop Eq 24 model's inertia less the column's own (the load cell, in the linkage,
     # does not feel it): the pilot then feels the model's inertia, not model + column
     inertia_compensation: bool = True
@@ -159,7 +161,8 @@ class ColumnRecord:
     loadcell_force: np.ndarray
     pilot_force: np.ndarray
     valve_current: np.ndarray
-    tripped: np.ndarray | None = None  # (n,) 1 once the oscillation monitor tripped
+    tripped: np.ndarray | None = None  # (n,) 1 once a monitor tripped the channel
+    trip_cause: np.ndarray | None = None  # (n,) its TRIP_CAUSES code (loadcell_monitor)
 
     def columns(self) -> dict[str, np.ndarray]:
         return {

@@ -55,6 +55,7 @@ __all__ = [
     "ActuatorBlock",
     "actuator_block",
     "ffstwin_actuators",
+    "parameter_column",
 ]
 
 
@@ -105,6 +106,16 @@ def pack_row(params: EhvActuatorParams, controller=None, timestep: float = 0.0) 
         c = controller.packed(timestep)
         row[layout.CONTROLLER_OFFSET : layout.CONTROLLER_OFFSET + c.size] = c
     return row
+
+
+def parameter_column(controller: str, name: str) -> int:
+    """The column of ``actuator_user`` holding parameter ``name`` of a ``controller`` kind
+    ("jack_servo": ``SERVO_PARAM``, "column": ``COLUMN_PARAM``, "ehv": the hydraulics'
+    ``PARAM``)."""
+    if controller == "ehv":
+        return layout.MODEL_OFFSET + PARAM[name]
+    names = {"jack_servo": SERVO_PARAM, "column": COLUMN_PARAM}[controller]
+    return layout.CONTROLLER_OFFSET + names[name]
 
 
 def make_ehv_actuator(

@@ -19,6 +19,7 @@ import numpy as np
 
 from ffstwin.controllers.jack_servo import SERVO_STATE, JackServoParams
 from ffstwin.controllers.motion_control import MODES, MotionControl, MotionControlParams, quintic
+from ffstwin.controllers.motion_interlocks import TrackingTripParams
 from ffstwin.controllers.motion_layout import EVENT_CODES, MODE_CODES
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP
@@ -30,10 +31,11 @@ from ffstwin.mjcf.stewart_kinematics import (
     forward_kinematics,
     leg_jacobian,
 )
+from ffstwin.sim.coupling import parameter_column
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
 from ffstwin.sim.jack_capability import jack_capability
 from ffstwin.sim.motion_base import build_motion_base, jack_params, preloaded_states
-from ffstwin.sim.native_loop import ACCUMULATOR, run_motion
+from ffstwin.sim.native_loop import ACCUMULATOR, TRIP, run_motion
 from ffstwin.sim.recording import STATE_SPEC, LoadedLog, StateLog
 from ffstwin.sim.runner import native_arguments, reference_times
 from ffstwin.sim.simulation import Simulation, mark_first_step
@@ -81,6 +83,7 @@ class MotionBaseConfig:
     servo: JackServoParams = field(default_factory=JackServoParams)
     control: MotionControlParams = field(default_factory=MotionControlParams)
     accumulator: AccumulatorParams = field(default_factory=AccumulatorParams)
+    tracking_trip: TrackingTripParams = field(default_factory=TrackingTripParams)
     motion_rate: float = 500.0  # Hz, an integer divisor of the physics rate
     load_feedforward: float = 0.85  # share of the inverse dynamics sent as load pressure [-]
     load_pressure_limit: float = 0.25  # of the supply pressure: the load reference's bound
@@ -146,6 +149,11 @@ class MotionRecord:
     # leg's budget (6,) [Pa] the commanded accelerations were held to (None: no check)
     leg_pressure: np.ndarray | None = None
     pressure_budget: np.ndarray | None = None
+    # each jack's command less its position as its servo measures it, (n, 6) [m]; the
+    # tracking-error trip's time [s] and leg (None: it did not trip)
+    leg_error: np.ndarray | None = None
+    trip_time: float | None = None
+    trip_leg: int | None = None
 
     def cab_specific_force(self) -> np.ndarray | None:
         """The PRP accelerometer in cab axes (x forward, y right, z down) [m/s^2], (n, 3)."""
@@ -328,7 +336,11 @@ class MotionBaseSimulation:
         return cab_pose(world)
 
     def run(
-        self, profile: MotionProfile, log: StateLog | None = None, inputs: dict | None = None
+        self,
+        profile: MotionProfile,
+        log: StateLog | None = None,
+        inputs: dict | None = None,
+        schedule=(),
     ) -> MotionRecord:
         """Run ``profile`` from its start mode natively; every motion tick is logged.
 
@@ -339,6 +351,10 @@ class MotionBaseSimulation:
         ``inputs``: actuator id -> its ctrl at every tick, (n_ticks,) or a constant, for actuators
         the motion control does not drive (the twin's pilot force and trim torque), set at each
         tick start.
+
+        ``schedule``: (time [s], actuator id, column of ``actuator_user``, value) parameter
+        changes applied at the first tick starting at or after the time (the faults of
+        :mod:`ffstwin.sim.faults`); the model's parameters are restored after the run.
 
         Raises:
             FfstwinError: a non-finite cue (naming time and DOF), before anything runs.
@@ -371,8 +387,32 @@ class MotionBaseSimulation:
                 f"{self.model.actuator(int(input_ids[j])).name!r} at t={tick_times[k]:.4f} s "
                 f"is not finite ({input_values[k, j]})"
             )
+        changes = sorted(schedule, key=lambda c: c[0])
+        schedule_ticks = np.array(
+            [max(0, math.ceil(t * c.motion_rate - 1e-9)) for t, *_ in changes], dtype=np.int64
+        )
+        schedule_cells = np.array([(a, col) for _, a, col, _ in changes], dtype=np.int64)
+        schedule_cells = schedule_cells.reshape(len(changes), 2)
+        schedule_values = np.array([v for *_, v in changes], dtype=float)
         mc = self.start(profile.start_mode)
         sim, m, d = self.sim, self.model, self.sim.data
+        user_before = m.actuator_user.copy()
+
+        def servo_col(name):
+            return parameter_column("jack_servo", name)
+
+        trip = np.zeros(len(TRIP))
+        tt = c.tracking_trip
+        tick = self.steps_per_tick * m.opt.timestep
+        trip[TRIP["limit"]] = tt.limit
+        trip[TRIP["persistence"]] = tt.ticks(tick)
+        trip[TRIP["tick"]] = -1.0
+        trip[TRIP["leg"]] = -1.0
+        trip[TRIP["scale_column"]] = servo_col("position_scale")
+        trip[TRIP["offset_column"]] = servo_col("position_offset")
+        trip[TRIP["decay"]] = math.exp(-tick / tt.dump_time)
+        trip[TRIP["anti_cavitation_column"]] = parameter_column("ehv", "anti_cavitation")
+        leg_errors = np.zeros((n, 6))
         events = sorted(profile.events)
         event_times = np.array([e[0] for e in events], dtype=float)
         event_codes = np.array([EVENT_CODES[e[1]] for e in events], dtype=np.int64)
@@ -447,7 +487,17 @@ class MotionBaseSimulation:
             c.load_pressure_limit * c.jack_params.supply.supply_pressure,
             input_ids,
             input_values,
+            d.qpos,
+            np.ascontiguousarray(self._jack_q, dtype=np.int64),
+            schedule_ticks,
+            schedule_cells,
+            schedule_values,
+            trip,
+            leg_errors,
         )
+        m.actuator_user[:] = user_before
+        out["leg_errors"] = leg_errors
+        out["trip"] = trip
         log.count = done + 1
         try:
             sim.check()
@@ -474,6 +524,7 @@ class MotionBaseSimulation:
         extensions = np.vstack([initial_extension, out["extensions"][:k]])
         cue_rows = np.vstack([np.zeros(6), cues[:k]])
         codes = np.concatenate([[MODE_CODES[self._start_mode]], out["modes"][:k]])
+        trip = out["trip"]
         return MotionRecord(
             t=loaded.time,
             pose_cmd=self._commanded_poses(cue_rows * weights[:, None], extensions, codes),
@@ -493,6 +544,11 @@ class MotionBaseSimulation:
             leg_acceleration_limit=self.control.leg_acceleration_limit,
             leg_pressure=self._leg_pressure,
             pressure_budget=self.capability.pressure_budget,
+            leg_error=np.vstack([np.zeros(6), out["leg_errors"][:k]]),
+            trip_time=(
+                float(loaded.time[int(trip[TRIP["tick"]]) + 1]) if trip[TRIP["tick"]] >= 0 else None
+            ),
+            trip_leg=int(trip[TRIP["leg"]]) if trip[TRIP["tick"]] >= 0 else None,
         )
 
     def _commanded_poses(self, cue_poses, extensions, codes) -> np.ndarray:

@@ -21,13 +21,34 @@ import mujoco
 
 from ffstwin.sim import native
 
-__all__ = ["mujoco_functions", "run_inputs", "run_motion", "ACCUMULATOR"]
+__all__ = ["mujoco_functions", "run_inputs", "run_motion", "ACCUMULATOR", "TRIP"]
 
 # the accumulator vector of run_motion
 ACCUMULATOR = {
     name: i
     for i, name in enumerate(
         ("precharge_pressure", "volume", "leakage_flow", "gas_volume", "supply_pressure")
+    )
+}
+
+# the tracking-error trip vector of run_motion: the limit [m], the persistence [ticks], the
+# ticks in a row beyond it, the tick it tripped (-1: not), the servo's position scale and
+# offset columns of actuator_user, the supply's decay per tick once dumped, the leg (-1), the
+# column of the jacks' anti_cavitation switch (set once tripped)
+TRIP = {
+    name: i
+    for i, name in enumerate(
+        (
+            "limit",
+            "persistence",
+            "count",
+            "tick",
+            "scale_column",
+            "offset_column",
+            "decay",
+            "leg",
+            "anti_cavitation_column",
+        )
     )
 }
 

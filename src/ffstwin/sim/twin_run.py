@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ffstwin.errors import SimulationError
 from ffstwin.mjcf.twin import PREFIX, ColumnMount, attach_column
 from ffstwin.sim.column_channel import ColumnChannel
 from ffstwin.sim.column_run import ColumnConfig, ColumnRecord
@@ -68,11 +69,15 @@ class TwinSimulation:
 
     def run(
         self, profile: MotionProfile, pilot_force=0.0, trim_torque=0.0,
-        log: StateLog | None = None,
+        log: StateLog | None = None, faults=(),
     ) -> TwinRecord:  # fmt: skip
         """Fly ``profile`` on the base with the pilot's force on the grip [N] and the host's
         trim torque [N m] on the column: each a constant or a function of time [s], sampled
-        at every motion tick start."""
+        at every motion tick start. ``faults``: the jack and load-cell faults
+        (:class:`~ffstwin.sim.faults.Fault`) to inject (the profile and trim carry the
+        others: :func:`ffstwin.sim.faults.inject`)."""
+        from ffstwin.sim.faults import schedule
+
         rate = self.config.motion.motion_rate
         t = np.arange(int(round(profile.duration * rate))) / rate
 
@@ -82,5 +87,11 @@ class TwinSimulation:
         log = log if log is not None else StateLog(self.model, "")
         inputs = {self.channel.pilot: sampled(pilot_force),
                   self.channel.cylinder: sampled(trim_torque)}  # fmt: skip
-        motion = self.motion.run(profile, log=log, inputs=inputs)
+        changes = schedule(tuple(faults), self, profile.duration)
+        try:
+            motion = self.motion.run(profile, log=log, inputs=inputs, schedule=changes)
+        except SimulationError as err:
+            if getattr(err, "partial", None) is not None:
+                err.partial = TwinRecord(err.partial, self.channel.record(log))
+            raise
         return TwinRecord(motion, self.channel.record(log))

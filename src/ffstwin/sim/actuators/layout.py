@@ -60,7 +60,7 @@ __all__ = [
 ]
 
 MAGIC = 731_022.6180339887  # marks a row written by ffstwin (an unlikely number)
-VERSION = 3.0  # layout version; a row of another version is refused
+VERSION = 4.0  # layout version; a row of another version is refused
 
 HEADER = {
     name: i
@@ -73,7 +73,7 @@ MODELS = {"ehv": 1}
 CONTROLLERS = {"none": 0, "jack_servo": 1, "pid": 2, "column": 3}
 
 MODEL_PARAM_SIZE = 32
-CONTROLLER_PARAM_SIZE = 80
+CONTROLLER_PARAM_SIZE = 96
 MODEL_OFFSET = len(HEADER)
 CONTROLLER_OFFSET = MODEL_OFFSET + MODEL_PARAM_SIZE
 ROW_SIZE = CONTROLLER_OFFSET + CONTROLLER_PARAM_SIZE

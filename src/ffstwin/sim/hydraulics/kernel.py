@@ -57,6 +57,7 @@ _NSUB = PARAM["substeps"]
 _PLO = PARAM["pressure_low"]
 _PHI = PARAM["pressure_high"]
 _DIMP = PARAM["implicit_damping"]
+_ACV = PARAM["anti_cavitation"]
 _PH, _PEX, _PCOS, _PSIN, _PCOIL = (
     PARAM[k] for k in ("propagator_step", "spool_exp", "spool_cos", "spool_sin", "coil_decay")
 )
@@ -195,6 +196,9 @@ def advance_actuator(state, out, command, position, velocity, p, dt):
         det = m11 * m22 - m12 * m21
         pa += h * (fa * m22 - m12 * fb) / det
         pb += h * (m11 * fb - m21 * fa) / det
+        if p[_ACV] != 0.0:  # the return line's check valves refill a chamber drawn below P_r
+            pa = max(pa, pr)
+            pb = max(pb, pr)
         current = current_new
         xv = xv_new
         vv = vv_new

@@ -216,6 +216,7 @@ PARAM = {
             "pressure_low",
             "pressure_high",
             "implicit_damping",
+            "anti_cavitation",
             # the coil and spool propagators over one sub-step h (constants of h): the kernel
             # uses them when called with h == propagator_step, else computes its own
             "propagator_step",
@@ -245,6 +246,12 @@ class EhvActuatorParams:
             dF/dv = -k_h dt, implicitly. Use D = k_h dt when a light piston on a stiff oil
             column is not resolved by the physics step (k_h/m > (2/dt)^2); it damps only that
             unresolved mode. 0 (default) keeps the plain explicit coupling.
+        anti_cavitation: check valves from the return line into each chamber (a motion
+            jack's manifold has them): a chamber drawn below the return pressure is refilled
+            from the return line at once (an ideal check valve: its pressure held at P_r), as
+            when a leg descends with its supply dumped. Off (default): such a chamber is the
+            cavitation error above. A run that never draws a chamber below P_r is the same
+            either way.
     """
 
     valve: ServoValveParams = field(default_factory=ServoValveParams)
@@ -253,6 +260,7 @@ class EhvActuatorParams:
     substeps: int = 4
     pressure_limit_factor: float = 1.5
     implicit_damping: float = 0.0
+    anti_cavitation: bool = False
 
     def __post_init__(self) -> None:
         o = type(self).__name__
@@ -301,6 +309,7 @@ class EhvActuatorParams:
         row[PARAM["pressure_low"]] = 0.0
         row[PARAM["pressure_high"]] = self.pressure_limit_factor * s.supply_pressure
         row[PARAM["implicit_damping"]] = self.implicit_damping
+        row[PARAM["anti_cavitation"]] = 1.0 if self.anti_cavitation else 0.0
         if timestep > 0.0:
             h = timestep / self.substeps
             wn, zeta = v.spool_natural_frequency, v.spool_damping_ratio

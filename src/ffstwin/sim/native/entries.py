@@ -105,7 +105,9 @@ ENTRIES = {
                 "supply_column:int sensordata:f8[:] sensor_adr:i8[:] site_xpos:f8[:,:] "
                 "gap_sites:i8[:,:] weights:f8[:]! extensions:f8[:,:]! modes:f8[:]! "
                 "supplies:f8[:]! sensors:f8[:,:]! gaps:f8[:]! load_ids:i8[:] leg_inertia:f8[:,:] "
-                "rates:f8[:]! load_limit:float input_ids:i8[:] inputs:f8[:,:]"
+                "rates:f8[:]! load_limit:float input_ids:i8[:] inputs:f8[:,:] qpos:f8[:] "
+                "jack_qpos:i8[:] schedule_ticks:i8[:] schedule_cells:i8[:,:] "
+                "schedule_values:f8[:] trip:f8[:]! leg_errors:f8[:,:]!"
             ),
         ),
         Entry(

@@ -29,6 +29,8 @@ _EXT0, _MODE, _POWER_LOST, _DT = (
 )
 # the accumulator vector of run_motion (ffstwin.sim.native_loop.ACCUMULATOR)
 _PRE, _VOL, _LEAK, _GAS, _SUP = range(5)
+# the tracking-error trip's vector (ffstwin.sim.native_loop.TRIP)
+_T_LIMIT, _T_TICKS, _T_COUNT, _T_TICK, _T_XS, _T_XOFF, _T_DECAY, _T_LEG, _T_ACV = range(9)
 
 
 @njit(inline="always")
@@ -104,6 +106,13 @@ def run_motion(
     load_limit,
     input_ids,
     inputs,
+    qpos,
+    jack_qpos,
+    schedule_ticks,
+    schedule_cells,
+    schedule_values,
+    trip,
+    leg_errors,
 ):
     """The motion base's closed loop: per tick the events due, the accumulator after a power
     loss, the motion control module on ``cues[k]``, its extension commands into the jack
@@ -127,6 +136,19 @@ def run_motion(
             accelerations no rigid motion has).
         input_ids, inputs: other actuators' ctrl set at each tick start, ``inputs[k]`` (the
             twin's pilot force and trim torque; an empty ``input_ids``: none).
+        qpos, jack_qpos: MuJoCo's qpos and the jacks' addresses in it.
+        schedule_ticks, schedule_cells, schedule_values: parameter changes, sorted by tick:
+            at the start of tick ``schedule_ticks[j]``, ``actuator_user[schedule_cells[j, 0],
+            schedule_cells[j, 1]] = schedule_values[j]`` (the faults of ffstwin.sim.faults).
+        trip: the tracking-error trip (``TRIP``): after each tick with the power on and the
+            base off its cushions, each jack's error = its command less its position as its
+            servo measures it (``qpos`` x the servo's position scale + offset, columns of
+            ``actuator_user``); beyond the limit for the persistence (ticks in a row) the
+            motion computer trips: the power-loss park with the accumulator dumped (the
+            supply decays by the decay factor every tick) and the jacks' anti-cavitation
+            check valves in (the column of ``actuator_user`` set to 1); the tick and leg are
+            written.
+        leg_errors: (n, 6) per tick output, those errors [m].
 
     Returns:
         the number of ticks completed before a failure.
@@ -134,12 +156,22 @@ def run_motion(
     step, get_state = fns[0], fns[1]
     dt = mc_params[_DT]
     next_event = 0
+    next_change = 0
     for k in range(cues.shape[0]):
         now = states[k, 0]  # mjSTATE_TIME comes first
         while next_event < event_times.shape[0] and event_times[next_event] <= now + 1e-12:
             motion_event(mc_state, event_codes[next_event])
             next_event += 1
-        if mc_state[_POWER_LOST] != 0.0:  # power lost: the accumulator feeds the jacks
+        while next_change < schedule_ticks.shape[0] and schedule_ticks[next_change] <= k:
+            actuator_user[schedule_cells[next_change, 0], schedule_cells[next_change, 1]] = (
+                schedule_values[next_change]
+            )
+            next_change += 1
+        if trip[_T_TICK] >= 0.0:  # tripped: the accumulator dumped, the supply decays
+            accumulator[_SUP] *= trip[_T_DECAY]
+            for i in range(jack_ids.shape[0]):
+                actuator_user[jack_ids[i], supply_column] = accumulator[_SUP]
+        elif mc_state[_POWER_LOST] != 0.0:  # power lost: the accumulator feeds the jacks
             speed = 0.0
             for i in range(jack_dofs.shape[0]):
                 speed += abs(qvel[jack_dofs[i]])
@@ -182,6 +214,24 @@ def run_motion(
             dz = site_xpos[a, 2] - site_xpos[b, 2]
             widest = max(widest, dx * dx + dy * dy + dz * dz)
         gaps[k] = math.sqrt(widest)
+        worst, leg = 0.0, -1
+        for i in range(jack_ids.shape[0]):
+            row = jack_ids[i]
+            measured = (
+                qpos[jack_qpos[i]] * actuator_user[row, int(trip[_T_XS])]
+                + actuator_user[row, int(trip[_T_XOFF])]
+            )
+            leg_errors[k, i] = extensions[k, i] - measured
+            if abs(leg_errors[k, i]) > worst:
+                worst, leg = abs(leg_errors[k, i]), i
+        if trip[_T_TICK] < 0.0 and mc_state[_POWER_LOST] == 0.0 and mc_state[_MODE] != 0.0:
+            trip[_T_COUNT] = trip[_T_COUNT] + 1.0 if worst > trip[_T_LIMIT] else 0.0
+            if trip[_T_COUNT] >= trip[_T_TICKS]:
+                trip[_T_TICK] = float(k)
+                trip[_T_LEG] = float(leg)
+                motion_event(mc_state, 4)  # the power-loss park ...
+                for i in range(jack_ids.shape[0]):  # ... the settle circuit's check valves
+                    actuator_user[jack_ids[i], int(trip[_T_ACV])] = 1.0
         if not _healthy(act, status_adr, warnings, fatal):
             return k + 1
     return cues.shape[0]

@@ -33,8 +33,13 @@ grip follows the elevator the flight was flown with):
     rerun = true                # twin.rrd
 
     [[faults]]                  # any number (:mod:`ffstwin.sim.faults`); none by default
-    kind = "host-freeze"        # or "supply-loss"
+    kind = "host-freeze"        # supply-loss, valve-null-bias, valve-stuck, leg-sensor-failure,
+                                # loadcell-dropout, loadcell-spikes
     time = 60.0                 # s
+    jack = 0                    # the jack faults' jack (0-5)
+    value = 0.2                 # the fault's size (its default if left out; see faults.py)
+    duration = 0.0              # s, the load-cell faults' (0: to the end)
+    period = 0.05               # s between load-cell spikes
 
 A malformed file is one :class:`~ffstwin.errors.ScenarioError` naming the key (or, for a file
 that is not TOML, the line).
@@ -238,18 +243,21 @@ def _validated(values: dict, name: str, folder: Path) -> Scenario:
 def _faults(name: str, entries: list) -> tuple:
     from ffstwin.sim.faults import Fault
 
+    keys = ("kind", "time", "jack", "value", "duration", "period")
     out = []
     for i, entry in enumerate(entries):
         where = f"scenario {name}: faults[{i}]"
         if not isinstance(entry, dict):
-            raise ScenarioError(f"{where} must be a table (kind, time), got {entry!r}")
-        unknown = sorted(set(entry) - {"kind", "time"})
+            raise ScenarioError(f"{where} must be a table (kind, time, ...), got {entry!r}")
+        unknown = sorted(set(entry) - set(keys))
         if unknown:
-            raise ScenarioError(f"{where}: unknown key {unknown[0]!r}; known here: kind, time")
+            raise ScenarioError(
+                f"{where}: unknown key {unknown[0]!r}; known here: {', '.join(keys)}"
+            )
         if "kind" not in entry or "time" not in entry:
             raise ScenarioError(f"{where} needs both kind and time")
         try:
-            out.append(Fault(entry["kind"], entry["time"]))
+            out.append(Fault(**entry))
         except ScenarioError as err:
             raise ScenarioError(f"{where}: {err}") from None
     return tuple(out)
