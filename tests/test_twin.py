@@ -51,7 +51,7 @@ def test_cab_pitch_loads_the_cell_through_the_column_inertia_and_is_compensated(
     """A 0.05 rad, 1 Hz cab pitch, hands off: with the compensation the column follows the cab
     and the cell carries J alpha / (alpha_bc R_b) (hand calculation with the measured pitch,
     within 3 %); without it the feel model takes that load for the pilot's and the column
-    swings 8x more (0.28 vs 0.035 deg measured). Motion off: nothing (< 1 mN)."""
+    swings 10x more (0.28 vs 0.028 deg measured). Motion off: nothing (< 1 mN)."""
     on, sel = _pitch_run(True)
     off, _ = _pitch_run(False)
     still, _ = _pitch_run(True, amplitude=0.0)
@@ -68,6 +68,52 @@ def test_cab_pitch_loads_the_cell_through_the_column_inertia_and_is_compensated(
     assert np.abs(still.column.loadcell_force).max() < 0.1
     assert np.abs(still.column.column_position).max() < 1e-5
     assert on.motion.loop_gap.max() < 1e-3 and not on.column.tripped.any()
+
+
+UNBALANCE = dict(column_mass=10.0, mass_offset=(0.05, 0.0))  # 0.5 kg m forward of the pivot
+
+
+def _heave_run(compensation: bool, amplitude: float, hz: float = 1.2):
+    import dataclasses
+
+    geometry = dataclasses.replace(ColumnConfig().geometry, **UNBALANCE)
+    cfg = TwinConfig(column=ColumnConfig(geometry=geometry, motion_compensation=compensation))
+    with TwinSimulation(cfg) as tw:
+        cue = sine_cue("heave", amplitude, hz) if amplitude else (lambda t: np.zeros(6))
+        r = tw.run(MotionProfile("heave", 6.0, cue, events=((0.0, "fade_in"),)))
+    return r, r.column.t > 3.0
+
+
+def test_heave_loads_an_unbalanced_column_through_its_mass_and_is_compensated():
+    """A column with its 10 kg centre of mass 5 cm ahead of the pivot, hands off.
+
+    Platform still: the cell carries its weight's moment, m g d / (alpha R_b) = 32.73 N
+    (hand calculation, 0.1 %: gravity is exact); without the compensation the feel model takes
+    it for the pilot's and the column sags by m g d / G (the feel spring G) more than with it
+    (1 %: the difference cancels the follower's own static error under the load).
+    Heave 0.1 m at 1.2 Hz: the cell swings by m d a / (alpha R_b) with a the measured heave
+    acceleration amplitude (3 %); the compensated column swings 5x less than the
+    uncompensated one and under 0.015 deg (measured 0.009 vs 0.090 deg)."""
+    geo = ColumnConfig().geometry
+    lever = geo.gear_ratio * geo.base_lever
+    m, d = UNBALANCE["column_mass"], UNBALANCE["mass_offset"][0]
+    still_on, sel = _heave_run(True, 0.0)
+    still_off, _ = _heave_run(False, 0.0)
+    weight = m * 9.81 * d
+    assert still_on.column.loadcell_force[sel].mean() == pytest.approx(weight / lever, rel=1e-3)
+    sag = still_off.column.column_position[sel].mean() - still_on.column.column_position[sel].mean()
+    assert sag == pytest.approx(weight / ColumnConfig().feel.spring_rate, rel=0.01)
+    on, sel = _heave_run(True, 0.1)
+    off, _ = _heave_run(False, 0.1)
+    w = 2 * math.pi * 1.2
+    accel = np.ptp(on.motion.pose[sel, 2]) / 2 * w * w
+    assert np.ptp(on.column.loadcell_force[sel]) / 2 == pytest.approx(m * d * accel / lever,
+                                                                      rel=0.03)  # fmt: skip
+    swing_on = np.ptp(on.column.column_position[sel]) / 2
+    swing_off = np.ptp(off.column.column_position[sel]) / 2
+    assert swing_off > 5 * swing_on and math.degrees(swing_on) < 0.015
+    # motion off: the cell's reading does not move
+    assert np.ptp(still_on.column.loadcell_force[sel]) < 1e-3
 
 
 def test_a_column_on_its_own_has_no_motion_compensation():

@@ -116,6 +116,7 @@ def column_sample(
     velocities,
     cylinder_force,
     dt,
+    sensordata,
 ):
     """One step of the loop (module doc); updates the states ``s``, returns the valve current [A].
 
@@ -125,6 +126,7 @@ def column_sample(
         pressure_difference: p_A - p_B [Pa]; spool_position [m], spool_velocity [m/s].
         qpos, qvel: MuJoCo's; lengths, velocities: every actuator's length and rate.
         cylinder_force: the force the cylinder applied over the last step [N] (rigid cell).
+        sensordata: MuJoCo's (the pivot's accelerometer, for the motion compensation).
     """
     dof = int(p[_P.column_dof])
     acceleration = (qvel[dof] - s[_S.last_column_rate]) / dt  # over the last step
@@ -149,8 +151,16 @@ def column_sample(
         alpha = (qvel[md] - s[_S.last_motion_rate]) / dt  # not the pilot's, taken out
         s[_S.last_motion_rate] = qvel[md]
         raw += p[_P.motion_inertia] * alpha / p[_P.lever]
-    a = p[_P.static_filter]
-    s[_S.static_force] += a * (raw - s[_S.static_force])
+        sa = int(p[_P.pivot_accelerometer])
+        if sa >= 0:  # ... and the specific force at the pivot through its mass unbalance
+            theta = qpos[int(p[_P.column_qpos])]
+            c, sn = math.cos(theta), math.sin(theta)
+            mx, mz = p[_P.unbalance_x], p[_P.unbalance_z]
+            rx = c * mx + sn * mz  # m r, the offset turned with the column about y
+            rz = c * mz - sn * mx
+            raw += (rz * sensordata[sa] - rx * sensordata[sa + 2]) / p[_P.lever]
+    a = p[_P.static_filter]  # the linkage stretches under the force it carries: the reading
+    s[_S.static_force] += a * (s[_S.loadcell_force] - s[_S.static_force])
     s[_S.static_pressure] += a * (pressure_difference - s[_S.static_pressure])
     if p[_P.adaptation_rate] > 0.0:  # MRAC: the compliance from the static model error
         _adapt_compliance(p, s, qpos[int(p[_P.column_qpos])], a, dt)

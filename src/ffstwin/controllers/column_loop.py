@@ -168,6 +168,11 @@ COLUMN_PARAM = {
             # the platform's angular dof, differenced) times the inertia the load cell carries
             "motion_dof",
             "motion_inertia",
+            # ... and the column's mass unbalance m r (forward, up) [kg m] under the specific
+            # force the pivot's accelerometer (its sensordata address; -1: none) reads
+            "pivot_accelerometer",
+            "unbalance_x",
+            "unbalance_z",
             # the load cell's reading = gain x its force + offset (1, 0: healthy; the faults of
             # ffstwin.sim.faults change them during a run) and its monitor
             "loadcell_gain",
@@ -236,6 +241,8 @@ class ColumnLoop:
     supply_pressure: float = 0.0  # Pa, scales the monitor's threshold
     motion_dof: int = -1  # the cab's angular dof about the hinge axis (-1: a fixed column)
     motion_inertia: float = 0.0  # kg m^2 the load cell carries when the cab turns
+    pivot_accelerometer: int = -1  # sensordata address of the pivot's accelerometer (-1: none)
+    unbalance: tuple[float, float] = (0.0, 0.0)  # m r (forward, up) [kg m]
     loadcell_monitor: LoadCellMonitorParams | None = None
     piston_area: float = 0.0  # m^2, sizes the load-cell monitor's range (the stall force)
 
@@ -261,6 +268,9 @@ class ColumnLoop:
         put("follower", FOLLOWERS[fo.name])
         put("motion_dof", self.motion_dof)
         put("motion_inertia", self.motion_inertia)
+        put("pivot_accelerometer", self.pivot_accelerometer)
+        put("unbalance_x", self.unbalance[0])
+        put("unbalance_z", self.unbalance[1])
         put("loadcell", LOADCELLS[self.loadcell])
         for name in (
             "linkage_actuator",

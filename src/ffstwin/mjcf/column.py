@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import mujoco
 
+from ffstwin.errors import ParameterError
 from ffstwin.mjcf.defaults import add_visual_default
 from ffstwin.validation import check_choice, check_range
 
@@ -50,6 +51,12 @@ class ColumnGeometry:
         piston_mass: moving mass of piston and rod [kg] (not in the thesis).
         loadcell_mass: effective mass between the load cell and the column base [kg]
             (App B: m_loadcell = 0.1 kg, Eq 35): the cell reads the link force less its inertia.
+        column_mass: the column's mass [kg] (not in the thesis; only its inertia J matters while
+            its centre of mass is on the pivot).
+        mass_offset: its centre of mass from the pivot (forward, up) [m] in the column's frame:
+            (0, 0), the thesis' balanced column; a forward offset makes the cab's heave (and
+            gravity) load the load cell by m d (g + a_z) / (alpha R_b), the up offset its surge
+            and pitch tilt. J stays the inertia about the pivot.
         stop_angle: column travel from neutral to each end stop [rad] (not in the thesis: 15 deg).
         stop_timeconst, stop_dampratio: solref of the stop contacts [s, -].
         stop_solimp: solimp (dmin, dmax, width [m]) of the stop contacts.
@@ -64,6 +71,8 @@ class ColumnGeometry:
     linkage_damping: float = 2837.2
     piston_mass: float = 2.0
     loadcell_mass: float = 0.1
+    column_mass: float = 1.0
+    mass_offset: tuple[float, float] = (0.0, 0.0)
     stop_angle: float = math.radians(15.0)
     stop_timeconst: float = 0.005
     stop_dampratio: float = 1.0
@@ -83,6 +92,16 @@ class ColumnGeometry:
         ):
             check_range(o, name, getattr(self, name), unit, 0.0, None, low_open=True)
         check_range(o, "loadcell_mass", self.loadcell_mass, "kg", 0.0, 100.0)
+        check_range(o, "column_mass", self.column_mass, "kg", 0.0, 1000.0, low_open=True)
+        for k, v in enumerate(self.mass_offset):
+            check_range(o, f"mass_offset[{k}]", v, "m", -1.0, 1.0)
+        dx, dz = self.mass_offset
+        if self.column_mass * (dx * dx + dz * dz) >= self.column_inertia:
+            raise ParameterError(
+                f"{o}.mass_offset {self.mass_offset}: m d^2 = "
+                f"{self.column_mass * (dx * dx + dz * dz):g} kg m^2 must stay below the column's "
+                f"inertia about the pivot {self.column_inertia:g} kg m^2"
+            )
         check_range(o, "stop_angle", self.stop_angle, "rad", 0.0, math.pi / 3, low_open=True)
         check_range(o, "timestep", self.timestep, "s", 0.0, 0.002, low_open=True)
         check_range(o, "stop_timeconst", self.stop_timeconst, "s", 2 * self.timestep, 1.0)
@@ -153,12 +172,14 @@ def build_column_spec(
     col.add_joint(
         name="column", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0], damping=[0.0, 0.0, 0.0]
     )
-    col.mass = 1.0
-    col.ipos = [0, 0, 0]
+    dx, dz = g.mass_offset
+    col.mass = g.column_mass
+    col.ipos = [dx, 0, dz]
     j_col = g.column_inertia + (
         g.piston_mass * (g.gear_ratio * rb) ** 2 if linkage == "rigid" else 0.0
     )
-    col.inertia = [j_col, j_col, j_col]
+    j_com = j_col - g.column_mass * (dx * dx + dz * dz)  # J about the pivot stays j_col
+    col.inertia = [j_col, j_com, j_col]
     col.explicitinertial = True
     col.add_geom(
         name="column_tube",
@@ -319,6 +340,15 @@ def build_column_spec(
         type=mujoco.mjtSensor.mjSENS_ACTUATORPOS,
         objname="cylinder",
         objtype=mujoco.mjtObj.mjOBJ_ACTUATOR,
+    )
+    # the specific force at the pivot, in the column base's frame: what the cab's motion puts on
+    # the column's mass (the loop's motion compensation reads it; 0 on a fixed column)
+    w.add_site(name="pivot", pos=[0, 0, 0], size=[0.01, 0, 0], group=4)
+    spec.add_sensor(
+        name="pivot_accelerometer",
+        type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+        objname="pivot",
+        objtype=mujoco.mjtObj.mjOBJ_SITE,
     )
     spec.add_key(name="neutral", qpos=[0.0] * (2 if linkage == "compliant" else 1))
     return spec

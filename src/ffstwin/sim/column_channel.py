@@ -59,6 +59,13 @@ class ColumnChannel:
         self.column_qpos = int(probe.jnt_qposadr[probe.joint(prefix + "column").id])
         self._probe = probe
         self.motion_dof = self._motion_dof(probe) if cfg.motion_compensation else -1
+        # the pivot's accelerometer, read by the compensation of an unbalanced column
+        sensor = mujoco.mj_name2id(
+            probe, mujoco.mjtObj.mjOBJ_SENSOR, prefix + "pivot_accelerometer"
+        )
+        self.pivot_accelerometer = (
+            int(probe.sensor_adr[sensor]) if self.motion_dof >= 0 and sensor >= 0 else -1
+        )
         self.native_loop = native_loop
         controller = self.loop(SecondOrderFeel(self.loop_feel_params)) if native_loop else None
         make_ehv_actuator(
@@ -163,6 +170,8 @@ class ColumnChannel:
             supply_pressure=self.params.supply.supply_pressure,
             motion_dof=self.motion_dof,
             motion_inertia=cfg.geometry.column_inertia,
+            pivot_accelerometer=self.pivot_accelerometer,
+            unbalance=tuple(cfg.geometry.column_mass * d for d in cfg.geometry.mass_offset),
         )
 
     def record(self, log: StateLog):

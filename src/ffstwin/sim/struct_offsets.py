@@ -25,6 +25,7 @@ MODEL_FIELDS = (
     "nu",
     "na",
     "nuser_actuator",
+    "nsensordata",
     "actuator_user",
     "actuator_actadr",
     "actuator_actnum",
@@ -40,6 +41,7 @@ DATA_FIELDS = (
     "ctrl",
     "actuator_length",
     "actuator_velocity",
+    "sensordata",
 )
 
 _PRIMITIVE = {

@@ -86,7 +86,7 @@ def exact_rate(old, new, dt):
 
 @njit(error_model="numpy")
 def actuator_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt, now, qpos,
-                  qvel):
+                  qvel, sensordata):
     """Controller + model of one actuator over one step: writes act_dot only."""
     n = int(row[N_CONTROLLER_STATE])
     status = n
@@ -122,7 +122,7 @@ def actuator_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt,
         dp = hyd[PRESSURE_A] - hyd[PRESSURE_B]
         valve = column_sample(cparams, act_dot[:n], command, length, velocity, dp,
                               hyd[SPOOL_POSITION], hyd[SPOOL_VELOCITY], qpos, qvel, lengths,
-                              velocities, row[PISTON_AREA_SLOT] * dp, dt)
+                              velocities, row[PISTON_AREA_SLOT] * dp, dt, sensordata)
     if code == 0:
         code = advance_actuator(hyd, act_dot[n + STATUS_COUNT:], valve, length, velocity,
                                 row[MODEL_OFFSET:MODEL_OFFSET + MODEL_PARAM_SIZE], dt)
@@ -176,8 +176,11 @@ def act_dyn(mp, dp, actuator_id):
     velocity = carray(as_voidptr(_field(dp, DATA_ACTUATOR_VELOCITY)), (nu,), np.float64)
     qpos = carray(as_voidptr(_field(dp, DATA_QPOS)), (_field(mp, MODEL_NQ),), np.float64)
     qvel = carray(as_voidptr(_field(dp, DATA_QVEL)), (_field(mp, MODEL_NV),), np.float64)
+    sensordata = carray(as_voidptr(_field(dp, DATA_SENSORDATA)), (_field(mp, MODEL_NSENSORDATA),),
+                        np.float64)
     now = carray(as_voidptr(dp + DATA_TIME), (1,), np.float64)[0]
-    actuator_step(row, act, act_dot, actuator_id, ctrl, length, velocity, dt, now, qpos, qvel)
+    actuator_step(row, act, act_dot, actuator_id, ctrl, length, velocity, dt, now, qpos, qvel,
+                  sensordata)
     return 0.0
 {entries}
 '''
