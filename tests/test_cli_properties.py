@@ -188,8 +188,9 @@ def _column(
     return {"metrics": {}, "files": {}}
 
 
-def _feel(sweep, out, scheme, plots, workers, cluster):
+def _feel(sweep, out, scheme, plots, workers, cluster, platform):
     _is_out_dir(out)
+    assert platform in ("none", "still", "moving", "both")
     name, values = parse_sweep(sweep)
     return {
         "sweep": name,
@@ -197,6 +198,7 @@ def _feel(sweep, out, scheme, plots, workers, cluster):
         "summary": [
             {
                 "setting": {name: v},
+                "platform": platform,
                 "stop": "contact",
                 "peak_loadcell_n": 1.0,
                 "stop_contact_force_peak_n": 2.0,
@@ -861,6 +863,19 @@ def test_any_tokens(ws, argv):
                 "--out",
                 "{ws}/ok/f",
                 "--no-plots",
+            ],
+            "run_end_stop_study",
+        ),
+        (
+            [
+                "feel-study",
+                "end-stop",
+                "--sweep",
+                "stop_timeconst=0.01",
+                "--platform",
+                "both",
+                "--out",
+                "{ws}/ok/fb",
             ],
             "run_end_stop_study",
         ),

@@ -95,11 +95,42 @@ def test_a_sweep_gives_the_same_numbers_on_one_process_many_and_a_dask_cluster()
     values = [0.002, 0.01, 0.03]
     here = end_stop_study("stop_timeconst", values)
     local = end_stop_study("stop_timeconst", values, workers=2)
+    twin_here = end_stop_study("stop_timeconst", values[:2], platform="both")
+    twin_local = end_stop_study("stop_timeconst", values[:2], platform="both", workers=2)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster:  # fmt: skip
         dask = end_stop_study("stop_timeconst", values, cluster=cluster.scheduler_address)
+        twin_dask = end_stop_study("stop_timeconst", values[:2], platform="both",
+                                   cluster=cluster.scheduler_address)  # fmt: skip
     assert json.dumps(here) == json.dumps(local) == json.dumps(dask)
     assert [r["setting"]["stop_timeconst"] for r in dask] == values
+    # the composed twin's settings (the cab still and moving) alike
+    assert json.dumps(twin_here) == json.dumps(twin_local) == json.dumps(twin_dask)
+    assert [r["platform"] for r in twin_dask] == ["still", "moving"] * 2
+
+
+def test_the_stop_in_the_twins_cab_feels_as_the_column_alone_and_rides_the_platform():
+    """The contact stop (0.01 s) in the composed twin's cab, every physics step's contact
+    counted: with the base still the stop takes the same push as the column alone - impulse
+    within 1 % (the pilot's force over the same time), contact time within 5 ms, penetration
+    within 0.01 deg (the twin samples the pilot's push per 2 ms tick, the column alone per
+    0.5 ms step); with the base riding heave and pitch the cab's motion reaches the column
+    (its loop differs from the still cab's) and the compensated column still meets the stop
+    as firmly (impulse within 1 %)."""
+    alone = end_stop_study("stop_timeconst", [0.01])[0]
+    still, moving = end_stop_study("stop_timeconst", [0.01], platform="both")
+    assert still["platform"] == "still" and moving["platform"] == "moving"
+    for key, rel in (("stop_contact_impulse_n_s", 0.01), ("peak_loadcell_n", 0.01)):
+        assert still[key] == pytest.approx(alone[key], rel=rel), key
+    assert abs(still["stop_contact_time_s"] - alone["stop_contact_time_s"]) < 5e-3
+    assert abs(still["penetration_rad"] - alone["penetration_rad"]) < math.radians(0.01)
+    assert moving["loop"]["loadcell_force"] != still["loop"]["loadcell_force"]
+    pairs = zip(moving["loop"]["loadcell_force"], still["loop"]["loadcell_force"], strict=True)
+    ride = max(abs(a - b) for a, b in pairs)
+    assert ride > 1.0  # N: the cab's pitch acceleration through the column's inertia
+    assert moving["stop_contact_impulse_n_s"] == pytest.approx(still["stop_contact_impulse_n_s"],
+                                                               rel=0.01)  # fmt: skip
+    assert not still["tripped"] and not moving["tripped"]
 
 
 def test_an_unreachable_cluster_is_one_line(tmp_path, capsys):

@@ -750,17 +750,18 @@ def _feel_study(args: argparse.Namespace) -> int:
         raise ArgumentError(f"--workers: must be in [1, 64], got {args.workers}")
     check.output_dir("--out", args.out)
     r = run_end_stop_study(args.sweep, args.out, scheme=args.scheme, plots=not args.no_plots,
-                           workers=args.workers, cluster=args.cluster)  # fmt: skip
+                           workers=args.workers, cluster=args.cluster,
+                           platform=args.platform)  # fmt: skip
     print(f"end-stop feel study, sweep {r['sweep']} -> {Path(args.out).resolve()}")
     print(
-        f"  {'setting':>14s} {'stop':>8s} {'peak load cell [N]':>19s} "
+        f"  {'setting':>14s} {'platform':>8s} {'stop':>8s} {'peak load cell [N]':>19s} "
         f"{'penetration [deg]':>18s} {'rebound [deg]':>14s} {'contact peak [N]':>17s} "
         f"{'impulse [N s]':>14s} {'contact [ms]':>13s} {'depth [mm]':>11s}"
     )
     for row in r["summary"]:
         v = row["setting"][r["sweep"]]
         print(
-            f"  {v:14.5g} {row['stop']:>8s} {row['peak_loadcell_n']:19.1f} "
+            f"  {v:14.5g} {row['platform']:>8s} {row['stop']:>8s} {row['peak_loadcell_n']:19.1f} "
             f"{math.degrees(row['penetration_rad']):18.3f} "
             f"{math.degrees(row['rebound_rad']):14.3f} "
             f"{row['stop_contact_force_peak_n']:17.1f} {row['stop_contact_impulse_n_s']:14.2f} "
@@ -1028,6 +1029,14 @@ def build_parser() -> argparse.ArgumentParser:
     es.add_argument(
         "--cluster",
         help="a Dask distributed scheduler's address (tcp://host:8786) to run the settings on",
+    )
+    es.add_argument(
+        "--platform",
+        choices=("none", "still", "moving", "both"),
+        default="none",
+        help="none: the column alone (default); still/moving: the column in the composed twin's "
+        "cab, the base at neutral or riding heave 0.05 m at 1.5 Hz + pitch 0.03 rad at 1 Hz; "
+        "both: each setting still and moving",
     )
     _common(es, video=False)
     es.set_defaults(func=_feel_study)

@@ -13,7 +13,7 @@ __all__ = ["run_end_stop_study"]
 
 def run_end_stop_study(
     sweep: str, out: str | Path, scheme: str = "velocity", plots: bool = True,
-    workers: int = 1, cluster: str | None = None,
+    workers: int = 1, cluster: str | None = None, platform: str = "none",
 ) -> dict:  # fmt: skip
     """Run the end-stop study of a ``NAME=v1,v2,...`` sweep and write its outputs into ``out``.
 
@@ -24,6 +24,8 @@ def run_end_stop_study(
         plots: write the PNG of the force-position loops (False for sweeps).
         workers, cluster: run the settings on local processes or a Dask cluster
             (:mod:`ffstwin.sim.sweep`; the same numbers every way).
+        platform: "none" (the column alone), "still", "moving" or "both" (the composed twin:
+            :mod:`ffstwin.sim.feel_study`).
 
     Returns:
         {"sweep": name, "summary": per-setting results without the loops, "files"}.
@@ -31,11 +33,12 @@ def run_end_stop_study(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     name, values = parse_sweep(sweep)
-    results = end_stop_study(name, values, scheme=scheme, workers=workers, cluster=cluster)
+    results = end_stop_study(name, values, scheme=scheme, workers=workers, cluster=cluster,
+                             platform=platform)  # fmt: skip
     files = {}
     summary = [{k: v for k, v in r.items() if k != "loop"} for r in results]
     (out / "end_stop_study.json").write_text(
-        json.dumps({"sweep": name, "results": results}, indent=1)
+        json.dumps({"sweep": name, "platform": platform, "results": results}, indent=1)
     )
     files["json"] = str(out / "end_stop_study.json")
     if plots:

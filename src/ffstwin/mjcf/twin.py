@@ -8,9 +8,10 @@ platform frame: x forward, y left, z up, from the platform's origin), its names 
 ``column/``. Attaching keeps the base's options (gravity on: the column's own spec has none,
 its balanced column has its centre of mass on the pivot, and its piston now feels g along its
 axis when the cab pitches). The column's end-stop contacts collide only with each other
-(contype/conaffinity ``STOP_CONTACT_BIT``), never with the cab. The base's keyframes are
-completed with the column at neutral. The cab's walls become see-through and a camera ``cab``
-rides in the cab beside the column.
+(contype/conaffinity ``STOP_CONTACT_BIT``), never with the cab; the parent-child contact
+filter is off, since the blocks become part of the platform, the column's parent body. The
+base's keyframes are completed with the column at neutral. The cab's walls become
+see-through and a camera ``cab`` rides in the cab beside the column.
 """
 
 from __future__ import annotations
@@ -57,6 +58,9 @@ def attach_column(
     for geom in column.geoms:
         if geom.contype or geom.conaffinity:  # the end stops: only against each other
             geom.contype = geom.conaffinity = STOP_CONTACT_BIT
+    # the stop blocks join the platform body, the column's parent: MuJoCo's parent-child filter
+    # would drop their contact with the column's pad (the stops are the only colliding geoms)
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_FILTERPARENT
     for key in list(column.keys):
         column.delete(key)
     platform = spec.body("platform")

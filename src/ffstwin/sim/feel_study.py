@@ -16,6 +16,13 @@ penetration. The load cell does not see the stop (3353 N for stop time constants
 force scales with the stop's stiffness (6708/1286/428 N; penetration 0.12/0.77/2.37 mm). Two
 loop parameters sweep with the contact stop too: the ``linkage_stiffness`` [N/m] and the
 follower's ``position_gain_scale``.
+
+On the composed twin (``platform``): the column in the cab of the motion base
+(:mod:`ffstwin.sim.twin_run`), the base held at neutral ("still") or riding a rough cue
+("moving": heave 0.05 m at 1.5 Hz, 0.45 g, and pitch 0.03 rad at 1 Hz, faded in over the
+run's first ``TWIN_LEAD`` seconds before the pilot pushes); "none" is the column alone (its
+2 kHz log; the twin logs at the motion rate, 500 Hz). The pilot's push and the measures are
+the same, taken from the push on.
 """
 
 from __future__ import annotations
@@ -31,7 +38,14 @@ from ffstwin.mjcf.column import ColumnGeometry
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 from ffstwin.sim.recording import StateLog
 
-__all__ = ["SWEEPABLE", "MAX_SETTINGS", "parse_sweep", "end_stop_study", "end_stop_setting"]
+__all__ = [
+    "SWEEPABLE",
+    "MAX_SETTINGS",
+    "PLATFORMS",
+    "parse_sweep",
+    "end_stop_study",
+    "end_stop_setting",
+]
 
 CONTACT = {"stop_timeconst": "s", "stop_dampratio": "-", "stop_width": "m"}
 MODEL = {
@@ -44,6 +58,10 @@ SWEEPABLE = {**CONTACT, **MODEL, **LOOP}
 PUSH_FORCE = 700.0  # N at the grip: 1.3x the spring torque at the 15 deg stop
 MAX_SETTINGS = 20  # values per sweep: each is a 2 s run of the column twin
 FORWARD_INERTIA = 1.0  # N m s^2, the forward mass of the model-stop runs
+# where the column is: alone, or in the twin's cab with the base still or moving ("both": a
+# sweep runs each setting still and moving)
+PLATFORMS = ("none", "still", "moving")
+TWIN_LEAD = 2.5  # s of a twin run before the push: the cue faded in (2 s) and at full amplitude
 
 
 def parse_sweep(text: str) -> tuple[str, list[float]]:
@@ -135,9 +153,14 @@ def _setting(name: str, value: float) -> tuple[ColumnGeometry, NonlinearForces |
     return geometry, NonlinearForces(**kw)
 
 
-def stop_contact(model, states: np.ndarray, pad: str = "stop_pad") -> dict:
+def stop_contact(model, states: np.ndarray, pad: str = "stop_pad", substeps: int = 1) -> dict:
     """The stop pad's contact over a run's logged ``states`` (module doc): peak normal force
-    [N], impulse [N s], time in contact [s], deepest penetration [m]."""
+    [N], impulse [N s], time in contact [s], deepest penetration [m].
+
+    ``substeps`` > 1: the states were logged every ``substeps`` physics steps (the twin's
+    motion ticks); each is stepped on through them (``mj_step`` from the logged integration
+    state: the run's own steps, the callbacks live) so every physics step's contact counts.
+    """
     import mujoco
 
     from ffstwin.sim.recording import STATE_SPEC
@@ -145,17 +168,29 @@ def stop_contact(model, states: np.ndarray, pad: str = "stop_pad") -> dict:
     pad_id = model.geom(pad).id
     d = mujoco.MjData(model)
     wrench = np.zeros(6)
-    force = np.zeros(len(states))
-    depth = np.zeros(len(states))
-    for k, row in enumerate(states):
-        mujoco.mj_setState(model, d, row, STATE_SPEC)
-        mujoco.mj_forward(model, d)
+    n = len(states) if substeps == 1 else (len(states) - 1) * substeps
+    force = np.zeros(n)
+    depth = np.zeros(n)
+
+    def measure(k):
         for j in range(d.ncon):
             c = d.contact[j]
             if pad_id in (c.geom1, c.geom2):
                 mujoco.mj_contactForce(model, d, j, wrench)
                 force[k] += wrench[0]
                 depth[k] = max(depth[k], -c.dist)
+
+    for i, row in enumerate(states if substeps == 1 else states[:-1]):
+        mujoco.mj_setState(model, d, row, STATE_SPEC)
+        if substeps == 1:
+            mujoco.mj_forward(model, d)
+            measure(i)
+            continue
+        if i == 0:
+            mujoco.mj_forward(model, d)  # the sensors the first step's controllers read
+        for s in range(substeps):  # each step's contacts are those of the state it left
+            mujoco.mj_step(model, d)
+            measure(i * substeps + s)
     dt = model.opt.timestep
     touching = force > 0.0
     return {
@@ -166,14 +201,56 @@ def stop_contact(model, states: np.ndarray, pad: str = "stop_pad") -> dict:
     }
 
 
-def _pilot(push: float):
-    return lambda t: push * min(1.0, t / 0.6) if t < 1.0 else 0.0
+def _pilot(push: float, start: float = 0.0):
+    def force(t: float) -> float:
+        tau = t - start
+        return 0.0 if tau < 0.0 or tau >= 1.0 else push * min(1.0, tau / 0.6)
+
+    return force
+
+
+def _ride(t: float) -> np.ndarray:
+    """The "moving" platform's cue: heave 0.05 m at 1.5 Hz and pitch 0.03 rad at 1 Hz."""
+    return np.array([0.0, 0.0, 0.05 * math.sin(3 * math.pi * t), 0.0,
+                     0.03 * math.sin(2 * math.pi * t), 0.0])  # fmt: skip
+
+
+def _run_alone(cfg: ColumnConfig, feel, push_force: float):
+    with ColumnSimulation(cfg) as cs:
+        log = StateLog(cs.model, "", capacity=4100)
+        rec = cs.run_custom(_pilot(push_force), lambda t: 0.0, 2.0, feel=feel, log=log)
+        return rec, stop_contact(cs.model, log.states)
+
+
+def _run_twin(cfg: ColumnConfig, feel, push_force: float, moving: bool):
+    """The setting in the twin's cab; the record and contact from the push on (t from 0)."""
+    from ffstwin.mjcf.twin import PREFIX
+    from ffstwin.sim.motion_run import MotionProfile
+    from ffstwin.sim.twin_run import TwinConfig, TwinSimulation
+
+    with TwinSimulation(TwinConfig(column=cfg)) as tw:
+        if feel is not None:
+            tw.sim.coupling.set_controller(PREFIX + "cylinder", tw.channel.loop(feel))
+        cue = _ride if moving else (lambda t: np.zeros(6))
+        profile = MotionProfile("feel-study", TWIN_LEAD + 2.0, cue, events=((0.0, "fade_in"),))
+        log = StateLog(tw.model, "")
+        rec = tw.run(profile, _pilot(push_force, TWIN_LEAD), 0.0, log=log)
+        keep = rec.column.t >= TWIN_LEAD - 1e-9
+        contact = stop_contact(tw.model, log.states[: log.count][keep], pad=PREFIX + "stop_pad",
+                               substeps=tw.motion.steps_per_tick)  # fmt: skip
+    fields = {f.name: getattr(rec.column, f.name) for f in dataclasses.fields(rec.column)}
+    window = {k: (v[keep] if isinstance(v, np.ndarray) else v) for k, v in fields.items()}
+    window["t"] = window["t"] - TWIN_LEAD
+    return type(rec.column)(**window), contact
 
 
 def end_stop_setting(name: str, v: float, scheme: str = "velocity",
-                     push_force: float = PUSH_FORCE) -> dict:  # fmt: skip
+                     push_force: float = PUSH_FORCE, platform: str = "none") -> dict:  # fmt: skip
     """One setting's run and result (with its force-position loop): a pure function of its
-    arguments, so any process - or a Dask worker - computes the same numbers."""
+    arguments, so any process - or a Dask worker - computes the same numbers. ``platform``:
+    one of ``PLATFORMS`` (module doc)."""
+    if platform not in PLATFORMS:
+        raise FfstwinError(f"platform {platform!r}: one of {', '.join(PLATFORMS)}")
     geometry, forces = _setting(name, v)
     if forces is None:
         feel, stop_angle, kind = None, geometry.stop_angle, "contact"
@@ -184,22 +261,26 @@ def end_stop_setting(name: str, v: float, scheme: str = "velocity",
         stop_angle, kind = forces.hard_stop_angle, "model"
     scale = v if name == "position_gain_scale" else 1.0
     cfg = ColumnConfig(geometry=geometry, scheme=scheme, position_gain_scale=scale)
-    with ColumnSimulation(cfg) as cs:
-        log = StateLog(cs.model, "", capacity=4100)
-        rec = cs.run_custom(_pilot(push_force), lambda t: 0.0, 2.0, feel=feel, log=log)
-        contact = stop_contact(cs.model, log.states)
+    if platform == "none":
+        rec, contact = _run_alone(cfg, feel, push_force)
+        every = 4  # the loop at 500 Hz, as the twin logs it
+    else:
+        rec, contact = _run_twin(cfg, feel, push_force, moving=platform == "moving")
+        every = 1
     theta = rec.column_position
     k_peak = int(np.argmax(theta))
-    release = int(np.flatnonzero(rec.t >= 1.0)[0])
+    release = int(np.flatnonzero(rec.t >= 1.0 - 1e-9)[0])
+    rate = round(1.0 / (rec.t[1] - rec.t[0]))
     # rebound: how far the column bounces back off the stop while the pilot still pushes
     hit = np.flatnonzero(theta[:release] >= stop_angle - 1e-4)
     rebound = 0.0
     if hit.size:
         k_hit = int(hit[0])
-        first = k_hit + int(np.argmax(theta[k_hit : min(release, k_hit + 200)]))
+        first = k_hit + int(np.argmax(theta[k_hit : min(release, k_hit + rate // 10)]))
         rebound = float(theta[first] - theta[first:release].min())
     return {
         "setting": {name: v},
+        "platform": platform,
         "stop": kind,
         "stop_angle_rad": stop_angle,
         "peak_loadcell_n": float(np.abs(rec.loadcell_force).max()),
@@ -207,24 +288,30 @@ def end_stop_setting(name: str, v: float, scheme: str = "velocity",
         "peak_angle_rad": float(theta[k_peak]),
         "penetration_rad": float(max(0.0, theta[k_peak] - stop_angle)),
         "rebound_rad": rebound,
+        "tripped": bool(rec.tripped is not None and rec.tripped.any()),
         **contact,
         "loop": {
-            "angle": theta.tolist()[::4],
-            "pilot_force": rec.pilot_force.tolist()[::4],
-            "loadcell_force": rec.loadcell_force.tolist()[::4],
+            "angle": theta.tolist()[::every],
+            "pilot_force": rec.pilot_force.tolist()[::every],
+            "loadcell_force": rec.loadcell_force.tolist()[::every],
         },
     }
 
 
 def end_stop_study(
     name: str, values: list[float], scheme: str = "velocity", push_force: float = PUSH_FORCE,
-    workers: int = 1, cluster: str | None = None,
+    workers: int = 1, cluster: str | None = None, platform: str = "none",
 ) -> list[dict]:  # fmt: skip
-    """One run per value of ``name``; returns per-setting results (with the loop arrays), in
-    the values' order. ``workers`` > 1: that many local processes; ``cluster``: the address of
-    a running Dask distributed scheduler (``tcp://host:8786``), its workers run the settings
+    """One run per value of ``name`` (and per platform: one of ``PLATFORMS``, or "both" for
+    still and moving); returns per-setting results (with the loop arrays), in the values'
+    order. ``workers`` > 1: that many local processes; ``cluster``: the address of a running
+    Dask distributed scheduler (``tcp://host:8786``), its workers run the settings
     (:mod:`ffstwin.sim.sweep`). Every way gives the same numbers."""
     from ffstwin.sim.sweep import sweep
 
-    args = [(name, v, scheme, push_force) for v in values]
+    platforms = ("still", "moving") if platform == "both" else (platform,)
+    for p in platforms:
+        if p not in PLATFORMS:
+            raise FfstwinError(f"--platform {platform!r}: one of {', '.join(PLATFORMS)}, both")
+    args = [(name, v, scheme, push_force, p) for v in values for p in platforms]
     return sweep(end_stop_setting, args, workers=workers, cluster=cluster)

@@ -16,10 +16,12 @@ def plot_end_stop_loops(name: str, results: list[dict], path: Path) -> Path:
     """Pilot-force and load-cell loops over the column angle, one curve per setting, as PNG."""
     fig, ax = pyplot().subplots(1, 2, figsize=(12, 5))
     for r in results:
-        label = f"{name}={r['setting'][name]:g}"
+        platform = r.get("platform", "none")
+        label = f"{name}={r['setting'][name]:g}" + ("" if platform == "none" else f", {platform}")
+        style = "--" if platform == "moving" else "-"
         a = np.degrees(np.array(r["loop"]["angle"]))
-        ax[0].plot(a, r["loop"]["pilot_force"], label=label)
-        ax[1].plot(a, r["loop"]["loadcell_force"], label=label)
+        ax[0].plot(a, r["loop"]["pilot_force"], style, label=label)
+        ax[1].plot(a, r["loop"]["loadcell_force"], style, label=label)
     for a, ylabel in zip(ax, ("pilot force [N]", "load cell [N]"), strict=True):
         a.axvline(math.degrees(results[0]["stop_angle_rad"]), color="k", ls=":", lw=0.8)
         a.set_xlabel("column angle [deg]")
