@@ -280,7 +280,7 @@ def _omct(out, preset, washout, twin):
     return r
 
 
-def _scenario(scenario, out, progress):
+def _scenario(scenario, out, progress, spawn):
     _is_out_dir(out)
     summary = {
         "duration_s": 1.0,
@@ -304,7 +304,8 @@ def _scenario(scenario, out, progress):
         "perception": {},
         "faults": [],
     }
-    return {"summary": summary, "files": {}}
+    assert spawn is False  # the generated arguments never ask for a viewer
+    return {"summary": summary, "files": {}, "warnings": []}
 
 
 FAKES = [

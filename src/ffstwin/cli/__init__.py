@@ -354,8 +354,11 @@ def _run(args: argparse.Namespace) -> int:
             video=scenario.video and not args.no_video,
             rerun=scenario.rerun and not args.no_rerun,
         )
+    if args.spawn and not scenario.rerun:
+        raise ArgumentError("--spawn streams the rerun recording: drop --no-rerun (or the "
+                            "scenario's outputs.rerun = false)")  # fmt: skip
     check.output_dir("--out", args.out)
-    r = run_scenario(scenario, args.out, progress=sys.stderr.isatty())
+    r = run_scenario(scenario, args.out, progress=sys.stderr.isatty(), spawn=args.spawn)
     from rich.console import Console
     from rich.table import Table
 
@@ -367,6 +370,8 @@ def _run(args: argparse.Namespace) -> int:
     Console().print(table)
     for key, path in r["files"].items():
         print(f"  {key:8s} {Path(path).resolve()}")
+    for warning in r.get("warnings", []):
+        print(f"ffstwin: warning: {warning}", file=sys.stderr)
     return 0
 
 
@@ -962,6 +967,11 @@ def build_parser() -> argparse.ArgumentParser:
     ru.add_argument("--out", default="out/demo", help="output directory (default out/demo)")
     ru.add_argument("--no-video", action="store_true", help="skip twin.mp4")
     ru.add_argument("--no-rerun", action="store_true", help="skip twin.rrd")
+    ru.add_argument(
+        "--spawn",
+        action="store_true",
+        help="also stream the rerun recording live to a rerun viewer it starts (port 9876)",
+    )
     ru.set_defaults(func=_run)
     tu = sub.add_parser(
         "tune", help="tune the washout by optimisation over the built-in flight profiles"

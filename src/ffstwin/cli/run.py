@@ -142,8 +142,9 @@ SERIES = {
 }
 
 
-def run_scenario(scenario: Scenario, out, progress: bool = True) -> dict:
-    """Run ``scenario`` into ``out`` (created); returns {"summary", "files"}.
+def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = False) -> dict:
+    """Run ``scenario`` into ``out`` (created); returns {"summary", "files"} (and "warnings":
+    a live viewer ``spawn`` asked for that did not connect).
 
     On a failure the log up to it and summary.json with the failure are written, and the
     :class:`SimulationError` is re-raised with ``recording`` set.
@@ -158,6 +159,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     files: dict[str, str] = {}
+    warnings: list[str] = []
     columns = (TextColumn("{task.description:28s}"), BarColumn(), TimeElapsedColumn())
     bar = Progress(*columns, transient=False) if progress else contextlib.nullcontext()
     with bar as prog:
@@ -208,13 +210,16 @@ def run_scenario(scenario: Scenario, out, progress: bool = True) -> dict:
             signals = _signals(rec, profile)
         if scenario.rerun:
             from ffstwin.cli.motion import CUEING_SERIES, MOTION_SERIES
-            from ffstwin.visualization.rerun_stream import write_rrd
+            from ffstwin.visualization.rerun_stream import ViewerError, write_rrd
 
-            t = task("rerun recording")
-            files["rrd"] = str(write_rrd(out / "twin.rrd", {scenario.name: (loaded, signals)},
-                                         pose_rate=60.0,
-                                         series_groups={**MOTION_SERIES, **CUEING_SERIES,
-                                                        **SERIES}))  # fmt: skip
+            t = task("rerun recording" + (" (live)" if spawn else ""))
+            try:
+                write_rrd(out / "twin.rrd", {scenario.name: (loaded, signals)}, pose_rate=60.0,
+                          series_groups={**MOTION_SERIES, **CUEING_SERIES, **SERIES},
+                          spawn=spawn)  # fmt: skip
+            except ViewerError as err:
+                warnings.append(str(err))
+            files["rrd"] = str(out / "twin.rrd")
             done(t)
         if scenario.video:
             from ffstwin.visualization.video import render_mp4
@@ -228,4 +233,4 @@ def run_scenario(scenario: Scenario, out, progress: bool = True) -> dict:
                                           height=VIDEO["height"], tint=tint,
                                           caption=caption))  # fmt: skip
             done(t)
-    return {"summary": summary, "files": files}
+    return {"summary": summary, "files": files, "warnings": warnings}

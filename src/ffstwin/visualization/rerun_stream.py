@@ -8,6 +8,10 @@ all batched with ``send_columns`` on the ``sim_time`` timeline.
 
 from __future__ import annotations
 
+import os
+import socket
+import sys
+import time
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -16,12 +20,18 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from ffstwin.errors import FfstwinError
 from ffstwin.sim.recording import LoadedLog
 from ffstwin.visualization.kinematics_replay import body_poses
 
-__all__ = ["write_rrd"]
+__all__ = ["write_rrd", "spawn_viewer", "ViewerError", "VIEWER_PORT"]
 
 _TIMELINE = "sim_time"
+VIEWER_PORT = 9876  # the spawned viewer's gRPC port (rerun's default)
+
+
+class ViewerError(FfstwinError):
+    """The live viewer could not be reached; the .rrd file was written all the same."""
 
 
 def _xyzw(wxyz: np.ndarray) -> np.ndarray:
@@ -93,14 +103,21 @@ def write_rrd(
     runs: Mapping[str, tuple[LoadedLog, Mapping[str, np.ndarray]]],
     pose_rate: float = 2000.0,
     series_groups: Mapping[str, tuple[str, ...]] | None = None,
+    spawn: bool = False,
 ) -> Path:
-    """Write runs to ``path``.
+    """Write runs to ``path`` (and, with ``spawn``, stream them live to a rerun viewer).
 
     Args:
         runs: run name -> (log, signals), signals being name -> array aligned with the log
             samples (SI units; the name says what it is, e.g. ``pressure_a``).
         pose_rate: body poses are sent at most at this rate of simulated time [Hz].
         series_groups: title -> signal names plotted together in the blueprint.
+        spawn: also start a rerun viewer (``VIEWER_PORT``; its console in
+            ``rerun_viewer.log`` beside the file) and stream to it, blueprint and all.
+
+    Raises:
+        ViewerError: ``spawn`` and the viewer did not connect (no display, say); the file is
+            complete.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -122,7 +139,17 @@ def write_rrd(
         ]
         tabs.append(rrb.Grid(*views, name=run))
     blueprint = rrb.Blueprint(rrb.Tabs(*tabs), collapse_panels=True)
-    rec.save(str(path), default_blueprint=blueprint)
+    viewer_failed = None
+    if spawn:
+        try:
+            spawn_viewer(VIEWER_PORT, rec, path.parent / "rerun_viewer.log")
+        except RuntimeError as exc:  # no viewer executable
+            viewer_failed = str(exc).strip().splitlines()[0]
+    if spawn and viewer_failed is None:
+        url = f"rerun+http://127.0.0.1:{VIEWER_PORT}/proxy"
+        rec.set_sinks(rr.GrpcSink(url), rr.FileSink(str(path)), default_blueprint=blueprint)
+    else:
+        rec.save(str(path), default_blueprint=blueprint)
     for run in names:
         log, signals = runs[run]
         m = log.model
@@ -152,6 +179,49 @@ def write_rrd(
                 columns=rr.Scalars.columns(scalars=np.asarray(values, float)),
                 recording=rec,
             )
-    rec.flush()
+    try:
+        rec.flush(timeout_sec=60.0)
+    except RuntimeError as exc:  # the live sink; the file sink has been written
+        viewer_failed = str(exc).strip().splitlines()[0]
     rec.disconnect()
+    if viewer_failed is not None:
+        raise ViewerError(
+            f"--spawn: no live rerun viewer ({viewer_failed}); the recording is complete in "
+            f"{path} (open it with: rerun {path})"
+        )
     return path
+
+
+def spawn_viewer(port: int, recording: rr.RecordingStream, log_path: Path) -> None:
+    """Start a rerun viewer listening on ``port`` (the venv's own ``rerun`` first, then PATH)
+    and wait until it listens; its console output goes to ``log_path``.
+
+    Raises:
+        RuntimeError: no viewer executable, or it did not listen (its last words, e.g. no
+            display).
+    """
+    fd = os.open(log_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    saved = os.dup(2)
+    os.dup2(fd, 2)  # the viewer inherits it: its console stays out of ours
+    try:
+        _start_viewer(port, recording)
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(fd)
+    deadline = time.monotonic() + 3.0  # (rr.spawn has waited for the port already)
+    while time.monotonic() < deadline:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
+            return
+        except OSError:
+            time.sleep(0.2)
+    said = [line for line in Path(log_path).read_text(errors="replace").splitlines() if line]
+    errors = [line for line in said if "error" in line.lower()]
+    raise RuntimeError((errors or said or [f"the viewer did not listen on port {port}"])[-1][-200:])
+
+
+def _start_viewer(port: int, recording: rr.RecordingStream) -> None:
+    own = Path(sys.executable).parent / "rerun"
+    rr.spawn(port=port, connect=False, executable_path=str(own) if own.exists() else None,
+             recording=recording)  # fmt: skip
