@@ -1,7 +1,8 @@
 """The ``ffstwin`` command.
 
 Exit status: 0 the command ran (and its test passed); 1 it ran and its test failed
-(``qtg control-dynamics``; ``qtg motion``: repeatability or the frequency-response targets);
+(``qtg control-dynamics``; ``qtg motion``: repeatability or the frequency-response targets;
+``qtg report``: any section);
 2 it could not run: a bad argument, an unreadable input, an unwritable output or a run that
 left the model's domain, told in one ``ffstwin: error: ...`` line; 130 interrupted (Ctrl-C).
 
@@ -631,6 +632,36 @@ def _qtg_control_free(args: argparse.Namespace) -> int:
     return 0 if all(row["passed"] for row in r["rows"]) else 1
 
 
+def _qtg_report(args: argparse.Namespace) -> int:
+    from ffstwin.cli.qtg_report import print_summary, run_qtg_report
+    from ffstwin.qtg.report_config import MAX_GAIN_SCALE, MIN_GAIN_SCALE, SECTIONS
+
+    why = "the gain times this; 1 is the default tuning"
+    follower = check.number("--follower-gain-scale", args.follower_gain_scale, "",
+                            MIN_GAIN_SCALE, MAX_GAIN_SCALE, why=why)  # fmt: skip
+    servo = check.number("--servo-gain-scale", args.servo_gain_scale, "",
+                         MIN_GAIN_SCALE, MAX_GAIN_SCALE, why=why)  # fmt: skip
+    sections = (
+        None
+        if args.sections is None
+        else check.names("--sections", args.sections, SECTIONS, "section")
+    )
+    check.output_dir("--out", args.out)
+    print(f"QTG report (follower gain x{follower:g}, servo KP x{servo:g}) -> "
+          f"{Path(args.out).resolve()}", flush=True)  # fmt: skip
+
+    def progress(name: str, result: dict | None) -> None:
+        if result is None:
+            print(f"  {name} ...", end="", flush=True)
+        else:
+            word = "PASS" if result["passed"] else "FAIL"
+            print(f" {word} ({result['wall_s']:.1f} s)", flush=True)
+
+    r = run_qtg_report(args.out, follower, servo, sections, progress)
+    print_summary(r["report"], r["files"])
+    return 0 if r["report"]["passed"] else 1
+
+
 def _print_host(h: dict | None) -> None:
     if not h:
         return
@@ -954,6 +985,45 @@ def build_parser() -> argparse.ArgumentParser:
         help="comma-separated followers (default all: position, velocity, digital, lqr, mrac)",
     )
     qf.set_defaults(func=_qtg_control_free)
+    qr = qsub.add_parser(
+        "report",
+        help="the QTG report: control dynamics and statics, motion frequency response, "
+        "turn-around, repeatability, transport delay, OMCT as one HTML page + JSON",
+        description="Run every QTG section on one configuration of the twin and write "
+        "DIR/report.html "
+        "(one self-contained page: summary, per-section criteria with the measured value, "
+        "tolerance and reason, and plots) and DIR/report.json (the same). Exit 0 when every "
+        "section run passes, 1 when one fails (the report is written), 2 when it cannot run. "
+        "The defaults pass; the full report takes 4-6 minutes on 2 cores (measured 5.8 min "
+        "with the cores shared: the frequency response and the OMCT ~3 min each, the other "
+        "sections seconds). Mistune a loop to see the report catch it: --follower-gain-scale "
+        "5 fails control-dynamics and control-statics (the rigid linkage's oscillation "
+        "monitor trips, the release is 36 % fast and the static gradient under a third of the "
+        "feel's); --servo-gain-scale 3 fails motion-frequency-response (gain peaks of 7-15 dB "
+        "on every DOF against the +3 dB target) while turn-around, repeatability, transport "
+        "delay and the OMCT, whose band ends at 2.5 Hz, still pass.",
+    )
+    qr.add_argument("--out", required=True, help="output directory (created)")
+    qr.add_argument(
+        "--follower-gain-scale",
+        type=float,
+        default=1.0,
+        help="the column follower's position gain times this, in [0.01, 100] (default 1; 5 "
+        "fails both control sections, 3 control-dynamics only)",
+    )
+    qr.add_argument(
+        "--servo-gain-scale",
+        type=float,
+        default=1.0,
+        help="the motion jack servos' position gain KP times this, in [0.01, 100] (default 1; "
+        "3 fails the motion frequency response; 4 also cavitates the jacks in repeatability)",
+    )
+    qr.add_argument(
+        "--sections",
+        help="comma-separated sections (default all): control-dynamics, control-statics, "
+        "motion-frequency-response, turn-around, repeatability, transport-delay, omct",
+    )
+    qr.set_defaults(func=_qtg_report)
     ru = sub.add_parser(
         "run", help="the composed twin on a scenario (default: the built-in circuit)"
     )

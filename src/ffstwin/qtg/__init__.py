@@ -11,6 +11,7 @@ _NAMES = {
     "compare_free_responses": "ffstwin.qtg.control_dynamics",
     "read_response_csv": "ffstwin.qtg.control_dynamics",
     "frequency_response": "ffstwin.qtg.motion_frequency_response",
+    "qtg_report": "ffstwin.qtg.report",
     "repeatability": "ffstwin.qtg.motion_tests",
     "transport_delay": "ffstwin.qtg.motion_tests",
     "turn_around": "ffstwin.qtg.motion_tests",

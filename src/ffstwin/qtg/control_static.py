@@ -43,12 +43,14 @@ MOVED = math.radians(0.1)  # the column has broken out
 
 @dataclass
 class StaticSweep:
-    """A sweep's record: time [s], grip force [N], column angle [rad], its rate [rad/s]."""
+    """A sweep's record: time [s], grip force [N], column angle [rad], its rate [rad/s]; and,
+    for the twin's, the time [s] its oscillation monitor tripped (None: it never did)."""
 
     t: np.ndarray
     force: np.ndarray
     angle: np.ndarray
     rate: np.ndarray
+    tripped_at: float | None = None
 
 
 def _triangle(peak: float, period: float):
@@ -82,7 +84,9 @@ def static_sweep(config, period: float = 40.0, feel=None) -> StaticSweep:
     with ColumnSimulation(config) as cs:
         rec = cs.run_custom(pilot, lambda t: 0.0, period, feel=feel)
     rate = np.gradient(rec.column_position, rec.t)
-    return StaticSweep(rec.t, rec.pilot_force, rec.column_position, rate)
+    tripped = rec.tripped is not None and bool(np.any(rec.tripped > 0))
+    tripped_at = float(rec.t[np.argmax(rec.tripped > 0)]) if tripped else None
+    return StaticSweep(rec.t, rec.pilot_force, rec.column_position, rate, tripped_at)
 
 
 def reference_force(angle, rate, feel_params, lever: float, forces=None, cable=None):

@@ -154,7 +154,9 @@ def design_targets(fr: FrequencyResponse, label: str = "qtg") -> dict:
     """Per DOF, each target met (True/False) at amplitude ``label``, or None where the measured
     band (``band_hz``; ``full_band`` when it spans 0.1-20 Hz) does not reach it (no point to
     2 Hz, or 1 Hz outside it), and ``passed``: every target judged met, every point settled
-    and no run failed."""
+    and no run failed. Beside each verdict the figure it judged: ``peak_gain_db``,
+    ``flat_max_abs_db`` (the largest |gain| to ``flat_to_hz``) and ``lag_at_1hz_deg``, None
+    where not measured."""
     out = {}
     for dof, by_label in fr.points.items():
         pts = by_label.get(label) or []
@@ -173,6 +175,9 @@ def design_targets(fr: FrequencyResponse, label: str = "qtg") -> dict:
             "failed_runs": failed,
             "band_hz": [float(f[0]), float(f[-1])],
             "full_band": bool(f[0] <= 0.1 + 1e-9 and f[-1] >= 20.0 - 1e-9),
+            "peak_gain_db": float(g.max()),
+            "flat_max_abs_db": float(flat.max()) if flat.size else None,
+            "lag_at_1hz_deg": lag,
         }
         judged = [r[k] for k in ("peak", "flat", "lag_at_1hz") if r[k] is not None]
         r["passed"] = all(judged) and r["settled"] and not failed

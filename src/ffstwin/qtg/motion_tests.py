@@ -46,13 +46,18 @@ def _sine_profile(dof: str, amplitude: float, frequency: float, fade: float, fit
 
 
 def turn_around(
-    dof: str = "surge", frequency: float = 0.5, config: MotionBaseConfig | None = None
+    dof: str = "surge",
+    frequency: float = 0.5,
+    config: MotionBaseConfig | None = None,
+    trace: dict | None = None,
 ) -> dict:
     """Part 60 3.b: acceleration noise at the reversals of a low-frequency sine.
 
     The DOF's acceleration (second difference of the recorded pose at the motion rate)
     minus the ideal sine acceleration: peak within +/-0.1 s of each velocity reversal and RMS
-    over the fit window; linear DOFs in m/s^2 (and g), angular in rad/s^2.
+    over the fit window; linear DOFs in m/s^2 (and g), angular in rad/s^2. ``trace``, if
+    given, is filled with the fit window's ``t`` [s], ``residual`` (that difference) and the
+    ``reversals`` [s].
     """
     cfg = qtg_config(config)
     a = rated_amplitude(dof, frequency)
@@ -76,6 +81,8 @@ def turn_around(
     for tr in reversals:
         near |= np.abs(ts - tr) <= 0.1
     peak = float(np.abs(resid[near]).max()) if near.any() else None
+    if trace is not None:
+        trace.update(t=ts, residual=resid, reversals=reversals)
     out = {
         "dof": dof,
         "frequency_hz": frequency,
@@ -97,9 +104,12 @@ def repeatability(
     repeats: int = 3,
     rest: float = 1.5,
     config: MotionBaseConfig | None = None,
+    trace: dict | None = None,
 ) -> dict:
     """Part 60 3.c: the same input ``repeats`` times in one run (each after a different
-    history); the largest difference of PRP specific force between repetitions [m/s^2, g]."""
+    history); the largest difference of PRP specific force between repetitions [m/s^2, g].
+    ``trace``, if given, is filled with ``t`` [s] from each burst's start and ``traces``, the
+    PRP specific force of every repetition, shape (repeats, n, 3) [m/s^2]."""
     cfg = qtg_config(config)
     a = rated_amplitude(dof, frequency)
     burst = 3.0 / frequency
@@ -132,6 +142,8 @@ def repeatability(
         for r in range(repeats)
     ]
     dev = max(float(np.abs(traces[r] - traces[0]).max()) for r in range(1, repeats))
+    if trace is not None:
+        trace.update(t=np.arange(n_burst) / cfg.motion_rate, traces=np.array(traces))
     return {
         "dof": dof,
         "frequency_hz": frequency,
@@ -152,13 +164,15 @@ def transport_delay(
     step: float = 0.003,
     onset: float = 0.05,
     config: MotionBaseConfig | None = None,
+    trace: dict | None = None,
 ) -> dict:
     """Transport delay of the motion system: a ``step`` [m or rad] at the motion command input
     (the cue, from neutral), to the onset of platform motion, the time the platform's pose in
     ``dof`` first passes ``onset`` of the step (linear interpolation between motion ticks;
     also the time to half the step; None if the platform never gets there in 0.5 s).
     Reported in ms and as a share of the Part 60 Level C/D budget of 100 ms for the whole
-    chain (the motion system's part of it)."""
+    chain (the motion system's part of it). ``trace``, if given, is filled with ``t`` [s] from
+    the step and ``response``, the pose's change over the step [-], from 50 ms before it."""
     cfg = qtg_config(config)
     k = DOF_NAMES.index(dof)
     start = cfg.control.fade_time + 0.5
@@ -184,6 +198,9 @@ def transport_delay(
         return float(t[i - 1] + (level - y[i - 1]) / (y[i] - y[i - 1]) * (t[i] - t[i - 1])) - start
 
     delay, half = after_step(onset), after_step(0.5)
+    if trace is not None:
+        shown = t >= start - 0.05
+        trace.update(t=t[shown] - start, response=y[shown])
     return {
         "dof": dof,
         "step": step,

@@ -331,10 +331,12 @@ def _table(points: list[OmctPoint]) -> dict:
 
 
 def omct(params=None, adaptive=None, config=None, twin: bool = True,
-         frequencies=FREQUENCIES, threads: int | None = None) -> dict:  # fmt: skip
+         frequencies=FREQUENCIES, threads: int | None = None,
+         inputs=tuple(INPUTS)) -> dict:  # fmt: skip
     """The test as ``omct.json`` holds it: ``frequencies_rad_s``, ``mca`` and ``twin`` (each
     response's gain, phase, input amplitude, settled), ``analytic`` (the configured filters'
-    linear response; for a classical washout the algorithm's exact answer), ``units``."""
+    linear response; for a classical washout the algorithm's exact answer), ``units``.
+    ``inputs``: the tests run (default all six, so all 10 responses); ``analytic`` holds all."""
     from ffstwin.sim.motion_run import MotionBaseConfig
 
     params = params or ClassicalWashoutParams()
@@ -357,11 +359,16 @@ def omct(params=None, adaptive=None, config=None, twin: bool = True,
         },
         "mca": _table(
             mca_response(
-                params, adaptive, config.geometry, 1.0 / config.motion_rate, frequencies=freqs_
+                params,
+                adaptive,
+                config.geometry,
+                1.0 / config.motion_rate,
+                inputs=tuple(inputs),
+                frequencies=freqs_,
             )
         ),  # fmt: skip
     }
     if twin:
-        out["twin"] = _table(twin_response(params, adaptive, config, frequencies=freqs_,
-                                           threads=threads))  # fmt: skip
+        out["twin"] = _table(twin_response(params, adaptive, config, inputs=tuple(inputs),
+                                           frequencies=freqs_, threads=threads))  # fmt: skip
     return out

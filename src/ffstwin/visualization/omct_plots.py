@@ -9,11 +9,18 @@ import numpy as np
 
 from ffstwin.visualization.plots import pyplot, save_figure
 
-__all__ = ["plot_omct"]
+__all__ = ["plot_omct", "omct_figure"]
 
 
 def plot_omct(result: dict, path: Path) -> Path:
-    """Gain (log, the response's units) over phase per response, from ``omct.json``'s dict."""
+    """Gain (log, the response's units) over phase per response, from ``omct.json``'s dict,
+    as PNG."""
+    return save_figure(omct_figure(result), path)
+
+
+def omct_figure(result: dict):
+    """The figure of :func:`plot_omct` (a matplotlib ``Figure``, not yet laid out or saved);
+    a result of fewer responses leaves the unused panels blank."""
     w = np.array(result["frequencies_rad_s"])
     names = list(result["mca"])
     fig, ax = pyplot().subplots(4, 5, figsize=(18, 11), sharex=True)
@@ -35,7 +42,10 @@ def plot_omct(result: dict, path: Path) -> Path:
         p_ax.grid(alpha=0.3, which="both")
         if k == 0:
             g_ax.legend(fontsize=7)
-    for col in range(5):
-        ax[3, col].set_xlabel("frequency [rad/s]")
+    for k in range(len(names), 10):
+        ax[2 * (k // 5), k % 5].set_axis_off()
+        ax[2 * (k // 5) + 1, k % 5].set_axis_off()
+    for col in range(min(5, len(names))):
+        ax[3 if col + 5 < len(names) else 1, col].set_xlabel("frequency [rad/s]")
     fig.suptitle("Objective Motion Cueing Test (ICAO 9625 Att. F): responses at the PRP")
-    return save_figure(fig, path)
+    return fig
