@@ -231,7 +231,8 @@ def _linkage(out, duration, config):
     }
 
 
-def _rrd(path, runs, pose_rate=2000.0, series_groups=None):
+def _rrd(path, runs, pose_rate=2000.0, series_groups=None, spawn=False):
+    assert spawn is False  # replay writes files only
     return Path(path)
 
 

@@ -226,7 +226,7 @@ def test_the_column_cli_reports_a_trip_and_exits_1(tmp_path, capsys):
     argv += ["--position-gain-scale", "3", "--out", str(tmp_path), "--no-plots"]
     assert main(argv) == 1
     out = capsys.readouterr().out
-    assert "OSCILLATION TRIP at t=0.16" in out and "settled" in out
+    assert "CONTROL-LOADING TRIP at t=0.16" in out and "(oscillation)" in out and "settled" in out
 
 
 def test_the_part60_reference_is_the_exact_eq24_solution():

@@ -64,7 +64,8 @@ def test_a_mistuned_follower_fails_the_control_sections():
         failed = _failed(s)
         assert not s["passed"] and failed, name
         assert all(c["name"].startswith("rigid") for c in failed), [c["name"] for c in failed]
-        assert any("oscillation monitor" in c["name"] for c in failed), name
+        monitors = [c for c in failed if "control-loading monitors" in c["name"]]
+        assert monitors and all("(oscillation)" in c["measured"] for c in monitors), name
     static = {c["name"]: c for c in r["sections"]["control-statics"]["criteria"]}
     gradient = static["rigid: gradient [N/deg]"]
     assert gradient["measured"] < 0.5 * gradient["reference"]  # measured: 10.3 vs 35.6 N/deg

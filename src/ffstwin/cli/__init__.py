@@ -738,8 +738,8 @@ def _column(args: argparse.Namespace) -> int:
     trip = m.get("oscillation_trip") or {"tripped": False}
     if trip["tripped"]:
         print(
-            f"  OSCILLATION TRIP at t={trip['time_s']:.4f} s: the monitor held the valve at null "
-            "and opened the bypass (a sustained oscillation of p_A - p_B)"
+            f"  CONTROL-LOADING TRIP at t={trip['time_s']:.4f} s ({trip.get('cause')}): the "
+            "monitor held the valve at null and opened the bypass"
         )
     lc = m.get("limit_cycle") or {"detected": False}
     if lc["detected"]:

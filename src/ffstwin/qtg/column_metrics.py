@@ -99,6 +99,8 @@ def column_metrics(
     out["oscillation_trip"] = {
         "tripped": tripped,
         "time_s": float(record.t[np.argmax(record.tripped > 0)]) if tripped else None,
+        # which monitor (the oscillation or the load-cell monitor's checks)
+        "cause": trip_cause(record),
     }
     if input_name in ("pilot-step", "trim-step"):
         step = abs(float(np.mean(record.loadcell_force[record.t >= record.t[-1] - 0.2])))
@@ -129,3 +131,14 @@ def column_metrics(
             "overshoot_column_fraction": b.peak_overshoot / abs(b.initial_displacement),
         }
     return out
+
+
+def trip_cause(record) -> str | None:
+    """The control-loading trip's cause in ``record`` (a ``TRIP_CAUSES`` name), None if none."""
+    from ffstwin.controllers.loadcell_monitor import TRIP_CAUSES
+
+    if record.tripped is None or not np.any(record.tripped > 0):
+        return None
+    if record.trip_cause is None:
+        return TRIP_CAUSES[1]
+    return TRIP_CAUSES[int(record.trip_cause[-1])]

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ffstwin.qtg.column_metrics import trip_cause
 from ffstwin.qtg.control_dynamics import ComparisonResult, Criterion
 
 __all__ = ["StaticSweep", "static_sweep", "model_sweep", "static_check", "reference_force", "LB"]
@@ -51,6 +52,7 @@ class StaticSweep:
     angle: np.ndarray
     rate: np.ndarray
     tripped_at: float | None = None
+    trip_cause: str | None = None  # the monitor that tripped (column_metrics.trip_cause)
 
 
 def _triangle(peak: float, period: float):
@@ -86,7 +88,8 @@ def static_sweep(config, period: float = 40.0, feel=None) -> StaticSweep:
     rate = np.gradient(rec.column_position, rec.t)
     tripped = rec.tripped is not None and bool(np.any(rec.tripped > 0))
     tripped_at = float(rec.t[np.argmax(rec.tripped > 0)]) if tripped else None
-    return StaticSweep(rec.t, rec.pilot_force, rec.column_position, rate, tripped_at)
+    return StaticSweep(rec.t, rec.pilot_force, rec.column_position, rate, tripped_at,
+                       trip_cause(rec))  # fmt: skip
 
 
 def reference_force(angle, rate, feel_params, lever: float, forces=None, cable=None):

@@ -49,10 +49,10 @@ def series(*arrays, limit: int = PLOT_POINTS) -> list[list[float]]:
     return [[float(v) for v in np.asarray(a)[::step]] for a in arrays]
 
 
-def _trip(label: str, tripped_at: float | None) -> dict:
+def _trip(label: str, tripped_at: float | None, cause: str | None = None) -> dict:
     return criterion(
-        f"{label}: oscillation monitor",
-        "not tripped" if tripped_at is None else f"tripped at {tripped_at:.3f} s",
+        f"{label}: control-loading monitors",
+        "not tripped" if tripped_at is None else f"tripped at {tripped_at:.3f} s ({cause})",
         tripped_at is None,
         "never trips",
         TRIP_WHY,
@@ -100,7 +100,8 @@ def control_dynamics(config: ReportConfig) -> dict:
                     LIMIT_CYCLE_WHY,
                 )
             )
-            criteria.append(_trip(label, m["oscillation_trip"]["time_s"]))
+            trip = m["oscillation_trip"]
+            criteria.append(_trip(label, trip["time_s"], trip["cause"]))
             t_ref, ref = reference_model_response("release", cfg, dt)
             shown = rec.t >= RELEASE_TIME - 0.1
             keep = t_ref >= RELEASE_TIME - 0.1
@@ -145,7 +146,7 @@ def control_statics(config: ReportConfig) -> dict:
                     judged=c.judged,
                 )
             )
-        criteria.append(_trip(f"{linkage}, sweep", sweep.tripped_at))
+        criteria.append(_trip(f"{linkage}, sweep", sweep.tripped_at, sweep.trip_cause))
         angle, force = series(np.degrees(sweep.angle), sweep.force)
         sweeps.append({"label": linkage, "angle_deg": angle, "force_n": force})
     model_angle, model_force = series(np.degrees(model.angle), model.force)
