@@ -33,12 +33,27 @@ def free(zeta, wn, ad=1.0, trim=0.2, t_end=4.0, dt=1e-3, hold=0.1):
     return t, trim + ad * y
 
 
-def test_identical_response_passes():
-    ref = analyse_free_response(*free(0.15, 2 * math.pi * 2))
-    res = compare_free_responses(ref, ref)
-    assert res.kind == "underdamped" and res.passed
+def test_an_independently_integrated_response_passes():
+    """The same release integrated by scipy's Radau (not the closed form), sampled at 1 kHz with
+    0.2 % of A_d of seeded measurement noise, against the analytic response: it passes, and its
+    first period is the analytic one to 0.5 % (the noise moves a zero crossing by ~0.1 ms of a
+    0.5 s period) - far inside the +/-10 % tolerance, so the checker is not merely lenient."""
+    from scipy.integrate import solve_ivp
+
+    zeta, wn, hold, ad, trim = 0.15, 2 * math.pi * 2, 0.1, 1.0, 0.2
+    t = np.arange(0, 4.0, 1e-3)
+    sol = solve_ivp(lambda _, y: [y[1], -2 * zeta * wn * y[1] - wn * wn * y[0]],
+                    (hold, 4.0), [ad, 0.0], method="Radau", t_eval=t[t >= hold],
+                    rtol=1e-10, atol=1e-12)  # fmt: skip
+    x = np.concatenate([np.full(int((t < hold).sum()), ad), sol.y[0]]) + trim
+    x += 0.002 * ad * np.random.default_rng(7).standard_normal(t.size)
+    ref = analyse_free_response(*free(zeta, wn))
+    res = compare_free_responses(ref, analyse_free_response(t, x))
+    assert res.kind == "underdamped" and res.passed, [c for c in res.criteria if not c.passed]
+    period = next(c for c in res.criteria if c.name == "period P1 [s]")
+    assert period.response == pytest.approx(period.reference, rel=5e-3)
     names = [c.name for c in res.criteria]
-    assert "period P1 [s]" in names and "significant overshoots (count)" in names
+    assert "significant overshoots (count)" in names
 
 
 def test_features_match_theory():

@@ -5,23 +5,45 @@ import pytest
 
 from ffstwin.cli import main
 from ffstwin.errors import FfstwinError
-from ffstwin.sim.identification import identify_linkage, link_frf
+from ffstwin.sim.identification import identify_linkage
 
 
-def test_fit_recovers_a_synthetic_frf():
-    # synthetic record: x_p white-ish, F = link response computed in the frequency domain
-    rng = np.random.default_rng(2)
+def test_fit_recovers_the_link_from_a_time_domain_record():
+    """A record made without the frequency response the fit uses: the column on the link,
+    J_r y'' = k (x - y) + c (x' - y') (y = alpha R_b theta, J_r = J / (alpha R_b)^2), driven
+    by a multisine piston motion x (2-45 Hz, random phases, derivative exact), integrated in
+    time by scipy (DOP853, rtol 1e-10), the cell reading -(k (x - y) + c (x' - y')), sampled at
+    2 kHz. The fit recovers k within 0.5 % and c within 2 % (measured 0.09 % and 0.6 %: the
+    spectral estimate's bias and leakage, larger for the damping, a small imaginary part)."""
+    from scipy.integrate import solve_ivp
+
+    k, c, j, alpha, rb = 1.0e6, 3000.0, 4.2256, 0.59, 0.254
+    jr = j / (alpha * rb) ** 2
     fs, n = 2000.0, 16000
     t = np.arange(n) / fs
-    x = rng.standard_normal(n) * 1e-4
-    f = np.fft.rfftfreq(n, 1 / fs)
-    jr = 4.2256 / (0.59 * 0.254) ** 2
-    h = link_frf(f, 1.0e6, 3000.0, jr)
-    force = np.fft.irfft(np.fft.rfft(x) * h, n)
-    r = identify_linkage(t, x, force, 4.2256, 0.59, 0.254)
-    assert r["stiffness"] == pytest.approx(1.0e6, rel=0.02) and r["damping"] == pytest.approx(
-        3000.0, rel=0.05
-    )
+    rng = np.random.default_rng(2)
+    freqs = np.linspace(2.0, 45.0, 80)
+    phases = rng.uniform(0, 2 * np.pi, freqs.size)
+    w = 2 * np.pi * freqs
+    amp = 2e-5
+
+    def x(tt):
+        return amp * np.sin(np.multiply.outer(tt, w) + phases).sum(axis=-1)
+
+    def xdot(tt):
+        return amp * (w * np.cos(np.multiply.outer(tt, w) + phases)).sum(axis=-1)
+
+    def rhs(tt, state):
+        y, v = state
+        return [v, (k * (x(tt) - y) + c * (xdot(tt) - v)) / jr]
+
+    sol = solve_ivp(rhs, (0.0, t[-1]), [0.0, 0.0], method="DOP853", t_eval=t, rtol=1e-10,
+                    atol=1e-14)  # fmt: skip
+    y, v = sol.y
+    force = -(k * (x(t) - y) + c * (xdot(t) - v))
+    r = identify_linkage(t, x(t), force, j, alpha, rb)
+    assert r["stiffness"] == pytest.approx(k, rel=5e-3)
+    assert r["damping"] == pytest.approx(c, rel=0.02)
 
 
 @pytest.mark.slow

@@ -81,7 +81,13 @@ def test_engage_from_cushions_and_power_loss_park(base):
     rec = base.run(engage)
     m = profile_metrics(engage, rec, G, -0.58)
     assert m["final_mode"] == "neutral" and m["final_pose_error"] < 1e-3
-    assert m["engage_time"] == pytest.approx(5.0, abs=0.01)
+    # the legs rise from their cushions along the engage's quintic: its peak rate is 15/8 of
+    # the travel over the engage time (hand calculation: d/ds of 10s^3 - 15s^4 + 6s^5 at
+    # s = 1/2), the servo following the slow rise to 0.5 % (measured 0.012 %)
+    travel = rec.leg_length[-1] - rec.leg_length[0]
+    peak = np.abs(rec.leg_velocity).max(axis=0)
+    expected = 15 / 8 * np.abs(travel) / MotionBaseConfig().control.engage_time
+    np.testing.assert_allclose(peak, expected, rtol=5e-3)
     loss = make_profile("power-loss")
     rec = base.run(loss)
     m = profile_metrics(loss, rec, G, -G.jack_stroke / 2)

@@ -56,6 +56,33 @@ def test_sine_fit_and_time_to_peak():
     )
 
 
-def test_presets_match_documented_design():
-    assert SIMPLE_FEEDBACK.kp == 20.0 and SIMPLE_FEEDBACK.ki == 0.0
-    assert TUNED_PID.kd == 0.0  # thesis: zero derivative gain
+def test_the_pid_presets_have_their_documented_loop_gains_and_margins():
+    """The Part A loop by hand: the no-load valve flow gain K_q = C_d w sqrt(P_S / rho) per
+    metre of spool, X_lim / I_sat metres of spool per ampere, over the piston area A: the loop
+    gain K_P K_x K_q / A is 43.2 1/s for SIMPLE_FEEDBACK (a 23 ms first-order lag) and 259 1/s
+    for TUNED_PID (0.5 %: the parameters' rounding). With the spool's second order (534 rad/s,
+    zeta 0.48), python-control's margins of the linear loop: TUNED_PID crosses over below the
+    spool's frequency with 49 deg of phase margin (+/-1 deg), the P loop with 86 deg."""
+    import control as ct
+
+    from ffstwin.sim.hydraulics import EhvActuatorParams
+
+    p = EhvActuatorParams()
+    v, sup, cyl = p.valve, p.supply, p.cylinder
+    kx = v.spool_travel_limit / v.saturation_current
+    kq = v.discharge_coefficient * v.port_width * math.sqrt(sup.supply_pressure / sup.density)
+    plant = kx * kq / cyl.piston_area
+    assert SIMPLE_FEEDBACK.kp * plant == pytest.approx(43.2, rel=5e-3)
+    assert 1.0 / (SIMPLE_FEEDBACK.kp * plant) == pytest.approx(0.023, rel=0.01)
+    assert TUNED_PID.kp * plant == pytest.approx(259.0, rel=5e-3)
+    s = ct.tf("s")
+    wn, zeta = v.spool_natural_frequency, v.spool_damping_ratio
+    spool = wn**2 / (s**2 + 2 * zeta * wn * s + wn**2)
+    margins = {}
+    for name, g in (("simple", SIMPLE_FEEDBACK), ("tuned", TUNED_PID)):
+        loop = (g.kp + g.ki / s + g.kd * s) * plant / s * spool
+        _, pm, _, crossover = ct.margin(loop)
+        margins[name] = (pm, crossover)
+    assert margins["tuned"][0] == pytest.approx(49.0, abs=1.0)
+    assert margins["tuned"][1] < wn
+    assert margins["simple"][0] == pytest.approx(86.0, abs=1.0)

@@ -12,8 +12,9 @@ below are sized from the rig's velocity gain K_v = (X_lim/I_sat) * w * C_d sqrt(
 = 2.15 m/s per A at no load:
 
 * ``SIMPLE_FEEDBACK``: kp = 20 A/m, loop gain 43 1/s, a 23 ms first-order lag.
-* ``TUNED_PID``: kp = 120 A/m (loop gain 258 1/s, crossover below the spool's 534 rad/s
-  with ~55 deg phase margin), ki = 2000 A/(m s) to remove the spring-load offset, kd = 0.
+* ``TUNED_PID``: kp = 120 A/m (loop gain 259 1/s; the linear loop with the spool's second
+  order crosses over at 298 rad/s, below the spool's 534 rad/s, with 49 deg of phase margin),
+  ki = 2000 A/(m s) to remove the spring-load offset, kd = 0.
 """
 
 from __future__ import annotations
