@@ -8,7 +8,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffstwin-installed
 OUT    ?= out
 
-.PHONY: demo test test-fast lint bench setup clean
+.PHONY: demo test test-fast lint bench coverage setup clean
 
 setup: $(STAMP)
 
@@ -27,6 +27,10 @@ test: $(STAMP)
 
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -m "not slow"
+
+coverage: $(STAMP)
+	$(BIN)/python -m coverage run -m pytest
+	$(BIN)/python tools/coverage_summary.py --json $(OUT)/coverage.json
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests bench

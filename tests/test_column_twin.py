@@ -31,7 +31,41 @@ def test_velocity_follower_passes_part60_and_position_follower_lags():
     lag_vel = v["time_90_to_10_column_s"] - v["time_90_to_10_model_s"]
     assert abs(lag_vel) < 0.1 * v["time_90_to_10_model_s"]
     assert lag_pos > 0.02 and lag_pos > lag_vel + 0.02  # measurably later (thesis Fig 48 vs Fig 52)
-    assert not pos["part60"]["passed"]  # 41 % late: outside Part 60's +/-10 %
+    # why the position follower fails: Appendix B's linear closed loop (its own model, not the
+    # twin) predicts the column 0.9 -> 0.1 time 33 % beyond the model's, outside Part 60's
+    # +/-10 %; the twin on the thesis' loop (as Appendix B has it: no inertia or static
+    # compensation) lags as predicted within 25 % (measured 23 %: the valve's orifice and its
+    # pressure-dependent flow gain, linearised away there)
+    predicted = _linear_release_lag()
+    assert predicted > 0.1 * p["time_90_to_10_model_s"]
+    _, thesis = _run("position", "release", inertia_compensation=False, static_compensation=False)
+    t = thesis["free_response"]
+    lag_thesis = t["time_90_to_10_column_s"] - t["time_90_to_10_model_s"]
+    assert lag_thesis == pytest.approx(predicted, rel=0.25)
+    assert not pos["part60"]["passed"] and not thesis["part60"]["passed"]
+
+
+def _linear_release_lag() -> float:
+    """Appendix B's compliant closed loop (Eq 37/39) released from a 100 N steady push: the
+    column base's 0.9 -> 0.1 time less the model output's [s] (python-control)."""
+    import control as ct
+    import numpy as np
+
+    from ffstwin.controllers.linear import compliant_closed
+
+    sys = compliant_closed()
+    model = np.zeros((1, sys.nstates))
+    model[0, sys.state_labels.index("delta")] = 1.0
+    both = ct.ss(sys.A, sys.B, np.vstack([sys.C[:1], model]), np.zeros((2, 2)))
+    x0 = np.linalg.solve(sys.A, -sys.B[:, 1] * 100.0)  # the steady state under the push
+    t = np.arange(0.0, 3.0, 1e-4)
+    column, delta = ct.forced_response(both, t, np.zeros((2, t.size)), X0=x0).outputs
+
+    def fall(y):
+        a = (y - y[-1]) / (y[0] - y[-1])
+        return t[np.argmax(a <= 0.1)] - t[np.argmax(a <= 0.9)]
+
+    return fall(column) - fall(delta)
 
 
 @pytest.mark.slow
@@ -104,8 +138,18 @@ def test_lqr_follower_passes_part60_without_the_12_hz_ring():
     from ffstwin.controllers.followers import LqrFollower
     from ffstwin.qtg.column_metrics import ring_frequency
 
-    f = LqrFollower()
-    assert np.all(np.real(f.closed_loop_poles) < 0)
+    # an LQR design is always stable on its own plant; what the weights must buy is damping:
+    # the design plant's linkage mode (12 Hz, lightly damped open loop) moves to 16 Hz with
+    # damping 0.71; no closed-loop pole is left under 0.45 (measured 0.57, rigid 0.49)
+    for rigid in (False, True):
+        poles = LqrFollower(rigid=rigid).closed_loop_poles
+        damping = -np.real(poles) / np.abs(poles)
+        assert damping.min() > 0.45, (rigid, damping)
+    # ... and around the linkage mode (10-30 Hz) at least 0.6: a ring there loses 99 % of its
+    # amplitude each cycle (exp(-2 pi 0.6 / sqrt(1 - 0.36)))
+    poles = LqrFollower().closed_loop_poles
+    band = poles[(np.abs(poles) > 2 * np.pi * 10) & (np.abs(poles) < 2 * np.pi * 30)]
+    assert band.size and np.all(-band.real / np.abs(band) >= 0.6)
     rec, m = _run("lqr", "release")
     assert m["part60"]["passed"]
     # after the release the load cell of the position follower rings at the linkage mode;

@@ -10,7 +10,6 @@ from ffstwin.controllers.feel import (
     ForwardAftFeel,
     NonlinearForces,
     SecondOrderFeel,
-    nonlinear_torque,
 )
 from ffstwin.controllers.followers import NotchFilter, PositionFollower, VelocityFollower
 from ffstwin.errors import ParameterError
@@ -44,25 +43,63 @@ def test_forward_aft_reduces_to_the_surface_with_a_stiff_cable():
 
 
 def test_breakout_friction_stops_and_shaker():
-    f = NonlinearForces(
-        breakout=10.0,
-        coulomb=5.0,
-        viscous=2.0,
-        soft_stop_stiffness=1e3,
-        hard_stop_stiffness=1e5,
-        shaker_torque=3.0,
-    )
+    """The forward mass's forces by what they do, each against another method:
+
+    - below the breakout torque the column does not move;
+    - friction: a free forward mass (no cable) under a constant torque T reaches the rate w at
+      which viscous + Coulomb friction balance T - the root of T = b w + F_c tanh(w / w_c) found
+      by brentq - to 1e-6 (the implicit step's steady state is exact);
+    - stops: pushed beyond both stops it comes to rest where the push balances the stops and,
+      through the cable, the aft spring: the root (brentq) of
+      T - S(theta) = G (theta - (T - S(theta)) / k_cable), S the soft + hard stop law, to 1e-6;
+    - the stick shaker shakes the column hands-off at its 20 Hz (the spectrum's peak, to the
+      0.25 Hz resolution of a 4 s window); shaker off, nothing moves.
+    """
+    from scipy.optimize import brentq
+
+    f = NonlinearForces(breakout=10.0, coulomb=5.0, viscous=2.0)
     fa = ForwardAftFeel(FeelParams(), forces=f)
     for _ in range(2000):
         fa.step(8.0, 5e-4)  # below breakout: the column does not move
     assert fa.angle == 0.0
-    assert nonlinear_torque(f, 0.0, 1.0, 0.0, False) == pytest.approx(2.0 + 5.0 * math.tanh(100.0))
-    beyond = f.hard_stop_angle + 0.01
-    assert nonlinear_torque(f, beyond, 0.0, 0.0, False) == pytest.approx(
-        1e3 * (beyond - f.soft_stop_angle) + 1e5 * 0.01
-    )
-    t = 0.25 / 20.0  # a quarter shaker period
-    assert nonlinear_torque(f, 0.0, 0.0, t, True) == pytest.approx(3.0)
+    friction = NonlinearForces(coulomb=5.0, viscous=2.0)
+    free = ForwardAftFeel(FeelParams(), forward_inertia=0.05, cable_stiffness=0.0,
+                          cable_damping=0.0, forces=friction)  # fmt: skip
+    for _ in range(8000):
+        free.step(30.0, 5e-4)
+    rate = brentq(lambda w: 2.0 * w + 5.0 * math.tanh(w / 0.01) - 30.0, 0.0, 100.0, xtol=1e-14)
+    assert free.rate == pytest.approx(rate, rel=1e-6)  # 12.5 rad/s
+
+    stops = NonlinearForces(soft_stop_stiffness=1e3, hard_stop_stiffness=1e5)
+    fa = ForwardAftFeel(FeelParams(), cable_stiffness=2e4, cable_damping=200.0, forces=stops,
+                        aft_every=1)  # fmt: skip
+    push = 600.0
+    for _ in range(40000):
+        fa.step(push, 5e-4)
+    g, k = FeelParams().spring_rate, 2e4
+
+    def stop_law(theta):
+        return (1e3 * max(0.0, theta - stops.soft_stop_angle)
+                + 1e5 * max(0.0, theta - stops.hard_stop_angle))  # fmt: skip
+
+    rest = brentq(lambda th: push - stop_law(th) - g * (th - (push - stop_law(th)) / k), 0.0, 1.0,
+                  xtol=1e-15)  # fmt: skip
+    assert rest > stops.hard_stop_angle  # into the hard stop
+    assert fa.angle == pytest.approx(rest, rel=1e-6)
+
+    shaker = ForwardAftFeel(FeelParams(), forces=NonlinearForces(shaker_torque=3.0))
+    still = ForwardAftFeel(FeelParams(), forces=NonlinearForces(shaker_torque=3.0))
+    shaker.shaker_on = True
+    angles = []
+    for _ in range(16000):
+        shaker.step(0.0, 5e-4)
+        still.step(0.0, 5e-4)
+        angles.append(shaker.angle)
+    window = np.asarray(angles[8000:])
+    spectrum = np.abs(np.fft.rfft(window - window.mean()))
+    frequencies = np.fft.rfftfreq(window.size, 5e-4)
+    assert frequencies[np.argmax(spectrum)] == pytest.approx(20.0, abs=0.25)
+    assert still.angle == 0.0
     with pytest.raises(ParameterError, match="hard_stop_angle"):
         NonlinearForces(soft_stop_angle=0.3, hard_stop_angle=0.2)
 
