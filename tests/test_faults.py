@@ -157,6 +157,8 @@ def test_a_jack_fault_through_a_scenario_keeps_its_log(tmp_path):
         ({"kind": "supply-loss", "time": 1.0, "value": 0.1}, "takes no value"),
         ({"kind": "loadcell-spikes", "time": 1.0, "period": 0.0}, "period must be"),
         ({"kind": "loadcell-dropout", "time": 1.0, "duration": -1.0}, "duration must be"),
+        ({"kind": "supply-loss", "time": 1.0, "jack": 2}, "takes no jack"),
+        ({"kind": "valve-stuck", "time": 1.0, "duration": 2.0}, "takes no duration or period"),
     ],
 )
 def test_bad_faults_are_named(kwargs, message):

@@ -145,3 +145,15 @@ def test_an_unreachable_cluster_is_one_line(tmp_path, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--cluster 'abc': not a scheduler address" in err[-1]
+
+
+def test_a_setting_that_leaves_the_domain_is_named(tmp_path, capsys):
+    """The follower's gain x50 in the moving cab overloads a chamber: one error line naming
+    the setting and the platform, exit 2 (a run that left the model's domain)."""
+    from ffstwin.cli import main
+
+    argv = ["feel-study", "end-stop", "--sweep", "position_gain_scale=50", "--platform",
+            "moving", "--out", str(tmp_path), "--no-plots"]  # fmt: skip
+    assert main(argv) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "setting position_gain_scale=50, platform moving: actuator 'column/cylinder'" in line

@@ -103,6 +103,13 @@ class Fault:
             if not (_number(self.value) and low <= self.value <= high):
                 raise ScenarioError(f"fault {self.kind!r}: value must be a number in "
                                     f"[{low:g}, {high:g}] {unit}, got {self.value!r}")  # fmt: skip
+        if self.jack != 0 and self.kind not in JACK_FAULTS:
+            raise ScenarioError(
+                f"fault {self.kind!r} takes no jack (only {', '.join(JACK_FAULTS)})"
+            )
+        if (self.duration != 0.0 or self.period != 0.05) and self.kind not in LOADCELL_FAULTS:
+            raise ScenarioError(f"fault {self.kind!r} takes no duration or period (only "
+                                f"{', '.join(LOADCELL_FAULTS)})")  # fmt: skip
         if not (_number(self.duration) and self.duration >= 0.0):
             raise ScenarioError(f"fault {self.kind!r}: duration must be a number >= 0 s, got "
                                 f"{self.duration!r}")  # fmt: skip

@@ -33,7 +33,7 @@ import math
 import numpy as np
 
 from ffstwin.controllers.feel import FeelParams, ForwardAftFeel, NonlinearForces
-from ffstwin.errors import FfstwinError, ParameterError
+from ffstwin.errors import FfstwinError, ParameterError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry
 from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
 from ffstwin.sim.recording import StateLog
@@ -261,12 +261,16 @@ def end_stop_setting(name: str, v: float, scheme: str = "velocity",
         stop_angle, kind = forces.hard_stop_angle, "model"
     scale = v if name == "position_gain_scale" else 1.0
     cfg = ColumnConfig(geometry=geometry, scheme=scheme, position_gain_scale=scale)
-    if platform == "none":
-        rec, contact = _run_alone(cfg, feel, push_force)
-        every = 4  # the loop at 500 Hz, as the twin logs it
-    else:
-        rec, contact = _run_twin(cfg, feel, push_force, moving=platform == "moving")
-        every = 1
+    try:
+        if platform == "none":
+            rec, contact = _run_alone(cfg, feel, push_force)
+            every = 4  # the loop at 500 Hz, as the twin logs it
+        else:
+            rec, contact = _run_twin(cfg, feel, push_force, moving=platform == "moving")
+            every = 1
+    except SimulationError as err:  # name the setting that left the model's domain
+        where = "" if platform == "none" else f", platform {platform}"
+        raise SimulationError(f"setting {name}={v:g}{where}: {err}", err.time) from None
     theta = rec.column_position
     k_peak = int(np.argmax(theta))
     release = int(np.flatnonzero(rec.t >= 1.0 - 1e-9)[0])
