@@ -37,9 +37,11 @@ def test_heave_frequency_response_turn_around_repeatability():
     # -74 deg: the servo's bandwidth ends there, it does not cross -90 deg inside the band)
     assert -90.0 < ph[2] < -45.0
     ta = turn_around()
-    assert ta["reversals"] >= 4 and ta["turnaround_peak_noise"] < 0.1 * 9.81
+    # the turn-around bump held to the 0.05 g band the QTG report judges it by (Part 60 gives
+    # no number; the same band as its repeatability tolerance; measured 0.008-0.015 g)
+    assert ta["reversals"] >= 4 and ta["turnaround_peak_noise"] < 0.05 * 9.81
     rp = repeatability()
-    assert rp["passed"] and rp["max_deviation_g"] < 0.05
+    assert rp["passed"]
 
 
 def test_transport_delay_of_a_command_step():
