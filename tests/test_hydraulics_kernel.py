@@ -1,4 +1,5 @@
-"""Hand-checkable physics of the compiled EHV kernel (no MuJoCo)."""
+"""Hand-checkable physics of the EHV kernel (no MuJoCo), each check run on the compiled kernel
+and on its Python source (``py_func``: what coverage and mutation testing can see)."""
 
 import math
 
@@ -24,11 +25,27 @@ W, C, XLIM, ISAT = 2e-3, 1e-6, 1e-3, 0.1332
 BETA, VC, AP = 1.5e9, 32.25e-6, 645e-6
 
 
+KERNELS = {"compiled": advance_actuator, "python": advance_actuator.py_func}
+_kernel = [advance_actuator]
+
+
+@pytest.fixture(autouse=True, params=sorted(KERNELS))
+def kernel(request):
+    """Every test of this module once per kernel: compiled, and its Python source."""
+    _kernel[0] = KERNELS[request.param]
+    yield request.param
+    _kernel[0] = advance_actuator
+
+
+def step(*args):
+    return _kernel[0](*args)
+
+
 def run(state, command, x=0.0, v=0.0, dt=1e-4, n=1, row=ROW):
     s = state.copy()
     out = np.empty(N_STATE)
     for _ in range(n):
-        code = advance_actuator(s, out, command, x, v, row, dt)
+        code = step(s, out, command, x, v, row, dt)
         assert code == 0
         s[:] = out
     return s
@@ -129,7 +146,7 @@ def test_vectorised_advance_matches_single_and_reports_first_failure():
     )
     assert first == 2 and list(codes) == [0, 0, 1]
     single = np.empty(N_STATE)
-    advance_actuator(states[0], single, 0.01, 0.0, 0.0, ROW, 1e-4)
+    step(states[0], single, 0.01, 0.0, 0.0, ROW, 1e-4)
     np.testing.assert_array_equal(out[0], single)
 
 
@@ -137,10 +154,28 @@ def test_out_of_range_pressure_and_volume_are_reported():
     out = np.empty(N_STATE)
     s = initial_state(P)
     # a piston dragged out of chamber B far faster than the valve can fill it: cavitation
-    assert advance_actuator(s, out, 0.0, 0.0, -5.0, ROW, 1e-3) == 3
+    assert step(s, out, 0.0, 0.0, -5.0, ROW, 1e-3) == 3
     # both chambers at Ps, piston pushed into B: pB above 1.5 Ps while pA stays positive
     s[STATE["pressure_a"]] = s[STATE["pressure_b"]] = PS
-    assert advance_actuator(s, out, 0.0, 0.0, 0.4, ROW, 1e-3) == 4
+    assert step(s, out, 0.0, 0.0, 0.4, ROW, 1e-3) == 4
     assert out[STATE["pressure_a"]] > 0
     # beyond the 50 mm oil column
-    assert advance_actuator(s, out, 0.0, 0.051, 0.0, ROW, 1e-4) == 2
+    assert step(s, out, 0.0, 0.051, 0.0, ROW, 1e-4) == 2
+
+
+@pytest.mark.parametrize("kernel", ["both"])  # once, not per kernel: it compares the two
+def test_the_compiled_kernel_is_its_python_source(kernel):
+    """A random drive (current, piston position and velocity, the voltage drive too): the
+    compiled kernel and its Python source agree to 1e-12 relative (the compiled code's libm
+    may differ from Python's by an ulp in exp/sin/cos)."""
+    rng = np.random.default_rng(11)
+    for row in (ROW, EhvActuatorParams(valve=ServoValveParams(drive="voltage")).packed()):
+        a, b = initial_state(P), initial_state(P)
+        out_a, out_b = np.empty(N_STATE), np.empty(N_STATE)
+        for _ in range(400):
+            u = (rng.uniform(-0.2, 0.2), rng.uniform(-0.02, 0.02), rng.uniform(-0.05, 0.05))
+            code_a = advance_actuator(a, out_a, *u, row, 1e-4)
+            code_b = advance_actuator.py_func(b, out_b, *u, row, 1e-4)
+            assert code_a == code_b
+            np.testing.assert_allclose(out_a, out_b, rtol=1e-12, atol=1e-9)
+            a[:], b[:] = out_a, out_b
