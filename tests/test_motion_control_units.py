@@ -15,6 +15,19 @@ from ffstwin.mjcf.stewart_geometry import StewartGeometry
 G = StewartGeometry()
 
 
+@pytest.fixture(params=["compiled", "python"])
+def servo_kernel(request, monkeypatch):
+    """The servo tests once on the compiled sample and once on its Python source (``py_func``,
+    what coverage and mutation testing see): JackServo imports the sample at each call."""
+    from ffstwin.controllers import jack_servo_kernel
+
+    if request.param == "python":
+        monkeypatch.setattr(
+            jack_servo_kernel, "servo_sample", jack_servo_kernel.servo_sample.py_func
+        )
+    return request.param
+
+
 def test_quintic_is_smooth_step():
     assert quintic(0.0) == 0.0 and quintic(1.0) == 1.0 and quintic(0.5) == pytest.approx(0.5)
     h = 1e-6
@@ -72,7 +85,7 @@ def test_non_finite_cue_is_rejected_with_the_dof():
         MotionControl(G, start_mode="flying")
 
 
-def test_servo_notch_and_pressure_highpass_frequency_response():
+def test_servo_notch_and_pressure_highpass_frequency_response(servo_kernel):
     dt = 5e-4
     w0 = 2 * math.pi * 8.0
     row = JackServoParams(
@@ -93,7 +106,7 @@ def test_servo_notch_and_pressure_highpass_frequency_response():
     )
 
 
-def test_servo_terms_and_saturation():
+def test_servo_terms_and_saturation(servo_kernel):
     p = JackServoParams(
         position_gain=4.0,
         velocity_feedforward=0.1,
@@ -123,7 +136,7 @@ def test_servo_terms_and_saturation():
     assert out[0] == pytest.approx(4 * 1e-4 + 0.002)
 
 
-def test_servo_velocity_acceleration_and_load_pressure_terms():
+def test_servo_velocity_acceleration_and_load_pressure_terms(servo_kernel):
     # hand calculation of Fig 29 + the added terms: KV (rate - v), KA (a_cmd - a_meas), the
     # pressure feedback on p_A - p_B less the load-pressure reference
     dt = 5e-4
@@ -245,7 +258,7 @@ def test_a_leg_far_behind_closes_its_gap_on_the_braking_curve_without_overshoot(
     assert np.abs(np.diff(e, 2)).max() / dt**2 <= 8.0 + 1e-9
 
 
-def test_the_computation_delay_applies_each_sample_one_later():
+def test_the_computation_delay_applies_each_sample_one_later(servo_kernel):
     dt = 5e-4
     p = JackServoParams(
         position_gain=4.0,
@@ -267,7 +280,7 @@ def test_the_computation_delay_applies_each_sample_one_later():
     assert [b for _, b in outs] == [0.0, *direct[:-1]]
 
 
-def test_sensor_noise_is_a_reproducible_hash_with_the_stated_statistics():
+def test_sensor_noise_is_a_reproducible_hash_with_the_stated_statistics(servo_kernel):
     from ffstwin.controllers.jack_servo_kernel import gaussian
 
     draws = np.array([gaussian(7, 3, k, 0) for k in range(20000)])
@@ -292,7 +305,7 @@ def test_sensor_noise_is_a_reproducible_hash_with_the_stated_statistics():
     assert s(np.zeros(1), np.full(1, 0.0006), np.zeros(1))[0] == pytest.approx(-1e-3)
 
 
-def test_pressure_gain_falls_toward_the_stroke_ends():
+def test_pressure_gain_falls_toward_the_stroke_ends(servo_kernel):
     # KDP * sqrt(1 - (A x / V_c)^2): with A / V_c = 1.6 1/m, at x = 0.5 m the factor is 0.6;
     # the first high-pass sample of a 1e6 Pa step is its gain times 1e6
     dt = 5e-4
