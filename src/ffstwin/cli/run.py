@@ -29,7 +29,6 @@ def _flight(scenario: Scenario):
 
 
 def _summary(scenario, rec, flight, profile, wall: float, geometry) -> dict:
-    from ffstwin.controllers.loadcell_monitor import TRIP_CAUSES
     from ffstwin.qtg.motion_metrics import cueing_metrics
 
     m, c = rec.motion, rec.column
@@ -61,7 +60,7 @@ def _summary(scenario, rec, flight, profile, wall: float, geometry) -> dict:
             "pilot_force_peak_n": float(np.abs(c.pilot_force).max()),
             "model_following_error_max_rad": float(np.abs(c.column_position - c.model_angle).max()),
             "tripped": bool(c.tripped.any()),
-            "trip_cause": TRIP_CAUSES[int(c.trip_cause[-1])],
+            "trip_cause": c.trip_cause_name or "none",
         },
         "perception": cue.get("perception", {}),
         "washout": profile.meta.get("washout"),

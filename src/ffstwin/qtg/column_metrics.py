@@ -135,10 +135,4 @@ def column_metrics(
 
 def trip_cause(record) -> str | None:
     """The control-loading trip's cause in ``record`` (a ``TRIP_CAUSES`` name), None if none."""
-    from ffstwin.controllers.loadcell_monitor import TRIP_CAUSES
-
-    if record.tripped is None or not np.any(record.tripped > 0):
-        return None
-    if record.trip_cause is None:
-        return TRIP_CAUSES[1]
-    return TRIP_CAUSES[int(record.trip_cause[-1])]
+    return record.trip_cause_name

@@ -63,9 +63,12 @@ class ColumnChannel:
         sensor = mujoco.mj_name2id(
             probe, mujoco.mjtObj.mjOBJ_SENSOR, prefix + "pivot_accelerometer"
         )
+        unbalanced = any(d != 0.0 for d in cfg.geometry.mass_offset)
         self.pivot_accelerometer = (
-            int(probe.sensor_adr[sensor]) if self.motion_dof >= 0 and sensor >= 0 else -1
-        )
+            int(probe.sensor_adr[sensor])
+            if self.motion_dof >= 0 and sensor >= 0 and unbalanced
+            else -1
+        )  # a balanced column takes no moment from it: no work for it in every step
         self.native_loop = native_loop
         controller = self.loop(SecondOrderFeel(self.loop_feel_params)) if native_loop else None
         make_ehv_actuator(

@@ -164,6 +164,15 @@ class ColumnRecord:
     tripped: np.ndarray | None = None  # (n,) 1 once a monitor tripped the channel
     trip_cause: np.ndarray | None = None  # (n,) its TRIP_CAUSES code (loadcell_monitor)
 
+    @property
+    def trip_cause_name(self) -> str | None:
+        """Which monitor tripped the channel (a ``TRIP_CAUSES`` name), None if none did."""
+        from ffstwin.controllers.loadcell_monitor import TRIP_CAUSES
+
+        if self.tripped is None or not np.any(self.tripped > 0):
+            return None
+        return TRIP_CAUSES[1 if self.trip_cause is None else int(self.trip_cause[-1])]
+
     def columns(self) -> dict[str, np.ndarray]:
         return {
             k: getattr(self, k)

@@ -39,7 +39,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffstwin.controllers.loadcell_monitor import TRIP_CAUSES
 from ffstwin.errors import ScenarioError
 
 __all__ = ["Fault", "FAULTS", "HOST_TIMEOUT", "inject", "schedule", "interlock_response"]
@@ -226,6 +225,6 @@ def interlock_response(fault: Fault, record) -> dict:
         c = record.column
         tripped = np.flatnonzero((c.tripped > 0) & (c.t >= fault.time))
         out["tripped_after_s"] = float(c.t[tripped[0]] - fault.time) if tripped.size else None
-        out["cause"] = TRIP_CAUSES[int(c.trip_cause[-1])]
+        out["cause"] = c.trip_cause_name or "none"
         out["valve_current_at_end_a"] = float(c.valve_current[-1])
     return out
