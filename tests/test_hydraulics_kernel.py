@@ -14,8 +14,8 @@ from ffstwin.sim.hydraulics import (
     advance,
     advance_actuator,
     initial_state,
-    valve_flows,
 )
+from ffstwin.sim.hydraulics import kernel as ehv_kernel
 
 P = EhvActuatorParams()
 ROW = P.packed()
@@ -25,20 +25,24 @@ W, C, XLIM, ISAT = 2e-3, 1e-6, 1e-3, 0.1332
 BETA, VC, AP = 1.5e9, 32.25e-6, 645e-6
 
 
-KERNELS = {"compiled": advance_actuator, "python": advance_actuator.py_func}
-_kernel = [advance_actuator]
+@pytest.fixture(autouse=True)
+def kernel(kernel_mode):
+    """Every test of this module once on the compiled kernel and once on its Python source
+    (conftest.kernel_mode)."""
+    return kernel_mode
 
 
-@pytest.fixture(autouse=True, params=sorted(KERNELS))
-def kernel(request):
-    """Every test of this module once per kernel: compiled, and its Python source."""
-    _kernel[0] = KERNELS[request.param]
-    yield request.param
-    _kernel[0] = advance_actuator
+def valve_flows(spool_position, pressure_a, pressure_b, row):
+    """The kernel's own Eq 4-7 at one spool position (the swapped one per kernel_mode)."""
+    qa, qb = np.empty(1), np.empty(1)
+    ehv_kernel.valve_flows_kernel(
+        np.array([spool_position]), np.array([pressure_a]), np.array([pressure_b]), row, qa, qb
+    )
+    return qa[0], qb[0]
 
 
 def step(*args):
-    return _kernel[0](*args)
+    return ehv_kernel.advance_actuator(*args)  # looked up per call: the swapped one
 
 
 def run(state, command, x=0.0, v=0.0, dt=1e-4, n=1, row=ROW):
@@ -168,6 +172,7 @@ def test_the_compiled_kernel_is_its_python_source(kernel):
     """A random drive (current, piston position and velocity, the voltage drive too): the
     compiled kernel and its Python source agree to 1e-12 relative (the compiled code's libm
     may differ from Python's by an ulp in exp/sin/cos)."""
+    python = getattr(advance_actuator, "py_func", advance_actuator)  # njit is identity w/o JIT
     rng = np.random.default_rng(11)
     for row in (ROW, EhvActuatorParams(valve=ServoValveParams(drive="voltage")).packed()):
         a, b = initial_state(P), initial_state(P)
@@ -175,7 +180,7 @@ def test_the_compiled_kernel_is_its_python_source(kernel):
         for _ in range(400):
             u = (rng.uniform(-0.2, 0.2), rng.uniform(-0.02, 0.02), rng.uniform(-0.05, 0.05))
             code_a = advance_actuator(a, out_a, *u, row, 1e-4)
-            code_b = advance_actuator.py_func(b, out_b, *u, row, 1e-4)
+            code_b = python(b, out_b, *u, row, 1e-4)
             assert code_a == code_b
             np.testing.assert_allclose(out_a, out_b, rtol=1e-12, atol=1e-9)
             a[:], b[:] = out_a, out_b

@@ -15,17 +15,11 @@ from ffstwin.mjcf.stewart_geometry import StewartGeometry
 G = StewartGeometry()
 
 
-@pytest.fixture(params=["compiled", "python"])
-def servo_kernel(request, monkeypatch):
-    """The servo tests once on the compiled sample and once on its Python source (``py_func``,
-    what coverage and mutation testing see): JackServo imports the sample at each call."""
-    from ffstwin.controllers import jack_servo_kernel
-
-    if request.param == "python":
-        monkeypatch.setattr(
-            jack_servo_kernel, "servo_sample", jack_servo_kernel.servo_sample.py_func
-        )
-    return request.param
+@pytest.fixture
+def servo_kernel(kernel_mode):
+    """The servo tests once on the compiled kernels and once on their Python source
+    (conftest.kernel_mode; JackServo imports the sample at each call)."""
+    return kernel_mode
 
 
 def test_quintic_is_smooth_step():
@@ -280,6 +274,8 @@ def test_the_computation_delay_applies_each_sample_one_later(servo_kernel):
     assert [b for _, b in outs] == [0.0, *direct[:-1]]
 
 
+# the hash is uint64 arithmetic modulo 2**64 by design; numpy warns of the wrap in Python mode
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
 def test_sensor_noise_is_a_reproducible_hash_with_the_stated_statistics(servo_kernel):
     from ffstwin.controllers.jack_servo_kernel import gaussian
 
