@@ -22,6 +22,13 @@ def servo_kernel(kernel_mode):
     return kernel_mode
 
 
+@pytest.fixture
+def motion_kernel(kernel_mode):
+    """The motion control tests once on the compiled kernels and once on their Python source
+    (conftest.kernel_mode; MotionControl and these tests import the kernels at each call)."""
+    return kernel_mode
+
+
 def test_quintic_is_smooth_step():
     assert quintic(0.0) == 0.0 and quintic(1.0) == 1.0 and quintic(0.5) == pytest.approx(0.5)
     h = 1e-6
@@ -29,7 +36,7 @@ def test_quintic_is_smooth_step():
     assert (quintic(1) - quintic(1 - h)) / h < 1e-9
 
 
-def test_engage_reaches_neutral_smoothly_within_limits():
+def test_engage_reaches_neutral_smoothly_within_limits(motion_kernel):
     p = MotionControlParams(engage_time=2.0)
     mc = MotionControl(G, p, dt=2e-3, start_mode="settled")
     mc.engage()
@@ -45,7 +52,7 @@ def test_engage_reaches_neutral_smoothly_within_limits():
     assert np.abs(np.diff(rates, axis=0)).max() / 2e-3 <= p.leg_acceleration_limit + 1e-9
 
 
-def test_cushion_never_passes_the_soft_limit_and_is_identity_inside():
+def test_cushion_never_passes_the_soft_limit_and_is_identity_inside(motion_kernel):
     p = MotionControlParams()
     mc = MotionControl(G, p, dt=2e-3, start_mode="neutral")
     soft = G.jack_stroke / 2 - p.stop_margin
@@ -56,7 +63,7 @@ def test_cushion_never_passes_the_soft_limit_and_is_identity_inside():
     )
 
 
-def test_fade_in_and_power_loss_park():
+def test_fade_in_and_power_loss_park(motion_kernel):
     mc = MotionControl(G, MotionControlParams(fade_time=1.0), dt=2e-3, start_mode="neutral")
     mc.fade_in()
     for _ in range(600):
@@ -167,7 +174,7 @@ def test_servo_velocity_acceleration_and_load_pressure_terms(servo_kernel):
     assert felt[0] == pytest.approx(-1e-9 * hp[SERVO_PARAM["highpass_gain"]] * 1e6, rel=1e-12)
 
 
-def test_compiled_leg_extensions_match_the_kinematics():
+def test_compiled_leg_extensions_match_the_kinematics(motion_kernel):
     from ffstwin.controllers.motion_kernels import leg_extensions
     from ffstwin.mjcf.stewart_kinematics import leg_lengths, world_pose
 
@@ -187,7 +194,7 @@ def test_compiled_leg_extensions_match_the_kinematics():
         np.testing.assert_allclose(out, leg_lengths(G, world) - G.neutral_leg_length, atol=1e-12)
 
 
-def test_leg_accelerations_scale_down_together_to_the_pressure_available():
+def test_leg_accelerations_scale_down_together_to_the_pressure_available(motion_kernel):
     # two legs asking 4 and -2 m/s^2; leg 0 needs 1e6 Pa per m/s^2 of its own and 5e5 per
     # m/s^2 of leg 1's: 4e6 - 1e6 = 3e6 Pa against 1.5e6 available -> both scale by 0.5
     from ffstwin.controllers.motion_kernels import limit_legs
@@ -225,7 +232,7 @@ def _follow(targets, dt, limits):
     return np.array(out)
 
 
-def test_a_feasible_leg_command_passes_the_limits_unchanged():
+def test_a_feasible_leg_command_passes_the_limits_unchanged(motion_kernel):
     # a 0.1 m, 1 Hz sine ramped in from rest by a quintic over a period: its peaks (0.63 m/s,
     # 4.4 m/s^2) inside 1 m/s and 8 m/s^2, the leg lands on it every tick (to round-off)
     dt = 2e-3
@@ -235,7 +242,7 @@ def test_a_feasible_leg_command_passes_the_limits_unchanged():
     np.testing.assert_allclose(_follow(x, dt, (8.0, 1.0, 4.0)), x, atol=1e-12)
 
 
-def test_a_leg_far_behind_closes_its_gap_on_the_braking_curve_without_overshoot():
+def test_a_leg_far_behind_closes_its_gap_on_the_braking_curve_without_overshoot(motion_kernel):
     # a 0.5 m step: the leg accelerates, cruises at 1 m/s, brakes at 4 m/s^2 and lands within
     # the deadbeat band (2 braking dt^2 = 32 um) of the target, never past it by more
     dt = 2e-3
