@@ -82,6 +82,9 @@ def read_flight_profile(path: str | Path) -> FlightProfile:
             if k >= len(header) or header[k] != want:
                 got = header[k] if k < len(header) else "nothing"
                 break
+        else:  # every known column in place, and more after them
+            k = len(COLUMNS + EULER_COLUMNS)
+            want, got = "nothing", header[k]
         raise ScenarioError(
             f"{name}: header column {k + 1} must be {want!r}, got {got!r} (the header is "
             f"exactly {','.join(COLUMNS)}, optionally followed by {','.join(EULER_COLUMNS)})"
