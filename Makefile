@@ -1,5 +1,6 @@
 # ffstwin: `make demo` runs the composed twin on the default scenario, `make test` the tests, `make lint` ruff (lint
-# and format check), `make bench` the benchmarks.
+# and format check), `make bench` the benchmarks, `make coverage` / `make mutation` the tests' own
+# measures (branch coverage per subpackage; mutmut's killed and surviving mutants).
 # Each target creates .venv if missing and installs the package with its dependencies; run as
 # root on Debian, it also installs the system libraries headless (EGL) rendering needs.
 PYTHON ?= python3
@@ -8,7 +9,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffstwin-installed
 OUT    ?= out
 
-.PHONY: demo test test-fast lint bench coverage setup clean
+.PHONY: demo test test-fast lint bench coverage mutation setup clean
 
 setup: $(STAMP)
 
@@ -32,9 +33,13 @@ coverage: $(STAMP)
 	$(BIN)/python -m coverage run -m pytest
 	$(BIN)/python tools/coverage_summary.py --json $(OUT)/coverage.json
 
+mutation: $(STAMP)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,mutation]'
+	$(BIN)/python tools/mutation.py --out $(OUT)/mutation
+
 lint: $(STAMP)
-	$(BIN)/ruff check src tests bench
-	$(BIN)/ruff format --check src tests bench
+	$(BIN)/ruff check src tests bench tools
+	$(BIN)/ruff format --check src tests bench tools
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rig.py --json $(OUT)/bench/rig.json

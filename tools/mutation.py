@@ -61,6 +61,8 @@ GROUPS = {
             "tests/test_hydraulics_kernel.py",
             "tests/test_motion_control_units.py",
             "tests/test_pid_kernel.py",
+            "tests/test_ehv_kernel_numerics.py",
+            "tests/test_jack_servo_kernel.py",
         ),
         jit=False,
     ),
@@ -130,17 +132,33 @@ def results(work: Path, env: dict[str, str]) -> dict[str, str]:
     return status
 
 
-def diff(work: Path, env: dict[str, str], name: str) -> str:
-    mutmut = Path(sys.executable).with_name("mutmut")
+_DIFFS = """
+import json, sys
+from mutmut.mutation.diff_apply import get_diff_for_mutant
+print(json.dumps({n: get_diff_for_mutant(n) for n in json.load(sys.stdin)}))
+"""
+
+
+def diffs(work: Path, env: dict[str, str], names: list[str]) -> dict[str, str]:
+    """mutant name -> its changed lines (``-old / +new``), from mutmut's own diff."""
     out = subprocess.run(
-        [str(mutmut), "show", name], cwd=work, env=env, capture_output=True, text=True
+        [sys.executable, "-c", _DIFFS],
+        cwd=work,
+        env=env,
+        input=json.dumps(names),
+        capture_output=True,
+        text=True,
+        check=True,
     ).stdout
-    changed = [
-        line
-        for line in out.splitlines()
-        if line[:1] in "+-" and not line.startswith(("+++", "---"))
-    ]
-    return " / ".join(s.strip() for s in changed)
+    changed = {}
+    for name, text in json.loads(out).items():
+        lines = [
+            line
+            for line in text.splitlines()
+            if line[:1] in "+-" and not line.startswith(("+++", "---"))
+        ]
+        changed[name] = " / ".join(s.strip() for s in lines)
+    return changed
 
 
 def module_of(name: str) -> str:
@@ -203,9 +221,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--group", action="append", choices=sorted(GROUPS))
     parser.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
-    parser.add_argument(
-        "--report-only", action="store_true", help="re-read the last run's results"
-    )
+    parser.add_argument("--report-only", action="store_true", help="re-read the last run's results")
     args = parser.parse_args(argv)
     if shutil.which("mutmut", path=str(Path(sys.executable).parent)) is None:
         print("ffstwin: mutation: mutmut is not installed (pip install -e '.[test]')")
@@ -228,8 +244,8 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"ffstwin: mutation: {name}: {exc}")
                 return 2
         status = results(work, env)
-        diffs = {n: diff(work, env, n) for n, s in status.items() if s != "killed"}
-        summary = summarise(name, status, argued, diffs)
+        changed = diffs(work, env, [n for n, s in status.items() if s != "killed"])
+        summary = summarise(name, status, argued, changed)
         summary["seconds"] = round(time.monotonic() - start, 1)
         summaries.append(summary)
         print(
