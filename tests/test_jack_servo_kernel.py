@@ -148,20 +148,21 @@ def test_interpolation_and_its_acceleration_event_sample_by_sample():
     carries (rate change) / tick for exactly interpolation_steps samples."""
     n = 3
     s = servo(position_gain=0.0, velocity_feedforward=1.0, interpolation_steps=n)
-    outs = [call(s, 0.003) for _ in range(n + 1)]
-    rate = 0.003 / n / DT
+    outs = [call(s, 0.007) for _ in range(n + 1)]  # 0.007 / 3, summed 3 times, is not 0.007
+    rate = 0.007 / n / DT
     np.testing.assert_allclose(outs, [rate] * n + [0.0], rtol=1e-12)
-    assert s.states[0][SERVO_STATE["interpolated_command"]] == 0.003
+    assert s.states[0][SERVO_STATE["interpolated_command"]] == 0.007
     s = servo(position_gain=1.0, velocity_feedforward=0.0, interpolation_steps=n)
     call(s, 0.003)  # a third of the way: 0.001
     first = call(s, 0.009)  # restarts from 0.001 toward 0.009: 0.001 + 0.008 / 3
     assert first == pytest.approx(0.001 + 0.008 / n, rel=1e-12)
     s = servo(position_gain=0.0, acceleration_gain=1e-3, interpolation_steps=n)
-    outs = [call(s, 0.0006) for _ in range(2 * n)]
+    outs = [call(s, 0.0006) for _ in range(2 * n + 2)]
     accel = 1e-3 * (0.0006 / n / DT) / (n * DT)  # KA x (0 -> rate) over the tick of n steps
     np.testing.assert_allclose(outs[:n], [accel] * n, rtol=1e-12)
     # the ramp's end: the rate falls back to 0, an event of -accel for another n samples
-    np.testing.assert_allclose(outs[n:], [-accel] * n, rtol=1e-12)
+    np.testing.assert_allclose(outs[n : 2 * n], [-accel] * n, rtol=1e-12)
+    assert outs[2 * n :] == [0.0, 0.0]  # and none after it
     s = servo(position_gain=0.0, acceleration_gain=1e-3, interpolation_steps=n)
     call(s, 0.0006)
     call(s, 0.0006)

@@ -46,6 +46,7 @@ def test_pi_step_response_ramps_by_ki_e_t_per_sample(pid_kernel):
     got = np.array([pid.update(e, 0.0) for _ in range(20)])
     expected = kp * e + ki * e * period * np.arange(1, 21)
     np.testing.assert_allclose(got, expected, rtol=1e-12)  # rounding of the running sum only
+    assert pid.state[PID_STATE["valve_command"]] == got[-1]  # the output, held for the record
 
 
 def test_conditional_integration_holds_and_releases_the_integrator(pid_kernel):

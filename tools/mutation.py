@@ -74,14 +74,24 @@ GROUPS = {
             "tests/test_control_static.py",
             "tests/test_control_dynamics.py",
             "tests/test_pid_and_metrics.py",
-            "tests/test_qtg_metrics.py",
             "tests/test_motion_qtg.py",
+            "tests/test_motion_frequency_response.py",
             "tests/test_qtg_report.py",
+            "tests/test_column_twin.py",
+            "tests/test_closed_loop_part_a.py",
+            "tests/test_washout_adaptive.py",
+            "tests/test_tables.py",
         ),
+        # the slow twin runs would multiply the run by each surviving mutant's tests
+        pytest_args=("-m", "not slow"),
     ),
     "feel": Group(
         paths=("src/ffstwin/controllers/feel.py",),
-        tests=("tests/test_feel_and_followers.py", "tests/test_control_static.py"),
+        tests=(
+            "tests/test_feel_and_followers.py",
+            "tests/test_column_kernel.py",
+            "tests/test_controller_contracts.py",
+        ),
     ),
 }
 
@@ -187,6 +197,11 @@ def summarise(name: str, status: dict[str, str], argued: dict[str, str], diffs: 
         "per_module": per_file,
         "survivors": [{"name": n, "status": status[n], "diff": diffs.get(n, "")} for n in open_],
         "equivalent": [{"name": n, "why": argued[n], "diff": diffs.get(n, "")} for n in equivalent],
+        # argued names of this group's modules that are no longer surviving mutants: killed
+        # now, or renumbered by an edit of their function (re-argue or drop them)
+        "stale": sorted(
+            n for n in argued if module_of(n) in per_file and status.get(n, "killed") == "killed"
+        ),
     }
 
 
@@ -213,6 +228,9 @@ def markdown(summaries: list[dict]) -> str:
         if s["equivalent"]:
             lines += ["", "Argued equivalent (tools/mutation_equivalents.toml):", ""]
             lines += [f"- `{m['name']}`: {m['why']}" for m in s["equivalent"]]
+        if s["stale"]:
+            lines += ["", "Stale entries of tools/mutation_equivalents.toml (killed or renamed):"]
+            lines += ["", *[f"- `{n}`" for n in s["stale"]]]
     return "\n".join(lines) + "\n"
 
 
