@@ -45,12 +45,13 @@ def test_loadcell_reads_the_link_force():
     for linkage in ("compliant", "rigid"):
         model = build_column_spec(G, linkage).compile()
         lc, th, _ = _run_held_piston(model, 100.0, 3000)
-        # statics, Eq 35 with no acceleration: loadcell = R_p F_p / (alpha R_b)
-        assert lc[-1] == pytest.approx(0.796925 * 100 / (0.59 * 0.254), rel=1e-3)
+        # statics, Eq 35 with no acceleration: loadcell = R_p F_p / (alpha R_b); 1.5 s is 22
+        # decay times of the zeta ~0.2, 12 Hz ring: settled (1e-5 is left, measured)
+        assert lc[-1] == pytest.approx(0.796925 * 100 / (0.59 * 0.254), rel=1e-4)
         if linkage == "compliant":
             assert th[-1] == pytest.approx(
-                lc[-1] / (1.0695e6 * 0.59 * 0.254), rel=1e-3
-            )  # stretch = force / k
+                lc[-1] / (1.0695e6 * 0.59 * 0.254), rel=1e-4
+            )  # stretch = force / k, settled as above
 
 
 def test_contact_end_stop_holds_the_column():
@@ -62,7 +63,9 @@ def test_contact_end_stop_holds_the_column():
     model.actuator_dyntype[model.actuator("cylinder").id] = mujoco.mjtDyn.mjDYN_NONE
     for _ in range(4000):
         mujoco.mj_step(model, d)
-    assert d.joint("column").qpos[0] == pytest.approx(G.stop_angle, abs=0.01)
+    # the flat stop face halts the pad asin(x) - x ~ 2e-4 rad short (x = 0.03 m / pad_r), and the
+    # soft contact (solref 5 ms) sinks it ~1e-4 rad back: 1e-3 rad holds both
+    assert d.joint("column").qpos[0] == pytest.approx(G.stop_angle, abs=1e-3)
     assert d.ncon >= 1
 
 

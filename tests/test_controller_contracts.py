@@ -45,6 +45,7 @@ def _twice(make, feed, inputs):
 def test_pid(inputs):
     """Reference and measured position [m] (the Part A stroke is +/-0.05 m)."""
     out = _twice(lambda: PidController(TUNED_PID, 5e-4), lambda c, u: c.update(u[0], u[1]), inputs)
+    # rounding only: the output is clipped at the limit
     assert np.all(np.abs(out) <= TUNED_PID.output_limit + 1e-12)
 
 
@@ -61,6 +62,7 @@ def test_jack_servo(inputs):
                      np.full(n, u[3] * 3.0)).copy()  # fmt: skip
 
     out = _twice(lambda: JackServo(params, 6, 5e-4), feed, inputs)
+    # rounding only: the output is clipped at the limit
     assert np.all(np.abs(out) <= params.current_limit + 1e-12)
 
 
@@ -107,4 +109,5 @@ def test_washouts(inputs):
             a, b = getattr(runs[0], field), getattr(runs[1], field)
             assert np.all(np.isfinite(a)) and np.array_equal(a, b), field
         if adaptive is None:
+            # the same recursion compiled: rounding only (operation order differs)
             np.testing.assert_allclose(runs[0].pose, reference, rtol=1e-9, atol=1e-9)

@@ -20,15 +20,20 @@ def test_the_synthesised_vibration_has_its_psd_and_takes_no_workspace(name):
     x = e.displacement(int(60 / DT), DT)
     a = np.gradient(np.gradient(x, DT), DT)
     inner = (e.band[0] + 0.5, e.band[1] - 0.5)
+    # seeded draw: Welch's scatter ~1/sqrt(30 segments x 20 bins) ~ 4 %, and np.gradient twice
+    # keeps (sin(w dt)/(w dt))^4 of the PSD: -4 % at 20 Hz
     assert psd(a, DT, inner) == pytest.approx(e.level, rel=0.05)
-    assert abs(x.mean()) < 1e-4 and np.abs(x).max() < 0.015
-    assert a.std() == pytest.approx(e.rms_acceleration, rel=0.05)
+    assert abs(x.mean()) < 1e-15 and np.abs(x).max() < 0.015  # no DC line: the mean is rounding
+    # the line amplitudes are exact: only np.gradient's loss, <= 1.2 % of the RMS over 8-20 Hz
+    assert a.std() == pytest.approx(e.rms_acceleration, rel=0.02)
 
 
 def test_the_touchdown_bump_jolts_and_returns():
     x = EFFECTS["touchdown"].displacement(int(6 / DT), DT)
     a = np.gradient(np.gradient(x, DT), DT)
-    assert a.min() == pytest.approx(-3.0, rel=0.02)  # 3 m/s^2 upward (cab z is down)
+    # 3 m/s^2 upward (cab z is down); the +/-2 dt stencil misses the start's kink: the peak reads
+    # A cos(2 w dt) (sin(w dt)/(w dt))^2 = 0.993 A, w = 2 pi / 0.23 s
+    assert a.min() == pytest.approx(-3.0, rel=0.01)
     assert x[-1] == 0.0 and -0.01 < x.min() < 0.0
 
 

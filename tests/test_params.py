@@ -89,4 +89,5 @@ def test_defaults_are_the_thesis_values():
     r = RigParams()
     assert (r.moving_mass, r.viscous_damping, r.load_stiffness) == (9.0, 2000.0, 2000.0)
     # App B: Ko = Cd*sqrt(2/rho) = 0.0293
+    # App B quotes 3 significant figures (0.611*sqrt(2/867) = 0.02935): half a unit is 1.7e-3
     assert EhvActuatorParams().packed()[3] == pytest.approx(0.0293, rel=2e-3)

@@ -31,7 +31,8 @@ def test_the_otoliths_pass_a_sustained_specific_force():
     f[:, 2] = -9.80665
     f[T >= 1.0, 0] = 1.0
     _, pf = perceive(MODELS["telban"], T, np.zeros((T.size, 3)), f)
-    assert pf[-1, 0] == pytest.approx(1.0, rel=1e-3) and pf[-1, 2] == pytest.approx(-9.80665)
+    # the 5 s otolith pole leaves e^(-59/5) ~ 8e-6 of the step at t = 59 s
+    assert pf[-1, 0] == pytest.approx(1.0, rel=1e-4) and pf[-1, 2] == pytest.approx(-9.80665)
 
 
 def test_the_scores_of_perfect_reversed_and_missing_cues():

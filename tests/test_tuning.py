@@ -37,6 +37,7 @@ def test_perception_filters_are_the_state_space_models(model):
     for k in range(3):
         canal, oto = DiscreteLti(*m.canal, 2e-3), DiscreteLti(*m.otolith, 2e-3)
         oto.reset(-GRAVITY if k == 2 else 0.0)
+        # one ZOH model, polynomial vs state-space form: rounding only (poles near z = 1 amplify it)
         assert np.allclose(pw[:, k], [canal(v) for v in w[:, k]], atol=1e-9)
         assert np.allclose(pf[:, k], [oto(v) for v in f[:, k]], atol=1e-9)
 
