@@ -35,7 +35,7 @@ def test_velocity_is_the_orifice_law_at_full_opening(base):
     law = lambda area, dp: kq * area * dp / (dp * dp + pcr * pcr) ** 0.25  # noqa: E731
     q = law(w * math.hypot(x, c), drop) - law(w * c, pa - pr)
     area = base.config.jack_params.cylinder.piston_area
-    assert cap.velocity == pytest.approx(q / area, rel=1e-9)
+    assert cap.velocity == pytest.approx(q / area, rel=1e-12)  # the same closed form: rounding
     assert base.control.leg_velocity_limit == pytest.approx(0.85 * cap.velocity)
 
 

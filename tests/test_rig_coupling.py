@@ -59,6 +59,7 @@ def test_noisy_controls_one_second_no_warning(rig):
         assert np.all(sim.data.warning.number == 0)
         s = sim.coupling.state()[0]
         assert np.all(np.isfinite(s)) and 0 < s[STATE["pressure_a"]] < 2e7
+        # the 40 mm stop plus < 1 mm into its soft limit (solref)
         assert abs(sim.data.qpos[0]) < 0.041
 
 
@@ -94,6 +95,7 @@ def test_hydraulic_natural_frequency_at_mid_stroke(rig):
     crossings = np.flatnonzero(np.diff(np.sign(v)) != 0)
     periods = np.diff(crossings[:9]) * model.opt.timestep * 2
     w_sim = 2 * math.pi / np.mean(periods)
+    # zero crossings at 0.1 ms steps: +/-1 step in 8 half-periods of 15 (~1 %), zeta ~0.05: 0.1 %
     assert w_sim == pytest.approx(w_h, rel=0.05)
 
 
@@ -102,8 +104,10 @@ def test_end_stop_holds_and_pressure_stays_physical(rig):
     with Simulation(model, EHV, keyframe="mid_stroke") as sim:
         sim.data.ctrl[0] = 0.2
         sim.step(3000)
+        # the joint limit at 40 mm, soft (solref): it gives < 1 mm under 2e7 Pa x 645 mm^2
         assert sim.data.qpos[0] == pytest.approx(0.040, abs=1e-3)
         s = sim.coupling.state()[0]
+        # stalled: only the leakage flow crosses the open port, its pressure drop is < 0.1 % of P_s
         assert s[STATE["pressure_a"]] == pytest.approx(2e7, rel=1e-3)
         assert 0 <= s[STATE["pressure_b"]] < 0.01 * 2e7
 

@@ -80,6 +80,7 @@ def test_a_short_scenario_writes_four_files_and_replays_frame_for_frame(tmp_path
     for name in ("twin.npz", "summary.json", "twin.mp4", "twin.rrd"):
         assert (out / name).stat().st_size > 1000
     s = json.loads((out / "summary.json").read_text())
+    # the pilot input is 50 N: its logged peak (> 49 N: any sampling of the 1.2 s ramp end)
     assert s["duration_s"] == pytest.approx(4.0) and s["column"]["pilot_force_peak_n"] > 49.0
     assert "short" in capsys.readouterr().out
     assert main(["replay", str(out / "twin.npz"), "--video", str(tmp_path / "r.mp4")]) == 0
@@ -126,6 +127,7 @@ def test_a_host_freeze_trips_the_watchdog_and_fades_the_motion_out(tmp_path):
     (2 s) and the cab is back in neutral - within 0.1 mm."""
     f = _run_fault(tmp_path, "host-freeze", 6.0)
     assert f["interlock"] == "host watchdog fade-out" and f["final_mode"] == "neutral"
+    # 0.1 s watchdog + 2 s fade, found on the logged ticks: a few ms of tick and frame phase
     assert f["faded_out_after_s"] == pytest.approx(2.1, abs=0.01)
     assert np.abs(f["final_pose"][:3]).max() < 1e-4
 
