@@ -51,6 +51,7 @@ def test_tuned_pid_is_faster_and_settles(metrics):
     assert pid["rise_time"] < 0.7 * simple["rise_time"]
     assert pid["settling_time"] < 0.5 * simple["settling_time"]
     assert pid["overshoot_percent"] < 5.0
+    # the integral removes it: 1e-5 m is 0.1 % of the 10 mm step, the tail still settling
     assert abs(pid["steady_state_error"]) < 1e-5
 
 

@@ -84,13 +84,16 @@ def _eig(m):
     ids=["rigid_closed", "rigid_open", "compliant_closed", "compliant_open"],
 )
 def test_si_models_have_the_thesis_eigenvalues(build, reference):
+    # the same matrices built two ways: eigvals' rounding only (|lambda| up to ~1e3)
     np.testing.assert_allclose(_eig(build().A), _eig(reference), rtol=1e-9, atol=1e-9)
 
 
 def test_compliant_linkage_adds_the_12_hz_mode():
     p = ColumnLinearParams()
     f_link = linkage_frequency(p) / (2 * math.pi)
+    # the hand value is 11.9992 Hz: 12 to the thesis' rounding
     assert f_link == pytest.approx(12.0, abs=0.01)  # sqrt(k a^2 Rb^2 / J) by hand: 75.4 rad/s
+    # the closed loop pulls the linkage mode 4 % low, to 11.5 Hz
     near = [m for m in modes(compliant_closed()) if abs(m[0] - f_link) < 0.05 * f_link]
     assert len(near) == 1 and near[0][1] < 0.3  # lightly damped
     assert not [m for m in modes(rigid_closed()) if 0.75 * f_link < m[0] < 1.25 * f_link]
@@ -113,9 +116,10 @@ def test_steady_state_follows_the_model():
 
     p = ColumnLinearParams()
     dc = ct.dcgain(rigid_closed())
+    # a linear solve against the closed form: rounding only
     assert dc[0, 0] == pytest.approx(1.0 / (p.position_gain * p.gear_ratio), rel=1e-9)
     dcc = ct.dcgain(compliant_closed())
-    assert dcc[0, 0] == pytest.approx(dc[0, 0], rel=1e-6)
+    assert dcc[0, 0] == pytest.approx(dc[0, 0], rel=1e-9)  # the static stretch is not in x_p
 
 
 def test_root_locus_over_g_and_param_validation():
