@@ -98,6 +98,7 @@ def test_trim_at_condition_2_is_the_published_one():
     assert math.degrees(math.atan2(x[8], x[6])) == pytest.approx(5.70, abs=0.2)
     assert abs(u.elevator) < math.radians(0.5)
     drag = 0.5 * RHO * SPEED**2 * B747.wing_area * (0.102 + 0.015)
+    # T cos(alpha) = D (+0.5 %), C_D read at the reference, not the trim C_L: measured -0.7 %
     assert 4 * u.throttle[0] * B747.engine_thrust == pytest.approx(drag, rel=0.03)
 
 
@@ -143,8 +144,10 @@ def test_the_turn_is_steady_and_coordinated():
     (< 0.05 m/s^2: the rudder nulls the sideslip)."""
     fp = maneuver("turn")
     sel = (fp.t > 25.0) & (fp.t < 38.0)
+    # the bank hold's integral still settles from the roll-in: measured 24.85-25.33 deg
     assert np.degrees(fp.euler[sel, 0]) == pytest.approx(25.0, abs=0.5)
     load = np.linalg.norm(fp.specific_force[sel], axis=1) / GRAVITY
+    # measured -0.6..+0.2 %: 1/cos(phi) moves 0.9 % per deg of the bank wander above
     assert load == pytest.approx(1 / math.cos(math.radians(25.0)), rel=0.01)
     assert np.abs(fp.specific_force[sel, 1]).max() < 0.05
 
@@ -171,4 +174,5 @@ def test_every_profile_is_a_valid_flight_profile(name):
     assert fp.euler is not None and 35.0 <= fp.duration <= (200.0 if name == "circuit" else 60.0)
     assert fp.elevator is not None and np.abs(fp.elevator).max() <= 0.35
     # it starts steady: on the ground at rest, or in trimmed flight (1 g within 2 %)
+    # on the runway at full thrust f_x ~0.15 g: |f| = g sqrt(1 + 0.15^2) = 1.012 g
     assert np.linalg.norm(fp.specific_force[0]) == pytest.approx(GRAVITY, rel=0.02)
