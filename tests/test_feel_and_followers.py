@@ -20,7 +20,9 @@ def test_second_order_feel_statics_and_frequency():
     feel = SecondOrderFeel(p)
     for _ in range(20000):
         feel.step(100.0, 5e-4)
-    assert feel.angle == pytest.approx(100.0 / p.spring_rate, rel=1e-6)  # G delta = tau
+    # G delta = tau: 10 s is e^-113 of the zeta wn = 11 /s transient, and the implicit step's
+    # fixed point is exact: rounding only
+    assert feel.angle == pytest.approx(100.0 / p.spring_rate, rel=1e-12)
     # Q-feel: G and B grow with dynamic pressure
     q = FeelParams(spring_rate_per_q=0.1, damping_per_q=0.01, dynamic_pressure=5000.0)
     assert q.scheduled_spring_rate == pytest.approx(1626.98 + 500.0)
@@ -36,10 +38,11 @@ def test_forward_aft_reduces_to_the_surface_with_a_stiff_cable():
     for _ in range(4000):
         fa.step(80.0, 5e-4)
         ref.step(80.0, 5e-4)
-    assert fa.aft.angle == pytest.approx(ref.angle, rel=2e-3)
+    # after 2 s both have settled to the same statics (measured 1e-7 left of the transient)
+    assert fa.aft.angle == pytest.approx(ref.angle, rel=1e-6)
     assert fa.angle - fa.aft.angle == pytest.approx(
-        80.0 / 2e5, rel=1e-2
-    )  # the cable stretch carries the torque
+        80.0 / 2e5, rel=1e-5
+    )  # the cable stretch carries the torque (settled as above, of a 4e-4 rad stretch)
 
 
 def test_breakout_friction_stops_and_shaker():
@@ -120,4 +123,6 @@ def test_followers_and_notch():
     n = NotchFilter(w0, dt, damping_zero=0.0, damping_pole=0.5)
     t = np.arange(0, 2.0, dt)
     y = np.array([n(v) for v in np.sin(w0 * t)])
-    assert np.abs(y[len(y) // 2 :]).max() < 1e-3  # the notch frequency is removed
+    # the notch frequency is removed: prewarped, the zero is exactly at w0, and the poles'
+    # transient (zeta 0.5 at 75 rad/s) is e^-38 after 1 s: rounding only
+    assert np.abs(y[len(y) // 2 :]).max() < 1e-9

@@ -120,6 +120,7 @@ def test_the_stop_in_the_twins_cab_feels_as_the_column_alone_and_rides_the_platf
     alone = end_stop_study("stop_timeconst", [0.01])[0]
     still, moving = end_stop_study("stop_timeconst", [0.01], platform="both")
     assert still["platform"] == "still" and moving["platform"] == "moving"
+    # both 1 %: the twin samples the pilot's push per 2 ms tick, the column alone per 0.5 ms
     for key, rel in (("stop_contact_impulse_n_s", 0.01), ("peak_loadcell_n", 0.01)):
         assert still[key] == pytest.approx(alone[key], rel=rel), key
     assert abs(still["stop_contact_time_s"] - alone["stop_contact_time_s"]) < 5e-3
