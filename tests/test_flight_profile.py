@@ -84,6 +84,7 @@ def test_a_flight_profile_drives_the_base_through_the_washout(tmp_path, capsys):
     # platform centre, feels the pitch accelerations of the tilt onset (measured 0.35)
     assert np.abs(d["f_sim_z"][d["t"] > 0.5] + 9.81).max() < 0.5
     assert abs(np.mean(d["f_sim_x"][d["t"] > 13.0])) < 0.05
+    # asin(0.6 / g) = 3.51 deg; 0.2 deg is the 0.034 m/s^2 of cue of the f_x check above
     assert np.degrees(np.mean(d["pitch"][late])) == pytest.approx(3.5, abs=0.2)
     assert np.all(np.isfinite(d["f_x"])) and d["f_x"][np.argmin(abs(d["t"] - 5.0))] == 1.0
     # the PRP gyro, cab axes: the tilt's pitch rate as the measured attitude changes (within

@@ -20,10 +20,12 @@ def test_the_trim_moves_at_its_rate_and_stops_on_its_command():
     dt = 0.005
     for _ in range(200):  # 1 s: 1 deg of the 2 deg command
         torque = trim(math.radians(2.0), dt)
+    # 200 equal rate-limited increments: rounding only
     assert trim.angle == pytest.approx(math.radians(1.0), rel=1e-9)
     assert torque == pytest.approx(1000.0 * math.radians(1.0))
     for _ in range(400):
         trim(math.radians(2.0), dt)
+    # clamped on the command: rounding only
     assert trim.angle == pytest.approx(math.radians(2.0), abs=1e-15)
     with pytest.raises(ValueError, match="finite"):
         trim(math.nan, dt)
