@@ -67,6 +67,7 @@ def test_a_failed_leg_transducer_trips_at_once(twin):
     rec = _run(twin, fault, duration=14.0)
     r = interlock_response(fault, rec)
     assert r["trip_leg"] == 1
+    # counted in 2 ms motion ticks: one tick either way, plus its 0.5 ms physics step
     assert r["tripped_after_s"] == pytest.approx(TrackingTripParams().persistence, abs=2.5e-3)
     assert r["final_mode"] == "settled"
 
@@ -119,6 +120,7 @@ def test_load_cell_spikes_are_rejected_then_trip_the_channel(twin):
     rec = _run(twin, fault)
     r = interlock_response(fault, rec)
     assert r["cause"] == "load cell out of range"
+    # counted on the 2 ms tick the spike lands on, plus a 0.5 ms physics step
     assert r["tripped_after_s"] == pytest.approx(0.40, abs=0.0025)
     healthy = _run(twin, None)
     before = rec.column.t < FAULT_TIME + 0.39
