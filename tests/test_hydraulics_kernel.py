@@ -71,7 +71,7 @@ def test_null_current_no_flow_equal_pressures():
     assert s[STATE["pressure_a"]] == pytest.approx(PS / 2, abs=20.0)
     assert s[STATE["piston_force"]] == 0.0
     qa, qb = valve_flows(0.0, PS / 2, PS / 2, ROW)
-    assert abs(qa) < 1e-20 and abs(qb) < 1e-20
+    assert abs(qa) < 1e-20 and abs(qb) < 1e-20  # null at Ps/2: the bridge's equal terms cancel
 
 
 def test_blocked_piston_steady_pressures_match_orifice_bridge():
@@ -83,6 +83,8 @@ def test_blocked_piston_steady_pressures_match_orifice_bridge():
     assert pa == pytest.approx(PS * 2 / 3, rel=1e-4)  # regularisation shifts it by < 1e-4
     flow_a, _ = valve_flows(C, pa, s[STATE["pressure_b"]], ROW)
     bridge = K * W * C * math.sqrt(pa)  # steady P->A->T flow through the bridge, Eq 3
+    # steady: flow_a feeds only chamber A's leakage (R_e: 1.3e-13 m^3/s, and R_i's) of the
+    # ~2e-7 m^3/s bridge flow (measured 9.3e-7 of it)
     assert abs(flow_a) < 1e-6 * bridge
 
 
@@ -94,6 +96,7 @@ def test_initial_pressure_rise_is_beta_over_vc_times_flow():
     q = K * W * math.hypot(xv, C) * math.sqrt(PS / 2) - K * W * C * math.sqrt(
         PS / 2
     )  # Eq 4-5 at pA = Ps/2
+    # the kernel's regularised law, not Eq 4-5's sqrt: p_cr^2 / (4 dp^2) = 2.6e-5 at Ps/2
     assert (s1[STATE["pressure_a"]] - PS / 2) / dt == pytest.approx(BETA / VC * q, rel=1e-4)
     assert (s1[STATE["pressure_b"]] - PS / 2) / dt == pytest.approx(-BETA / VC * q, rel=1e-4)
 
@@ -102,8 +105,10 @@ def test_moving_piston_volume_term():
     # Spool null, piston pushed into B at v: dpB/dt = beta/Vc * Ap v (Eq 9), dpA/dt = -same.
     v = 0.01
     s1 = run(initial_state(P), 0.0, v=v, dt=1e-8)
-    assert (s1[STATE["pressure_b"]] - PS / 2) / 1e-8 == pytest.approx(BETA / VC * AP * v, rel=1e-3)
-    assert (s1[STATE["pressure_a"]] - PS / 2) / 1e-8 == pytest.approx(-BETA / VC * AP * v, rel=1e-3)
+    # one 1e-8 s step moves 3 Pa: its rounding on 1e7 Pa is 6e-10, the null bridge's
+    # counter-flow at 3 Pa 1e-8 of A_p v (measured 2e-8)
+    assert (s1[STATE["pressure_b"]] - PS / 2) / 1e-8 == pytest.approx(BETA / VC * AP * v, rel=1e-6)
+    assert (s1[STATE["pressure_a"]] - PS / 2) / 1e-8 == pytest.approx(-BETA / VC * AP * v, rel=1e-6)
 
 
 def test_spool_step_is_second_order_and_limited():
@@ -116,8 +121,8 @@ def test_spool_step_is_second_order_and_limited():
     s = run(s, cmd, dt=dt, n=int(round(t_peak / dt)))
     final = XLIM * cmd / ISAT
     assert s[STATE["spool_position"]] == pytest.approx(
-        final * (1 + math.exp(-z * math.pi / math.sqrt(1 - z * z))), rel=2e-3
-    )
+        final * (1 + math.exp(-z * math.pi / math.sqrt(1 - z * z))), rel=1e-5
+    )  # exact steps; n rounds t_peak by 0.4 dt, at zero slope: O((0.4 wd dt)^2) ~ 1e-6
     s = run(initial_state(P), 0.5, n=200)  # 0.5 A >> I_sat
     assert s[STATE["spool_position"]] == XLIM
 
@@ -127,12 +132,14 @@ def test_voltage_drive_coil_time_constant():
     p = EhvActuatorParams(valve=ServoValveParams(drive="voltage")).packed()
     tau = 0.59 / 100.0
     s = run(initial_state(P), 5.0, dt=tau / 100, n=100, row=p)
+    # the coil sub-step is the exact exponential: 100 of them, rounding only
     assert s[STATE["coil_current"]] == pytest.approx(5.0 / 100.0 * (1 - math.exp(-1)), rel=1e-9)
 
 
 def test_reversed_current_mirrors_state():
     a = run(initial_state(P), 0.05, v=0.02, n=300)
     b = run(initial_state(P), -0.05, v=-0.02, n=300)
+    # mirrored arithmetic: rounding only; the force is a ~1e7 Pa difference: cancellation
     assert b[STATE["spool_position"]] == pytest.approx(-a[STATE["spool_position"]], rel=1e-12)
     assert b[STATE["pressure_a"]] == pytest.approx(a[STATE["pressure_b"]], rel=1e-12)
     assert b[STATE["piston_force"]] == pytest.approx(-a[STATE["piston_force"]], rel=1e-9)
