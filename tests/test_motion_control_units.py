@@ -32,7 +32,7 @@ def motion_kernel(kernel_mode):
 def test_quintic_is_smooth_step():
     assert quintic(0.0) == 0.0 and quintic(1.0) == 1.0 and quintic(0.5) == pytest.approx(0.5)
     h = 1e-6
-    assert (quintic(h) - quintic(0)) / h < 1e-9  # zero slope at the ends
+    assert (quintic(h) - quintic(0)) / h < 1e-9  # zero slope at the ends: 10 h^2 = 1e-11
     assert (quintic(1) - quintic(1 - h)) / h < 1e-9
 
 
@@ -47,8 +47,8 @@ def test_engage_reaches_neutral_smoothly_within_limits(motion_kernel):
         rates.append(r)
     ext, rates = np.array(ext), np.array(rates)
     assert mc.mode == "neutral"
-    np.testing.assert_allclose(ext[-1], 0.0, atol=1e-9)
-    assert np.abs(rates).max() <= p.leg_velocity_limit + 1e-12
+    np.testing.assert_allclose(ext[-1], 0.0, atol=1e-9)  # the quintic ends on 0: clock rounding
+    assert np.abs(rates).max() <= p.leg_velocity_limit + 1e-12  # a clamp: rounding only
     assert np.abs(np.diff(rates, axis=0)).max() / 2e-3 <= p.leg_acceleration_limit + 1e-9
 
 
@@ -94,15 +94,17 @@ def test_servo_notch_and_pressure_highpass_frequency_response(servo_kernel):
     ).packed(dt)
     b, a = row[5:8], np.array([1.0, row[8], row[9]])
     w, h = signal.freqz(b, a, worN=[w0 * dt, 2 * math.pi * 0.5 * dt, 2 * math.pi * 80 * dt])
-    assert abs(h[0]) < 1e-6  # a zero-damping notch nulls its frequency (prewarped)
-    assert abs(h[1]) == pytest.approx(1.0, abs=0.01) and abs(h[2]) == pytest.approx(1.0, abs=0.05)
+    assert abs(h[0]) < 1e-9  # a zero-damping notch nulls its frequency (prewarped): rounding
+    # the pole damping's droop (analog, zeta_p 0.5): 1 - |H| = 2.0e-3 at 0.5 Hz, 5.1e-3 at 80 Hz
+    assert abs(h[1]) == pytest.approx(1.0, abs=3e-3) and abs(h[2]) == pytest.approx(1.0, abs=0.01)
     hp = JackServoParams(pressure_highpass=2 * math.pi * 0.5).packed(dt)
     w, h = signal.freqz(
         [hp[4], -hp[4]], [1.0, -hp[3]], worN=[0.0, 2 * math.pi * 0.5 * dt, 2 * math.pi * 20 * dt]
     )
     assert (
         abs(h[0]) < 1e-12
-        and abs(h[1]) == pytest.approx(1 / math.sqrt(2), rel=0.01)
+        # a = e^(-wc dt), g = (1 + a) / 2: off the analog corner by O((wc dt)^2), measured 1e-7
+        and abs(h[1]) == pytest.approx(1 / math.sqrt(2), rel=1e-5)
         and abs(h[2]) > 0.99
     )
 
@@ -214,7 +216,7 @@ def test_leg_accelerations_scale_down_together_to_the_pressure_available(motion_
     ext, rate = np.zeros(2), np.zeros(2)
     p[4] = 4e6
     limit_legs(target, target.copy(), ext, rate, acc, dt, limits, -1.0, 1.0, p, 0)
-    np.testing.assert_allclose(rate, [4.0 * dt, -2.0 * dt], rtol=1e-12)
+    np.testing.assert_allclose(rate, [4.0 * dt, -2.0 * dt], rtol=1e-12)  # as above: rounding
 
 
 def _follow(targets, dt, limits):
@@ -239,7 +241,7 @@ def test_a_feasible_leg_command_passes_the_limits_unchanged(motion_kernel):
     t = np.arange(0, 3.0, dt)
     ramp = np.clip(t, 0, 1) ** 3 * (10 - 15 * np.clip(t, 0, 1) + 6 * np.clip(t, 0, 1) ** 2)
     x = 0.1 * ramp * np.sin(2 * np.pi * t)
-    np.testing.assert_allclose(_follow(x, dt, (8.0, 1.0, 4.0)), x, atol=1e-12)
+    np.testing.assert_allclose(_follow(x, dt, (8.0, 1.0, 4.0)), x, atol=1e-12)  # round-off
 
 
 def test_a_leg_far_behind_closes_its_gap_on_the_braking_curve_without_overshoot(motion_kernel):
@@ -248,7 +250,7 @@ def test_a_leg_far_behind_closes_its_gap_on_the_braking_curve_without_overshoot(
     dt = 2e-3
     e = _follow(np.full(1000, 0.5), dt, (8.0, 1.0, 4.0))
     v = np.diff(e) / dt
-    assert e.max() <= 0.5 + 2 * 4.0 * dt * dt
+    assert e.max() <= 0.5 + 2 * 4.0 * dt * dt  # the deadbeat band above
     assert abs(e[-1] - 0.5) < 1e-9
     assert np.abs(v).max() <= 1.0 + 1e-12 and np.abs(np.diff(v)).max() / dt <= 8.0 + 1e-9
     # a sine beyond the velocity limit (0.3 m at 1 Hz: 1.9 m/s) is cut, never overshot: the
@@ -256,7 +258,7 @@ def test_a_leg_far_behind_closes_its_gap_on_the_braking_curve_without_overshoot(
     t = np.arange(0, 6.0, dt)
     e = _follow(0.3 * np.sin(2 * np.pi * t), dt, (8.0, 1.0, 4.0))
     assert np.abs(e).max() <= 0.3
-    assert np.abs(np.diff(e, 2)).max() / dt**2 <= 8.0 + 1e-9
+    assert np.abs(np.diff(e, 2)).max() / dt**2 <= 8.0 + 1e-9  # rounding of diff / dt^2
 
 
 def test_the_computation_delay_applies_each_sample_one_later(servo_kernel):
@@ -288,10 +290,12 @@ def test_sensor_noise_is_a_reproducible_hash_with_the_stated_statistics(servo_ke
 
     draws = np.array([gaussian(7, 3, k, 0) for k in range(20000)])
     # 20 000 standard normals: the mean within 4 sigma/sqrt(n) = 0.028, the std within 2 %
+    # (4 x its sigma/sqrt(2 n) = 0.005)
     assert abs(draws.mean()) < 0.028 and abs(draws.std() - 1.0) < 0.02
     assert gaussian(7, 3, 11, 0) == draws[11]  # a pure function of its arguments
     other = np.array([gaussian(7, 4, k, 0) for k in range(20000)])
-    assert abs(np.corrcoef(draws, other)[0, 1]) < 0.03  # streams (actuators) independent
+    # streams (actuators) independent: 4 x 1/sqrt(n) = 0.028
+    assert abs(np.corrcoef(draws, other)[0, 1]) < 0.03
     # through the servo: position noise and quantisation at the stated size
     dt = 5e-4
     p = JackServoParams(position_gain=1.0, velocity_feedforward=0.0, velocity_gain=0.0,
@@ -300,7 +304,8 @@ def test_sensor_noise_is_a_reproducible_hash_with_the_stated_statistics(servo_ke
     s = JackServo(p, 1, dt)
     s.reset(np.zeros(1), np.zeros(1))
     currents = np.array([s(np.zeros(1), np.zeros(1), np.zeros(1))[0] for _ in range(5000)])
-    assert np.std(currents) == pytest.approx(1.0 * 1e-6, rel=0.05)  # KP times the noise
+    # KP times the noise: 5000 draws, the std's sigma 1/sqrt(2 n) = 1 %: 5 sigma
+    assert np.std(currents) == pytest.approx(1.0 * 1e-6, rel=0.05)
     q = dataclasses.replace(p, position_noise=0.0, position_resolution=1e-3)
     s = JackServo(q, 1, dt)
     s.reset(np.zeros(1), np.zeros(1))

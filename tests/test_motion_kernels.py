@@ -145,7 +145,7 @@ def test_engage_follows_the_quintic_and_reaches_neutral_at_engage_time(motion_ke
     # to a few ulps of the quintic's argument; 1e-9 m is far below one tick's 2 mm of travel
     np.testing.assert_allclose(got[125], start * (1 - 0.103515625), atol=1e-9)
     np.testing.assert_allclose(got[250], start * 0.5, atol=1e-9)
-    np.testing.assert_allclose(got[500], 0.0, atol=1e-9)
+    np.testing.assert_allclose(got[500], 0.0, atol=1e-9)  # as above
 
 
 def test_fade_weight_and_lowpass_reach_the_cue(motion_kernel):
