@@ -50,7 +50,8 @@ def test_the_high_pass_channels_have_no_dc_gain():
     # and a held input is washed out: 1 m/s^2 for 60 s leaves the position at zero
     ch = DiscreteLti(*translational_tf(0.8, 1.0, 0.2), DT)
     out = [ch(1.0) for _ in range(int(60 / DT))]
-    assert max(out) > 0.1 and abs(out[-1]) < 1e-4
+    # the 0.2 rad/s break pole's residue 1 / 0.6^2 leaves 2.78 e^-12 = 1.7e-5 m at 60 s
+    assert max(out) > 0.1 and abs(out[-1]) < 5e-5
 
 
 def _cab_specific_force(poses, dt):

@@ -94,6 +94,8 @@ def test_a_fresh_turn_is_coordinated(fresh):
     sel = (fp.t > 25.0) & (fp.t < 38.0)
     phi = fp.euler[sel, 0]
     load = np.linalg.norm(fp.specific_force[sel], axis=1) / GRAVITY
+    # the level-turn identity n = 1 / cos(phi); the altitude and speed loops' accelerations
+    # are what is left (measured < 0.6 % in test_aircraft)
     np.testing.assert_allclose(load, 1.0 / np.cos(phi), rtol=0.01)
     psi_dot = np.gradient(np.unwrap(fp.euler[:, 2]), fp.t)[sel]
     np.testing.assert_allclose(psi_dot, GRAVITY * np.tan(phi) / 85.0, rtol=0.03)
@@ -112,6 +114,7 @@ def test_a_fresh_go_around_pulls_up_symmetrically(fresh):
     np.testing.assert_allclose(load[fp.t < 5.0], 1.0, atol=1e-6)
     assert load[(fp.t > 5.0) & (fp.t < 12.0)].max() > 1.1
     assert math.degrees(fp.euler[-1, 1]) > 11.0
+    # no lateral input: the lateral states stay zero up to rounding
     assert np.abs(fp.euler[:, 0]).max() < 1e-9 and np.abs(fp.specific_force[:, 1]).max() < 1e-9
 
 
