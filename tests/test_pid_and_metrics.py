@@ -29,7 +29,9 @@ def test_step_metrics_of_first_order_lag():
     t = np.arange(0, 0.2, 1e-5)
     y = 1 - np.exp(-t / tau)
     m = step_metrics(t, y, 1.0)
+    # read off 1e-5 s samples: one sample is 4.5e-4 of the 22 ms
     assert m["rise_time"] == pytest.approx(tau * math.log(9), rel=1e-3)
+    # one 1e-5 s sample of the 39 ms: 2.6e-4
     assert m["settling_time"] == pytest.approx(tau * math.log(50), rel=1e-3)
     assert m["overshoot_percent"] == 0.0
 
@@ -40,17 +42,21 @@ def test_step_metrics_overshoot_of_second_order():
     t = np.arange(0, 0.3, 1e-5)
     y = 1 - np.exp(-z * wn * t) * (np.cos(wd * t) + z / math.sqrt(1 - z * z) * np.sin(wd * t))
     m = step_metrics(t, y, 1.0)
+    # the sampled peak sits within half a 1e-5 s sample of the true one, at zero slope
     assert m["overshoot_percent"] == pytest.approx(
         100 * math.exp(-z * math.pi / math.sqrt(1 - z * z)), rel=1e-3
     )
+    # half a 1e-5 s sample of the 36 ms: 1.4e-4
     assert m["peak_time"] == pytest.approx(math.pi / wd, rel=1e-3)
 
 
 def test_sine_fit_and_time_to_peak():
     t = np.arange(0, 1, 1e-4)
     amp, ph = sine_fit(t, 0.3 * np.sin(2 * np.pi * 5 * t - 0.4) + 0.1, 5.0, 0.2)
+    # an exact sine over whole periods, least squares: rounding only
     assert amp == pytest.approx(0.3, rel=1e-9) and ph == pytest.approx(-0.4, abs=1e-9)
-    # first time within 0.1 % of the peak: 0.25 - acos(0.999) / (2 pi)
+    # first time within 0.1 % of the peak: 0.25 - acos(0.999) / (2 pi), read off 1e-4 s
+    # samples: up to two of them
     assert time_to_peak(t, np.sin(2 * np.pi * t)) == pytest.approx(
         0.25 - math.acos(0.999) / (2 * math.pi), abs=2e-4
     )
@@ -73,6 +79,7 @@ def test_the_pid_presets_have_their_documented_loop_gains_and_margins():
     kq = v.discharge_coefficient * v.port_width * math.sqrt(sup.supply_pressure / sup.density)
     plant = kx * kq / cyl.piston_area
     assert SIMPLE_FEEDBACK.kp * plant == pytest.approx(43.2, rel=5e-3)
+    # 23 ms is 1/43.2 = 23.15 ms to the thesis' 2 figures
     assert 1.0 / (SIMPLE_FEEDBACK.kp * plant) == pytest.approx(0.023, rel=0.01)
     assert TUNED_PID.kp * plant == pytest.approx(259.0, rel=5e-3)
     s = ct.tf("s")
@@ -85,4 +92,4 @@ def test_the_pid_presets_have_their_documented_loop_gains_and_margins():
         margins[name] = (pm, crossover)
     assert margins["tuned"][0] == pytest.approx(49.0, abs=1.0)
     assert margins["tuned"][1] < wn
-    assert margins["simple"][0] == pytest.approx(86.0, abs=1.0)
+    assert margins["simple"][0] == pytest.approx(86.0, abs=1.0)  # the thesis quotes whole degrees
