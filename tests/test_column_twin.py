@@ -86,7 +86,7 @@ def test_loadcell_rings_with_the_compliant_linkage_only():
     # 17 Hz mode, damping 0.55) is off the linkage frequency and weaker than its ring
     f_rigid = rigid["loadcell_ring_hz"]
     assert f_rigid is None or (
-        abs(f_rigid - f_link) > 0.3 * f_link
+        abs(f_rigid - f_link) > 0.3 * f_link  # 17 Hz is 42 % off the 12 Hz
         and rigid["loadcell_ring_peak_to_peak_n"] < compliant["loadcell_ring_peak_to_peak_n"]
     )
 
@@ -202,7 +202,7 @@ def test_every_scheme_settles_without_a_limit_cycle(scheme, linkage):
             rec = cs.run(name, duration=3.0)
             m = column_metrics(name, rec, cfg, DT, cs.params.supply.supply_pressure)
             assert not m["limit_cycle"]["detected"], (scheme, linkage, name, m["limit_cycle"])
-            assert m["limit_cycle"]["ripple_fraction"] < 0.005
+            assert m["limit_cycle"]["ripple_fraction"] < 0.005  # 5 x the measured, 1/4 the issue's
             assert not m["oscillation_trip"]["tripped"], (scheme, linkage, name)
 
 
@@ -239,6 +239,7 @@ def test_a_mistuned_loop_trips_the_oscillation_monitor(scheme, linkage, scale, t
         except Exception:  # noqa: BLE001 - an unchecked oscillation may also cavitate
             return
     m = column_metrics("trim-step", rec, off, DT, supply)
+    # the 2 % of supply: a limit cycle
     assert m["limit_cycle"]["ripple_fraction"] > 0.02 and not m["oscillation_trip"]["tripped"]
 
 
@@ -253,6 +254,7 @@ def test_the_ring_detector_reports_a_ring_and_nothing_where_none_is():
     assert f is None
     ring = trend + 5.0 * np.exp(-t / 0.2) * np.sin(2 * np.pi * 12.0 * t)
     f, pp = ring_frequency(t, ring, 0.0, 0.6, floor=1.0)
+    # the degree-7 trend fit over 0.6 s and the 0.2 s decay pull the peak (measured 12.05 Hz)
     assert f == pytest.approx(12.0, abs=0.2) and pp > 1.0
     # a sustained 115 Hz swing of 10 % of an 8 MPa supply is a limit cycle; 0.5 % is not
     t = np.arange(0, 2.0, 5e-4)
@@ -260,7 +262,8 @@ def test_the_ring_detector_reports_a_ring_and_nothing_where_none_is():
         lc = limit_cycle(t, 1e6 + amplitude * np.sin(2 * np.pi * 115.0 * t), 8e6)
         assert lc["detected"] is detected
         if detected:
-            assert lc["frequency_hz"] == pytest.approx(115.0, abs=1.0)
+            # a steady sine: the periodogram's grid, 2 kHz / 2^16 = 0.03 Hz (measured 114.99)
+            assert lc["frequency_hz"] == pytest.approx(115.0, abs=0.05)
 
 
 def test_the_column_cli_reports_a_trip_and_exits_1(tmp_path, capsys):
