@@ -41,10 +41,11 @@ def test_jack_sizing_rules():
     v = G.neutral_leg_vectors
     cos2 = (v[:, 2] / np.linalg.norm(v, axis=1)) ** 2
     heave = math.sqrt(k_h * cos2.sum() / G.moving_mass)
-    assert np.min(np.abs(modes - heave)) / heave < 1e-6
+    assert np.min(np.abs(modes - heave)) / heave < 1e-9  # an eigenvalue vs by hand: rounding
     assert p.valve.spool_natural_frequency >= 3 * modes.max()  # valve -90 deg >= 3x load resonance
     # static load: six equal jacks carry the weight (J^T f = W)
     f = static_leg_forces(G)
+    # symmetric legs: rounding only, of forces ~1e4 N
     assert np.ptp(f) < 1e-6 and np.sum(f * cos2**0.5) == pytest.approx(
         G.moving_mass * 9.81, rel=1e-9
     )
@@ -164,7 +165,7 @@ def test_rated_velocity_and_acceleration_in_heave(base):
         )
     )
     r = sine_tracking(rec, "heave", f, 2.0 + 3.0 / f)
-    assert abs(r["gain_db"]) < 1.0 and r["phase_lag_deg"] < 10.0
+    assert abs(r["gain_db"]) < 1.0 and r["phase_lag_deg"] < 10.0  # issue 3's targets (top)
 
 
 def test_profile_arguments_are_checked_before_a_run():
