@@ -90,7 +90,7 @@ def test_the_sweep_refines_around_the_peak_and_bisects_the_crossing(sweep):
     fr, _ = sweep
     f, gain, phase = fr.series("heave")
     for mid in (math.sqrt(1.0 * 2.0), math.sqrt(2.0 * 4.0)):
-        assert np.any(np.isclose(f, mid, rtol=1e-12))
+        assert np.any(np.isclose(f, mid, rtol=1e-12))  # the same sqrt(a b): rounding
     assert set(GRID) - {FAILING} <= set(f.tolist()) and FAILING not in f
     k = int(np.flatnonzero(phase <= -90.0)[0])
     assert abs(phase[k] - phase[k - 1]) < mfr.PHASE_STEP
@@ -114,11 +114,13 @@ def test_failed_runs_are_reported_and_fail_the_targets(sweep):
     assert r["band_hz"] == [0.5, 4.0]
     assert r["peak"] and not r["flat"] and not r["lag_at_1hz"]
     # at 1 Hz (a grid point): atan(2 zeta r / (1 - r^2)), r = 0.4, by hand
+    # abs=0.5: the measurement's own phase settling tolerance (as in the analytic test)
     assert r["lag_at_1hz_deg"] == pytest.approx(math.degrees(math.atan2(0.32, 0.84)), abs=0.5)
     # one fit window per measured point: (t, command, response) over >= 4 periods
     n_points = sum(len(pts) for pts in fr.points["heave"].values())
     assert len(histories) == n_points
     window = histories[f"heave_{1.0:.3f}_{2:g}"]
+    # first to last sample: one sample short of the 4 periods
     assert window.shape[1] == 3 and np.ptp(window[:, 0]) == pytest.approx(4 / 2.0, rel=1e-2)
 
 
