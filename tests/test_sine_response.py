@@ -48,7 +48,7 @@ def test_measure_recovers_gain_and_phase_near_the_resonance(f):
     # samples per period is ~1e-4 relative (0.001 dB)
     assert point.gain_db == pytest.approx(gain, abs=0.1)
     assert point.phase_deg == pytest.approx(phase, abs=1.0)
-    assert point.distortion < 0.01
+    assert point.distortion < 0.01  # a linear plant: lsim's ~1e-4 only
 
 
 def test_a_short_settle_is_flagged_not_believed():
@@ -79,6 +79,7 @@ def test_fit_sine_of_an_exact_sine_with_offset():
     t = np.linspace(0.0, 2.0, 2001)
     y = 0.3 * np.sin(2 * math.pi * 2.0 * t + 0.7) + 0.05
     fit = fit_sine(t, y, 2.0, 0.0, 2.0)
+    # an exact sine over whole periods, least squares: rounding only
     assert (fit.amplitude, fit.phase, fit.offset) == pytest.approx((0.3, 0.7, 0.05), abs=1e-12)
 
 
@@ -102,5 +103,6 @@ def test_noise_reads_as_noise_not_as_a_transient():
     run = second_order_run(f, disturbance=lambda t: 0.05 * amp * rng.standard_normal(t.size))
     point, _ = measure(run, f)
     assert point.settled
+    # the requirement's 0.1 dB / 1 deg still: the fit averages the noise over its samples
     assert point.gain_db == pytest.approx(gain, abs=0.1)
     assert point.phase_deg == pytest.approx(phase, abs=1.0)
