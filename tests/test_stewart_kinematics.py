@@ -47,6 +47,7 @@ def test_inverse_forward_round_trip_1e9():
     rng = np.random.default_rng(3)
     for pose in random_poses(rng, 300):
         back = forward_kinematics(G, leg_lengths(G, pose))
+        # Newton stops at 1e-12 m of leg length: 1e-9 leaves the Jacobian's conditioning room
         assert np.max(np.abs(leg_lengths(G, back) - leg_lengths(G, pose))) < 1e-9
         np.testing.assert_allclose(back, pose, atol=1e-9)
 
@@ -74,8 +75,8 @@ def test_jacobian_matches_finite_differences():
         d = np.zeros(6)
         d[k] = eps
         np.testing.assert_allclose(
-            (leg_lengths(G, pose + d) - leg_lengths(G, pose - d)) / (2 * eps), jac[:, k], atol=1e-7
-        )
+            (leg_lengths(G, pose + d) - leg_lengths(G, pose - d)) / (2 * eps), jac[:, k], atol=1e-8
+        )  # central differences at eps 1e-6: O(eps^2) truncation, ~1e-10 of rounding
     for k in range(3):  # small world-frame rotation about axis k
         w = np.zeros(3)
         w[k] = eps
@@ -86,7 +87,8 @@ def test_jacobian_matches_finite_differences():
             from ffstwin.mjcf.stewart_kinematics import euler_from_rotation
 
             lengths.append(leg_lengths(G, np.concatenate([pose[:3], euler_from_rotation(rr)])))
-        np.testing.assert_allclose((lengths[0] - lengths[1]) / (2 * eps), jac[:, 3 + k], atol=1e-6)
+        # as above; the first-order rotation's eps^2 terms cancel in the central difference
+        np.testing.assert_allclose((lengths[0] - lengths[1]) / (2 * eps), jac[:, 3 + k], atol=1e-8)
 
 
 @pytest.mark.parametrize("dof", DOF_NAMES)
@@ -118,15 +120,15 @@ def test_geometry_that_cannot_be_assembled():
 
 
 def test_hinge_angles_zero_at_neutral_and_settled_keyframe_consistent():
-    np.testing.assert_allclose(hinge_angles(G, np.zeros(6)), 0.0, atol=1e-12)
+    np.testing.assert_allclose(hinge_angles(G, np.zeros(6)), 0.0, atol=1e-12)  # rounding only
     model = build_stewart_spec().compile()
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("settled").id)
     mujoco.mj_kinematics(model, data)
     jacks = [data.joint(f"jack{i}").qpos[0] for i in range(6)]
-    np.testing.assert_allclose(jacks, -G.jack_stroke / 2, atol=1e-9)
+    np.testing.assert_allclose(jacks, -G.jack_stroke / 2, atol=1e-9)  # the keyframe's IK: rounding
     gaps = [
         np.linalg.norm(data.site(f"leg{i}_top").xpos - data.site(f"platform_joint{i}").xpos)
         for i in range(6)
     ]
-    assert max(gaps) < 1e-9
+    assert max(gaps) < 1e-9  # as above
