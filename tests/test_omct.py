@@ -54,6 +54,7 @@ def test_the_inputs_are_the_aircraft_motions_they_say():
     assert np.allclose(prp_specific_force(pose, 2e-3, np.array([1.0, 0, -1.4])), [0, 0, -GRAVITY])
     pose[:, 4] = 1e-3 * np.sin(3.0 * t)  # pitch about the origin, PRP 1.4 m above it
     f = prp_specific_force(pose, 2e-3, np.array([0.0, 0.0, -1.4]))
+    # np.gradient twice loses (w dt)^2 / 3 = 1.2e-5 of r theta'' = 1.3e-2: ~2e-7
     expect = GRAVITY * np.sin(pose[:, 4]) + 1.4 * 9.0 * pose[:, 4]  # g theta - r_z theta''
     assert np.allclose(f[5:-5, 0], expect[5:-5], atol=2e-6)
 

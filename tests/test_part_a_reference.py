@@ -29,7 +29,7 @@ def test_open_loop_matches_radau(runs, name, current):
     tab = runs[name]
     t_ref, y = open_loop(current, t_end=0.05, dt_out=1e-4)
     assert len(t_ref) == len(tab["t"]) == 501
-    np.testing.assert_allclose(tab["t"], t_ref, atol=1e-12)
+    np.testing.assert_allclose(tab["t"], t_ref, atol=1e-12)  # sums of 0.1 ms steps: rounding
     x_err = np.max(np.abs(tab["piston_position"] - y[:, 4])) / abs(y[-1, 4])
     p_err = (
         max(
@@ -40,7 +40,8 @@ def test_open_loop_matches_radau(runs, name, current):
     spool_err = np.max(np.abs(tab["spool_position"] - y[:, 0])) / 1e-3
     assert x_err < 0.01, f"piston error {x_err:.3%} of final excursion"
     assert p_err < 0.002, f"pressure error {p_err:.4%} of Ps"
-    assert spool_err < 0.01, f"spool error {spool_err:.3%} of X_lim"
+    # the spool's sub-step is Eq 2's exact solution: Radau's rtol 1e-10 differs (measured 7e-11)
+    assert spool_err < 1e-8, f"spool error {spool_err:.3%} of X_lim"
 
 
 def test_csv_columns_and_rest_start(runs):
