@@ -40,6 +40,7 @@ def test_blocks_continue_where_the_last_ended():
     whole = Washout(adaptive=AdaptiveParams()).run(f, w).pose
     wo = Washout(adaptive=AdaptiveParams())
     parts = np.vstack([wo.run(f[:1234], w[:1234]).pose, wo.run(f[1234:], w[1234:]).pose])
+    # the same recursion, split at a block boundary: an ulp at most
     assert np.abs(parts - whole).max() < 1e-15
 
 
