@@ -189,5 +189,6 @@ def test_the_compiled_kernel_is_its_python_source(kernel):
             code_a = advance_actuator(a, out_a, *u, row, 1e-4)
             code_b = python(b, out_b, *u, row, 1e-4)
             assert code_a == code_b
-            np.testing.assert_allclose(out_a, out_b, rtol=1e-12, atol=1e-9)
+            # atol for the states that cross zero (spool, velocities): ulps of their terms
+            np.testing.assert_allclose(out_a, out_b, rtol=1e-12, atol=1e-12)
             a[:], b[:] = out_a, out_b

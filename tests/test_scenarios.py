@@ -127,7 +127,7 @@ def test_a_host_freeze_trips_the_watchdog_and_fades_the_motion_out(tmp_path):
     (2 s) and the cab is back in neutral - within 0.1 mm."""
     f = _run_fault(tmp_path, "host-freeze", 6.0)
     assert f["interlock"] == "host watchdog fade-out" and f["final_mode"] == "neutral"
-    # 0.1 s watchdog + 2 s fade, found on the logged ticks: a few ms of tick and frame phase
+    # the fade-out event at 0.1 s, its 2 s fade: zero on a 2 ms motion tick, one tick or two
     assert f["faded_out_after_s"] == pytest.approx(2.1, abs=0.01)
     assert np.abs(f["final_pose"][:3]).max() < 1e-4
 

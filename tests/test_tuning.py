@@ -38,8 +38,8 @@ def test_perception_filters_are_the_state_space_models(model):
         canal, oto = DiscreteLti(*m.canal, 2e-3), DiscreteLti(*m.otolith, 2e-3)
         oto.reset(-GRAVITY if k == 2 else 0.0)
         # one ZOH model, polynomial vs state-space form: rounding only (poles near z = 1 amplify it)
-        assert np.allclose(pw[:, k], [canal(v) for v in w[:, k]], atol=1e-9)
-        assert np.allclose(pf[:, k], [oto(v) for v in f[:, k]], atol=1e-9)
+        assert np.allclose(pw[:, k], [canal(v) for v in w[:, k]], rtol=0, atol=1e-9)
+        assert np.allclose(pf[:, k], [oto(v) for v in f[:, k]], rtol=0, atol=1e-9)  # as above
 
 
 def test_the_presets_round_trip_through_the_tuning_vector():
