@@ -15,7 +15,8 @@ A surviving mutant is either killed by a new test or argued equivalent in
 ``tools/mutation_equivalents.toml`` (``"mutant name" = "why no test can tell"``); the report
 lists both, and the score counts argued mutants out of the denominator only when listed.
 
-Usage: ``python tools/mutation.py [--group NAME ...] [--max-children N] [--out DIR]``.
+Usage: ``python tools/mutation.py [--group NAME ...] [--max-children N] [--out DIR]
+[--paths FILE ...] [--tests FILE ...] [--report-only]``.
 Exit 0 when every group meets :data:`REQUIRED_SCORE`, 1 when one does not, 2 when mutmut could
 not run.
 """
@@ -23,6 +24,7 @@ not run.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import re
@@ -240,6 +242,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "mutation")
     parser.add_argument("--report-only", action="store_true", help="re-read the last run's results")
+    parser.add_argument(
+        "--paths", nargs="+", help="mutate only these files (of the group's), e.g. while tuning"
+    )
+    parser.add_argument("--tests", nargs="+", help="run these test files instead of the group's")
     args = parser.parse_args(argv)
     if shutil.which("mutmut", path=str(Path(sys.executable).parent)) is None:
         print("ffstwin: mutation: mutmut is not installed (pip install -e '.[test]')")
@@ -248,6 +254,10 @@ def main(argv: list[str] | None = None) -> int:
     summaries = []
     for name in args.group or list(GROUPS):
         group = GROUPS[name]
+        if args.paths:
+            group = dataclasses.replace(group, paths=tuple(args.paths))
+        if args.tests:
+            group = dataclasses.replace(group, tests=tuple(args.tests))
         work = args.out / name
         env = dict(os.environ)  # mutmut puts mutants/src first on the path itself
         if not group.jit:
