@@ -90,6 +90,7 @@ GROUPS = {
     "feel": Group(
         paths=("src/ffstwin/controllers/feel.py",),
         tests=(
+            "tests/test_feel_units.py",
             "tests/test_feel_and_followers.py",
             "tests/test_column_kernel.py",
             "tests/test_controller_contracts.py",

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ffstwin.validation import check_range
+from ffstwin.validation import check_int_range, check_range
 
 __all__ = ["FeelParams", "NonlinearForces", "SecondOrderFeel", "ForwardAftFeel", "nonlinear_torque"]
 
@@ -172,11 +172,12 @@ class ForwardAftFeel:
             None,
             low_open=True,
         )
-        self.cable_stiffness = cable_stiffness
-        self.cable_damping = cable_damping
-        self.backlash = backlash
+        o = "ForwardAftFeel"
+        self.cable_stiffness = check_range(o, "cable_stiffness", cable_stiffness, "N m/rad", 0.0)
+        self.cable_damping = check_range(o, "cable_damping", cable_damping, "N m s/rad", 0.0)
+        self.backlash = check_range(o, "backlash", backlash, "rad", 0.0, 0.5)
         self.forces = forces or NonlinearForces()
-        self.aft_every = max(1, int(aft_every))
+        self.aft_every = check_int_range(o, "aft_every", aft_every, 1, 100000)
         self.shaker_on = False
         self.reset()
 
