@@ -59,7 +59,9 @@ def test_the_stop_angles_are_ordered():
     assert NonlinearForces(soft_stop_angle=math.pi / 2, hard_stop_angle=math.pi / 2)
     with pytest.raises(ParameterError, match="soft_stop_angle must be > 0 rad and <= 1.5708"):
         NonlinearForces(soft_stop_angle=1.6)
-    with pytest.raises(ParameterError, match="ForwardAftFeel.forward_inertia must be > 0"):
+    with pytest.raises(
+        ParameterError, match=r"ForwardAftFeel.forward_inertia must be > 0 N m s\^2, got 0"
+    ):
         ForwardAftFeel(forward_inertia=0.0)
 
 
