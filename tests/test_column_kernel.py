@@ -7,6 +7,7 @@ trip times, scipy's lfilter for the compensation biquad, and the separately writ
 objects of ``ffstwin.controllers`` (feel models, followers, static compensation) that the
 loop's docstring says it reproduces."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -365,8 +366,8 @@ def test_load_cell_disagreement_trips_after_its_persistence(column_kernel):
     # the persistence is a sum of 0.5 ms steps: its 200th may round below 0.1 s, one more
     assert n1 + 199 <= steps <= n1 + 200
     assert col["trip_cause"] == 3.0
-    # the cell is judged before the loop's clock counts this step: stamped at its start
-    assert col["trip_time"] == pytest.approx((steps - 1) * DT, rel=1e-12)  # a sum of steps
+    # stamped with the loop's clock at the end of the tripping step
+    assert col["trip_time"] == pytest.approx(steps * DT, rel=1e-12)  # a sum of steps
     # the same disagreement for 0.05 s, then the cylinder takes the load: no trip
     ok = Column(loop)
     for _ in range(n1 + 100):
@@ -374,6 +375,12 @@ def test_load_cell_disagreement_trips_after_its_persistence(column_kernel):
     for _ in range(2000):
         ok(cylinder_force=-400.0)  # alpha R_b F + dx/dtheta F_cyl = 0
     assert ok["tripped"] == 0.0 and ok["cell_disagreement_time"] == 0.0
+    # with the oscillation monitor off the loop's clock still runs: the same stamp
+    alone = Column(dataclasses.replace(loop, monitor=None))
+    for _ in range(steps):
+        alone()
+    assert alone["tripped"] == 1.0 and alone["trip_cause"] == 3.0
+    assert alone["trip_time"] == pytest.approx(steps * DT, rel=1e-12)  # a sum of steps
 
 
 def test_oscillation_monitor_trips_on_a_sustained_ring_not_on_a_decaying_one(column_kernel):

@@ -128,6 +128,8 @@ def column_sample(
         cylinder_force: the force the cylinder applied over the last step [N] (rigid cell).
         sensordata: MuJoCo's (the pivot's accelerometer, for the motion compensation).
     """
+    # the loop's clock: the time at this step's end, whichever monitors run (trip stamps)
+    s[_S.monitor_clock] += dt
     dof = int(p[_P.column_dof])
     acceleration = (qvel[dof] - s[_S.last_column_rate]) / dt  # over the last step
     s[_S.last_column_rate] = qvel[dof]
@@ -269,7 +271,6 @@ def _cell_monitor(p, s, raw, cylinder_force, dt):
 def _monitor(p, s, pressure_difference, dt, i):
     """The oscillation monitor's step (``ffstwin.controllers.oscillation_monitor``): returns the
     valve current, null once tripped."""
-    s[_S.monitor_clock] += dt
     hp = p[_P.monitor_highpass] * (
         s[_S.monitor_highpass_out] + pressure_difference - s[_S.monitor_last_pressure]
     )
