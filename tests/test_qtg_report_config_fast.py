@@ -250,9 +250,7 @@ def _row(passed, judged=True):
         ([_row(True, judged=False)], [], False),
     ],
 )
-def test_a_section_passes_when_everything_judged_passed_and_no_run_failed(
-    criteria, errors, passed
-):
+def test_a_section_passes_when_everything_judged_passed_and_no_run_failed(criteria, errors, passed):
     s = section_result("omct", criteria, {"k": 1}, "basis text", errors)
     assert s["passed"] is passed
     assert s["name"] == "omct" and s["title"] == TITLES["omct"]
