@@ -18,9 +18,9 @@ DT = 1e-5
 T = np.arange(0.0, 0.5 + DT / 2, DT)
 
 
-def _table(x, **extra):
+def _table(x, t=T, **extra):
     base = {
-        "t": T,
+        "t": t,
         "piston_position": x,
         # a spool that peaks at -2e-4 m at 0.1 s (negative: argmax of |.|), then returns
         "spool_position": -2e-4 * np.exp(-(((T - 0.1) / 0.02) ** 2)),
@@ -47,11 +47,12 @@ def _common(m, figure):
 
 def test_open_loop_reports_the_final_state_and_the_signed_flow_peak():
     exp = Experiment("ol", 0.5, current=0.02, kind="open_loop", figure="Fig 4.2")
-    x = 0.01 * T  # a constant 0.01 m/s
-    m = experiment_metrics(exp, _table(x))
+    x = 0.01 * T**2  # accelerating at 0.02 m/s^2
+    m = experiment_metrics(exp, _table(x, piston_velocity=0.02 * T))
     _common(m, "Fig 4.2")
     assert m["current"] == 0.02
-    assert m["final_piston_position"] == pytest.approx(0.005, rel=1e-9)  # 0.01 m/s x 0.5 s
+    # at the end of the run, t = 0.5 s (the last sample, not the first or the one before)
+    assert m["final_piston_position"] == pytest.approx(0.0025, rel=1e-9)
     assert m["final_piston_velocity"] == pytest.approx(0.01, rel=1e-9)
     # the flow's largest |.| is the -3e-4 pulse at 0.3 s (plus the sine's 1e-4 sin(1.8 pi))
     assert m["peak_flow_a"] == pytest.approx(-3e-4 + 1e-4 * math.sin(2 * np.pi * 0.9), rel=1e-3)
@@ -100,12 +101,16 @@ def test_a_pulse_reports_its_rise_and_its_fall():
     assert "settling_time" not in m and "overshoot_percent" not in m
 
 
-@pytest.mark.parametrize("lag_deg", [30.0, -20.0, 350.0])
-def test_a_sine_reports_gain_lag_and_delay(lag_deg):
+@pytest.mark.parametrize(
+    "lag_deg, ref_deg", [(30.0, 0.0), (-20.0, 0.0), (350.0, 0.0), (-20.0, 170.0), (20.0, -170.0)]
+)
+def test_a_sine_reports_gain_lag_and_delay(lag_deg, ref_deg):
+    # a reference phase near +/-180 deg puts the response's phase across the wrap
     f, a, gain = 10.0, 0.005, 0.8
+    phi = math.radians(ref_deg)
     exp = Experiment("sine", 0.5, kind="sine", amplitude=a, frequency=f,
-                     reference=lambda s: a * math.sin(2 * math.pi * f * s))  # fmt: skip
-    x = gain * a * np.sin(2 * np.pi * f * T - math.radians(lag_deg))
+                     reference=lambda s: a * math.sin(2 * math.pi * f * s + phi))  # fmt: skip
+    x = gain * a * np.sin(2 * np.pi * f * T + phi - math.radians(lag_deg))
     # the fit starts after two periods: what comes before does not count
     x = np.where(T < 2.0 / f, 0.3, x)
     m = experiment_metrics(exp, _table(x))
@@ -122,3 +127,16 @@ def test_an_unknown_kind_reports_the_common_figures_only():
     m = experiment_metrics(Experiment("x", 0.5, kind="other"), _table(0.0 * T))
     assert set(m) == {"figure", "spool_time_to_peak", "spool_peak", "peak_pressure_a",
                       "min_pressure_a", "peak_pressure_b", "min_pressure_b"}  # fmt: skip
+
+
+def test_the_sine_fit_starts_after_two_periods():
+    # 0.35 s at 10 Hz: 1.5 periods after the 0.2 s start, so one whole period is fitted
+    f, a = 10.0, 0.005
+    t = T[T <= 0.35 + DT / 2]
+    exp = Experiment("sine", 0.35, kind="sine", amplitude=a, frequency=f,
+                     reference=lambda s: a * math.sin(2 * math.pi * f * s))  # fmt: skip
+    x = np.where(t < 0.2, -1.0, 0.5 * a * np.sin(2 * np.pi * f * t))
+    tab = {k: (v[: t.size] if isinstance(v, np.ndarray) else v) for k, v in _table(x, t).items()}
+    m = experiment_metrics(exp, tab)
+    assert m["amplitude_ratio"] == pytest.approx(0.5, rel=1e-6)  # exact signal, least squares
+    assert m["phase_lag_deg"] == pytest.approx(0.0, abs=1e-5)

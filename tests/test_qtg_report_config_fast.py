@@ -443,3 +443,25 @@ def test_an_unknown_qtg_name_is_an_attribute_error_naming_it():
     with pytest.raises(AttributeError) as err:
         qtg.no_such_test  # noqa: B018
     assert str(err.value) == "module 'ffstwin.qtg' has no attribute 'no_such_test'"
+
+
+def test_the_report_is_stamped_in_utc_whatever_the_local_zone(fake_runners):
+    import datetime
+    import os
+    import time
+
+    old = os.environ.get("TZ")
+    os.environ["TZ"] = "Asia/Kolkata"  # UTC+05:30, no daylight saving
+    time.tzset()
+    try:
+        r = report.qtg_report(ReportConfig(sections=("omct",)))
+    finally:
+        if old is None:
+            del os.environ["TZ"]
+        else:
+            os.environ["TZ"] = old
+        time.tzset()
+    stamp = datetime.datetime.strptime(r["generated_utc"], "%Y-%m-%d %H:%M:%S UTC")
+    now = datetime.datetime.now(datetime.UTC).replace(tzinfo=None)
+    # the stamp is UTC: seconds from now, not the 5.5 h of the local zone
+    assert abs((now - stamp).total_seconds()) < 60

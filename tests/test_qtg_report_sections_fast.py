@@ -98,6 +98,7 @@ def fake_column(monkeypatch):
     calls = []
 
     def metrics(name, rec, cfg, dt, supply):
+        assert isinstance(rec, _Rec)  # the run's own record
         calls.append((name, cfg.linkage, cfg.deflection_fraction, dt, supply))
         forward = cfg.deflection_fraction > 0
         return {
@@ -107,6 +108,7 @@ def fake_column(monkeypatch):
         }
 
     def reference(name, cfg, dt):
+        calls.append(("reference", name, cfg.linkage, cfg.deflection_fraction, dt))
         t = np.linspace(0.0, 2.0, 401)
         return t, np.radians(np.where(t < 1.0, 4.5, 0.0))
 
@@ -121,10 +123,15 @@ def test_control_dynamics_judges_each_release_and_lists_a_failed_run(fake_column
     s = report_control.control_dynamics(ReportConfig(follower_gain_scale=2.5))
     assert s["name"] == "control-dynamics" and s["title"] == TITLES["control-dynamics"]
     # compliant both ways and rigid forward ran; rigid aft cavitated
-    assert [c[1:3] for c in fake_column] == [
+    metrics = [c for c in fake_column if c[0] != "reference"]
+    assert [c[1:3] for c in metrics] == [
         ("compliant", 0.3), ("compliant", -0.3), ("rigid", 0.3)
     ]  # fmt: skip
-    assert all(c[0] == "release" and c[3] == 5e-4 and c[4] == 2.1e7 for c in fake_column)
+    assert all(c[0] == "release" and c[3] == 5e-4 and c[4] == 2.1e7 for c in metrics)
+    # the model's response to the same release, on the same configuration and step
+    assert [c for c in fake_column if c[0] == "reference"] == [
+        ("reference", "release", m[1], m[2], 5e-4) for m in metrics
+    ]
     assert s["errors"] == ["rigid, release from -30% of the throw: chamber A cavitated"]
     assert s["passed"] is False
     rows = {c["name"]: c for c in s["criteria"]}
@@ -219,10 +226,12 @@ def fake_statics(monkeypatch):
     def static_check(sweep, reference, stop):
         seen["stop"] = stop
         seen["reference"] = reference
+        seen["sweep_linkage_force"] = sweep.force[-1]
         r = ComparisonResult("static (pitch)")
         r.criteria += [
             Criterion("breakout [N]", 10.0, 30.0, "+/-2 lb (8.9 N)", False),
             Criterion("friction [N]", 1.0, 2.0, "", True, judged=False),
+            Criterion("gradient [N/deg]", 1.7, 1.75, "+/-10 %", True),
         ]
         return r
 
@@ -243,10 +252,13 @@ def test_control_statics_judges_each_linkage_against_the_feel_model(fake_statics
     assert s["name"] == "control-statics" and s["title"] == TITLES["control-statics"]
     assert s["errors"] == ["rigid: monitor tripped the channel"] and s["passed"] is False
     rows = {c["name"]: c for c in s["criteria"]}
+    assert seen["sweep_linkage_force"] == pytest.approx(2.0 * math.radians(13.5))  # the twin's
     assert list(rows) == [
-        "compliant: breakout [N]", "compliant: friction [N]",
+        "compliant: breakout [N]", "compliant: friction [N]", "compliant: gradient [N/deg]",
         "compliant, sweep: control-loading monitors",
     ]  # fmt: skip
+    g = rows["compliant: gradient [N/deg]"]
+    assert g["passed"] is True and g["judged"] is True and g["measured"] == 1.75
     b = rows["compliant: breakout [N]"]
     assert (b["measured"], b["reference"], b["passed"], b["tolerance"]) == (
         30.0, 10.0, False, "+/-2 lb (8.9 N)"
@@ -363,6 +375,7 @@ def test_frequency_response_of_a_well_damped_plant_passes_its_targets(fake_fr):
         -10 * math.log10((1 - r * r) ** 2 + (2 * 0.5 * r) ** 2), abs=1e-9
     )
     assert flat["tolerance"] == "<= 1 dB" and flat["passed"] is True
+    assert flat["why"] == report_motion.TARGET_WHY and flat["judged"] is True
     lag = rows["heave: phase lag at 1 Hz [deg]"]
     r = 1.0 / 8.0
     assert lag["measured"] == pytest.approx(math.degrees(math.atan2(r, 1 - r * r)), abs=1e-9)
@@ -372,10 +385,12 @@ def test_frequency_response_of_a_well_damped_plant_passes_its_targets(fake_fr):
     assert settled["tolerance"] == "all"
     p90 = rows["heave: -90 deg phase at [Hz]"]
     assert p90["measured"] == pytest.approx(8.0, abs=1e-9)  # -90 deg at the natural frequency
-    assert p90["judged"] is False and p90["tolerance"] == "-"
+    assert p90["judged"] is False and p90["tolerance"] == "-" and p90["passed"] is True
+    assert p90["why"] == "reported only (None: not inside the band)"
     spread = rows["heave: gain spread between amplitudes [dB]"]
     assert spread["measured"] == pytest.approx(0.4, abs=1e-9)  # the third offset by -0.4 dB
     assert spread["judged"] is False and spread["why"] == "reported only: a nonlinearity"
+    assert spread["passed"] is True and spread["tolerance"] == "-"
     pts = s["data"]["points"]["heave"]
     assert set(pts) == {"qtg", "third"}
     assert pts["qtg"]["f_hz"][1] == 1.0 and pts["qtg"]["settled"] == [True] * 6
@@ -386,7 +401,7 @@ def test_frequency_response_of_a_well_damped_plant_passes_its_targets(fake_fr):
 
 
 def test_frequency_response_fails_a_resonant_plant_and_a_failed_run(fake_fr):
-    cfg = ReportConfig(motion_dofs=("pitch", "yaw", "roll"), amplitudes=("qtg",))
+    cfg = ReportConfig(motion_dofs=("roll", "pitch", "yaw"), amplitudes=("qtg",))
     s = report_motion.motion_frequency_response(cfg)
     assert s["passed"] is False and s["errors"] == ["roll 3 Hz: chamber cavitated"]
     assert fake_fr["amplitudes"] == {"qtg": 1.0}
@@ -408,6 +423,7 @@ def test_frequency_response_fails_a_resonant_plant_and_a_failed_run(fake_fr):
     assert rows["yaw: gain peak [dB]"]["passed"] is True
     none = rows["roll: points measured"]
     assert (none["measured"], none["passed"], none["tolerance"]) == (0.0, False, ">= 1")
+    assert none["why"].startswith("motion-system design target")
     assert not any(n.startswith("roll: gain") for n in rows)
     assert set(s["data"]["points"]) == {"pitch", "yaw"}
     assert set(s["data"]["points"]["pitch"]) == {"qtg"}
@@ -434,12 +450,12 @@ def fake_motion(monkeypatch):
         return out
 
     def repeatability(dof, config=None, trace=None):
-        seen.append(("repeat", dof))
+        seen.append(("repeat", dof, config.servo.position_gain))
         if dof == "sway":
             raise SimulationError("sway: cavitated")
-        f = np.zeros((3, 50, 3))
-        f[1, 10, 2] = 0.02 * G0  # the 2nd repetition 0.02 g off at sample 10
-        f[2, 20, 0] = -0.07 * G0  # the 3rd 0.07 g off at sample 20
+        f = np.tile(np.sin(np.arange(50.0))[None, :, None], (3, 1, 3))  # the same burst
+        f[1, 10, 2] += 0.02 * G0  # the 2nd repetition 0.02 g off at sample 10
+        f[2, 20, 0] -= 0.07 * G0  # the 3rd 0.07 g off at sample 20
         trace.update(t=np.arange(50) / 500.0, traces=f)
         return {"frequency_hz": 1.0, "repeats": 3, "max_deviation_g": 0.07,
                 "passed": dof != "heave", "tolerance_g": 0.05}  # fmt: skip
@@ -447,7 +463,7 @@ def fake_motion(monkeypatch):
     delays = {"heave": 100.0, "yaw": 100.5, "roll": None}
 
     def transport_delay(dof, config=None, trace=None):
-        seen.append(("delay", dof))
+        seen.append(("delay", dof, config.servo.position_gain))
         if dof == "pitch":
             raise SimulationError("no response")
         trace.update(t=np.linspace(-0.05, 0.5, 276), response=np.linspace(0.0, 1.0, 276))
@@ -474,6 +490,7 @@ def test_turn_around_holds_the_reversal_noise_to_0_05_g(fake_motion):
     assert surge["why"].startswith("Part 60 3.b sets none")
     rms = rows["surge: rms acceleration noise over 3 periods [m/s^2]"]
     assert rms["measured"] == 0.123 and rms["judged"] is False and rms["tolerance"] == "-"
+    assert rms["passed"] is True
     assert rms["why"] == "reported only (the sine's peak acceleration: 3.95 m/s^2)"
     tr = s["data"]["traces"]
     assert [x["dof"] for x in tr] == ["surge", "sway", "heave"]
@@ -510,8 +527,8 @@ def test_turn_around_lists_a_failed_run(fake_motion, monkeypatch):
 
 
 def test_repeatability_compares_each_repetition_with_the_first(fake_motion):
-    s = report_motion.repeatability(ReportConfig())
-    assert [x[1] for x in fake_motion] == ["surge", "sway", "heave"]
+    s = report_motion.repeatability(ReportConfig(servo_gain_scale=2.0))
+    assert fake_motion == [("repeat", d, pytest.approx(12.0)) for d in ("surge", "sway", "heave")]
     assert s["name"] == "repeatability" and s["errors"] == ["sway: sway: cavitated"]
     rows = _rows(s)
     name = "{} 1 Hz x3: PRP specific force, largest difference from the first repetition [g]"
@@ -528,13 +545,14 @@ def test_repeatability_compares_each_repetition_with_the_first(fake_motion):
     assert tr[0]["t"][1] == pytest.approx(1 / 500, abs=1e-15) and len(tr[0]["t"]) == 50
     assert s["data"]["tolerance_g"] == 0.05 and s["passed"] is False
     assert s["basis"].startswith("A 1 Hz, 3-period burst (raised-cosine edges) three times")
-    assert "jack servo position gain KP x1;" in s["basis"]
+    assert "jack servo position gain KP x2;" in s["basis"]
 
 
 def test_transport_delay_holds_each_dof_to_the_100_ms_budget(fake_motion):
-    cfg = ReportConfig(motion_dofs=("heave", "yaw", "roll", "pitch"), servo_gain_scale=1.5)
+    cfg = ReportConfig(motion_dofs=("pitch", "heave", "yaw", "roll"), servo_gain_scale=1.5)
     s = report_motion.transport_delay(cfg)
-    assert [x[1] for x in fake_motion] == ["heave", "yaw", "roll", "pitch"]
+    # every DOF asked for, on the configured servo (KP 6 A/m x1.5), after pitch's run failed
+    assert fake_motion == [("delay", d, pytest.approx(9.0)) for d in cfg.motion_dofs]
     assert s["name"] == "transport-delay" and s["errors"] == ["pitch: no response"]
     rows = _rows(s)
     heave, yaw, roll = (rows[f"{d}: step to 5 % of the response [ms]"] for d in
@@ -546,6 +564,7 @@ def test_transport_delay_holds_each_dof_to_the_100_ms_budget(fake_motion):
     assert heave["why"].startswith("14 CFR Part 60 Level C/D: 100 ms for the whole chain")
     half = rows["heave: step to 50 % [ms]"]
     assert half["measured"] == 151.0 and half["judged"] is False and half["why"] == "reported only"
+    assert half["passed"] is True and half["tolerance"] == "-"
     tr = s["data"]["traces"]
     assert [x["dof"] for x in tr] == ["heave", "yaw", "roll"]
     assert tr[1]["delay_ms"] == 100.5 and tr[0]["t"][0] == -0.05 and tr[0]["response"][-1] == 1.0
@@ -692,3 +711,146 @@ def test_omct_wraps_phase_differences_to_plus_minus_180():
 def test_omct_worst_is_the_largest_share_of_the_allowance():
     # |values| / allowed = 0.5, 0.9, 0.8: the second, though the third is larger
     assert report_omct._worst(np.array([0.5, -0.9, 2.4]), np.array([1.0, 1.0, 3.0])) == 1
+
+
+def test_omct_names_the_response_with_the_worst_algorithm_difference(fake_omct):
+    # two responses: yaw_yaw first, within; pitch_pitch second, with the worst of both
+    r = _omct_result([0.1, 0.0, 0.0, 0.0], [0.3, 0.0, 0.0, 0.0], [0.0] * 4, [0.0] * 4)
+    worse = _omct_result([0.0, 0.0, 0.45, 0.0], [0.0, -1.5, 0.0, 0.0], [0.0] * 4, [0.0] * 4)
+    for key in ("mca", "twin"):
+        r[key]["pitch_pitch"] = worse[key]["yaw_yaw"]
+    fake_omct["result"] = r
+    gain, phase = report_omct.omct_section(ReportConfig())["criteria"][:2]
+    assert gain["name"].endswith("[dB] (pitch_pitch at 12.6 rad/s)")
+    assert gain["measured"] == pytest.approx(0.45, abs=1e-9)
+    assert phase["name"].endswith("[deg] (pitch_pitch at 6.28 rad/s)")
+    assert phase["measured"] == pytest.approx(-1.5, abs=1e-9)
+
+
+def test_omct_allows_3_db_just_above_2_hz(fake_omct):
+    # at 2.5 Hz the twin may differ by 3 dB (above the 2 Hz flat band): 2 dB passes
+    w = [1.0, 2 * math.pi, 5 * math.pi, 8 * math.pi]
+    fake_omct["result"] = _omct_result([0.0] * 4, [0.0] * 4, [0.0, 0.0, 2.0, 0.0], [0.0] * 4)
+    fake_omct["result"]["frequencies_rad_s"] = w
+    tg = report_omct.omct_section(ReportConfig())["criteria"][2]
+    assert tg["passed"] is True and tg["measured"] == pytest.approx(2.0, abs=1e-9)
+    assert tg["tolerance"].startswith("+/-3 dB there") and "15.7 rad/s" in tg["name"]
+
+
+def test_control_dynamics_goes_on_after_the_first_release_fails(fake_column, monkeypatch):
+    def run(self, name):
+        if self.cfg.linkage == "compliant" and self.cfg.deflection_fraction > 0:
+            raise SimulationError("diverged")
+        return _Rec()
+
+    monkeypatch.setattr(_FakeColumnSimulation, "run", run)
+    s = report_control.control_dynamics(ReportConfig())
+    assert s["errors"] == ["compliant, release from +30% of the throw: diverged"]
+    assert len(s["data"]["runs"]) == 3 and len(s["criteria"]) == 15
+
+
+def test_control_statics_goes_on_after_the_first_linkage_fails(fake_statics, monkeypatch):
+    from ffstwin.qtg import control_static
+
+    angle = np.radians(np.linspace(-13.5, 13.5, 11))
+
+    def static_sweep(cfg):
+        if cfg.linkage == "compliant":
+            raise SimulationError("cavitated")
+        return control_static.StaticSweep(np.zeros(11), angle, angle, np.zeros(11))
+
+    monkeypatch.setattr(control_static, "static_sweep", static_sweep)
+    s = report_control.control_statics(ReportConfig())
+    assert s["errors"] == ["compliant: cavitated"]
+    assert [x["label"] for x in s["data"]["sweeps"]] == ["rigid"]
+    trip = s["criteria"][-1]
+    assert trip["name"] == "rigid, sweep: control-loading monitors"
+    assert trip["measured"] == "not tripped" and trip["passed"] is True
+
+
+# --- the stated grounds: what a reader of the report is told ----------------------------------
+
+
+def test_each_section_states_its_grounds_in_full(fake_fr, fake_motion, fake_omct, fake_column):
+    settled_why = "a gain is a steady-state figure only once settled"
+    s = report_motion.motion_frequency_response(ReportConfig(motion_dofs=("heave",)))
+    rows = _rows(s)
+    assert rows["heave: points settled"]["why"] == settled_why
+    assert rows["heave: gain peak [dB]"]["why"] == report_motion.TARGET_WHY
+    assert report_motion.TARGET_WHY == (
+        "motion-system design target (Part 60 3.a: 'based on simulator capability', no "
+        "numeric tolerance)"
+    )
+    assert s["basis"] == (
+        "Each DOF alone, steady-state sines 0.1-20 Hz at the QTG amplitude and a third of it, "
+        "jack servo position gain KP x1; actual vs commanded pose. Part 60 3.a records the "
+        "response; the design targets judge it: peak <= +3 dB, +/-1 dB to 2 Hz, lag at 1 Hz "
+        "< 10 deg."
+    )
+    s = report_motion.turn_around(ReportConfig())
+    assert s["criteria"][0]["why"] == (
+        "Part 60 3.b sets none ('based on simulator capability'); held to 3.c's +/-0.05 g, the "
+        "only acceleration tolerance it gives the motion system"
+    )
+    assert s["basis"] == (
+        "A 0.5 Hz sine at the rated amplitude in each linear DOF, jack servo position gain KP "
+        "x1: the platform's acceleration (second difference of its pose) less the ideal sine's, "
+        "its peak within 0.1 s of each velocity reversal."
+    )
+    s = report_motion.transport_delay(ReportConfig(motion_dofs=("heave",)))
+    assert s["criteria"][0]["why"] == (
+        "14 CFR Part 60 Level C/D: 100 ms for the whole chain; the motion system's part is "
+        "measured here (necessary, not sufficient)"
+    )
+    assert s["basis"] == (
+        "A 3 mm (3 mrad) step at the motion command input from neutral, jack servo position "
+        "gain KP x1; the delay is the time to 5 % of the step in the platform's pose."
+    )
+    fake_omct["result"] = _omct_result([0.0] * 4, [0.0] * 4, [0.0] * 4, [0.0] * 4)
+    s = report_omct.omct_section(ReportConfig())
+    assert [c["why"] for c in s["criteria"]] == [
+        "the washout as run (discrete, 500 Hz) must be its configured filters' linear response "
+        "(the OMCT issue's tolerance)",
+    ] * 2 + [
+        "the motion system's frequency-response targets (flat to 2 Hz, peak <= +3 dB)",
+        "the motion system's lag target (10 deg at 1 Hz) as a delay, or the algorithm's own 2 deg",
+        settled_why,
+    ]
+    assert s["basis"] == (
+        "The simona classical washout's 10 responses at the PRP at 12 frequencies "
+        "(0.1-15.85 rad/s), the algorithm alone and through the twin (jack servo KP x1). "
+        "ICAO's fidelity boundaries are not in our material and are not claimed: the verdict "
+        "is that the algorithm is its filters and the twin adds only the motion system's own "
+        "dynamics, within its design targets."
+    )
+    s = report_control.control_dynamics(ReportConfig())
+    assert s["basis"] == (
+        "The velocity follower (position gain x1) released from 30 % of the throw both ways on "
+        "both linkages; reference: the exact solution of the feel model (Eq 24/25) under the "
+        "same input. Critically damped reference: 0.9 -> 0.1 A_d within +/-10 % and no "
+        "overshoot beyond 5 % A_d."
+    )
+
+
+def test_the_statics_section_states_its_grounds_in_full(fake_statics):
+    s = report_control.control_statics(ReportConfig())
+    assert s["basis"] == (
+        "The velocity follower (position gain x1) under a 40 s triangle of grip force to 13.5 "
+        "deg and back, both linkages, against the Eq 24/25 feel model alone: force within 10 % "
+        "or 5 lb (10-90 % of the throw), breakout within 2 lb, gradient within 10 %."
+    )
+    assert s["criteria"][0]["why"] == (
+        "14 CFR Part 60 Table A2A 2.a.1.a (pitch), against the feel model run alone on the "
+        "same grip-force sweep"
+    )
+
+
+def test_omct_holds_2_hz_to_the_flat_band_within_rounding(fake_omct):
+    # 2 Hz as a float rad/s rounds to 2 + 1e-9 Hz here: still the flat band's 1 dB, so a
+    # 2 dB difference fails
+    w = [1.0, 2 * math.pi, 12.566370620642358, 8 * math.pi]
+    assert w[2] / (2 * math.pi) == 2.0 + 1e-9
+    fake_omct["result"] = _omct_result([0.0] * 4, [0.0] * 4, [0.0, 0.0, 2.0, 0.0], [0.0] * 4)
+    fake_omct["result"]["frequencies_rad_s"] = w
+    tg = report_omct.omct_section(ReportConfig())["criteria"][2]
+    assert tg["passed"] is False and tg["tolerance"].startswith("+/-1 dB there")
