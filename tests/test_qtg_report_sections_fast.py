@@ -396,7 +396,10 @@ def test_frequency_response_of_a_well_damped_plant_passes_its_targets(fake_fr):
     assert pts["qtg"]["f_hz"][1] == 1.0 and pts["qtg"]["settled"] == [True] * 6
     assert pts["third"]["gain_db"][0] == pytest.approx(pts["qtg"]["gain_db"][0] - 0.4, abs=1e-12)
     assert pts["qtg"]["phase_deg"][4] == pytest.approx(-90.0, abs=1e-9)
-    assert s["basis"].startswith("Each DOF alone, steady-state sines 0.1-20 Hz")
+    # the basis states the grid as configured (heave, 1-2 Hz), both amplitudes
+    assert s["basis"].startswith(
+        "Each DOF alone (heave), steady-state sines 1-2 Hz at the QTG amplitude and a third of it"
+    )
     assert "jack servo position gain KP x2;" in s["basis"]
 
 
@@ -665,7 +668,10 @@ def test_omct_passes_an_algorithm_at_its_filters_and_a_twin_within_the_targets(f
     assert len(rows) == 5 and s["passed"] is True and s["errors"] == []
     assert set(s["data"]) == {"frequencies_rad_s", "units", "analytic", "mca", "twin"}
     assert s["data"]["twin"] is fake_omct["result"]["twin"]
-    assert s["basis"].startswith("The jaxa classical washout's 10 responses")
+    # what was measured: the fake's one response at four frequencies, 1 to 8 pi rad/s
+    assert s["basis"].startswith(
+        "The jaxa classical washout's 1 response at the PRP at 4 frequencies (1-25.1327 rad/s)"
+    )
     assert "(jack servo KP x1)" in s["basis"]
 
 
@@ -782,8 +788,8 @@ def test_each_section_states_its_grounds_in_full(fake_fr, fake_motion, fake_omct
         "numeric tolerance)"
     )
     assert s["basis"] == (
-        "Each DOF alone, steady-state sines 0.1-20 Hz at the QTG amplitude and a third of it, "
-        "jack servo position gain KP x1; actual vs commanded pose. Part 60 3.a records the "
+        "Each DOF alone (heave), steady-state sines 0.1-20 Hz at the QTG amplitude and a third "
+        "of it, jack servo position gain KP x1; actual vs commanded pose. Part 60 3.a records the "
         "response; the design targets judge it: peak <= +3 dB, +/-1 dB to 2 Hz, lag at 1 Hz "
         "< 10 deg."
     )
@@ -817,8 +823,8 @@ def test_each_section_states_its_grounds_in_full(fake_fr, fake_motion, fake_omct
         settled_why,
     ]
     assert s["basis"] == (
-        "The simona classical washout's 10 responses at the PRP at 12 frequencies "
-        "(0.1-15.85 rad/s), the algorithm alone and through the twin (jack servo KP x1). "
+        "The simona classical washout's 1 response at the PRP at 4 frequencies "
+        "(1-25.1327 rad/s), the algorithm alone and through the twin (jack servo KP x1). "
         "ICAO's fidelity boundaries are not in our material and are not claimed: the verdict "
         "is that the algorithm is its filters and the twin adds only the motion system's own "
         "dynamics, within its design targets."

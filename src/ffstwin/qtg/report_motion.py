@@ -107,12 +107,20 @@ def motion_frequency_response(config: ReportConfig) -> dict:
                                       "phase_deg": ph.tolist(), "settled": settled}  # fmt: skip
     errors = [m for messages in fr.failures.values() for m in messages]
     basis = (
-        f"Each DOF alone, steady-state sines 0.1-20 Hz at the QTG amplitude and a third of it, "
-        f"{_scale_text(config)}; actual vs commanded pose. Part 60 3.a records the response; "
+        f"Each DOF alone ({', '.join(config.motion_dofs)}), steady-state sines "
+        f"{min(config.frequencies_hz):g}-{max(config.frequencies_hz):g} Hz at "
+        f"{_amplitude_text(config.amplitudes)}, {_scale_text(config)}; actual vs commanded "
+        "pose. Part 60 3.a records the response; "
         "the design targets judge it: peak <= +3 dB, +/-1 dB to 2 Hz, lag at 1 Hz < 10 deg."
     )
     return section_result("motion-frequency-response", criteria, {"points": points}, basis,
                           errors)  # fmt: skip
+
+
+def _amplitude_text(labels) -> str:
+    """The measured amplitudes in words (``AMPLITUDES`` labels: qtg, third)."""
+    words = {"qtg": "the QTG amplitude", "third": "a third of it"}
+    return " and ".join(words.get(label, label) for label in labels)
 
 
 def _banded(name: str, measured, passed, tolerance: str, band) -> dict:

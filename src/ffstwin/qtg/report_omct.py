@@ -26,6 +26,10 @@ __all__ = ["omct_section", "ALGORITHM_DB", "ALGORITHM_DEG"]
 ALGORITHM_DB, ALGORITHM_DEG = 0.5, 2.0  # the algorithm alone vs its filters (the OMCT issue)
 
 
+def _count(n: int, one: str, many: str | None = None) -> str:
+    return f"{n} {one if n == 1 else (many or one + 's')}"
+
+
 def _wrap(deg: np.ndarray) -> np.ndarray:
     return (deg + 180.0) % 360.0 - 180.0
 
@@ -101,9 +105,11 @@ def omct_section(config: ReportConfig) -> dict:
         criterion("points settled (algorithm and twin)", f"{sum(settled)} of {len(settled)}",
                   all(settled), "all", "a gain is a steady-state figure only once settled")
     )  # fmt: skip
+    freqs = r["frequencies_rad_s"]  # what was measured (config.omct_frequencies_rad_s)
     basis = (
-        f"The {config.preset} classical washout's 10 responses at the PRP at 12 frequencies "
-        f"(0.1-15.85 rad/s), the algorithm alone and through the twin (jack servo KP "
+        f"The {config.preset} classical washout's {_count(len(names), 'response')} at the PRP "
+        f"at {_count(len(freqs), 'frequency', 'frequencies')} ({min(freqs):g}-{max(freqs):g} "
+        "rad/s), the algorithm alone and through the twin (jack servo KP "
         f"x{config.servo_gain_scale:g}). ICAO's fidelity boundaries are not in our material "
         "and are not claimed: the verdict is that the algorithm is its filters and the twin adds "
         "only the motion system's own dynamics, within its design targets."
