@@ -83,6 +83,9 @@ GROUPS = {
             "tests/test_closed_loop_part_a.py",
             "tests/test_washout_adaptive.py",
             "tests/test_tables.py",
+            "tests/test_qtg_control_dynamics_unit.py",
+            "tests/test_qtg_control_static_unit.py",
+            "tests/test_qtg_column_metrics_unit.py",
         ),
         # the slow twin runs would multiply the run by each surviving mutant's tests
         pytest_args=("-m", "not slow"),
