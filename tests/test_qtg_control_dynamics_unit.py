@@ -79,13 +79,15 @@ T0 = 5.0
 AD = -2.0
 TRIM = 0.5
 # normalised response s = (x - trim) / A_d after a 2-sample push; the last 10 samples sit on trim
-S = [0.5, 1.0, 0.7, 0.4, 0.16, -0.2, -0.4, -0.3, -0.04, 0.01, -0.01, 0.12, 0.3, 0.2, 0.02]
-S += [-0.03] + [0.0] * 4 + [0.0] * 10
-# the last 10 % (4 samples of 40 -> pad to 40 below) average exactly to trim
+S = [0.5, 1.0, 0.7, 0.4, 0.16, -0.2, -0.35, -0.3, -0.04, 0.01, -0.01, 0.12, 0.3, 0.2, 0.02]
+S += [-0.03] + [0.0] * 20
+# the last 10 % (4 samples of 40) average to trim; the last 3 do not
+S += [0.02, -0.02, 0.01, -0.01]
 
 
 def pw_record():
-    s = np.array(S + [0.0] * (40 - len(S)))
+    s = np.array(S)
+    assert s.size == 40
     t = T0 + DT * np.arange(s.size)
     return t, TRIM + AD * s
 
@@ -108,9 +110,10 @@ def test_features_of_a_piecewise_linear_record_by_hand():
     z2 = t_at(9) + DT * 0.5
     # third passage (0.3, 0.2, 0.02, -0.03, 0...): 0.02 -> -0.03 never leaves the band: none
     assert f.zero_crossings == pytest.approx([z1, z2], abs=1e-9)
-    # half cycles after each passage's last sign change: i=4 -> 10 holds |s| 0.4, the rest 0.3
-    assert f.overshoots == pytest.approx([0.4 * 2.0, 0.3 * 2.0], abs=1e-9)
-    assert f.peak_overshoot == pytest.approx(0.4 * 2.0, abs=1e-9)  # s = -0.4 opposite A_d
+    # half cycles after each passage's last sign change (not the 0.4 before it): i=4 -> 10
+    # holds |s| 0.35, the rest 0.3
+    assert f.overshoots == pytest.approx([0.35 * 2.0, 0.3 * 2.0], abs=1e-9)
+    assert f.peak_overshoot == pytest.approx(0.35 * 2.0, abs=1e-9)  # s = -0.35 opposite A_d
 
 
 def test_a_positive_release_and_the_trim_of_a_short_record():
@@ -181,6 +184,7 @@ def test_analytic_ring_features_match_the_closed_form():
         (0.0, 0.5, False),
         (0.0, 1.5e-12, False),  # beyond 1e-12 of max(1, |trim|)
         (0.0, 5e-13, True),
+        (0.0, 1e-12, True),  # 1e-12 itself is none
         (-1e6, 5e-7, True),  # under 1e-12 of |trim| = 1e-6
         (-1e6, 5e-5, False),
     ],
@@ -221,7 +225,7 @@ def test_two_zero_samples_inside_a_passage_do_not_break_its_timing():
 
 # --- comparison: hand-made features, hand-applied tolerances -----------------------------------
 
-REF_ZEROS = [0.30, 0.55, 0.80, 1.05, 1.30, 1.55, 1.80]  # periods 0.5, 0.5, 0.5
+REF_ZEROS = [0.30, 0.55, 0.80, 1.06, 1.32, 1.59, 1.86]  # periods 0.50, 0.52, 0.54
 
 
 def under_ref(overshoots=(0.4, 0.16, 0.064, 0.02), zeros=REF_ZEROS):
@@ -237,12 +241,12 @@ def rows(res):
 def test_an_underdamped_comparison_item_by_item():
     ref = under_ref()
     # first zero 0.2 s -> 0.215 (+7.5 %); P1 0.5 -> 0.59 (+18 %, inside +/-20 %);
-    # P2 0.5 -> 0.66 (+32 %, outside +/-30 %); overshoots within 0.04 of the reference's,
+    # P2 0.52 -> 0.695 (+34 %, outside +/-30 %); overshoots within 0.04 of the reference's,
     # the third 0.105 off; 3 significant overshoots against 2 (+/-1)
     resp = feat(
         ad=1.0,
         t_90=0.1,
-        zeros=[0.315, 0.6, 0.905, 1.2, 1.565],
+        zeros=[0.315, 0.6, 0.905, 1.2, 1.6],
         overshoots=[0.43, 0.125, 0.01, 0.0],
         t_10=0.3,
         peak=0.43,
@@ -265,7 +269,7 @@ def test_an_underdamped_comparison_item_by_item():
     # the release timing is only reported, with its deviation: 0.30 s -> 0.295 s
     assert got[1][1:] == (pytest.approx(0.30), pytest.approx(0.295), "-1.7%", True, False)
     assert got[2][1:] == (pytest.approx(0.5), pytest.approx(0.59), "+/-20 %", True, True)
-    assert got[3][1:] == (pytest.approx(0.5), pytest.approx(0.66), "+/-30 %", False, True)
+    assert got[3][1:] == (pytest.approx(0.52), pytest.approx(0.695), "+/-30 %", False, True)
     assert got[4][1:] == (0.4, 0.43, "+/-0.04 (10 % of 1st)", True, True)
     assert got[5][1:] == (0.16, 0.125, "+/-0.04 (10 % of 1st)", True, True)
     assert got[6][1:] == (0.064, 0.01, "+/-0.04 (10 % of 1st)", False, True)
@@ -404,6 +408,9 @@ def test_relative_and_info_criteria_by_hand():
     assert cd._relative("x", 2.0, None, 0.1).passed is False
     assert cd._relative("x", None, 2.0, 0.1).passed is False
     assert cd._relative("x", 2.0, 2.0, 0.25).tolerance == "+/-25 %"
+    assert cd._relative("x", 2.0, 2.0, 0.6).tolerance == "+/-60 %"  # P5's
+    # "within": a deviation of exactly the tolerance passes (binary-exact numbers)
+    assert cd._relative("x", 0.5, 0.625, 0.25).passed is True
     assert cd._info("x", -0.5, -0.56).tolerance == "-12.0%"  # (-0.56 + 0.5) / 0.5
     assert cd._info("x", 0.5, 0.56).tolerance == "+12.0%"
     assert cd._info("x", 0.0, 0.56).tolerance == ""
@@ -594,3 +601,81 @@ def test_csv_file_system_errors(tmp_path, monkeypatch):
     with pytest.raises(ScenarioError) as e:
         read_response_csv(ok)
     assert str(e.value) == f"cannot read {str(ok)!r}: disk gone"
+
+
+def test_passages_ending_on_the_next_sample_and_on_the_records_end():
+    # s: 1, 0.5, -0.2 (passage 1 between samples 1 and 2), 0.5 at once (passage 2 between 2
+    # and 3: not part of passage 1), ... 0.08, 0.0, -0.1 (passage 3: both sign changes meet
+    # at the zero sample 7), ..., -0.1, 0.1 (passage 4 between the last two samples)
+    s = [1.0, 0.5, -0.2, 0.5, 0.3, 0.2, 0.08, 0.0, -0.1, -0.15, -0.1, -0.06]
+    s += [0.0] * 6 + [-0.1, 0.1]
+    t = 2.0 + 0.5 * np.arange(20)
+    f = analyse_free_response(t, np.array(s))
+    assert f.trim == 0.0 and f.release_time == 2.0
+    assert f.t_90 == pytest.approx(2.0 + 0.5 * 0.2, abs=1e-12)  # 0.1 of the 0.5 drop
+    assert f.t_10 == pytest.approx(4.5 + 0.5 * 0.1 / 0.12, abs=1e-12)  # 0.2 -> 0.08
+    z = [2.5 + 0.5 * 0.5 / 0.7, 3.0 + 0.5 * 0.2 / 0.7, 5.5, 11.0 + 0.25]
+    assert f.zero_crossings == pytest.approx(z, abs=1e-12)
+    # the half cycles between the passages' last sign changes, the last one the final sample
+    assert f.overshoots == pytest.approx([0.2, 0.5, 0.15, 0.1], abs=1e-12)
+
+
+def test_a_passage_that_touches_zero_inside_the_band():
+    # 0.3, 0.01, 0.0, 0.02, -0.1: three sign changes (0.01 -> 0 and 0 -> 0.02 at the zero
+    # sample 2, then 0.02 -> -0.1 at 3 + 0.02/0.12): the median is the zero sample
+    s = [1.0, 0.3, 0.01, 0.0, 0.02, -0.1, -0.2] + [0.0] * 13
+    f = analyse_free_response(np.arange(20.0), np.array(s))
+    assert f.zero_crossings[0] == pytest.approx(3.0, abs=1e-12)
+
+
+def test_a_drop_to_10_percent_in_one_sample_and_a_record_that_never_gets_there():
+    s = [1.0, 0.05, -0.08, 0.02] + [0.0] * 16
+    f = analyse_free_response(np.arange(20.0), np.array(s))
+    # 0.9 and 0.1 both between samples 0 and 1: 0.1/0.95 and 0.9/0.95 of the step
+    assert f.t_90 == pytest.approx(0.1 / 0.95, abs=1e-12)
+    assert f.t_10 == pytest.approx(0.9 / 0.95, abs=1e-12)
+    # +/-0.3 to the end (its last two average to the trim): never within 10 % of A_d
+    never = analyse_free_response(np.arange(20.0), np.array([1.0, 0.6] + [0.3, -0.3] * 9))
+    assert never.t_10 is None and never.time_90_to_10 is None
+    assert never.release_to_10 is None
+
+
+def test_a_record_that_first_comes_back_to_90_percent_at_its_last_sample():
+    # 0.95 A_d, then 5 A_d, until the last sample swings to -5 (the last two average to the
+    # trim): only that sample is at or below 0.9 A_d, and t_90 lies between the last two
+    s = [0.95, 1.0] + [0.95] * 8 + [5.0] * 9 + [-5.0]
+    f = analyse_free_response(np.arange(20.0), np.array(s))
+    assert f.t_90 == pytest.approx(18.0 + 4.1 / 10.0, abs=1e-12)
+
+
+def test_an_overshoot_off_by_exactly_10_percent_of_the_first_passes():
+    # binary-exact: the first overshoot 0.625, 10 % of it 0.0625; 0.6875 is exactly that off
+    ref = under_ref(overshoots=(0.625, 0.3))
+    res = compare_free_responses(ref, under_ref(overshoots=(0.6875, 0.3)))
+    assert crit_named(res, "overshoot 1 amplitude").passed is True
+
+
+def crit_named(res, name):
+    return next(c for c in res.criteria if c.name == name)
+
+
+def test_a_byte_order_mark_is_allowed(tmp_path):
+    p = tmp_path / "bom.csv"
+    p.write_bytes(b"\xef\xbb\xbft,position\n" + body().encode())
+    t, x = read_response_csv(p)
+    assert t.size == 25 and x[1] == pytest.approx(0.96)
+
+
+@pytest.mark.parametrize("n, shown_whole", [(116, True), (117, False)])
+def test_a_header_or_row_is_shown_whole_up_to_120_characters(tmp_path, n, shown_whole):
+    name = "x" * n  # repr(['x' * n]) is n + 4 characters
+    p = write(tmp_path / "h.csv", name + "\n" + body())
+    with pytest.raises(ScenarioError) as e:
+        read_response_csv(p)
+    whole = repr([name])
+    shown = whole if shown_whole else whole[:120] + "..."
+    assert str(e.value) == f"{str(p)!r} lacks column(s) ['t', 'position']; header is {shown}"
+    p = write(tmp_path / "r.csv", "t,position\n" + name + "\n")
+    with pytest.raises(ScenarioError) as e:
+        read_response_csv(p)
+    assert str(e.value) == f"{str(p)!r} row 2: t/position not numeric: {shown}"
