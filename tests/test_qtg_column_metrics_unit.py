@@ -94,6 +94,23 @@ def test_a_limit_cycle_above_2_percent_of_supply_is_detected_with_its_frequency(
     assert set(out) == {"detected", "ripple_fraction", "frequency_hz"}
 
 
+def test_the_limit_cycle_frequency_is_searched_from_1_to_900_hz_in_the_window_only():
+    # a 450 Hz cycle (beyond the default 200 Hz band of a ring) in the last 0.5 s, after a
+    # 10x stronger 300 Hz ring that stopped at 2.0 s
+    dp = np.where((TL > 1.0) & (TL < 2.0), ring(TL, 300.0, 0.5 * SUPPLY), 0.0)
+    dp += ring(TL, 450.0, 0.05 * SUPPLY, 0.0)
+    out = limit_cycle(TL, dp, SUPPLY)
+    assert out["detected"] is True and out["frequency_hz"] == pytest.approx(450.0, abs=0.1)
+
+
+def test_a_limit_cycle_within_a_bin_of_900_hz_reads_no_frequency():
+    # 898.5 Hz is 1.5 Hz from the band's 900 Hz edge, under the 0.5 s window's 2 Hz bin
+    out = limit_cycle(TL, ring(TL, 898.5, 0.05 * SUPPLY), SUPPLY)
+    assert out["detected"] is True and out["frequency_hz"] is None
+    inside = limit_cycle(TL, ring(TL, 897.0, 0.05 * SUPPLY), SUPPLY)
+    assert inside["frequency_hz"] == pytest.approx(897.0, abs=0.1)
+
+
 def test_a_ripple_under_2_percent_of_supply_is_no_limit_cycle():
     out = limit_cycle(TL, pressure(0.018), SUPPLY)
     assert out == {
@@ -233,7 +250,7 @@ def closed_form(zeta, wn):
 def test_the_release_is_judged_against_the_models_free_response(monkeypatch, scale, passed):
     zm, wm = 0.3, 2 * math.pi * 3.0
     zc, wc = 0.3, wm * scale
-    t = np.arange(0.0, 3.0, 1 / FS)
+    t = np.arange(6000) / FS  # the release, 1.0 s, is a sample
     calls = []
 
     def fake_reference(name, config, dt):

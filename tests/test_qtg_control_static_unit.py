@@ -26,8 +26,9 @@ T, DT = 4.0, 1e-3
 TOL_5LB = 5 * 4.4482216  # 22.24 N: Part 60's +/-5 lb floor
 
 
-def triangle(peak, period=T, dt=DT):
-    """Force 0 -> peak -> -peak -> 0 over one period (knots at 1/4 and 3/4)."""
+def triangle(peak, period=T, dt=None):
+    """Force 0 -> peak -> -peak -> 0 over one period (knots at 1/4 and 3/4), 4000 steps."""
+    dt = period / 4000 if dt is None else dt
     t = np.arange(int(round(period / dt)) + 1) * dt
     return t, np.interp(t, [0, period / 4, 3 * period / 4, period], [0, peak, -peak, 0])
 
@@ -49,13 +50,14 @@ def crit(res, prefix):
     return next(c for c in res.criteria if c.name.startswith(prefix))
 
 
-def test_a_spring_with_friction_against_one_with_less_by_hand():
-    # reference: 100 N/rad behind 3 N of friction; twin: the same spring behind 8 N; 110 N peak
-    # (both pass 0.9 of a 1 rad throw, so their reversal dwell lies outside the judged range)
-    t, f = triangle(110.0)
-    ref = sweep_of(t, f, play(f, 100.0, 3.0))
-    twin = sweep_of(t, f, play(f, 100.0, 8.0))
-    res = static_check(twin, ref, 1.0)
+@pytest.mark.parametrize("period", [T, 1000.0])  # 110 and 0.44 N/s: the rate does not matter
+def test_a_spring_with_friction_against_one_with_less_by_hand(period):
+    # reference: 200 N/rad behind 3 N of friction; twin: the same spring behind 8 N; 110 N peak
+    # (both pass 0.9 of a 0.5 rad throw, so their reversal dwell lies outside the judged range)
+    t, f = triangle(110.0, period)
+    ref = sweep_of(t, f, play(f, 200.0, 3.0))
+    twin = sweep_of(t, f, play(f, 200.0, 8.0))
+    res = static_check(twin, ref, 0.5)
     assert res.kind == "static (pitch)"
     assert [c.name for c in res.criteria] == [
         "force vs position, worst [N]",
@@ -69,14 +71,14 @@ def test_a_spring_with_friction_against_one_with_less_by_hand():
     assert abs(force.response - force.reference) == pytest.approx(5.0, abs=1e-6)
     assert (force.tolerance, force.passed, force.judged) == ("+/-10 % or +/-5 lb", True, True)
     # breakout: the force at the first sample past 0.1 deg, c + k rad(0.1); a sample is 0.11 N
-    step = 4 * 110.0 / T * DT
-    moved = 100.0 * math.radians(0.1)
+    step = 4 * 110.0 / 4000
+    moved = 200.0 * math.radians(0.1)
     breakout = crit(res, "breakout")
     assert 3.0 + moved < breakout.reference <= 3.0 + moved + step
     assert 8.0 + moved < breakout.response <= 8.0 + moved + step
     assert (breakout.tolerance, breakout.passed) == ("+/-2 lb (8.9 N)", True)
     gradient = crit(res, "gradient")
-    per_deg = 100.0 * math.pi / 180  # 100 N/rad in N/deg
+    per_deg = 200.0 * math.pi / 180  # 200 N/rad in N/deg
     assert gradient.reference == pytest.approx(per_deg, rel=1e-9)
     assert gradient.response == pytest.approx(per_deg, rel=1e-9)
     assert (gradient.tolerance, gradient.passed) == ("+/-10 %", True)
@@ -87,9 +89,10 @@ def test_a_spring_with_friction_against_one_with_less_by_hand():
     assert (friction.tolerance, friction.passed, friction.judged) == ("", True, False)
     hyst = crit(res, "hysteresis")
     # the branches' position difference at one force: 2 c / k rad
-    assert hyst.reference == pytest.approx(math.degrees(0.06), abs=1e-9)
-    assert hyst.response == pytest.approx(math.degrees(0.16), abs=1e-9)
-    assert (hyst.tolerance, hyst.judged) == ("", False)
+    assert hyst.reference == pytest.approx(math.degrees(0.03), abs=1e-9)
+    assert hyst.response == pytest.approx(math.degrees(0.08), abs=1e-9)
+    assert (hyst.tolerance, hyst.passed, hyst.judged) == ("", True, False)
+    assert res.to_json()["criteria"][4]["passed"] is True  # reported, not failed
     assert res.passed is True
 
 
@@ -120,9 +123,10 @@ def test_the_force_and_gradient_tolerance_is_10_percent_above_the_floor(scale, p
     assert res.passed is passed
 
 
-def moved_sample(t, f, angle, at, new):
-    """A copy of ``angle`` with the rising-branch sample nearest ``at`` [rad] moved to ``new``."""
-    rising = np.flatnonzero(t <= T / 4)
+def moved_sample(t, f, angle, at, new, part=(0.0, 0.25)):
+    """A copy of ``angle`` with the sample nearest ``at`` [rad] within ``part`` of the period
+    (default the first quarter: rising force, positive side) moved to ``new``."""
+    rising = np.flatnonzero((t >= part[0] * T) & (t <= part[1] * T))
     i = rising[np.argmin(np.abs(angle[rising] - at))]
     out = angle.copy()
     out[i] = new
@@ -159,15 +163,51 @@ def test_the_worst_point_is_the_largest_error_relative_to_its_tolerance():
     assert worst.reference == pytest.approx(129.0, abs=1.0)
 
 
-@pytest.mark.parametrize("at, new", [(0.09, 0.05), (1.05, 0.95), (0.5, 0.45)])
+@pytest.mark.parametrize("at, new", [(0.045, 0.025), (0.525, 0.475), (0.25, 0.225), (0.1, 0.085)])
 def test_only_10_to_90_percent_of_the_throw_is_judged(at, new):
-    # a sample moved within 0-10 % or 90-100 % of the throw (40 N and 100 N off) is not
-    # judged; one moved within 10-90 % (50 N off at 450 N, 10 % = 45 N) fails
+    # a 0.5 rad throw, 2000 N/rad: a sample moved within 0-10 % or 90-100 % of the throw
+    # (40 N and 100 N off) is not judged; one moved within 10-90 % (50 N off at 450 N, 10 % =
+    # 45 N; 30 N off at 170 N, the floor 22 N) fails
+    t, f = triangle(1100.0)
+    angle = play(f, 2000.0, 0.0)
+    moved, _ = moved_sample(t, f, angle, at, new)
+    res = static_check(sweep_of(t, f, moved), sweep_of(t, f, angle), 0.5)
+    assert crit(res, "force").passed is (not 0.05 <= new <= 0.45)
+
+
+@pytest.mark.parametrize(
+    "part, at",
+    [((0.25, 0.5), 0.5), ((0.5, 0.75), -0.5), ((0.75, 1.0), -0.5)],
+)
+def test_every_branch_and_side_is_judged(part, at):
+    # 60 N off at 500 N (10 %: 50 N) on the falling force, positive side; falling, negative
+    # side; rising, negative side: each fails
     t, f = triangle(1100.0)
     angle = play(f, 1000.0, 0.0)
-    moved, _ = moved_sample(t, f, angle, at, new)
+    moved, _ = moved_sample(t, f, angle, at, at - math.copysign(0.06, at), part)
     res = static_check(sweep_of(t, f, moved), sweep_of(t, f, angle), 1.0)
-    assert crit(res, "force").passed is (not 0.1 <= new <= 0.9)
+    assert crit(res, "force").passed is False
+
+
+def test_a_force_hold_is_on_neither_branch():
+    # the grip force holds at 550 N for 0.2 s on the way up while the twin creeps 0.08 rad out
+    # and back: samples of a steady force belong to neither branch, so the check is that of
+    # the same sweep without the hold (the reference's 1000 N/rad everywhere)
+    t, f = triangle(1100.0)
+    i0 = int(np.argmin(np.abs(f[: f.size // 4] - 550.0)))
+    hold = 200
+    f2 = np.concatenate([f[: i0 + 1], np.full(hold, f[i0]), f[i0 + 1 :]])
+    t2 = np.arange(f2.size) * (t[1] - t[0])
+    angle = f2 / 1000.0
+    # the held samples i0 .. i0 + hold; the first and last of them have a rising force
+    # either side (they are on the branch) and no creep
+    angle[i0 : i0 + hold + 1] += 0.08 * np.sin(np.pi * np.arange(hold + 1) / hold)
+    ref = sweep_of(t, f, f / 1000.0)
+    res = static_check(sweep_of(t2, f2, angle), ref, 1.0)
+    assert crit(res, "force").passed is True
+    assert crit(res, "gradient").response == pytest.approx(1000.0 * math.pi / 180, rel=1e-9)
+    assert crit(res, "friction").response == pytest.approx(0.0, abs=1e-9)
+    assert crit(res, "hysteresis").response == pytest.approx(0.0, abs=1e-9)
 
 
 def branch_lines(k_up, k_down, c, peak=110.0):
@@ -179,30 +219,31 @@ def branch_lines(k_up, k_down, c, peak=110.0):
 
 
 def test_branch_slopes_friction_and_hysteresis_of_unequal_branches():
-    # rising 100 N/rad + 1 N, falling 120 N/rad - 1 N: the gradient is the branches' mean
-    # slope; the friction half the force gap, (20 theta - 2) / 2, averaged over 30-70 % of
-    # the throw (its mean at 0.5 rad): 4 N; the hysteresis the angle gap (F - 1)/100 -
-    # (F + 1)/120 at the mean of 30-70 % of the peak force, 55 N (both gaps linear there)
-    t, f, angle = branch_lines(100.0, 120.0, 1.0)
-    ref = sweep_of(t, f, play(f, 100.0, 0.0))
-    res = static_check(sweep_of(t, f, angle), ref, 1.0)
-    assert crit(res, "gradient").response == pytest.approx(110.0 * math.pi / 180, rel=1e-9)
+    # rising 200 N/rad + 1 N, falling 240 N/rad - 1 N, a 0.5 rad throw: the gradient is the
+    # branches' mean slope; the friction half the force gap, (40 theta - 2) / 2, averaged over
+    # 30-70 % of the throw (its mean at 0.25 rad): 4 N; the hysteresis the angle gap
+    # (F - 1)/200 - (F + 1)/240 at the mean of 30-70 % of the peak force, 55 N (both gaps
+    # linear there)
+    t, f, angle = branch_lines(200.0, 240.0, 1.0)
+    ref = sweep_of(t, f, play(f, 200.0, 0.0))
+    res = static_check(sweep_of(t, f, angle), ref, 0.5)
+    assert crit(res, "gradient").response == pytest.approx(220.0 * math.pi / 180, rel=1e-9)
     assert crit(res, "friction").response == pytest.approx(4.0, abs=1e-9)
-    gap = (55.0 - 1.0) / 100.0 - (55.0 + 1.0) / 120.0
+    gap = (55.0 - 1.0) / 200.0 - (55.0 + 1.0) / 240.0
     assert crit(res, "hysteresis").response == pytest.approx(math.degrees(gap), abs=1e-9)
     assert crit(res, "friction").reference == pytest.approx(0.0, abs=1e-9)
 
 
 def test_the_gradient_is_fitted_on_20_to_80_percent_of_the_throw_only():
-    # the twin stiffens beyond 85 % and softens within 15 % of the throw: the fitted
-    # gradient is still the 100 N/rad of the middle
+    # the twin stiffens beyond 85 % and softens within 15 % of a 0.5 rad throw: the fitted
+    # gradient is still the 200 N/rad of the middle
     t, f = triangle(110.0)
-    angle = f / 100.0
+    angle = f / 200.0
     a = np.abs(angle)
-    angle = np.where(a > 0.85, np.sign(angle) * (0.85 + 0.3 * (a - 0.85)), angle)
-    angle = np.where(a < 0.15, angle * 0.5, angle)
-    res = static_check(sweep_of(t, f, angle), sweep_of(t, f, f / 100.0), 1.0)
-    assert crit(res, "gradient").response == pytest.approx(100.0 * math.pi / 180, rel=1e-9)
+    angle = np.where(a > 0.425, np.sign(angle) * (0.425 + 0.3 * (a - 0.425)), angle)
+    angle = np.where(a < 0.075, angle * 0.5, angle)
+    res = static_check(sweep_of(t, f, angle), sweep_of(t, f, f / 200.0), 0.5)
+    assert crit(res, "gradient").response == pytest.approx(200.0 * math.pi / 180, rel=1e-9)
 
 
 def test_a_column_that_never_breaks_out_fails_the_breakout():
@@ -263,7 +304,8 @@ def test_the_sweep_force_holds_90_percent_of_the_throw():
     assert cs.peak_force(fake_config(), 0.5) == pytest.approx(31.25)
     tri = cs._triangle(10.0, 8.0)
     # a triangle 0 -> 10 at 2 s -> -10 at 6 s -> 0 at 8 s, repeating
-    for tk, v in [(0, 0), (1, 5), (2, 10), (3, 5), (4, 0), (5, -5), (6, -10), (7, -5), (9, 5)]:
+    for tk, v in [(0, 0), (1, 5), (2, 10), (3, 5), (4, 0), (5, -5), (6, -10), (7, -5), (9, 5),
+                  (11, 5), (13, -5), (17, 5)]:  # fmt: skip
         assert tri(tk) == pytest.approx(v, abs=1e-12), tk
 
 
