@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.signal  # noqa: F401  (ring_frequency imports it on first use: ~1 s, here at collection)
 
 from ffstwin.qtg import column_metrics as cm
 from ffstwin.qtg.column_metrics import column_metrics, limit_cycle, ring_frequency
