@@ -86,6 +86,9 @@ GROUPS = {
             "tests/test_qtg_report_config_fast.py",
             "tests/test_qtg_report_sections_fast.py",
             "tests/test_part_a_metrics_fast.py",
+            "tests/test_qtg_control_dynamics_unit.py",
+            "tests/test_qtg_control_static_unit.py",
+            "tests/test_qtg_column_metrics_unit.py",
         ),
         # the slow twin runs would multiply the run by each surviving mutant's tests
         pytest_args=("-m", "not slow"),
