@@ -397,7 +397,7 @@ def test_takeoff_profiles_add_the_rotation_with_the_twins_pitch(monkeypatch, nam
 
     monkeypatch.setattr(tr, "takeoff_rotation", fake)
     n = 1000
-    rec = _record(n=n)
+    rec = _record(n=n, t=1.0 + np.arange(n) / RATE)  # from 1 s: dt is the tick spacing
     rec.pose[:, 4] = np.where(np.arange(n) >= 600, 0.03, 0.0)
     rec.pose[250, 4] = -0.01  # k0: 0.5 s
     rec.pose[-1, 4] = 0.05
@@ -433,3 +433,82 @@ def test_no_rotation_no_entry(monkeypatch):
                  preset="simona")  # fmt: skip
     r = mm.profile_metrics(p, _record(n=100), GEOMETRY, -0.38)
     assert "takeoff_rotation" not in r and "washout" in r
+
+
+# --- limits, ties and time bases -----------------------------------------------------------------
+
+
+def test_cue_limitation_counts_exactly_0_999_of_a_limit_and_uses_the_tick_spacing():
+    """Ticks 1 s apart from t = 5 s: leg 0 accelerates by exactly 999 m/s^2, 0.999 of the
+    1000 m/s^2 limit ("within 0.1 %" includes it), and needs exactly 0.999 of leg 0's 2000 Pa
+    budget (2 Pa per m/s^2); the rate ticks run at 999 m/s, 0.999 of a 1000 m/s limit, on
+    one of the two."""
+    rec = _record(
+        n=3,
+        t=5.0 + np.arange(3.0),
+        leg_length_cmd=np.array([[0.0] * 6, [0.0] * 6, [999.0] + [0.0] * 5]),
+        leg_velocity_limit=1000.0,
+        leg_acceleration_limit=1000.0,
+        leg_pressure=2.0 * np.eye(6),
+        pressure_budget=np.full(6, 2000.0),
+    )
+    r = mm.cue_limitation(rec)
+    assert r["leg_acceleration_limited_fraction"] == 1.0
+    assert r["leg_pressure_limited_fraction"] == 1.0
+    assert r["leg_velocity_limited_fraction"] == 0.5
+    # two ticks 0.5 s apart from t = 2 s, a leg moving 1 m: 2 m/s, twice its 1 m/s limit
+    two = _record(
+        n=2, t=np.array([2.0, 2.5]), leg_length_cmd=np.array([[0.0] * 6, [1.0] + [0.0] * 5]),
+        leg_velocity_limit=1.0, leg_acceleration_limit=1.0,
+    )  # fmt: skip
+    assert mm.cue_limitation(two)["leg_velocity_limited_fraction"] == 1.0
+
+
+def test_sine_tracking_counts_the_tick_at_the_fit_start():
+    """The fit window starts at t = 1 s, a tick: a 0.5 m surge spike there is crosstalk."""
+    rec, _ = _sine_record(1.0, 0.0)
+    rec.pose[500, 0] = 0.5  # t[500] = 1.0 exactly
+    r = mm.sine_tracking(rec, "pitch", 1.0, fit_start=1.0)
+    assert r["crosstalk_max"]["surge"] == 0.5
+
+
+def test_landing_speed_zone_is_open_at_its_top():
+    """The impact zone is the 0.01 m above the bottom extension, its top excluded: a leg
+    exactly at -0.38 + 0.01 m (neutral length 0 here, so the extension is the length to the
+    bit) is not landing, one just below is."""
+    geometry = SimpleNamespace(neutral_leg_length=0.0, jack_stroke=0.8)
+    rec = _record(n=10, leg_length=np.full((10, 6), 0.5), mode=["parking"] * 10)
+    top = -0.38 + mm.IMPACT_ZONE
+    rec.leg_length[3, 1] = top
+    rec.leg_velocity[3, 1] = -0.3
+    rec.leg_length[5, 2] = top - 1e-6
+    rec.leg_velocity[5, 2] = -0.1
+    p = _profile("power-loss", power_loss_time=0.0)
+    assert mm.profile_metrics(p, rec, geometry, -0.38)["landing_speed_max"] == 0.1
+
+
+def test_flight_profile_scores_its_random_effects():
+    """With the PRP accelerometer recorded, the profile's effects are scored (rumble's band);
+    a profile that names none has no effect scores."""
+    n = int(RATE * 4)
+    rng = np.random.default_rng(3)
+    rec = _record(n=n, prp_specific_force=np.column_stack(
+        [np.zeros(n), np.zeros(n), G + 0.05 * rng.standard_normal(n)]))  # fmt: skip
+    rec.prp_angular_velocity = np.zeros((n, 3))
+    r = mm.profile_metrics(_profile("landing", flight=_flight(), effects=("rumble",)), rec,
+                           GEOMETRY, -0.38)  # fmt: skip
+    assert set(r["effects"]) == {"rumble"} and r["effects"]["rumble"]["band_hz"] == [8.0, 20.0]
+    r = mm.profile_metrics(_profile("landing", flight=_flight()), rec, GEOMETRY, -0.38)
+    assert "effects" not in r and "perception" in r
+
+
+def test_effect_psd_uses_the_tick_spacing_not_the_time():
+    """A record starting at t = 100 s: the same white noise, the same PSD (2 sigma^2 / fs)."""
+    n = int(RATE * 40)
+    rng = np.random.default_rng(11)
+    sigma = G * math.sqrt(2e-4 * RATE / 2)
+    force = np.column_stack([np.zeros(n), np.zeros(n), sigma * rng.standard_normal(n)])
+    rec = _record(n=n, t=100.0 + np.arange(n) / RATE, prp_specific_force=force)
+    e = mm.effect_metrics(("rumble",), rec)["effects"]["rumble"]
+    # Welch's scatter over 39 segments x 24 bins: a few %, 15 % is > 4 sigma
+    assert e["prp_psd_g2_hz"] == pytest.approx(2e-4, rel=0.15)

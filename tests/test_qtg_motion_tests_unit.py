@@ -3,6 +3,7 @@ balance): the twin replaced by stand-in plants whose response is set by hand (th
 plus Gaussian bumps of known second derivative, offsets per repetition, a delayed ramp, legs
 of set amplitude and phase), so every figure is known in closed form; no twin runs."""
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -10,8 +11,10 @@ import numpy as np
 import pytest
 
 from ffstwin.qtg import motion_tests as mt
+from ffstwin.sim.motion_run import MotionBaseConfig
 
 RATE = 500.0  # Hz, the default motion rate
+G_RATED = 0.6 * 9.81  # m/s^2, the base's rated linear acceleration
 
 
 class FakeBase:
@@ -19,6 +22,7 @@ class FakeBase:
 
     plant = None
     seen: list = []
+    skip = 0  # ticks dropped from the record's start (a record that does not start at 0)
 
     def __init__(self, cfg):
         self.cfg = cfg
@@ -34,13 +38,17 @@ class FakeBase:
         n = int(round(profile.duration * self.cfg.motion_rate))
         t = np.arange(n) / self.cfg.motion_rate
         cmd = np.array([profile.cue(ti) for ti in t])
-        return SimpleNamespace(t=t, pose_cmd=cmd, **FakeBase.plant(t, cmd))
+        assert cmd.shape == (n, 6)  # the twin takes 6-DOF poses only
+        FakeBase.profile = profile
+        k = FakeBase.skip
+        return SimpleNamespace(t=t[k:], pose_cmd=cmd[k:], **{
+            name: x[k:] for name, x in FakeBase.plant(t, cmd).items()})  # fmt: skip
 
 
 @pytest.fixture
 def base(monkeypatch):
     monkeypatch.setattr(mt, "MotionBaseSimulation", FakeBase)
-    FakeBase.seen = []
+    FakeBase.seen, FakeBase.skip = [], 0
     return FakeBase
 
 
@@ -214,8 +222,8 @@ def test_transport_delay_of_a_delayed_ramp(base):
     assert profile.cue(0.999)[2] == 0.0 and profile.cue(1.0)[2] == 0.003
     assert np.count_nonzero(profile.cue(1.2)) == 1
     # the trace: from 50 ms before the step (0 there), the step's share at the end
-    # one 2 ms tick: 1.0 - 0.05 and 475 / 500 may differ in the last bit
-    assert trace["t"][0] == pytest.approx(-0.05, abs=2.1e-3) and trace["t"][-1] > 0.49
+    # 475 / 500 is 1.0 - 0.05 to the bit: that tick is shown; round-off of 0.95 - 1.0
+    assert trace["t"][0] == pytest.approx(-0.05, abs=1e-12) and trace["t"][-1] > 0.49
     assert trace["response"][0] == 0.0 and trace["response"][-1] == pytest.approx(1.0)
     assert trace["t"].shape == trace["response"].shape
 
@@ -284,3 +292,91 @@ def test_leg_balance_above_2_hz_uses_a_sixth_of_the_rated_acceleration(base):
     assert r["amplitude"] == pytest.approx(0.1 * 9.81 / (8 * math.pi) ** 2, rel=1e-12)
     assert r["extension_amplitude_spread_percent"] == pytest.approx(0.0, abs=1e-9)
     assert r["pressure_difference_phase_spread_deg"] == pytest.approx(0.0, abs=1e-7)
+
+
+# --- defaults, configuration, edges ------------------------------------------------------------
+
+CFG250 = dataclasses.replace(MotionBaseConfig(), motion_rate=250.0)
+
+
+def test_defaults_and_the_configuration_given(base):
+    """Each test's documented defaults (surge 0.5 Hz turn-around, surge 1 Hz x 3 repeatability,
+    a 3 mm heave step, heave 0.5 Hz balance), and the configuration passed reaches the twin
+    (here a 250 Hz motion rate), with the QTG fade."""
+    base.plant = lambda t, cmd: {
+        "pose": cmd.copy(), "prp_specific_force": np.zeros((t.size, 3)),
+        "leg_length": 1.5 + np.tile(np.sin(math.pi * t)[:, None], (1, 6)),
+        "pressure_a": np.tile(np.sin(math.pi * t)[:, None], (1, 6)),
+        "pressure_b": np.zeros((t.size, 6)),
+    }  # fmt: skip
+    r = mt.turn_around()
+    assert (r["dof"], r["frequency_hz"]) == ("surge", 0.5)
+    r = mt.repeatability()
+    assert (r["dof"], r["frequency_hz"], r["repeats"]) == ("surge", 1.0, 3)
+    r = mt.transport_delay()
+    assert (r["dof"], r["step"]) == ("heave", 0.003)
+    r = mt.leg_balance()
+    assert (r["dof"], r["frequency_hz"]) == ("heave", 0.5)
+    base.seen = []
+    mt.turn_around(config=CFG250)
+    mt.repeatability(config=CFG250)
+    mt.transport_delay(config=CFG250)
+    mt.leg_balance(config=CFG250)
+    assert [c.motion_rate for c, _ in base.seen] == [250.0] * 4
+    assert all(c.control.fade_time == 0.5 for c, _ in base.seen)
+
+
+def test_turn_around_reversals_follow_the_response_at_the_window_edges(base):
+    """A response 0.501 s behind the 0.5 Hz cue reverses at k + 0.501 s: the one at 3.501 s,
+    a tick into the window (3.5 s), counts, 6 in all; 0.493 s behind, the one at 9.493 s
+    between the window's last two ticks (9.492, 9.494 s) counts too. The record starting a
+    tick late (at 2 ms) changes nothing."""
+    for lag, first, last in ((0.501, 3.501, 8.501), (0.493, 4.493, 9.493)):
+        base.plant = lambda t, cmd, lag=lag: {
+            "pose": np.array([base.profile.cue(ti - lag) for ti in t])
+        }
+        base.skip = 1
+        trace = {}
+        r = mt.turn_around("roll", 0.5, trace=trace)
+        assert r["reversals"] == 6
+        # an exact delayed sine: the fit's round-off only
+        assert trace["reversals"][0] == pytest.approx(first, abs=1e-6)
+        assert trace["reversals"][-1] == pytest.approx(last, abs=1e-6)
+        # roll (the first rotation) is in rad/s^2, with no g figure
+        assert r["unit"] == "rad/s^2" and "turnaround_peak_noise_g" not in r
+        assert r["turnaround_peak_noise"] < 1e-4  # the differences' error only, as for pitch
+
+
+def test_repeatability_at_2_hz_bursts_of_three_periods(base):
+    """At 2 Hz: bursts of 1.5 s (3 periods) in periods of 3 s, 750 ticks each, amplitude
+    0.6 g / (4 pi)^2 = 37.3 mm; the raised cosine over the first period reaches
+    0.5 (1 - cos(pi / 4)) at a quarter period (0.125 s), at the sine's crest."""
+    base.plant = _burst_offsets([], with_cue=False)
+    trace = {}
+    r = mt.repeatability("surge", 2.0, trace=trace)
+    a = G_RATED / (4 * math.pi) ** 2
+    assert r["amplitude"] == pytest.approx(a, rel=1e-12)  # round-off
+    profile = base.seen[0][1]
+    assert profile.duration == pytest.approx(1.0 + 3 * 3.0, abs=1e-12)
+    assert trace["traces"].shape == (3, 750, 3)
+    w = 0.5 * (1 - math.cos(math.pi / 4))
+    assert profile.cue(1.0 + 0.125)[0] == pytest.approx(a * w, rel=1e-9)  # round-off
+    assert profile.cue(1.0 + 0.625)[0] == pytest.approx(a, rel=1e-9)  # past the first period
+    assert profile.cue(1.0 + 1.6)[0] == 0.0  # the rest after the first burst
+
+
+def test_transport_delay_interpolates_between_the_ticks_around_the_onset(base):
+    """A response bending at 1.018 s (a tick): 7 % of the step by then from 1.0111 s, then
+    steeply to the full step at 1.024 s. 5 % is reached on the first segment, at
+    0.0111 + 0.05 / 0.07 x 0.0069 s after the step: the ticks either side of it interpolate
+    it exactly (the next two, on the steep segment, would not)."""
+
+    def plant(t, cmd):
+        pose = np.zeros_like(cmd)
+        pose[:, 2] = 0.003 * np.interp(t, [1.0111, 1.018, 1.024], [0.0, 0.07, 1.0])
+        return {"pose": pose}
+
+    base.plant = plant
+    r = mt.transport_delay("heave", 0.003)
+    expected = 1e3 * (0.0111 + 0.05 / 0.07 * (1.018 - 1.0111))
+    assert r["transport_delay_ms"] == pytest.approx(expected, abs=1e-6)  # round-off

@@ -107,3 +107,68 @@ def test_no_attitudes_or_no_rotation_is_none(washout):
     assert takeoff_rotation(_flight(euler=False), _cab_pitch(700), DT, "simona", "x") is None
     assert takeoff_rotation(_flight(pitch_up=0.4), _cab_pitch(700), DT, "simona", "x") is None
     assert washout == []
+
+
+def _tick_flight(theta):
+    """A profile sampled on the cab's ticks (interpolation returns the nodes to the bit)."""
+    t = np.arange(theta.size) * DT
+    z = np.zeros_like(t)
+    f = np.column_stack([2.0 + G * (np.sin(theta) - math.sin(theta[0])), z, np.full_like(t, -G)])
+    return FlightProfile("tie", t, f, np.zeros((t.size, 3)), np.column_stack([z, theta, z]))
+
+
+def test_rotation_limits_on_the_ticks():
+    """The rotation starts where the pitch is more than 0.5 deg above the ground attitude (a
+    tick exactly 0.5 deg up is not yet) and ends at the first tick at (or past) 90 % of the
+    largest pitch change (a tick exactly there ends it)."""
+    theta = np.zeros(40)
+    theta[10] = math.radians(0.5)
+    theta[11:19] = np.radians(np.arange(1.0, 9.0))
+    theta[19] = 0.9 * math.radians(10.0)
+    theta[20] = math.radians(9.5)
+    theta[21:] = math.radians(10.0)
+
+    def fake(flight, preset, dt, n, washout="classical", geometry=None, params=None):
+        return type("W", (), {"pose": np.zeros((n, 6))})()
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(cueing, "washout_cues", fake)
+        r = takeoff_rotation(_tick_flight(theta), np.zeros(40), DT, "simona", "classical")
+    # ticks 11 and 19: round-off of k x 0.01
+    assert r["rotation_s"] == pytest.approx([0.11, 0.19], abs=1e-12)
+
+
+def test_rotation_from_the_first_tick_measures_from_the_ground_attitude(washout):
+    """A pitch ramp of 4.3 deg/s already under way at the first tick (0.0073 deg in, the
+    profile's first sample 1.69 ms earlier at the ground attitude): 0.5 deg more than at the
+    first tick at t > 0.5 / 4.3 = 0.116 s (tick 0.12 s); 90 % of the change from the first
+    tick's pitch at t = 9 / 4.3 - 0.9 x 1.692 ms = 2.0915 s (tick 2.10 s). The acceleration
+    left for the washout is the 2 m/s^2 alone, the gravity share taken from the profile's
+    first sample."""
+    s0, rate = 0.001692, math.radians(4.3)
+    t = np.arange(-s0, 6.0, 0.001)
+    theta = THETA0 + np.minimum(rate * (t + s0), math.radians(10.0))
+    f = np.column_stack([2.0 + G * (np.sin(theta) - math.sin(THETA0)), np.zeros_like(t),
+                         np.full_like(t, -G)])  # fmt: skip
+    z = np.zeros_like(t)
+    flight = FlightProfile("ramp", t, f, np.zeros((t.size, 3)), np.column_stack([z, theta, z]))
+    r = takeoff_rotation(flight, np.zeros(600), DT, "simona", "classical")
+    assert r["rotation_s"] == pytest.approx([0.12, 2.10], abs=1e-9)  # ticks: round-off
+    acc = washout[0]["flight"]
+    np.testing.assert_allclose(acc.specific_force[:, 0], 2.0, atol=1e-12)  # round-off
+
+
+def test_equal_shares_do_not_dominate(monkeypatch):
+    """Part 60 asks the pitch attitude to dominate: a cab pitch change split exactly in half
+    between attitude and acceleration is not dominance."""
+    cab = _cab_pitch(700)
+
+    def fake(flight, preset, dt, n, washout="classical", geometry=None, params=None):
+        pose = np.zeros((n, 6))
+        pose[:, 4] = cab / 2  # halving is exact: the two shares are equal to the bit
+        return type("W", (), {"pose": pose})()
+
+    monkeypatch.setattr(cueing, "washout_cues", fake)
+    r = takeoff_rotation(_flight(), cab, DT, "simona", "classical")
+    assert r["from_pitch_attitude_deg"] == r["from_longitudinal_acceleration_deg"] != 0.0
+    assert r["pitch_attitude_dominates"] is False

@@ -83,6 +83,10 @@ GROUPS = {
             "tests/test_closed_loop_part_a.py",
             "tests/test_washout_adaptive.py",
             "tests/test_tables.py",
+            "tests/test_qtg_motion_metrics_unit.py",
+            "tests/test_qtg_motion_tests_unit.py",
+            "tests/test_qtg_takeoff_rotation_unit.py",
+            "tests/test_qtg_frequency_response_unit.py",
         ),
         # the slow twin runs would multiply the run by each surviving mutant's tests
         pytest_args=("-m", "not slow"),
