@@ -380,3 +380,27 @@ def test_transport_delay_interpolates_between_the_ticks_around_the_onset(base):
     r = mt.transport_delay("heave", 0.003)
     expected = 1e3 * (0.0111 + 0.05 / 0.07 * (1.018 - 1.0111))
     assert r["transport_delay_ms"] == pytest.approx(expected, abs=1e-6)  # round-off
+
+
+def test_turn_around_finds_every_reversal_at_high_frequency(base):
+    """At 35 Hz the fit window (0.5 s fade + 1.5 periods = 0.5429 s to 0.622 s, less the last
+    two ticks) holds the reversals of sin(w (t - 0.5)) at 0.5 + (0.25 + k / 2) / 35 s,
+    k = 3 .. 8: six, as at any frequency (the cue itself: no noise but the differences')."""
+    base.plant = lambda t, cmd: {"pose": cmd.copy()}
+    trace = {}
+    r = mt.turn_around("surge", 35.0, trace=trace)
+    assert r["reversals"] == 6
+    expected = 0.5 + (0.25 + np.arange(3, 9) / 2) / 35.0
+    np.testing.assert_allclose(trace["reversals"], expected, atol=1e-9)  # exact sine: round-off
+    assert r["turnaround_peak_noise"] is not None
+
+
+def test_transport_delay_with_a_zero_onset_is_the_first_tick_after_the_step(base):
+    """An onset fraction of 0 is met by the first tick after the step where the pose has not
+    gone back: for a pose ramping from the step on, at once (0 ms after it)."""
+    base.plant = lambda t, cmd: {
+        "pose": np.column_stack([np.zeros((t.size, 2)), 0.003 * np.clip((t - 1.0) / R, 0, 1),
+                                 np.zeros((t.size, 3))])
+    }  # fmt: skip
+    r = mt.transport_delay("heave", 0.003, onset=0.0)
+    assert r["transport_delay_ms"] == 0.0  # the tick at the step (t = 1.0 s exactly) on

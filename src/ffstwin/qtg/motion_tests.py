@@ -75,8 +75,13 @@ def turn_around(
     sel[-2:] = False  # the one-sided differences at the end
     resid = (acc - ideal)[sel]
     ts = t[sel]
-    reversals = (np.pi / 2 - ph + np.pi * np.arange(-2, 40)) / w
-    reversals = reversals[(reversals > ts[0]) & (reversals < ts[-1])]
+    # the velocity reversals w t + ph = pi / 2 + k pi in the window, at any frequency (a fixed
+    # range of k missed those past k = 39: above 30 Hz, after the 0.5 s fade)
+    m = np.arange(
+        math.ceil((w * ts[0] + ph - np.pi / 2) / np.pi),
+        math.floor((w * ts[-1] + ph - np.pi / 2) / np.pi) + 1,
+    )
+    reversals = (np.pi / 2 - ph + np.pi * m) / w
     near = np.zeros_like(ts, dtype=bool)
     for tr in reversals:
         near |= np.abs(ts - tr) <= 0.1
