@@ -118,6 +118,8 @@ class HalfGain:
 
     def run(self, profile):
         self.profiles.append(profile)
+        # the longest run asked here: 0.5 s fade + 15 s settling + 4 periods at 0.2 Hz (35.5 s)
+        assert profile.duration < 60.0, profile.duration
         if self.fail:
             raise SimulationError("jack 2 cavitated")
         n = int(round(profile.duration * self.rate))
