@@ -38,6 +38,8 @@ class AnalyticBase:
         return False
 
     def run(self, profile):
+        # the longest run of this grid: 0.5 s fade + the 24 s settling cap + 4 periods at 0.5 Hz
+        assert profile.duration < 60.0, profile.duration
         frequency = float(profile.name.rsplit("-", 1)[1])  # "fr-<dof>-<f>"
         if frequency == FAILING:
             raise SimulationError(f"jack 3 cavitated at {frequency:g} Hz")

@@ -8,6 +8,7 @@ import dataclasses
 import math
 import os
 import threading
+from concurrent.futures import ThreadPoolExecutor
 from types import SimpleNamespace
 
 import numpy as np
@@ -225,6 +226,16 @@ class StandIn:
 def stand_in(monkeypatch):
     monkeypatch.setattr(mfr, "MotionBaseSimulation", StandIn)
     StandIn.barrier, StandIn.threads, StandIn.configs = None, set(), []
+    StandIn.workers = []
+
+    class Pool(ThreadPoolExecutor):
+        """Records the pool size asked for."""
+
+        def __init__(self, max_workers=None, **kw):
+            StandIn.workers.append(max_workers)
+            super().__init__(max_workers=max_workers, **kw)
+
+    monkeypatch.setattr(mfr, "ThreadPoolExecutor", Pool)
     return StandIn
 
 
@@ -237,7 +248,7 @@ def test_frequency_response_with_its_defaults_runs_a_twin_per_sweep_in_parallel(
     histories = {}
     cfg = dataclasses.replace(MotionBaseConfig(), motion_rate=250.0)
     fr = mfr.frequency_response(("sway",), (1.0, 3.0), config=cfg, histories=histories)
-    assert len(stand_in.threads) == 2
+    assert stand_in.workers == [2] and len(stand_in.threads) == 2  # min(2 sweeps, CPUs)
     assert all(c.motion_rate == 250.0 and c.control.fade_time == 0.5 for c in stand_in.configs)
     assert set(fr.points["sway"]) == {"qtg", "third"}
     assert [p.frequency for p in fr.points["sway"]["qtg"]] == [1.0]
@@ -250,12 +261,13 @@ def test_frequency_response_threads_and_amplitudes(stand_in, monkeypatch):
     amplitudes given replace the default two."""
     fr = mfr.frequency_response(("heave",), (1.0,), amplitudes={"half": 0.5, "x": 0.25},
                                 refine=False, threads=1)  # fmt: skip
-    assert len(stand_in.threads) == 1 and set(fr.points["heave"]) == {"half", "x"}
+    assert stand_in.workers == [1] and len(stand_in.threads) == 1
+    assert set(fr.points["heave"]) == {"half", "x"}
     assert fr.points["heave"]["half"][0].amplitude_cmd == pytest.approx(0.025, rel=1e-6)
     stand_in.threads = set()
     monkeypatch.setattr(os, "cpu_count", lambda: None)
     mfr.frequency_response(("heave",), (1.0,), refine=False)
-    assert len(stand_in.threads) == 1
+    assert stand_in.workers[-1] == 1 and len(stand_in.threads) == 1
 
 
 def test_frequency_response_refines_by_default(stand_in):
