@@ -70,6 +70,7 @@ def test_refine_bisects_a_phase_step_four_times_at_most():
         add=lambda f: (-f, -10.0 if f < 5.0 else -170.0),
     )  # fmt: skip
     sweep.refine(None)
+    # round-off
     np.testing.assert_allclose(asked, 2.0 ** np.array([2.5, 2.25, 2.375, 2.3125]), rtol=1e-12)
 
 
@@ -94,12 +95,13 @@ def test_refine_phase_limits_exactly():
     sweep, asked = _sweep([1.0, 2.0, 4.0], [0, -1, -2], [-10.0, -90.0, -170.0],
                           add=lambda f: (-f, -10.0))  # fmt: skip
     sweep.refine(None)
+    # round-off
     np.testing.assert_allclose(asked, 2.0 ** np.array([0.5, 0.75, 0.875, 0.9375]), rtol=1e-12)
     # -90.5 at 2 Hz is below -90 (a -91 deg threshold would move the crossing to 2-4 Hz)
     sweep, asked = _sweep([1.0, 2.0, 4.0], [0, -1, -2], [-10.0, -90.5, -170.0],
                           add=lambda f: (-f, -10.0))  # fmt: skip
     sweep.refine(None)
-    assert asked[0] == pytest.approx(math.sqrt(2.0), rel=1e-12)
+    assert asked[0] == pytest.approx(math.sqrt(2.0), rel=1e-12)  # round-off
     for phases in ([-100.0, -120.0, -150.0], [-10.0, -20.0, -30.0]):
         sweep, asked = _sweep([1.0, 2.0, 4.0], [0, -1, -2], phases)
         sweep.refine(None)
@@ -263,6 +265,7 @@ def test_frequency_response_threads_and_amplitudes(stand_in, monkeypatch):
                                 refine=False, threads=1)  # fmt: skip
     assert stand_in.workers == [1] and len(stand_in.threads) == 1
     assert set(fr.points["heave"]) == {"half", "x"}
+    # the fit of an exact sampled sine: round-off
     assert fr.points["heave"]["half"][0].amplitude_cmd == pytest.approx(0.025, rel=1e-6)
     stand_in.threads = set()
     monkeypatch.setattr(os, "cpu_count", lambda: None)
@@ -302,11 +305,13 @@ def test_summary_per_amplitude_and_the_spread_between_them():
     s = _two_labels().summary()["pitch"]
     assert s["qtg"] == {
         "peak_gain_db": 2.0, "peak_frequency_hz": 2.0,
+        # round-off
         "phase_90_frequency_hz": pytest.approx(2 * math.sqrt(2.0), rel=1e-12),
         "all_settled": True, "max_distortion": 0.01, "min_chamber_pressure_pa": 1e6,
     }  # fmt: skip
     assert s["third"] == {
         "peak_gain_db": 1.5, "peak_frequency_hz": 4.0,
+        # round-off
         "phase_90_frequency_hz": pytest.approx(4 * 2.0**0.4, rel=1e-12),
         "all_settled": False, "max_distortion": 0.03, "min_chamber_pressure_pa": 0.5e6,
     }  # fmt: skip
@@ -366,6 +371,7 @@ def test_targets_met_exactly_on_their_limits():
     assert r == {
         "peak": True, "flat": True, "lag_at_1hz": True, "settled": True, "failed_runs": False,
         "band_hz": [0.1, 20.0], "full_band": True, "peak_gain_db": 3.0,
+        # round-off
         "flat_max_abs_db": 1.0, "lag_at_1hz_deg": pytest.approx(9.99, abs=1e-12),
         "passed": True,
     }  # fmt: skip
@@ -433,6 +439,7 @@ def test_targets_of_another_amplitude_label():
 def test_peak_and_crossing_of_another_amplitude_label():
     fr = _two_labels()
     assert fr.peak("pitch", "third") == (1.5, 4.0)
+    # round-off
     assert fr.phase_90_frequency("pitch", "third") == pytest.approx(4 * 2.0**0.4, rel=1e-12)
 
 
@@ -444,9 +451,12 @@ def test_qtg_amplitudes_by_hand():
     0.6 g / (4 pi)^2 = 37.3 mm; above 2 Hz (2.5 Hz) a sixth of it; a fraction given is used."""
     assert mfr.qtg_amplitude("heave", 0.5) == pytest.approx(0.05, rel=1e-12)  # round-off
     assert mfr.qtg_amplitude("heave", 0.5, fraction=0.2) == pytest.approx(0.1, rel=1e-12)
+    # round-off
     assert mfr.qtg_amplitude("heave", 2.0) == pytest.approx(G_RATED / (4 * math.pi) ** 2, rel=1e-12)
+    # round-off
     assert mfr.qtg_amplitude("heave", 2.5) == pytest.approx(
-        G_RATED / 6 / (5 * math.pi) ** 2, rel=1e-12
+        G_RATED / 6 / (5 * math.pi) ** 2,
+        rel=1e-12,  # round-off
     )  # round-off
 
 

@@ -69,12 +69,13 @@ def test_sine_tracking_gain_lag_and_error_of_a_known_sine():
     assert r["dof"] == "pitch" and r["frequency_hz"] == 1.0
     # least squares on an exact sine: round-off only
     assert r["amplitude_cmd"] == pytest.approx(0.02, rel=1e-9)
-    assert r["amplitude"] == pytest.approx(0.016, rel=1e-9)
-    assert r["gain_db"] == pytest.approx(20 * math.log10(0.8), abs=1e-9)
-    assert r["phase_lag_deg"] == pytest.approx(30.0, abs=1e-7)
+    assert r["amplitude"] == pytest.approx(0.016, rel=1e-9)  # round-off
+    assert r["gain_db"] == pytest.approx(20 * math.log10(0.8), abs=1e-9)  # round-off
+    assert r["phase_lag_deg"] == pytest.approx(30.0, abs=1e-7)  # round-off
     err = 0.02 * math.sqrt(1 + 0.64 - 1.6 * math.cos(math.radians(30.0)))
     # sampled maximum of a 1 Hz sine at 500 Hz: within 1 - cos(pi / 500) of its peak
     assert r["tracking_error"] == pytest.approx(err, rel=2e-5)
+    # as the error itself: the sampled peak
     assert r["tracking_error_percent"] == pytest.approx(100 * err / 0.02, rel=2e-5)
     ct = r["crosstalk_max"]
     assert set(ct) == {"surge", "sway", "heave", "roll", "yaw"}
@@ -100,7 +101,7 @@ def test_sine_tracking_wraps_the_lag_into_plus_minus_180(cmd_phase, pose_phase, 
     r = mm.sine_tracking(rec, "heave", 1.0, fit_start=0.5)
     # exact sines: round-off only
     assert r["phase_lag_deg"] == pytest.approx(math.degrees(lag), abs=1e-7)
-    assert r["gain_db"] == pytest.approx(0.0, abs=1e-9)
+    assert r["gain_db"] == pytest.approx(0.0, abs=1e-9)  # round-off
 
 
 # --- cue_limitation ----------------------------------------------------------------------------
@@ -165,7 +166,7 @@ def test_acceleration_and_pressure_limited_shares():
     r = mm.cue_limitation(rec)
     # acceleration ticks 0..8 take the mode of tick + 2: neutral for ticks 1..8 (8 of them)
     assert r["leg_acceleration_limited_fraction"] == pytest.approx(3 / 8, abs=1e-12)
-    assert r["leg_pressure_limited_fraction"] == pytest.approx(3 / 8, abs=1e-12)
+    assert r["leg_pressure_limited_fraction"] == pytest.approx(3 / 8, abs=1e-12)  # round-off
     assert r["leg_velocity_limited_fraction"] == 0.0
 
 
@@ -415,11 +416,14 @@ def test_takeoff_profiles_add_the_rotation_with_the_twins_pitch(monkeypatch, nam
         "simona", "classical", "P",
     )  # fmt: skip
     rot = r["takeoff_rotation"]
+    # round-off
     assert rot["twin_cab_pitch_change_deg"] == pytest.approx(math.degrees(0.04), rel=1e-12)
     window = (0.5, 5.0)  # past the 2 s record: its last tick
     r = mm.profile_metrics(p, rec, GEOMETRY, -0.38)
+    # round-off
     assert r["takeoff_rotation"]["twin_cab_pitch_change_deg"] == pytest.approx(
-        math.degrees(0.06), rel=1e-12
+        math.degrees(0.06),
+        rel=1e-12,  # round-off
     )  # round-off
 
 

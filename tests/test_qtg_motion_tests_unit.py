@@ -89,8 +89,10 @@ def test_turn_around_noise_at_the_reversals_of_a_surge_sine(base):
     np.testing.assert_allclose(trace["reversals"], [4, 5, 6, 7, 8, 9], atol=1e-4)
     # the double central difference (step 4 ms) of a 20 ms bump: 1 % low; 2 %
     assert r["turnaround_peak_noise"] == pytest.approx(0.02, rel=0.02)
+    # as the peak: the difference scheme errs 1 %
     assert r["turnaround_peak_noise_g"] == pytest.approx(0.02 / 9.81, rel=0.02)
     ts = trace["t"]
+    # round-off
     assert ts[0] == pytest.approx(3.5, abs=1e-12) and ts[-1] == pytest.approx(9.494, abs=1e-9)
     energy = 3 * math.sqrt(math.pi) / 4 * (near[1] ** 2 + far[1] ** 2) / s**3
     rms = math.sqrt(energy / (ts.size / RATE))
@@ -144,10 +146,10 @@ def test_repeatability_within_tolerance(base):
     assert r["tolerance_g"] == 0.05 and r["passed"] is True
     profile = base.seen[0][1]
     assert profile.name == "repeat-surge" and profile.events == ((0.0, "fade_in"),)
-    assert profile.duration == pytest.approx(START + 3 * PERIOD, abs=1e-12)
+    assert profile.duration == pytest.approx(START + 3 * PERIOD, abs=1e-12)  # round-off
     traces = trace["traces"]
     assert traces.shape == (3, 1500, 3)
-    np.testing.assert_allclose(trace["t"], np.arange(1500) / RATE, rtol=0, atol=0)
+    np.testing.assert_array_equal(trace["t"], np.arange(1500) / RATE)  # k / rate: exact
     # each burst's window starts with its burst: the offsets sit on every one of its samples
     for r_, off in enumerate([0.0, 0.2, -0.1]):
         np.testing.assert_array_equal(traces[r_, :, 1], np.full(1500, off))
@@ -157,7 +159,7 @@ def test_repeatability_within_tolerance(base):
 def test_repeatability_fails_beyond_0_05_g_and_passes_on_it(base):
     base.plant = _burst_offsets([0.0, 0.0, -0.5])
     r = mt.repeatability("surge", 1.0)
-    assert r["max_deviation"] == pytest.approx(0.5, abs=1e-12) and r["passed"] is False
+    assert r["max_deviation"] == pytest.approx(0.5, abs=1e-12) and r["passed"] is False  # round-off
     # exactly 0.05 g (one ulp: the bursts differ by the offset alone): still within +/-0.05 g
     base.plant = _burst_offsets([0.0, 0.05 * 9.81], with_cue=False)
     r = mt.repeatability("surge", 1.0, repeats=2)
@@ -184,7 +186,7 @@ def test_repeatability_cue_is_a_raised_cosine_windowed_burst(base):
     assert x(START + 2.75) == pytest.approx(-a * w, rel=1e-9)  # the last period, at a trough
     assert x(START + 3.2) == 0.0  # rest
     assert x(START + PERIOD + 1.25) == pytest.approx(a, rel=1e-9)
-    assert x(START + 2 * PERIOD + 2.75) == pytest.approx(-a * w, rel=1e-9)
+    assert x(START + 2 * PERIOD + 2.75) == pytest.approx(-a * w, rel=1e-9)  # round-off
     assert x(START + 3 * PERIOD + 1.25) == 0.0  # after the third
     assert np.count_nonzero(cue(START + 1.25)) == 1  # surge only
 
@@ -213,10 +215,11 @@ def test_transport_delay_of_a_delayed_ramp(base):
     r = mt.transport_delay("heave", 0.003, trace=trace)
     # linear interpolation of a linear ramp between ticks: exact but for round-off
     assert r["transport_delay_ms"] == pytest.approx(16.1, abs=1e-6)
-    assert r["half_step_ms"] == pytest.approx(61.1, abs=1e-6)
-    assert r["share_of_budget"] == pytest.approx(0.161, abs=1e-8)
+    assert r["half_step_ms"] == pytest.approx(61.1, abs=1e-6)  # the exact ramp: round-off
+    assert r["share_of_budget"] == pytest.approx(0.161, abs=1e-8)  # the exact ramp: round-off
     assert r["dof"] == "heave" and r["step"] == 0.003 and r["onset_fraction"] == 0.05
     profile = base.seen[0][1]
+    # round-off
     assert profile.name == "delay-heave" and profile.duration == pytest.approx(1.5, abs=1e-12)
     assert profile.events == ((0.0, "fade_in"),)
     assert profile.cue(0.999)[2] == 0.0 and profile.cue(1.0)[2] == 0.003
@@ -224,6 +227,7 @@ def test_transport_delay_of_a_delayed_ramp(base):
     # the trace: from 50 ms before the step (0 there), the step's share at the end
     # 475 / 500 is 1.0 - 0.05 to the bit: that tick is shown; round-off of 0.95 - 1.0
     assert trace["t"][0] == pytest.approx(-0.05, abs=1e-12) and trace["t"][-1] > 0.49
+    # the ramp has ended: exact but for round-off
     assert trace["response"][0] == 0.0 and trace["response"][-1] == pytest.approx(1.0)
     assert trace["t"].shape == trace["response"].shape
 
@@ -270,9 +274,10 @@ def test_leg_balance_amplitude_and_phase_spreads(base):
     assert r["amplitude"] == pytest.approx(0.05, rel=1e-12)  # 10 % of 0.5 m, round-off
     # exact sines, least squares: round-off only
     assert r["extension_amplitude_spread_percent"] == pytest.approx(100 * 0.05 / 1.01, rel=1e-9)
-    assert r["extension_phase_spread_deg"] == pytest.approx(2.0, abs=1e-7)
+    assert r["extension_phase_spread_deg"] == pytest.approx(2.0, abs=1e-7)  # round-off
+    # round-off
     assert r["pressure_difference_amplitude_spread_percent"] == pytest.approx(10.0, rel=1e-9)
-    assert r["pressure_difference_phase_spread_deg"] == pytest.approx(4.0, abs=1e-7)
+    assert r["pressure_difference_phase_spread_deg"] == pytest.approx(4.0, abs=1e-7)  # round-off
     profile = base.seen[0][1]
     # 0.5 s fade + 1.5 periods to the fit, 4 periods fitted
     assert profile.name == "sine-heave-0.5" and profile.duration == pytest.approx(11.5, abs=1e-12)
@@ -290,8 +295,8 @@ def test_leg_balance_above_2_hz_uses_a_sixth_of_the_rated_acceleration(base):
     r = mt.leg_balance("heave", 4.0)
     # the rated 0.6 g over six: round-off
     assert r["amplitude"] == pytest.approx(0.1 * 9.81 / (8 * math.pi) ** 2, rel=1e-12)
-    assert r["extension_amplitude_spread_percent"] == pytest.approx(0.0, abs=1e-9)
-    assert r["pressure_difference_phase_spread_deg"] == pytest.approx(0.0, abs=1e-7)
+    assert r["extension_amplitude_spread_percent"] == pytest.approx(0.0, abs=1e-9)  # round-off
+    assert r["pressure_difference_phase_spread_deg"] == pytest.approx(0.0, abs=1e-7)  # round-off
 
 
 # --- defaults, configuration, edges ------------------------------------------------------------
@@ -341,6 +346,7 @@ def test_turn_around_reversals_follow_the_response_at_the_window_edges(base):
         assert r["reversals"] == 6
         # an exact delayed sine: the fit's round-off only
         assert trace["reversals"][0] == pytest.approx(first, abs=1e-6)
+        # as the first: round-off of the fit
         assert trace["reversals"][-1] == pytest.approx(last, abs=1e-6)
         # roll (the first rotation) is in rad/s^2, with no g figure
         assert r["unit"] == "rad/s^2" and "turnaround_peak_noise_g" not in r
@@ -357,7 +363,7 @@ def test_repeatability_at_2_hz_bursts_of_three_periods(base):
     a = G_RATED / (4 * math.pi) ** 2
     assert r["amplitude"] == pytest.approx(a, rel=1e-12)  # round-off
     profile = base.seen[0][1]
-    assert profile.duration == pytest.approx(1.0 + 3 * 3.0, abs=1e-12)
+    assert profile.duration == pytest.approx(1.0 + 3 * 3.0, abs=1e-12)  # round-off
     assert trace["traces"].shape == (3, 750, 3)
     w = 0.5 * (1 - math.cos(math.pi / 4))
     assert profile.cue(1.0 + 0.125)[0] == pytest.approx(a * w, rel=1e-9)  # round-off

@@ -65,11 +65,11 @@ def test_rotation_window_and_split(washout):
     assert r["rotation_s"] == pytest.approx([3.11, 4.81], abs=1e-9)
     # the pitch ramp is linear: np.interp is exact to round-off
     assert r["aircraft_pitch_change_deg"] == pytest.approx(8.5, abs=1e-9)
-    assert r["cab_pitch_change_deg"] == pytest.approx(3.4, abs=1e-9)
+    assert r["cab_pitch_change_deg"] == pytest.approx(3.4, abs=1e-9)  # round-off
     from_acc = math.degrees(0.1 * 1.70 / G)
     # the sampled f_x of a linear ramp: interpolation is exact to round-off
     assert r["from_longitudinal_acceleration_deg"] == pytest.approx(from_acc, abs=1e-9)
-    assert r["from_pitch_attitude_deg"] == pytest.approx(3.4 - from_acc, abs=1e-9)
+    assert r["from_pitch_attitude_deg"] == pytest.approx(3.4 - from_acc, abs=1e-9)  # round-off
     assert r["pitch_attitude_dominates"] is True
     (call,) = washout
     assert (call["preset"], call["washout"], call["params"]) == ("simona", "adaptive", "P")
@@ -86,8 +86,10 @@ def test_acceleration_dominates_when_it_grows_fast(washout):
     the rotation, far more than the cab's 3.4 deg: the attitude's share is negative and the
     acceleration dominates."""
     r = takeoff_rotation(_flight(accel_slope=3.0), _cab_pitch(700), DT, "simona", "classical")
+    # round-off
     assert r["from_longitudinal_acceleration_deg"] == pytest.approx(
-        math.degrees(3.0 * 1.7 / G), abs=1e-9
+        math.degrees(3.0 * 1.7 / G),
+        abs=1e-9,  # round-off
     )  # exact to round-off, as above
     assert r["pitch_attitude_dominates"] is False
     assert washout[0]["params"] is None and washout[0]["washout"] == "classical"
