@@ -7,6 +7,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+import scipy.signal  # noqa: F401  (the perception model's and Welch's; ~1 s to import, once)
 
 from ffstwin.qtg import motion_metrics as mm
 from ffstwin.sim.motion_run import MotionProfile, MotionRecord
