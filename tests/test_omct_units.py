@@ -242,7 +242,7 @@ CAB = {
     "pitch": {4: (0.8, 25)},
     "roll": {3: (0.7, 40)},
     "yaw": {5: (0.9, 10)},
-    "fx": {0: (0.3, 30), 4: (0.05, 60)},
+    "fx": {0: (0.3, 0), 4: (0.05, 60)},
     "fy": {1: (0.4, 20), 3: (-0.04, 35)},
     "fz": {2: (0.5, 15)},
 }
@@ -253,6 +253,7 @@ class FakeWashout:
     specific force and rates it is handed (attitude: the rate integrated)."""
 
     made: list = []
+    lengths: list = []
 
     def __init__(self, params, adaptive, dt, geometry):
         self.dt = dt
@@ -260,6 +261,7 @@ class FakeWashout:
 
     def run(self, f, rates):
         n = f.shape[0]
+        FakeWashout.lengths.append(n)
         rot = np.flatnonzero(np.abs(rates).max(axis=0) > 0)
         if rot.size:
             k = int(rot[0])
@@ -317,6 +319,7 @@ def check_points(points, names, w, dt, params, extra_delay=0):
 @pytest.fixture
 def fake_washout(monkeypatch):
     FakeWashout.made = []
+    FakeWashout.lengths = []
     monkeypatch.setattr(engine, "Washout", FakeWashout)
     return FakeWashout
 
@@ -340,6 +343,11 @@ def test_mca_response_defaults_and_other_tick(fake_washout):
     params, adaptive, dt, geometry = fake_washout.made[0]
     assert params == ClassicalWashoutParams() and adaptive is None and dt == 4e-3
     assert geometry == StewartGeometry()
+    # each run covers the 20 s of settling and the 4 periods fitted, both ends included
+    assert min(fake_washout.lengths) >= (20.0 + 4 * 2 * math.pi / w) / 4e-3 + 1
+    # the default tick is 2 ms
+    om.mca_response(inputs=("yaw",), frequencies=(w,))
+    assert fake_washout.made[-1][2] == 2e-3
 
 
 class FakeBase:
@@ -386,26 +394,38 @@ def fake_base(monkeypatch, fake_washout):
 
 
 def test_twin_response_through_a_delaying_base(fake_base):
-    config = object()
+    config, adaptive = object(), object()
     w = 1.0
-    points = om.twin_response(P, None, config, inputs=("pitch", "fy"), frequencies=(w,), threads=1)
+    points = om.twin_response(P, adaptive, config, inputs=("fx", "fy"), frequencies=(w,))
     assert fake_base.seen == [config]
-    check_points(points, ["pitch", "fy"], w, 2e-3, P, extra_delay=FakeBase.DELAY)
-    prof = FakeBase.profiles[0]
-    assert prof.name == "omct-pitch-1"
+    check_points(points, ["fx", "fy"], w, 2e-3, P, extra_delay=FakeBase.DELAY)
+    assert all(m[0] is P and m[1] is adaptive and m[2] == 2e-3 and m[3] is fake_base.cfg.geometry
+               for m in FakeWashout.made)  # fmt: skip
+    prof = next(p for p in FakeBase.profiles if p.name.startswith("omct-fx"))
+    assert prof.name == "omct-fx-1"
     assert prof.events == ((0.0, "fade_in"),)
     # 20 s of settling, 4 periods, 2 ticks
     assert prof.duration == pytest.approx(20.0 + 4 * 2 * math.pi / w + 2 * 2e-3)
-    # the cue holds its first and last pose outside the washout's run
-    first, last = prof.cue(0.0), prof.cue(prof.duration + 2e-3)
-    assert np.array_equal(prof.cue(-1.0), first)
-    assert np.array_equal(prof.cue(prof.duration + 10.0), last)
-    assert np.array_equal(prof.cue(prof.duration + 1e-3), last)
+    # the cue is the washout's pose at the tick nearest its time (the fake's x = 0.3 u, no
+    # delay), and holds the first and last ticks of the washout's run outside it
+    a, dt = om.amplitude("fx", w, P), 2e-3
+    n_end = int(round(prof.duration / dt)) + 1  # the run's last tick: 2 past the duration
+
+    def x(k):
+        return 0.3 * a * math.sin(w * k * dt)
+
+    assert prof.cue(0.0)[0] == 0.0 and prof.cue(-1.0)[0] == 0.0
+    assert prof.cue(dt)[0] == pytest.approx(x(1), rel=1e-9)
+    assert prof.cue(prof.duration)[0] == pytest.approx(x(n_end - 1), rel=1e-6)
+    assert prof.cue(prof.duration + 10.0)[0] == pytest.approx(x(n_end), rel=1e-6)
 
 
 def test_omct_json_content(fake_base):
     w = (0.631, 2.512)
-    d = om.omct(P, None, fake_base.cfg, twin=True, frequencies=w, inputs=("roll",), threads=1)
+    adaptive = object()
+    d = om.omct(P, adaptive, fake_base.cfg, frequencies=w, inputs=("roll",), threads=1)
+    assert fake_base.seen == [fake_base.cfg]  # the twin is run (by default) on the config
+    assert {(m[1], m[3]) for m in FakeWashout.made} == {(adaptive, fake_base.cfg.geometry)}
     assert d["frequencies_rad_s"] == [0.631, 2.512]
     assert d["units"] == {
         "pitch_pitch": "rad/rad", "roll_roll": "rad/rad", "yaw_yaw": "rad/rad",
@@ -413,7 +433,8 @@ def test_omct_json_content(fake_base):
         "pitch_fx": "(m/s^2)/rad", "roll_fy": "(m/s^2)/rad",
         "fx_pitch": "rad/(m/s^2)", "fy_roll": "rad/(m/s^2)",
     }  # fmt: skip
-    assert "rotational: aircraft attitude A sin(wt) about the PRP" in d["inputs"]
+    assert d["inputs"].startswith("rotational: aircraft attitude A sin(wt) about the PRP")
+    assert d["inputs"].endswith("no rotation (amplitude per point)")
     assert "translational: A sin(wt) added to one axis" in d["inputs"]
     # analytic: all 10 responses at the PRP of the configured geometry
     assert set(d["analytic"]) == set(om.RESPONSES)
@@ -454,3 +475,46 @@ def test_omct_without_the_twin_and_table_order(fake_base):
     assert table["fx_fx"] == {"gain": [2.0, 1.0], "phase_deg": [-5.0, 0.0],
                               "amplitude": [0.2, 0.1], "settled": [True, True]}  # fmt: skip
     assert table["pitch_pitch"]["settled"] == [False]
+
+
+def test_points_fit_the_cross_response_over_the_direct_ones_window():
+    w, a = 2 * math.pi, 0.3  # 1 Hz
+    calls = []
+
+    def run(settle, periods, halves=(0.5, 0.5)):
+        calls.append(settle)
+        t = np.arange(0, round((settle + periods) * 200) + 1) / 200.0
+        x = w * t
+        u = a * np.sin(x + math.radians(30.0))
+        second = t > settle + periods / 2 + 1e-9
+        direct = np.where(second, halves[1], halves[0]) * a * np.sin(x + math.radians(10.0))
+        # the cross response: 0.4 of the input at +200 deg (wraps to -160), a 3rd harmonic
+        # of 0.1 of it on top (residual 0.1 / sqrt 2 of its amplitude)
+        cross = 0.4 * a * (np.sin(x + math.radians(230.0)) + 0.1 * np.sin(3 * x))
+        return t, u, {"pitch_pitch": direct, "pitch_fx": cross}
+
+    direct, cross = om._points("pitch", w, a, run)
+    assert calls == [om.SETTLE]  # settled at the first, 20 s
+    assert (direct.response, cross.response) == ("pitch_pitch", "pitch_fx")
+    # exact sines over whole periods (the harmonic orthogonal): rounding, the window's
+    # double-counted end sample (1 of 801) for the distortion
+    assert direct.gain == pytest.approx(0.5, rel=1e-9)
+    assert direct.phase_deg == pytest.approx(-20.0, abs=1e-9)
+    assert cross.gain == pytest.approx(0.4, rel=1e-3)
+    assert cross.phase_deg == pytest.approx(-160.0, abs=0.05)
+    assert cross.distortion == pytest.approx(0.1 / math.sqrt(2), rel=3e-3)
+    assert direct.distortion == pytest.approx(0.0, abs=1e-9)
+    assert cross.frequency == w and cross.amplitude == a and cross.settled
+    # a direct response that never settles: 20 s doubled up to the 160 s maximum
+    calls.clear()
+    direct, cross = om._points("pitch", w, a, lambda s, p: run(s, p, halves=(0.5, 0.6)))
+    assert calls == [20.0, 40.0, 80.0, 160.0]
+    assert not direct.settled and not cross.settled
+
+
+def test_amplitude_roll_is_an_angular_dof(monkeypatch):
+    # roll's attitude is bound by the angular acceleration limit, not the linear one
+    w = 3.0
+    att = abs(om.analytic(P, w, np.zeros(3))["roll_roll"])
+    monkeypatch.setattr(profiles, "ANGULAR_ACCELERATION_LIMIT", 1e-5)
+    assert om.amplitude("roll", w, P) == pytest.approx(0.2 * 1e-5 / (w * w * att), rel=1e-9)

@@ -103,6 +103,7 @@ def test_a_response_that_never_settles_or_rises():
     y[-1] = 1.5
     m = step_metrics(t, y, target=1.0)
     assert m["settling_time"] is None
+    assert m["steady_state_error"] == pytest.approx(-0.5) and m["final_value"] == 1.5
     assert m["overshoot_percent"] == pytest.approx(50.0)
     assert m["peak_time"] == pytest.approx(t[-1])
 
@@ -127,10 +128,14 @@ def test_settling_is_the_first_sample_back_inside_the_band():
     assert m["rise_time"] == pytest.approx(0.1)
     assert m["peak_time"] == pytest.approx(0.2)
     assert m["overshoot_percent"] == pytest.approx(20.0)
-    # exactly at the 2 % edge counts as inside (> band is outside)
-    y2 = np.array([0.0, 1.0, 1.0, 1.02, 1.0])
-    m2 = step_metrics(np.arange(5.0), y2, target=1.0, settle_band=0.025)
+    # exactly at the band's edge counts as inside (> band is outside); 1.25 and 0.25 are exact
+    y2 = np.array([0.0, 1.0, 1.0, 1.25, 1.0])
+    m2 = step_metrics(np.arange(5.0), y2, target=1.0, settle_band=0.25)
     assert m2["settling_time"] == pytest.approx(1.0)
+    # uneven samples: the crossings are the first samples at 10 % (t = 1) and 90 % (t = 1.5)
+    t4, y4 = np.array([0.0, 1.0, 1.5, 3.0, 3.2]), np.array([0.0, 0.5, 0.95, 1.0, 1.0])
+    m4 = step_metrics(t4, y4, 1.0)
+    assert m4["rise_time"] == pytest.approx(0.5)
     # exactly 10 % and 90 % count as reached
     m3 = step_metrics(np.arange(4.0), np.array([0.0, 0.1, 0.9, 1.0]), target=1.0)
     assert m3["rise_time"] == pytest.approx(1.0)
@@ -148,12 +153,12 @@ def test_sine_fit_recovers_amplitude_and_phase(phase):
 
 
 def test_sine_fit_uses_only_whole_periods_after_t_start():
-    f, a = 1.0, 0.5
+    f, a = 2.0, 0.5
     t = np.arange(0.0, 4.7, 1e-3)
     y = a * np.sin(2 * math.pi * f * t)
-    # a transient before t_start = 1 and a bump in the trailing part period (after 4 s) are
-    # outside the fitted window (3 whole periods from t_start): the fit is exact
-    y = y + np.where(t < 1.0, 3.0 * np.exp(-t), 0.0) + np.where(t > 4.05, 2.0 * (t - 4.05), 0.0)
+    # a transient before t_start = 1 and a bump in the trailing part period (after 4.5 s) are
+    # outside the fitted window (7 whole periods from t_start): the fit is exact
+    y = y + np.where(t < 1.0, 3.0 * np.exp(-t), 0.0) + np.where(t > 4.55, 2.0 * (t - 4.55), 0.0)
     amp, ph = sine_fit(t, y, f, 1.0)
     assert amp == pytest.approx(a, abs=1e-9)
     assert ph == pytest.approx(0.0, abs=1e-9)
@@ -170,7 +175,8 @@ def test_sine_fit_needs_a_whole_period():
     t = np.linspace(0.1, 0.1 + 0.5 * (1 - 1e-12), 501)
     amp, _ = sine_fit(t, np.sin(2 * math.pi * f * t), f, 0.1)
     assert amp == pytest.approx(1.0, abs=1e-6)
-    with pytest.raises(ValueError, match="at least one whole period"):
+    message = "^sine_fit needs at least one whole period after t_start$"
+    with pytest.raises(ValueError, match=message):
         sine_fit(t, np.sin(2 * math.pi * f * t), f, 0.15)
 
 
@@ -190,3 +196,6 @@ def test_time_to_peak_is_the_first_time_near_the_largest_magnitude():
     # exactly the fraction counts as reached
     y2 = np.array([0.0, 0.5, 1.0])
     assert time_to_peak(np.arange(3.0), y2, fraction=0.5) == pytest.approx(1.0)
+    # the fraction is of the maximum, whatever its size: 0.8 of 4 is 3.2
+    y3 = np.array([0.0, 3.0, 3.3, 4.0])
+    assert time_to_peak(np.arange(4.0), y3, fraction=0.8) == pytest.approx(2.0)

@@ -20,6 +20,7 @@ def piecewise_run(
     harmonic: float = 0.0,
     calls: list | None = None,
     drift=None,
+    extra: bool = False,
 ):
     """``run(settle, periods)``: a command a_c sin(wt + p_c) and a response whose amplitude and
     phase [deg] are ``halves[0]`` over the fit window's first half and ``halves[1]`` over its
@@ -29,6 +30,8 @@ def piecewise_run(
     def run(settle: float, periods: int):
         if calls is not None:
             calls.append((settle, periods))
+            if len(calls) > 20:  # a settle loop that never ends fails here, not by hanging
+                raise RuntimeError(f"measure called run {len(calls)} times")
         t0 = round(settle * f * N) / (f * N)  # on the sample grid
         t = np.arange(0, round((t0 + periods / f) * f * N) + 1) / (f * N)
         w = 2 * math.pi * f * t
@@ -38,6 +41,11 @@ def piecewise_run(
         ph = np.radians(np.where(second, p2, p1))
         y = amp * np.sin(w + ph) + harmonic * np.sin(3 * w) + 0.3
         u = cmd[0] * np.sin(w + math.radians(cmd[1]))
+        if extra:  # samples after the window: not part of it
+            t = np.append(t, t[-1] + np.arange(1, 50) / (f * N))
+            y = np.append(y, np.full(49, 7.0))
+            u = np.append(u, np.zeros(49))
+            return t, u, y, t0
         return t, u, y, t0
 
     return run
@@ -132,7 +140,7 @@ def test_given_tolerances_are_used():
 # A 3rd harmonic of amplitude c is residual r = c / sqrt 2; the halves' difference from the
 # residual alone scatters by sigma = 2 (r / a) / sqrt(n_half) (relative / rad; n_half = 2 N + 1
 # samples in the first half), and the module doc's tolerance is 3 sigma where that is more
-# than the defaults: with c = 0.05, a = 1: 3 sigma = 0.1300 dB and 0.857 deg.
+# than the defaults: with c / a = 0.05 (a = 0.5): 3 sigma = 0.1300 dB and 0.857 deg.
 C = 0.05
 SIGMA = 2 * (C / math.sqrt(2)) / math.sqrt(2 * N + 1)
 TOL_DB = 3 * 20 / math.log(10) * SIGMA
@@ -143,15 +151,15 @@ TOL_DEG = 3 * math.degrees(SIGMA)
     "halves, settled",
     [
         # margins of 3 %: the drift's own share of the residual moves r by < 1.2 %
-        (((1.0, 0.0), (10 ** (0.97 * TOL_DB / 20), 0.0)), True),
-        (((1.0, 0.0), (10 ** (1.03 * TOL_DB / 20), 0.0)), False),
-        (((1.0, 0.0), (1.0, 0.97 * TOL_DEG)), True),
-        (((1.0, 0.0), (1.0, 1.03 * TOL_DEG)), False),
+        (((0.5, 0.0), (0.5 * 10 ** (0.97 * TOL_DB / 20), 0.0)), True),
+        (((0.5, 0.0), (0.5 * 10 ** (1.03 * TOL_DB / 20), 0.0)), False),
+        (((0.5, 0.0), (0.5, 0.97 * TOL_DEG)), True),
+        (((0.5, 0.0), (0.5, 1.03 * TOL_DEG)), False),
     ],
 )
 def test_noise_widens_the_tolerance_to_three_sigma(halves, settled):
     assert TOL_DB > 0.1 and TOL_DEG > 0.8  # above the defaults: the noise allowance governs
-    run = piecewise_run(1.0, halves=halves, harmonic=C)
+    run = piecewise_run(1.0, halves=halves, harmonic=0.5 * C)
     point, _ = measure(run, 1.0, settle=1.0, max_settle=1.0)
     assert point.settled is settled
     # the residual over the response amplitude (c / sqrt 2 / 1): the harmonic, up to 1.2 %
@@ -234,3 +242,23 @@ def test_unwrap_keeps_a_first_point_inside_plus_minus_180():
     # a phase running from -170 deg through -180 (measured wrapped to +175): continuous
     assert unwrap_deg([-170.0, 175.0, 160.0]) == pytest.approx([-170.0, -185.0, -200.0])
     assert unwrap_deg([10.0, 20.0]) == pytest.approx([10.0, 20.0])
+
+
+def test_the_window_ends_at_its_last_whole_period():
+    run = piecewise_run(1.0, halves=((0.5, 10.0), (0.5, 10.0)), extra=True)
+    point, (t, u, y) = measure(run, 1.0, settle=1.0, max_settle=1.0)
+    # the samples after t1 (held at 7) are neither returned nor fitted
+    assert t[-1] == pytest.approx(5.0) and t.size == 4 * N + 1 and y.max() < 1.0
+    assert point.amplitude == pytest.approx(0.5, abs=1e-12)
+    assert point.phase_deg == pytest.approx(10.0, abs=1e-9)
+
+
+def test_default_max_settle_is_40_s():
+    # never settles: from 20.5 s, doubling to 41 s would pass 40 s: one run only
+    calls = []
+    run = piecewise_run(1.0, halves=((1.0, 0.0), (2.0, 0.0)), calls=calls)
+    point, _ = measure(run, 1.0, settle=20.5)
+    assert not point.settled and [c[0] for c in calls] == [20.5]
+    calls.clear()
+    point, _ = measure(run, 1.0, settle=19.5)
+    assert [c[0] for c in calls] == [19.5, 39.0]

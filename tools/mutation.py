@@ -83,6 +83,9 @@ GROUPS = {
             "tests/test_closed_loop_part_a.py",
             "tests/test_washout_adaptive.py",
             "tests/test_tables.py",
+            "tests/test_omct_units.py",
+            "tests/test_sine_response_units.py",
+            "tests/test_response_metrics_units.py",
         ),
         # the slow twin runs would multiply the run by each surviving mutant's tests
         pytest_args=("-m", "not slow"),
