@@ -425,7 +425,7 @@ def test_omct_json_content(fake_base):
     adaptive = object()
     d = om.omct(P, adaptive, fake_base.cfg, frequencies=w, inputs=("roll",), threads=1)
     assert fake_base.seen == [fake_base.cfg]  # the twin is run (by default) on the config
-    assert {(m[1], m[3]) for m in FakeWashout.made} == {(adaptive, fake_base.cfg.geometry)}
+    assert all(m[1] is adaptive and m[3] is fake_base.cfg.geometry for m in FakeWashout.made)
     assert d["frequencies_rad_s"] == [0.631, 2.512]
     assert d["units"] == {
         "pitch_pitch": "rad/rad", "roll_roll": "rad/rad", "yaw_yaw": "rad/rad",
@@ -485,12 +485,12 @@ def test_points_fit_the_cross_response_over_the_direct_ones_window():
         calls.append(settle)
         t = np.arange(0, round((settle + periods) * 200) + 1) / 200.0
         x = w * t
-        u = a * np.sin(x + math.radians(30.0))
+        u = a * np.sin(x - math.radians(30.0))
         second = t > settle + periods / 2 + 1e-9
-        direct = np.where(second, halves[1], halves[0]) * a * np.sin(x + math.radians(10.0))
-        # the cross response: 0.4 of the input at +200 deg (wraps to -160), a 3rd harmonic
-        # of 0.1 of it on top (residual 0.1 / sqrt 2 of its amplitude)
-        cross = 0.4 * a * (np.sin(x + math.radians(230.0)) + 0.1 * np.sin(3 * x))
+        direct = np.where(second, halves[1], halves[0]) * a * np.sin(x - math.radians(50.0))
+        # the cross response: 0.4 of the input at 170 - (-30) = 200 deg (wraps to -160), a 3rd
+        # harmonic of 0.1 of it on top (residual 0.1 / sqrt 2 of its amplitude)
+        cross = 0.4 * a * (np.sin(x + math.radians(170.0)) + 0.1 * np.sin(3 * x))
         return t, u, {"pitch_pitch": direct, "pitch_fx": cross}
 
     direct, cross = om._points("pitch", w, a, run)

@@ -27,11 +27,12 @@ def piecewise_run(
     second (``drift(settle)`` -> halves, when given), plus a 3rd harmonic of ``harmonic``
     amplitude (orthogonal to the fit over whole periods: it is all residual)."""
 
+    seen = calls if calls is not None else []
+
     def run(settle: float, periods: int):
-        if calls is not None:
-            calls.append((settle, periods))
-            if len(calls) > 20:  # a settle loop that never ends fails here, not by hanging
-                raise RuntimeError(f"measure called run {len(calls)} times")
+        seen.append((settle, periods))
+        if len(seen) > 20:  # a settle loop that never ends fails here, not by hanging
+            raise RuntimeError(f"measure called run {len(seen)} times")
         t0 = round(settle * f * N) / (f * N)  # on the sample grid
         t = np.arange(0, round((t0 + periods / f) * f * N) + 1) / (f * N)
         w = 2 * math.pi * f * t
