@@ -483,8 +483,9 @@ def test_points_fit_the_cross_response_over_the_direct_ones_window():
 
     def run(settle, periods, halves=(0.5, 0.5)):
         calls.append(settle)
-        if len(calls) > 10:  # a settle loop that never ends fails here, not by hanging
-            raise RuntimeError(f"measure called run {len(calls)} times")
+        # a settle loop that never ends fails here, not by hanging (nor by filling the memory)
+        if len(calls) > 10 or settle > 1e3:
+            raise RuntimeError(f"measure called run {len(calls)} times, settle {settle:g} s")
         t = np.arange(0, round((settle + periods) * 200) + 1) / 200.0
         x = w * t
         u = a * np.sin(x - math.radians(30.0))

@@ -31,8 +31,9 @@ def piecewise_run(
 
     def run(settle: float, periods: int):
         seen.append((settle, periods))
-        if len(seen) > 20:  # a settle loop that never ends fails here, not by hanging
-            raise RuntimeError(f"measure called run {len(seen)} times")
+        # a settle loop that never ends fails here, not by hanging (nor by filling the memory)
+        if len(seen) > 20 or settle > 1e3:
+            raise RuntimeError(f"measure called run {len(seen)} times, settle {settle:g} s")
         t0 = round(settle * f * N) / (f * N)  # on the sample grid
         t = np.arange(0, round((t0 + periods / f) * f * N) + 1) / (f * N)
         w = 2 * math.pi * f * t
