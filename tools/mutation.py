@@ -70,19 +70,11 @@ GROUPS = {
     ),
     "qtg": Group(
         paths=("src/ffstwin/qtg/",),
+        # fast unit tests on synthetic records, analytic plants and fakes (each mutant re-runs
+        # every selected test that reaches its function: the twin runs would take hours)
         tests=(
-            "tests/test_omct.py",
             "tests/test_sine_response.py",
-            "tests/test_control_static.py",
-            "tests/test_control_dynamics.py",
-            "tests/test_pid_and_metrics.py",
-            "tests/test_motion_qtg.py",
             "tests/test_motion_frequency_response.py",
-            "tests/test_qtg_report.py",
-            "tests/test_column_twin.py",
-            "tests/test_closed_loop_part_a.py",
-            "tests/test_washout_adaptive.py",
-            "tests/test_tables.py",
             "tests/test_qtg_report_config_fast.py",
             "tests/test_qtg_report_sections_fast.py",
             "tests/test_part_a_metrics_fast.py",
@@ -93,8 +85,10 @@ GROUPS = {
             "tests/test_qtg_motion_tests_unit.py",
             "tests/test_qtg_takeoff_rotation_unit.py",
             "tests/test_qtg_frequency_response_unit.py",
+            "tests/test_omct_units.py",
+            "tests/test_sine_response_units.py",
+            "tests/test_response_metrics_units.py",
         ),
-        # the slow twin runs would multiply the run by each surviving mutant's tests
         pytest_args=("-m", "not slow"),
     ),
     "feel": Group(
