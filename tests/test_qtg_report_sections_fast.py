@@ -777,6 +777,19 @@ def test_control_statics_goes_on_after_the_first_linkage_fails(fake_statics, mon
 # --- the stated grounds: what a reader of the report is told ----------------------------------
 
 
+def test_the_grounds_count_what_was_measured(fake_fr):
+    """The bases say what the configuration measured, in English: the DOFs listed, the
+    amplitudes named, one frequency or several."""
+    cfg = ReportConfig(motion_dofs=("heave", "pitch"), amplitudes=("qtg",))
+    s = report_motion.motion_frequency_response(cfg)
+    assert s["basis"].startswith("Each DOF alone (heave, pitch), steady-state sines ")
+    assert " Hz at the QTG amplitude, jack servo" in s["basis"]
+    assert report_omct._count(1, "frequency", "frequencies") == "1 frequency"
+    assert report_omct._count(12, "frequency", "frequencies") == "12 frequencies"
+    assert report_omct._count(2, "response") == "2 responses"
+    assert report_omct._count(1, "response") == "1 response"
+
+
 def test_each_section_states_its_grounds_in_full(fake_fr, fake_motion, fake_omct, fake_column):
     settled_why = "a gain is a steady-state figure only once settled"
     s = report_motion.motion_frequency_response(ReportConfig(motion_dofs=("heave",)))

@@ -119,8 +119,8 @@ def motion_frequency_response(config: ReportConfig) -> dict:
 
 def _amplitude_text(labels) -> str:
     """The measured amplitudes in words (``AMPLITUDES`` labels: qtg, third)."""
-    words = {"qtg": "the QTG amplitude", "third": "a third of it"}
-    return " and ".join(words.get(label, label) for label in labels)
+    words = {"qtg": "the QTG amplitude", "third": "a third of it"}  # ReportConfig checks them
+    return " and ".join(words[label] for label in labels)
 
 
 def _banded(name: str, measured, passed, tolerance: str, band) -> dict:
