@@ -790,6 +790,17 @@ def test_the_grounds_count_what_was_measured(fake_fr):
     assert report_omct._count(1, "response") == "1 response"
 
 
+def test_the_omct_grounds_of_a_single_point(fake_omct):
+    """An OMCT of one response at one frequency says so (no plural, no range)."""
+    point = {"gain": [1.0], "phase_deg": [0.0], "settled": [True]}
+    fake_omct["result"] = {
+        "frequencies_rad_s": [2.0], "units": {"yaw_yaw": "rad/rad"}, "inputs": "text",
+        "analytic": {"yaw_yaw": point}, "mca": {"yaw_yaw": point}, "twin": {"yaw_yaw": point},
+    }  # fmt: skip
+    s = report_omct.omct_section(ReportConfig())
+    assert "washout's 1 response at the PRP at 1 frequency (2 rad/s), the algorithm" in s["basis"]
+
+
 def test_each_section_states_its_grounds_in_full(fake_fr, fake_motion, fake_omct, fake_column):
     settled_why = "a gain is a steady-state figure only once settled"
     s = report_motion.motion_frequency_response(ReportConfig(motion_dofs=("heave",)))

@@ -30,6 +30,11 @@ def _count(n: int, one: str, many: str | None = None) -> str:
     return f"{n} {one if n == 1 else (many or one + 's')}"
 
 
+def _span(values) -> str:
+    lo, hi = min(values), max(values)
+    return f"{lo:g}" if lo == hi else f"{lo:g}-{hi:g}"
+
+
 def _wrap(deg: np.ndarray) -> np.ndarray:
     return (deg + 180.0) % 360.0 - 180.0
 
@@ -108,8 +113,8 @@ def omct_section(config: ReportConfig) -> dict:
     freqs = r["frequencies_rad_s"]  # what was measured (config.omct_frequencies_rad_s)
     basis = (
         f"The {config.preset} classical washout's {_count(len(names), 'response')} at the PRP "
-        f"at {_count(len(freqs), 'frequency', 'frequencies')} ({min(freqs):g}-{max(freqs):g} "
-        "rad/s), the algorithm alone and through the twin (jack servo KP "
+        f"at {_count(len(freqs), 'frequency', 'frequencies')} ({_span(freqs)} rad/s), the "
+        "algorithm alone and through the twin (jack servo KP "
         f"x{config.servo_gain_scale:g}). ICAO's fidelity boundaries are not in our material "
         "and are not claimed: the verdict is that the algorithm is its filters and the twin adds "
         "only the motion system's own dynamics, within its design targets."
