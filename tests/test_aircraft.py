@@ -98,7 +98,8 @@ def test_trim_at_condition_2_is_the_published_one():
     assert math.degrees(math.atan2(x[8], x[6])) == pytest.approx(5.70, abs=0.2)
     assert abs(u.elevator) < math.radians(0.5)
     drag = 0.5 * RHO * SPEED**2 * B747.wing_area * (0.102 + 0.015)
-    # T cos(alpha) = D (+0.5 %), C_D read at the reference, not the trim C_L: measured -0.7 %
+    # T cos(alpha) = D (+0.5 %), C_D read at the reference, not the trim C_L: measured -0.7 %;
+    # 3 %: ~4x that, a fifth of the gear drag's 13 % of D that an omitted term would show
     assert 4 * u.throttle[0] * B747.engine_thrust == pytest.approx(drag, rel=0.03)
 
 
@@ -136,7 +137,8 @@ def test_the_takeoff_roll_accelerates_as_the_forces_say():
     q = 0.5 * RHO * speed**2
     weight_on_gear = ac.mass * GRAVITY - q * ac.wing_area * cl
     a = (4 * ac.engine_thrust - q * ac.wing_area * cd - 0.015 * weight_on_gear) / ac.mass
-    assert fp.specific_force[k, 0] == pytest.approx(a, rel=0.02)
+    # measured -0.6 %: the 1.5 s spool still lags the 0-3 s throttle ramp (~-0.4 % of T at 10 s)
+    assert fp.specific_force[k, 0] == pytest.approx(a, rel=0.02)  # 2 %: ~3x the measured -0.6 %
 
 
 def test_the_turn_is_steady_and_coordinated():

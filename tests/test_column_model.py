@@ -45,13 +45,13 @@ def test_loadcell_reads_the_link_force():
     for linkage in ("compliant", "rigid"):
         model = build_column_spec(G, linkage).compile()
         lc, th, _ = _run_held_piston(model, 100.0, 3000)
-        # statics, Eq 35 with no acceleration: loadcell = R_p F_p / (alpha R_b); 1.5 s is 22
-        # decay times of the zeta ~0.2, 12 Hz ring: settled (1e-5 is left, measured)
+        # statics, Eq 35 with no acceleration: loadcell = R_p F_p / (alpha R_b); what is left
+        # of the ring at 1.5 s: measured -1e-5 (2.7e-5 over the last 0.1 s; rigid: 0): 1e-4 ~4x
         assert lc[-1] == pytest.approx(0.796925 * 100 / (0.59 * 0.254), rel=1e-4)
         if linkage == "compliant":
             assert th[-1] == pytest.approx(
                 lc[-1] / (1.0695e6 * 0.59 * 0.254), rel=1e-4
-            )  # stretch = force / k, settled as above
+            )  # stretch = force / k: the damper's c L' of that ring, measured 1.5e-6; 1e-4 as above
 
 
 def test_contact_end_stop_holds_the_column():
