@@ -231,6 +231,7 @@ def test_a_mistuned_loop_trips_the_oscillation_monitor(scheme, linkage, scale, t
     assert 0.1 < m["oscillation_trip"]["time_s"] < 0.1 + trip_by
     after = rec.t > m["oscillation_trip"]["time_s"]
     assert np.all(rec.valve_current[after] == 0.0)
+    # a tenth of the 1 %-of-supply swing the monitor trips at: the bypass has equalised them
     assert np.abs(rec.pressure_difference[rec.t > 1.5]).max() < 1e-3 * supply
     off = dataclasses.replace(cfg, monitor=OscillationMonitorParams(enabled=False))
     with ColumnSimulation(off) as cs:
@@ -298,6 +299,8 @@ def test_the_part60_reference_is_the_exact_eq24_solution():
     np.testing.assert_allclose(y, exact, rtol=0, atol=1e-12 * static)
     t, y = reference_model_response("release", cfg, DT)
     a = analyse_free_response(t[t >= 1.0], y[t >= 1.0])
+    # exact 0.144378 s, the 0.5 ms samples' interpolated crossings add 9e-7 (measured); 2e-5
+    # still tells it 40x from the loop's semi-implicit Euler 0.1452 s
     assert a.time_90_to_10 == pytest.approx(0.14438, abs=2e-5)
 
 
@@ -356,6 +359,8 @@ def test_a_linkage_off_its_nominal_stiffness_leaves_the_stretch_error_by_hand(st
     link_force = cfg.feel.scheduled_spring_rate * theta / lever
     hand = link_force * (1 / stiffness_scale - 1) / (k * lever) / theta + 0.0046
     error = np.mean(rec.column_position[rec.t > 2.5]) / theta - 1.0
+    # hand +7.234 / -1.798 %, measured +7.23 / -1.80 %; 0.3 % is 13 % of the 2.26 % stretch
+    # term at 1.5x: a stretch model off by more than that fails
     assert error == pytest.approx(hand, abs=0.003)
 
 
