@@ -59,6 +59,7 @@ def test_tracking_per_dof(base, dof):
         profile = make_profile(f"sine-{dof}", amplitude=rated_amplitude(dof, f), frequency=f)
         rec = base.run(profile)
         results[f] = sine_tracking(rec, dof, f, profile.meta["fit_start"])
+        # the soft connect's design bound: solref 0.001 s holds 10 t under 0.5 mm (stewart.py)
         assert rec.loop_gap.max() < 0.5e-3
     for f, r in results.items():
         assert abs(r["gain_db"]) <= 1.0, f"{dof} {f} Hz gain {r['gain_db']:+.2f} dB"
@@ -71,7 +72,9 @@ def test_envelope_reaches_excursions_with_tight_loop_closure(base):
     profile = make_profile("envelope")
     rec = base.run(profile)
     m = profile_metrics(profile, rec, G, -0.58)
-    assert m["loop_gap_max_m"] < 0.5e-3
+    assert m["loop_gap_max_m"] < 0.5e-3  # the connect's 0.5 mm design bound, as above
+    # 2 % of the excursion (16 mm of surge) for the servo's lag on the 0.5 s hold; guards the
+    # motion control clipping the rated envelope short
     for dof, a in EXCURSIONS.items():
         assert m["reached_max"][dof] > 0.98 * a and m["reached_min"][dof] < -0.98 * a
 
