@@ -102,6 +102,7 @@ def test_adaptation_relaxes_once_the_legs_come_back():
     f[int(12.0 / DT) :, 0] = 0.0
     out = Washout(adaptive=AdaptiveParams(release_time=4.0)).run(f, w)
     k = int(39.0 / DT)
+    # 5 % = e^-3: three 4 s release times of the 25.7 s since its last rise; measured 0.13 %
     assert out.adaptation[k] < 0.05 * out.adaptation.max()
 
 

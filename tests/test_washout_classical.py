@@ -95,8 +95,11 @@ def test_a_steady_coordinated_turn_gives_no_surge_and_no_false_roll():
     sensed = _cab_specific_force(poses, DT)[5:-5]
     t = np.arange(len(poses))[5:-5] * DT
     assert np.abs(sensed[:, 0]).max() < 0.17 and np.abs(sensed[t > 20, 0]).max() < 0.005
+    # sway: second-order pitch x yaw terms only, measured 8e-5 m; a first-order leak would be
+    # of the 32 mm surge's size, 1 mm is 3 % of it
     assert np.abs(poses[:, 1]).max() < 1e-3 and np.abs(sensed[:, 1]).max() < 0.005
     assert np.degrees(np.abs(poses[:, 3])).max() < 0.1
+    # measured 0.38 mm of the 31.6 mm peak: the 0.2 rad/s break's tail; 1 mm = 3 % = e^-3.5
     assert abs(poses[-1, 0]) < 1e-3
 
 
