@@ -106,14 +106,15 @@ def test_a_fresh_turn_is_coordinated(fresh):
 
 def test_a_fresh_go_around_pulls_up_symmetrically(fresh):
     """The go-around flown afresh from its 3 deg approach: steady (1 g) until 5 s, then a
-    pull-up (load factor above 1.1) to a climb attitude above the commanded 12 deg; with no
-    lateral input the flight stays exactly symmetric (no bank, no side force)."""
+    pull-up (load factor above 1.1) to a climb attitude at least the commanded 12 deg (it ends
+    at 14.1 deg, measured); with no lateral input the flight stays exactly symmetric (no bank,
+    no side force)."""
     fp = mv.maneuver("go-around")
     load = np.linalg.norm(fp.specific_force, axis=1) / GRAVITY
     # the trim holds to the solver's residual before the pilot acts
     np.testing.assert_allclose(load[fp.t < 5.0], 1.0, atol=1e-6)
     assert load[(fp.t > 5.0) & (fp.t < 12.0)].max() > 1.1
-    assert math.degrees(fp.euler[-1, 1]) > 11.0
+    assert math.degrees(fp.euler[-1, 1]) > 12.0  # reached the command (ends at 14.1): a threshold
     # no lateral input: the lateral states stay zero up to rounding
     assert np.abs(fp.euler[:, 0]).max() < 1e-9 and np.abs(fp.specific_force[:, 1]).max() < 1e-9
 
