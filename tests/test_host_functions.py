@@ -72,7 +72,10 @@ def test_the_host_scenarios_on_the_twin(scheme, linkage):
     assert trim["lag_during_ramp_deg"] < 0.2 and abs(trim["final_error_fraction"]) < 1e-3
     # back-driven to the autopilot's 5 deg (within 0.01 deg), disengaged once the pilot's
     # force (ramping from 3 s at 150 N/s) held above 25 lb for 0.1 s: at 3.84 s by hand
+    # measured +0.001 / -0.00006 deg; 0.01 deg (0.2 %) guards a back-drive not settled by 2 s
     assert ap["column_before_override_deg"] == pytest.approx(5.0, abs=0.01)
+    # measured 3.84 (hand 3.841 on the 5 ms host ticks); 0.02 s = 4 ticks, 3 N of the ramp: the
+    # cell's lag on the grip force
     assert ap["disengaged"] and ap["disengaged_at_s"] == pytest.approx(3.84, abs=0.02)
     # stick force per g: G / (R_p k_n) + F/g by hand, within 1 % (measured -0.4 %)
     g = cfg.geometry

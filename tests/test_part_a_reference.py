@@ -67,6 +67,7 @@ def test_no_load_velocity_matches_orifice_equation(runs):
             2 * pa / rho
         )
         v = q / ap
+    # measured -7.3e-5; 0.5 % still catches a 1 % error in C_d or w (v is linear in both)
     assert v_sim == pytest.approx(v, rel=5e-3)
 
 
