@@ -59,7 +59,8 @@ def test_cab_pitch_loads_the_cell_through_the_column_inertia_and_is_compensated(
     pitch = np.ptp(on.motion.pose[sel, 4]) / 2
     alpha = pitch * (2 * math.pi * HZ) ** 2
     expected = geo.column_inertia * alpha / (geo.gear_ratio * geo.base_lever)
-    # 3 %: the hand takes the cab's pitch alone; the column's own 0.028 deg swing is 1 % of it
+    # 3 %: the hand takes the cab's pitch alone, the column's own 0.028 deg swing is 1 % of it
+    # (measured +0.9 %)
     assert np.ptp(on.column.loadcell_force[sel]) / 2 == pytest.approx(expected, rel=0.03)
     swing_on = np.ptp(on.column.column_position[sel]) / 2
     swing_off = np.ptp(off.column.column_position[sel]) / 2
@@ -67,8 +68,8 @@ def test_cab_pitch_loads_the_cell_through_the_column_inertia_and_is_compensated(
     # (the base settling from its preload in the first second: under 0.1 N)
     assert np.abs(still.column.loadcell_force[sel]).max() < 1e-3
     assert np.abs(still.column.loadcell_force).max() < 0.1
-    assert np.abs(still.column.column_position).max() < 1e-5  # 0.1 N alpha R_b / G = 9.2e-6 rad
-    # 2x the connect's 0.5 mm design bound (stewart.py) for the column's loads on the cab
+    assert np.abs(still.column.column_position).max() < 1e-5  # 0.1 N a R_b / G = 9.2e-6; measured 3.8e-7
+    # 2x the connect's 0.5 mm design bound (stewart.py) for the column on the cab; measured 0.07 mm
     assert on.motion.loop_gap.max() < 1e-3 and not on.column.tripped.any()
 
 
@@ -141,7 +142,7 @@ def test_the_column_in_a_still_cab_is_the_column_alone():
     force = np.interp(c.t, alone.t, alone.loadcell_force)
     assert np.abs(c.column_position - angle).max() < 1e-5 * np.abs(angle).max()
     assert np.abs(c.loadcell_force - force).max() < 5e-4 * np.abs(force).max()
-    # the column's reaction rocking the 10 t cab on its servos: 1e-5 rad guards that coupling
+    # the column's reaction rocks the cab on its servos: measured 9.6e-7 rad, 1e-5 is ~10x it
     assert np.abs(r.motion.pose[:, 3:]).max() < 1e-5
     assert c.pilot_force.max() == pytest.approx(pilot(duration))
 
