@@ -68,7 +68,8 @@ def test_cab_pitch_loads_the_cell_through_the_column_inertia_and_is_compensated(
     # (the base settling from its preload in the first second: under 0.1 N)
     assert np.abs(still.column.loadcell_force[sel]).max() < 1e-3
     assert np.abs(still.column.loadcell_force).max() < 0.1
-    assert np.abs(still.column.column_position).max() < 1e-5  # 0.1 N a R_b / G = 9.2e-6; measured 3.8e-7
+    # the 0.1 N above as an angle, 0.1 N alpha R_b / G = 9.2e-6 rad; measured 3.8e-7
+    assert np.abs(still.column.column_position).max() < 1e-5
     # 2x the connect's 0.5 mm design bound (stewart.py) for the column on the cab; measured 0.07 mm
     assert on.motion.loop_gap.max() < 1e-3 and not on.column.tripped.any()
 
