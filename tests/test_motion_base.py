@@ -72,9 +72,9 @@ def test_envelope_reaches_excursions_with_tight_loop_closure(base):
     profile = make_profile("envelope")
     rec = base.run(profile)
     m = profile_metrics(profile, rec, G, -0.58)
-    assert m["loop_gap_max_m"] < 0.5e-3  # the connect's 0.5 mm design bound, as above
-    # 2 % of the excursion (16 mm of surge) for the servo's lag on the 0.5 s hold; guards the
-    # motion control clipping the rated envelope short
+    assert m["loop_gap_max_m"] < 0.5e-3  # the connect's 0.5 mm design bound; measured 0.07 mm
+    # measured 0.9999-1.0002 of every excursion; 2 % (16 mm of surge) guards a limiter clipping
+    # the rated envelope, it is no servo-accuracy figure
     for dof, a in EXCURSIONS.items():
         assert m["reached_max"][dof] > 0.98 * a and m["reached_min"][dof] < -0.98 * a
 

@@ -29,7 +29,7 @@ def test_motion_cli_engage_writes_everything(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "loop-closure gap" in text and "m.mp4" in text
     m = json.loads((out / "metrics.json").read_text())
-    # 2x the connect's 0.5 mm design bound (stewart.py): the engage lifts off the cushions
+    # 2x the connect's 0.5 mm design bound (stewart.py), off the cushions; measured 0.05 mm
     assert m["final_mode"] == "neutral" and m["loop_gap_max_m"] < 1e-3
     with (out / "engage.csv").open() as f:
         header = next(csv.reader(f))
