@@ -84,7 +84,8 @@ def test_a_flight_profile_drives_the_base_through_the_washout(tmp_path, capsys):
     # 1 g down after the start-up settle, within 0.5 m/s^2: the PRP, 1.2 m ahead of the
     # platform centre, feels the pitch accelerations of the tilt onset (measured 0.35)
     assert np.abs(d["f_sim_z"][d["t"] > 0.5] + 9.81).max() < 0.5
-    assert abs(np.mean(d["f_sim_x"][d["t"] > 13.0])) < 0.05  # < 0.17 m/s^2 threshold, as above
+    # measured -0.025; 0.05 is under a third of the 0.17 m/s^2 threshold, as above
+    assert abs(np.mean(d["f_sim_x"][d["t"] > 13.0])) < 0.05
     # asin(0.6 / g) = 3.51 deg; 0.2 deg is the 0.034 m/s^2 of cue of the f_x check above
     assert np.degrees(np.mean(d["pitch"][late])) == pytest.approx(3.5, abs=0.2)
     assert np.all(np.isfinite(d["f_x"])) and d["f_x"][np.argmin(abs(d["t"] - 5.0))] == 1.0
@@ -92,7 +93,7 @@ def test_a_flight_profile_drives_the_base_through_the_washout(tmp_path, capsys):
     # 1e-3 rad/s of d(pitch)/dt; level in roll, so body q is the Euler rate)
     moving = (d["t"] > 2.0) & (d["t"] < 4.0)
     q = np.gradient(d["pitch"], d["t"])
-    # 1e-3 rad/s: 2 % of the 3 deg/s tilt-rate limit, for the gradient's error at its corners
+    # measured 2.2e-4 rad/s (2 ms samples' central difference); 1e-3 is 2 % of the 3 deg/s limit
     assert np.abs(d["omega_sim_y"][moving] - q[moving]).max() < 1e-3
     assert q[moving].max() > 0.02
     # the run is scored: the legs used a fifth of their stroke at most, nothing sway or roll
