@@ -36,7 +36,7 @@ def test_parse_sweep_errors():
 def test_contact_and_model_stops(tmp_path, capsys):
     contact = end_stop_study("stop_timeconst", [0.002, 0.03])
     assert contact[0]["penetration_rad"] < contact[1]["penetration_rad"]  # softer stop, deeper
-    # 1 deg for the soft contact's penetration: the peak is at the stop, no run through it
+    # peak - stop = the contact's penetration, measured 0.013 / 0.34 deg: 1 deg is ~3x the softer
     assert all(abs(r["peak_angle_rad"] - math.radians(15.0)) < math.radians(1.0) for r in contact)
     model = end_stop_study("hard_stop_stiffness", [2e4, 8e4])
     assert (
