@@ -231,7 +231,7 @@ def test_a_mistuned_loop_trips_the_oscillation_monitor(scheme, linkage, scale, t
     assert 0.1 < m["oscillation_trip"]["time_s"] < 0.1 + trip_by
     after = rec.t > m["oscillation_trip"]["time_s"]
     assert np.all(rec.valve_current[after] == 0.0)
-    # a tenth of the 1 %-of-supply swing the monitor trips at: the bypass has equalised them
+    # measured 6e-13 / 1.3e-12 of supply; 1e-3 is a tenth of the 1 % swing the monitor trips at
     assert np.abs(rec.pressure_difference[rec.t > 1.5]).max() < 1e-3 * supply
     off = dataclasses.replace(cfg, monitor=OscillationMonitorParams(enabled=False))
     with ColumnSimulation(off) as cs:
