@@ -99,7 +99,7 @@ def test_trim_at_condition_2_is_the_published_one():
     assert abs(u.elevator) < math.radians(0.5)
     drag = 0.5 * RHO * SPEED**2 * B747.wing_area * (0.102 + 0.015)
     # T cos(alpha) = D (+0.5 %), C_D read at the reference, not the trim C_L: measured -0.7 %;
-    # 3 %: ~4x that, a fifth of the gear drag's 13 % of D that an omitted term would show
+    # 3 %: ~4x that, under a quarter of the 13 % of D that omitting the gear drag would show
     assert 4 * u.throttle[0] * B747.engine_thrust == pytest.approx(drag, rel=0.03)
 
 
