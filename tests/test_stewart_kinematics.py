@@ -62,9 +62,9 @@ def test_mujoco_sites_agree_with_leg_lengths():
         for i in range(6):
             bottom, top = data.site(f"leg{i}_bottom").xpos, data.site(f"leg{i}_top").xpos
             plat = data.site(f"platform_joint{i}").xpos
-            # exact kinematics: measured 1.4e-15 and 4.4e-16 m; 0.1 mm catches a misplaced site
-            assert np.linalg.norm(top - plat) < 1e-4  # the loop closes at the posed qpos
-            assert abs(np.linalg.norm(plat - bottom) - leg_lengths(G, pose)[i]) < 1e-4
+            # exact kinematics (measured 1.4e-15 and 4.4e-16 m): 1e-12 m is rounding of ~3 m
+            assert np.linalg.norm(top - plat) < 1e-12  # the loop closes at the posed qpos
+            assert abs(np.linalg.norm(plat - bottom) - leg_lengths(G, pose)[i]) < 1e-12
 
 
 def test_jacobian_matches_finite_differences():
