@@ -268,6 +268,9 @@ def main(argv: list[str] | None = None) -> int:
         if not group.jit:
             env["NUMBA_DISABLE_JIT"] = "1"
         start = time.monotonic()
+        if args.report_only and not (work / "mutants").is_dir():
+            print(f"ffstwin: mutation: no earlier {name} run in {work} (run without --report-only)")
+            return 2
         if not args.report_only:
             stage(name, group, work)
             args.out.mkdir(parents=True, exist_ok=True)
@@ -307,5 +310,18 @@ def _run(work: Path, env: dict[str, str], max_children: int, log: Path) -> None:
         raise RuntimeError(f"mutmut run exited {code} (log {log}): " + " | ".join(tail))
 
 
+def _main() -> int:
+    """main, with "could not run" as one line and exit 2 (no traceback)."""
+    try:
+        return main()
+    except subprocess.CalledProcessError as exc:
+        tail = (exc.stderr or exc.stdout or "").strip().splitlines()[-1:] or [""]
+        print(f"ffstwin: mutation: {exc.cmd[1] if len(exc.cmd) > 1 else exc.cmd} failed "
+              f"(no results to read? run without --report-only first): {tail[0]}")  # fmt: skip
+    except OSError as exc:
+        print(f"ffstwin: mutation: {exc}")
+    return 2
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(_main())
