@@ -56,7 +56,8 @@ def test_the_stop_angles_are_ordered():
     with pytest.raises(ParameterError, match=r"NonlinearForces.hard_stop_angle must be >= 0.2 "):
         NonlinearForces(soft_stop_angle=0.2, hard_stop_angle=0.19)
     assert NonlinearForces(soft_stop_angle=0.2, hard_stop_angle=0.2).hard_stop_angle == 0.2
-    assert NonlinearForces(soft_stop_angle=math.pi / 2, hard_stop_angle=math.pi / 2)
+    edge = NonlinearForces(soft_stop_angle=math.pi / 2, hard_stop_angle=math.pi / 2)
+    assert edge.hard_stop_angle == math.pi / 2
     with pytest.raises(ParameterError, match="soft_stop_angle must be > 0 rad and <= 1.5708"):
         NonlinearForces(soft_stop_angle=1.6)
     with pytest.raises(

@@ -263,15 +263,10 @@ def test_a_section_without_errors_lists_none():
 
 
 def test_every_section_has_a_title_citing_its_source():
-    assert SECTIONS == (
-        "control-dynamics",
-        "control-statics",
-        "motion-frequency-response",
-        "turn-around",
-        "repeatability",
-        "transport-delay",
-        "omct",
-    )
+    from ffstwin.qtg.report import RUNNERS
+
+    # every section the report offers has a title and a runner, and nothing else does
+    assert set(SECTIONS) == set(TITLES) == set(RUNNERS) and len(SECTIONS) == 7
     cites = {
         "control-dynamics": ("Control dynamics", "(Part 60 Table A2A 2.b, Attachment 2)"),
         "control-statics": ("Control statics", "(Part 60 Table A2A 2.a.1.a)"),

@@ -33,7 +33,7 @@ import subprocess
 import sys
 import time
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,7 +49,7 @@ class Group:
     paths: tuple[str, ...]
     tests: tuple[str, ...]
     jit: bool = True
-    pytest_args: tuple[str, ...] = field(default_factory=tuple)
+    pytest_args: tuple[str, ...] = ()
 
 
 GROUPS = {
@@ -117,7 +117,10 @@ def stage(name: str, group: Group, work: Path) -> None:
             target = work / path
             lines = target.read_text().splitlines(keepends=True)
             target.write_text("".join(line for line in lines if not _NJIT.match(line)))
-    tests = [t for t in group.tests if (ROOT / t).exists()]
+    missing = [t for t in group.tests if not (ROOT / t).exists()]
+    if missing:  # a silently shorter selection would only lower the score
+        raise OSError(f"{name}: no test file {', '.join(missing)}")
+    tests = list(group.tests)
     config = {
         "source_paths": ["src"],
         "only_mutate": [p + "*" if p.endswith("/") else p for p in group.paths],

@@ -110,10 +110,9 @@ def omct_section(config: ReportConfig) -> dict:
         criterion("points settled (algorithm and twin)", f"{sum(settled)} of {len(settled)}",
                   all(settled), "all", "a gain is a steady-state figure only once settled")
     )  # fmt: skip
-    freqs = r["frequencies_rad_s"]  # what was measured (config.omct_frequencies_rad_s)
     basis = (
         f"The {config.preset} classical washout's {_count(len(names), 'response')} at the PRP "
-        f"at {_count(len(freqs), 'frequency', 'frequencies')} ({_span(freqs)} rad/s), the "
+        f"at {_count(len(w), 'frequency', 'frequencies')} ({_span(w)} rad/s), the "
         "algorithm alone and through the twin (jack servo KP "
         f"x{config.servo_gain_scale:g}). ICAO's fidelity boundaries are not in our material "
         "and are not claimed: the verdict is that the algorithm is its filters and the twin adds "
