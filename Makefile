@@ -1,6 +1,7 @@
 # ffstwin: `make demo` runs the composed twin on the default scenario, `make test` the tests, `make lint` ruff (lint
 # and format check), `make bench` the benchmarks, `make coverage` / `make mutation` the tests' own
-# measures (branch coverage per subpackage; mutmut's killed and surviving mutants).
+# measures (branch coverage per subpackage; mutmut's killed and surviving mutants), `make lock` the
+# lock re-resolved (requirements.lock: every install takes exactly its versions).
 # Each target creates .venv if missing and installs the package with its dependencies; run as
 # root on Debian, it also installs the system libraries headless (EGL) rendering needs.
 PYTHON ?= python3
@@ -9,14 +10,14 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffstwin-installed
 OUT    ?= out
 
-.PHONY: demo test test-fast lint bench coverage mutation setup clean
+.PHONY: demo test test-fast lint bench coverage mutation setup lock clean
 
 setup: $(STAMP)
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml requirements.lock
 	@bash tools/install-system-deps.sh
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[test]'
 	$(BIN)/python -m ffstwin.sim.native
 	@touch $(STAMP)
 
@@ -34,7 +35,7 @@ coverage: $(STAMP)
 	$(BIN)/python tools/coverage_summary.py --json $(OUT)/coverage.json
 
 mutation: $(STAMP)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test,mutation]'
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -c requirements.lock -e '.[test,mutation]'
 	$(BIN)/python tools/mutation.py --out $(OUT)/mutation
 
 lint: $(STAMP)
@@ -47,6 +48,9 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_column.py --json $(OUT)/bench/column.json
 	$(BIN)/python bench/bench_twin.py --json $(OUT)/bench/twin.json
 	$(BIN)/python bench/bench_sweep.py --json $(OUT)/bench/sweep.json
+
+lock:
+	PYTHON=$(PYTHON) bash tools/lock.sh
 
 clean:
 	rm -rf $(OUT) .pytest_cache
