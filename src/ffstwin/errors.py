@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["FfstwinError", "ParameterError", "SimulationError", "ScenarioError"]
+__all__ = ["FfstwinError", "ParameterError", "SimulationError", "ScenarioError", "RunInterrupted"]
 
 
 class FfstwinError(ValueError):
@@ -29,3 +29,15 @@ class SimulationError(FfstwinError):
         super().__init__(message)
         self.time = time
         self.recording = recording
+
+    def as_summary(self) -> dict:
+        """What a run's summary / metrics file says of the stop: the message, whether the user
+        interrupted it, and when [s]."""
+        return {"failure": str(self), "interrupted": isinstance(self, RunInterrupted),
+                "stopped_at_s": self.time}  # fmt: skip
+
+
+class RunInterrupted(SimulationError):
+    """A run stopped on the user's interrupt (Ctrl-C, SIGINT) at ``time`` [s]: everything up to
+    then is kept (the state log, the record as ``partial``), as for any other stop; ``ffstwin``
+    exits 130 on it."""

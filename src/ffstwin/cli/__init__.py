@@ -24,7 +24,7 @@ from pathlib import Path
 
 from ffstwin.cli import args as check
 from ffstwin.cli.args import ArgumentError, only_with
-from ffstwin.errors import FfstwinError, ScenarioError
+from ffstwin.errors import FfstwinError, RunInterrupted, ScenarioError
 
 __all__ = ["main", "build_parser"]
 
@@ -1179,7 +1179,8 @@ def _error_line(err: BaseException) -> str:
         return f"file system error{where}: {err.strerror or err}"
     text = " ".join(str(err).split())
     recording = getattr(err, "recording", None)
-    return f"{text} (the state log up to the failure is in {recording})" if recording else text
+    upto = "interrupt" if isinstance(err, RunInterrupted) else "failure"
+    return f"{text} (the state log up to the {upto} is in {recording})" if recording else text
 
 
 def _tolerant_output() -> None:
@@ -1202,6 +1203,9 @@ def main(argv: list[str] | None = None) -> int:
         except SystemExit as exc:  # --help printed the help
             return exc.code if isinstance(exc.code, int) else 0
         return args.func(args)
+    except RunInterrupted as err:
+        print(f"ffstwin: {_error_line(err)}", file=sys.stderr)
+        return 130
     except (FfstwinError, OSError) as err:
         print(f"ffstwin: error: {_error_line(err)}", file=sys.stderr)
         return 2

@@ -76,7 +76,7 @@ def run_column(
                 input_name, rec, cfg, cs.model.opt.timestep, cs.params.supply.supply_pressure
             )
             if failure is None
-            else {"failure": str(failure)}
+            else failure.as_summary()
         )
         metrics["feel"] = feel
         if host_metrics is not None:

@@ -127,7 +127,7 @@ def run_motion(
         metrics = (
             profile_metrics(profile, rec, mb.config.geometry, bottom)
             if failure is None
-            else {"failure": str(failure)}
+            else failure.as_summary()
         )
         if worker is not None:  # drawn in the worker while the CSV and the log are written here
             worker.submit(

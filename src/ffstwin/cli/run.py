@@ -194,7 +194,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
                 rec = tw.run(profile, force, trim, log=log, faults=scenario.faults)
             except SimulationError as err:
                 files["log"] = str(log.save(out / "twin.npz"))
-                (out / "summary.json").write_text(json.dumps({"failure": str(err)}, indent=2))
+                (out / "summary.json").write_text(json.dumps(err.as_summary(), indent=2))
                 err.recording = files["log"]
                 raise
             wall = time.perf_counter() - start

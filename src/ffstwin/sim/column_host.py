@@ -27,6 +27,7 @@ from ffstwin.controllers.column_loop import COLUMN_STATE
 from ffstwin.controllers.feel import SecondOrderFeel
 from ffstwin.controllers.host_functions import AutopilotBackdrive, StickForcePerG, TrimFollower
 from ffstwin.errors import SimulationError
+from ffstwin.sim import interrupt
 from ffstwin.sim.coupling import actuator_block
 from ffstwin.sim.recording import StateLog
 from ffstwin.sim.runner import run_steps
@@ -86,10 +87,11 @@ def run_host(
     log = log if log is not None else StateLog(m, "", capacity=ticks * per + 1)
     base = actuator_block(m, cs._cyl).controller_adr
     try:
-        for k in range(ticks):
-            pilot, trim = host(k * host_dt, _observe(cs, base), host_dt)
-            controls = np.tile([float(pilot), float(trim)], (per, 1))
-            run_steps(sim, controls, actuators=[cs._pilot, cs._cyl], log=log)
+        with interrupt.guard():  # a Ctrl-C stops at a tick's end (run_steps checks)
+            for k in range(ticks):
+                pilot, trim = host(k * host_dt, _observe(cs, base), host_dt)
+                controls = np.tile([float(pilot), float(trim)], (per, 1))
+                run_steps(sim, controls, actuators=[cs._pilot, cs._cyl], log=log)
     except SimulationError as err:
         err.partial = cs.record(log)
         raise

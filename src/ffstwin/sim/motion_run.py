@@ -21,7 +21,7 @@ from ffstwin.controllers.jack_servo import SERVO_STATE, JackServoParams
 from ffstwin.controllers.motion_control import MODES, MotionControl, MotionControlParams, quintic
 from ffstwin.controllers.motion_interlocks import TrackingTripParams
 from ffstwin.controllers.motion_layout import EVENT_CODES, MODE_CODES
-from ffstwin.errors import FfstwinError, SimulationError
+from ffstwin.errors import FfstwinError, RunInterrupted, SimulationError
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import (
@@ -31,6 +31,7 @@ from ffstwin.mjcf.stewart_kinematics import (
     forward_kinematics,
     leg_jacobian,
 )
+from ffstwin.sim import interrupt
 from ffstwin.sim.coupling import parameter_column
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
 from ffstwin.sim.jack_capability import jack_capability
@@ -341,6 +342,7 @@ class MotionBaseSimulation:
         log: StateLog | None = None,
         inputs: dict | None = None,
         schedule=(),
+        chunk_ticks: int | None = None,
     ) -> MotionRecord:
         """Run ``profile`` from its start mode natively; every motion tick is logged.
 
@@ -356,10 +358,16 @@ class MotionBaseSimulation:
         changes applied at the first tick starting at or after the time (the faults of
         :mod:`ffstwin.sim.faults`); the model's parameters are restored after the run.
 
+        ``chunk_ticks``: ticks per native call (default
+        :data:`ffstwin.sim.interrupt.MOTION_CHUNK_TICKS`); between two a Ctrl-C stops the run
+        as :class:`~ffstwin.errors.RunInterrupted` with the record so far (``partial``). The
+        chunking changes no bit of the result.
+
         Raises:
             FfstwinError: a non-finite cue (naming time and DOF), before anything runs.
             SimulationError: on a hydraulic or mechanical failure, with time and state (the
-                record up to then is attached as ``error.partial``).
+                record up to then is attached as ``error.partial``); ``RunInterrupted`` on a
+                Ctrl-C.
         """
         c = self.config
         dt = self.model.opt.timestep
@@ -444,63 +452,89 @@ class MotionBaseSimulation:
         first_gap = self._loop_gap_now()
         fns, maddr, daddr, ctrl, act, status, warnings, fatal = native_arguments(sim)
         mark_first_step()
-        done = run_motion(
-            fns,
-            maddr,
-            daddr,
-            ctrl,
-            self._jack_u,
-            act,
-            status,
-            warnings,
-            fatal,
-            states,
-            int(STATE_SPEC),
-            mc.packed,
-            mc.platform_anchors,
-            mc.base_anchors,
-            mc.neutral,
-            mc.state,
-            cues,
-            event_times,
-            event_codes,
-            self.steps_per_tick,
-            d.qvel,
-            self._jack_v,
-            c.jack_params.cylinder.piston_area,
-            accumulator,
-            m.actuator_user,
-            sim.coupling.supply_column,
-            d.sensordata,
-            self._acc_adr,
-            d.site_xpos,
-            self._gap_sites,
-            out["weights"],
-            out["extensions"],
-            out["modes"],
-            out["supplies"],
-            out["sensors"],
-            out["gaps"],
-            self._load_u,
-            self.leg_inertia,
-            np.zeros(6),
-            c.load_pressure_limit * c.jack_params.supply.supply_pressure,
-            input_ids,
-            input_values,
-            d.qpos,
-            np.ascontiguousarray(self._jack_q, dtype=np.int64),
-            schedule_ticks,
-            schedule_cells,
-            schedule_values,
-            trip,
-            leg_errors,
-        )
+        # in chunks of ticks (an interrupt is honoured between two; chunked and whole runs are
+        # bit-identical: every state the loop carries lives in these arrays, the events and
+        # parameter changes already applied are passed on no more, a trip's tick is shifted)
+        done, next_event, next_change, stopped = 0, 0, 0, None
+        chunk = max(1, int(chunk_ticks or interrupt.MOTION_CHUNK_TICKS))
+        with interrupt.guard():
+            for k0 in range(0, n, chunk):
+                k1 = min(n, k0 + chunk)
+                tripped = trip[TRIP["tick"]] >= 0
+                ticks = run_motion(
+                    fns,
+                    maddr,
+                    daddr,
+                    ctrl,
+                    self._jack_u,
+                    act,
+                    status,
+                    warnings,
+                    fatal,
+                    states[k0 : k1 + 1],
+                    int(STATE_SPEC),
+                    mc.packed,
+                    mc.platform_anchors,
+                    mc.base_anchors,
+                    mc.neutral,
+                    mc.state,
+                    cues[k0:k1],
+                    event_times[next_event:],
+                    event_codes[next_event:],
+                    self.steps_per_tick,
+                    d.qvel,
+                    self._jack_v,
+                    c.jack_params.cylinder.piston_area,
+                    accumulator,
+                    m.actuator_user,
+                    sim.coupling.supply_column,
+                    d.sensordata,
+                    self._acc_adr,
+                    d.site_xpos,
+                    self._gap_sites,
+                    out["weights"][k0:k1],
+                    out["extensions"][k0:k1],
+                    out["modes"][k0:k1],
+                    out["supplies"][k0:k1],
+                    out["sensors"][k0:k1],
+                    out["gaps"][k0:k1],
+                    self._load_u,
+                    self.leg_inertia,
+                    np.zeros(6),
+                    c.load_pressure_limit * c.jack_params.supply.supply_pressure,
+                    input_ids,
+                    input_values[k0:k1],
+                    d.qpos,
+                    np.ascontiguousarray(self._jack_q, dtype=np.int64),
+                    schedule_ticks[next_change:] - k0,
+                    schedule_cells[next_change:],
+                    schedule_values[next_change:],
+                    trip,
+                    leg_errors[k0:k1],
+                )
+                if not tripped and trip[TRIP["tick"]] >= 0:
+                    trip[TRIP["tick"]] += k0
+                done = k0 + ticks
+                if ticks < k1 - k0:
+                    break  # a failure: sim.check() names it
+                try:  # (after the last chunk too: a Ctrl-C is never dropped)
+                    interrupt.check(states[k1, 0])
+                except RunInterrupted as err:
+                    stopped = err
+                    break
+                # the events due by the chunk's last tick start, the changes by its last tick
+                next_event += int(np.searchsorted(event_times[next_event:], states[k1 - 1, 0]
+                                                  + 1e-12, side="right"))  # fmt: skip
+                next_change += int(np.searchsorted(schedule_ticks[next_change:], k1 - 1,
+                                                   side="right"))  # fmt: skip
         m.actuator_user[:] = user_before
         out["leg_errors"] = leg_errors
         out["trip"] = trip
         log.count = done + 1
         try:
             sim.check()
+            if stopped is not None:
+                raise stopped
         except SimulationError as err:
             if err.time is not None:
                 log.truncate_after(err.time)

@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 
 from ffstwin.errors import SimulationError
+from ffstwin.sim import interrupt
 from ffstwin.sim.native_loop import mujoco_functions, run_inputs
 from ffstwin.sim.recording import STATE_SPEC, StateLog
 from ffstwin.sim.simulation import FATAL_WARNINGS, Simulation, mark_first_step
@@ -90,24 +91,20 @@ def run_steps(
     rows = log.reserve(controls.shape[0])
     mark_first_step()
     fns, m, d, ctrl, act, status, warnings, fatal = native_arguments(sim)
-    done = run_inputs(
-        fns,
-        m,
-        d,
-        ctrl,
-        np.ascontiguousarray(actuators, dtype=np.int64),
-        controls,
-        act,
-        status,
-        warnings,
-        fatal,
-        rows,
-        int(STATE_SPEC),
-    )
-    log.count += done
-    try:
-        sim.check()
-    except SimulationError as err:
-        if err.time is not None:
-            log.truncate_after(err.time)  # the log ends at the last healthy state
-        raise
+    ids = np.ascontiguousarray(actuators, dtype=np.int64)
+    n = controls.shape[0]
+    with interrupt.guard():
+        for k0 in range(0, n, interrupt.STEP_CHUNK):
+            k1 = min(n, k0 + interrupt.STEP_CHUNK)
+            done = run_inputs(fns, m, d, ctrl, ids, controls[k0:k1], act, status, warnings,
+                              fatal, rows[k0:k1], int(STATE_SPEC))  # fmt: skip
+            log.count += done
+            try:
+                sim.check()
+            except SimulationError as err:
+                if err.time is not None:
+                    log.truncate_after(err.time)  # the log ends at the last healthy state
+                raise
+            if done < k1 - k0:  # stopped without a named failure (cannot happen: status set)
+                break
+            interrupt.check(sim.time)  # (after the last chunk too: a Ctrl-C is never dropped)
