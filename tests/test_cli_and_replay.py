@@ -58,7 +58,7 @@ def test_part_a_cli_writes_everything(tmp_path, capsys):
     rc = main(
         [
             "replay",
-            str(out / "logs" / "step_10mA.npz"),
+            str(out / "logs" / "step_10mA.h5"),
             "--rerun",
             str(tmp_path / "r.rrd"),
             "--video",
@@ -73,12 +73,13 @@ def test_part_a_cli_writes_everything(tmp_path, capsys):
 def test_cli_errors_are_clear(tmp_path, capsys):
     assert main(["part-a", "--out", str(tmp_path), "--experiments", "step_9mA"]) == 2
     assert "unknown experiment 'step_9mA'" in capsys.readouterr().err
-    assert main(["replay", str(tmp_path / "missing.npz"), "--video", str(tmp_path / "x.mp4")]) == 2
+    assert main(["replay", str(tmp_path / "missing.h5"), "--video", str(tmp_path / "x.mp4")]) == 2
     assert "does not exist" in capsys.readouterr().err
 
 
 def test_load_log_rejects_foreign_files(tmp_path):
-    p = tmp_path / "x.npz"
-    np.savez(p, something=np.zeros(3))
+    p = tmp_path / "x.h5"
+    with open(p, "wb") as f:
+        np.savez(f, something=np.zeros(3))  # a zip archive, not HDF5
     with pytest.raises(ScenarioError, match="not an ffstwin state log"):
         load_log(p)

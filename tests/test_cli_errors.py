@@ -402,35 +402,42 @@ def state_log(tmp_path):
     for _ in range(6):
         log.append(data)
         mujoco.mj_step(model, data)
-    return log.save(tmp_path / "tiny.npz")
+    return log.save(tmp_path / "tiny.h5")
 
 
 def test_replay_bad_logs(capsys, tmp_path, afile):
     import zipfile
 
-    binary = tmp_path / "x.npz"
+    binary = tmp_path / "x.h5"
     binary.write_bytes(os.urandom(500))
-    with zipfile.ZipFile(tmp_path / "z.npz", "w") as z:
+    with zipfile.ZipFile(tmp_path / "z.h5", "w") as z:
         z.writestr("states.npy", b"junk")
     r = ["--rerun", str(tmp_path / "r.rrd")]
     assert (
         error_of(capsys, ["replay", binary, *r])
-        == f"'{binary}' is not an ffstwin state log (.npz): not a zip archive"
+        == f"'{binary}' is not an ffstwin state log (.h5): not an HDF5 file"
     )
     assert (
         error_of(capsys, ["replay", afile, *r])
-        == f"'{afile}' is not an ffstwin state log (.npz): not a zip archive"
+        == f"'{afile}' is not an ffstwin state log (.h5): not an HDF5 file"
     )
-    assert error_of(capsys, ["replay", tmp_path / "z.npz", *r]).startswith(
-        f"'{tmp_path / 'z.npz'}' is not "
+    assert error_of(capsys, ["replay", tmp_path / "z.h5", *r]) == (
+        f"'{tmp_path / 'z.h5'}' is not an ffstwin state log (.h5): not an HDF5 file"
+    )
+    import h5py
+
+    with h5py.File(tmp_path / "foreign.h5", "w") as f:  # HDF5, but not ours
+        f["states"] = np.zeros((3, 4))
+    assert error_of(capsys, ["replay", tmp_path / "foreign.h5", *r]).startswith(
+        f"'{tmp_path / 'foreign.h5'}' is not an ffstwin state log: "
     )
     assert (
         error_of(capsys, ["replay", tmp_path, *r])
         == f"state log '{tmp_path}' is a directory, not a file"
     )
     assert (
-        error_of(capsys, ["replay", tmp_path / "m.npz", *r])
-        == f"state log '{tmp_path / 'm.npz'}' does not exist"
+        error_of(capsys, ["replay", tmp_path / "m.h5", *r])
+        == f"state log '{tmp_path / 'm.h5'}' does not exist"
     )
     assert (
         error_of(capsys, ["replay", afile])
@@ -509,7 +516,7 @@ def test_os_errors_interrupts_and_failed_runs(capsys, tmp_path, monkeypatch):
 
     def diverged(*args, **kwargs):
         raise SimulationError(
-            "pressure_a out of range at t=0.1 s\n(details)", time=0.1, recording="out/x.npz"
+            "pressure_a out of range at t=0.1 s\n(details)", time=0.1, recording="out/x.h5"
         )
 
     argv = ["column", "--out", tmp_path]
@@ -521,7 +528,7 @@ def test_os_errors_interrupts_and_failed_runs(capsys, tmp_path, monkeypatch):
     monkeypatch.setattr(column_report, "run_column", diverged)
     assert error_of(capsys, argv) == (
         "pressure_a out of range at t=0.1 s (details) "
-        "(the state log up to the failure is in out/x.npz)"
+        "(the state log up to the failure is in out/x.h5)"
     )
     monkeypatch.setattr(column_report, "run_column", interrupted)
     assert main([str(a) for a in argv]) == 130
@@ -603,9 +610,9 @@ def test_real_short_runs(capsys, tmp_path, monkeypatch):
         ],
     )
     assert "failed at t=" in msg and msg.endswith(
-        f"(the state log up to the failure is in {tmp_path / 'm'}/sine-surge.npz)"
+        f"(the state log up to the failure is in {tmp_path / 'm'}/sine-surge.h5)"
     )
-    assert (tmp_path / "m" / "sine-surge.npz").exists() and "failure" in (
+    assert (tmp_path / "m" / "sine-surge.h5").exists() and "failure" in (
         tmp_path / "m" / "metrics.json"
     ).read_text()
     assert math.isfinite(

@@ -348,8 +348,8 @@ def ws(tmp_path_factory):
     for _ in range(11):
         log.append(data)
         mujoco.mj_step(model, data)
-    log.save(root / "tiny.npz")
-    with zipfile.ZipFile(root / "junk.npz", "w") as z:
+    log.save(root / "tiny.h5")
+    with zipfile.ZipFile(root / "junk.h5", "w") as z:
         z.writestr("states.npy", b"not an array")
     with pytest.MonkeyPatch.context() as mp:
         for module, name, fake in FAKES:
@@ -758,7 +758,7 @@ def test_analyze(ws, data):
 @given(data=st.data())
 def test_replay(ws, data):
     d = data.draw
-    log = _input_file(d, ws, [str(ws / "tiny.npz"), str(ws / "junk.npz")])
+    log = _input_file(d, ws, [str(ws / "tiny.h5"), str(ws / "junk.h5")])
     argv = [
         "replay",
         log,
@@ -888,7 +888,7 @@ def test_any_tokens(ws, argv):
         (
             [
                 "replay",
-                "{ws}/tiny.npz",
+                "{ws}/tiny.h5",
                 "--video",
                 "{ws}/ok/r.MP4",
                 "--camera",

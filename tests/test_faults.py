@@ -147,7 +147,7 @@ def test_a_jack_fault_through_a_scenario_keeps_its_log(tmp_path):
     assert s["motion"]["tracking_trip_s"] == pytest.approx(2.0 + f["tripped_after_s"])
     from ffstwin.sim.recording import load_log
 
-    assert load_log(out / "twin.npz").time[-1] == pytest.approx(6.0)
+    assert load_log(out / "twin.h5").time[-1] == pytest.approx(6.0)
 
 
 @pytest.mark.parametrize(

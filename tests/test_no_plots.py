@@ -17,7 +17,7 @@ def test_part_a_no_plots(tmp_path, capsys):
     assert "plots:" not in capsys.readouterr().out
     assert _pngs(tmp_path / "a") == [] and (tmp_path / "a" / "step_10mA.csv").exists()
     assert (tmp_path / "a" / "metrics.json").exists() and (
-        tmp_path / "a" / "logs" / "step_10mA.npz"
+        tmp_path / "a" / "logs" / "step_10mA.h5"
     ).exists()
     assert main(["part-a", "--out", str(tmp_path / "b"), "--experiments", "step_10mA"]) == 0
     assert _pngs(tmp_path / "b") == ["step_10mA.png"]

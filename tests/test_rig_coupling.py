@@ -115,7 +115,7 @@ def test_end_stop_holds_and_pressure_stays_physical(rig):
 def test_blow_up_names_time_actuator_state_and_keeps_log(tmp_path):
     # A rig whose end stops lie beyond the 50 mm oil column: the piston empties chamber B.
     bad = RigParams(half_stroke=0.06)
-    path = tmp_path / "failed.npz"
+    path = tmp_path / "failed.h5"
     with pytest.raises(SimulationError) as info:
         run_experiment(
             EXPERIMENTS["step_200mA"].__class__("overrun", 0.5, current=0.2, kind="open_loop"),

@@ -71,19 +71,19 @@ def test_an_empty_scenario_is_the_default(tmp_path):
 
 @pytest.mark.slow
 def test_a_short_scenario_writes_four_files_and_replays_frame_for_frame(tmp_path, capsys):
-    """4 s of the take-off with the pilot pushing 50 N from 1 s: twin.npz, summary.json,
+    """4 s of the take-off with the pilot pushing 50 N from 1 s: twin.h5, summary.json,
     twin.mp4, twin.rrd; the replay of the log renders the same frames, pixel for pixel."""
     p = _write(tmp_path, 'name = "short"\nduration = 4.0\n[flight]\nprofile = "takeoff"\n'
                          "[pilot]\nforce = [[0.0, 0.0], [1.0, 0.0], [1.2, 50.0]]\n")  # fmt: skip
     out = tmp_path / "o"
     assert main(["run", str(p), "--out", str(out)]) == 0
-    for name in ("twin.npz", "summary.json", "twin.mp4", "twin.rrd"):
+    for name in ("twin.h5", "summary.json", "twin.mp4", "twin.rrd"):
         assert (out / name).stat().st_size > 1000
     s = json.loads((out / "summary.json").read_text())
     # the pilot input is 50 N: its logged peak (> 49 N: any sampling of the 1.2 s ramp end)
     assert s["duration_s"] == pytest.approx(4.0) and s["column"]["pilot_force_peak_n"] > 49.0
     assert "short" in capsys.readouterr().out
-    assert main(["replay", str(out / "twin.npz"), "--video", str(tmp_path / "r.mp4")]) == 0
+    assert main(["replay", str(out / "twin.h5"), "--video", str(tmp_path / "r.mp4")]) == 0
     a = imageio.mimread(out / "twin.mp4", memtest=False)
     b = imageio.mimread(tmp_path / "r.mp4", memtest=False)
     assert len(a) == len(b) == 121 and np.mean(a[60]) > 5  # 0 .. 4 s at 30 frames/s, not black
@@ -117,7 +117,7 @@ def _run_fault(tmp_path, kind: str, duration: float):
     (fault,) = json.loads((out / "summary.json").read_text())["faults"]
     from ffstwin.sim.recording import load_log
 
-    log = load_log(out / "twin.npz")
+    log = load_log(out / "twin.h5")
     assert log.time[-1] == pytest.approx(duration)  # the log intact to the end
     return fault
 

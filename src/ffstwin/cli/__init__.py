@@ -126,7 +126,7 @@ def _part_a(args: argparse.Namespace) -> int:
     files = result["files"]
     if not args.no_plots:
         print(f"plots:   {out}/*.png")
-    print(f"csv:     {out}/<experiment>.csv, metrics.json, logs/*.npz")
+    print(f"csv:     {out}/<experiment>.csv, metrics.json, logs/*.h5")
     if "rrd" in files:
         print(f"rerun:   {Path(files['rrd']).resolve()}  (view: rerun {files['rrd']})")
     if "mp4" in files:
@@ -140,15 +140,14 @@ def _one_line(exc: BaseException) -> str:
 
 
 def _load_state_log(path: str):
-    import zipfile
-
+    import h5py
     import numpy as np
 
     from ffstwin.sim.recording import load_log
 
     check.input_file("state log", path)
-    if not zipfile.is_zipfile(path):
-        raise ScenarioError(f"{path!r} is not an ffstwin state log (.npz): not a zip archive")
+    if not h5py.is_hdf5(path):
+        raise ScenarioError(f"{path!r} is not an ffstwin state log (.h5): not an HDF5 file")
     try:
         log = load_log(path)
     except FfstwinError:
@@ -1152,7 +1151,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     al.set_defaults(func=_analyze_linkage)
     r = sub.add_parser(
-        "replay", help="replay a state log (.npz) to rerun and/or MP4 without re-simulating"
+        "replay", help="replay a state log (.h5) to rerun and/or MP4 without re-simulating"
     )
     r.add_argument("log")
     _common(r, plots=False)

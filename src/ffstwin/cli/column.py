@@ -83,7 +83,7 @@ def run_column(
             metrics["host"] = host_metrics
         cols = rec.columns()
         files["csv"] = str(write_csv(out / f"{name}.csv", cols))
-        files["log"] = str(log.save(out / f"{name}.npz"))
+        files["log"] = str(log.save(out / f"{name}.h5"))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
         if plots:

@@ -12,13 +12,15 @@ from ffstwin.errors import SimulationError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.motion_metrics import profile_metrics
 from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionRecord
-from ffstwin.sim.recording import LoadedLog, StateLog
+from ffstwin.sim.recording import LogStream, StateLog, load_log, replay_samples
 from ffstwin.sim.scenarios.motion_profiles import make_profile
 from ffstwin.sim.tables import write_csv
 from ffstwin.visualization.plot_worker import PlotWorker
 
 __all__ = ["run_motion", "MOTION_SERIES"]
 
+# the samples the state log keeps: the first at or after each frame of a real-time video
+REPLAY_RATE = 30.0  # frames per simulated second
 MOTION_SERIES = {
     "pose error [m, rad]": tuple(f"{d}_error" for d in DOF_NAMES),
     "leg lengths [m]": tuple(f"leg_length_{k}" for k in range(6)),
@@ -111,11 +113,12 @@ def run_motion(
         PlotWorker() if plots else contextlib.nullcontext() as worker,
         MotionBaseSimulation(config) as mb,
     ):
-        log = StateLog(
-            mb.model,
-            mb.spec.to_xml(),
-            {"profile": profile.name, "ehv_actuators": list(mb.sim.coupling.names)},
-        )
+        meta = {"profile": profile.name, "ehv_actuators": list(mb.sim.coupling.names)}
+        xml = mb.spec.to_xml()
+        # the states a replay shows stream to the file as the run goes
+        keep = replay_samples(mb.log_times(profile.duration), REPLAY_RATE)
+        stream = LogStream(out / f"{profile.name}.h5", mb.model, xml, meta, keep=keep)
+        log = StateLog(mb.model, xml, meta, stream=stream)
         failure = None
         try:
             rec = mb.run(profile, log=log)
@@ -142,14 +145,12 @@ def run_motion(
                 out / f"{profile.name}.png",
             )
         files["csv"] = str(write_csv(out / f"{profile.name}.csv", _csv_columns(profile, rec)))
-        files["log"] = str(log.save(out / f"{profile.name}.npz"))
+        files["log"] = str(log.save(stopped=None if failure is None else failure.as_summary()))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
         if worker is not None:
             files["plot"] = str(worker.wait()[0])
-        loaded = LoadedLog(
-            model=mb.model, model_xml=log.model_xml, states=log.states.copy(), meta=log.meta
-        )
+        loaded = load_log(files["log"])
     if failure is not None:
         failure.recording = files["log"]
         raise failure

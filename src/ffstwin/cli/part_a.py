@@ -97,13 +97,13 @@ def reproduce_part_a(
     files: dict[str, str] = {}
     for name in names:
         exp = EXPERIMENTS[name]
-        log = run_experiment(exp, log_path=out / "logs" / f"{name}.npz")
+        log = run_experiment(exp, log_path=out / "logs" / f"{name}.h5")
         logs[name] = log
         tab = experiment_table(log)
         tables[name] = tab
         metrics[name] = experiment_metrics(exp, tab)
         files[f"{name}.csv"] = str(write_csv(out / f"{name}.csv", tab, CSV_COLUMNS))
-        files[f"logs/{name}.npz"] = str(out / "logs" / f"{name}.npz")
+        files[f"logs/{name}.h5"] = str(out / "logs" / f"{name}.h5")
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True))
     files["metrics.json"] = str(out / "metrics.json")
     if plots:

@@ -1,5 +1,5 @@
 """``ffstwin run [SCENARIO.toml] --out DIR``: the composed twin on a scenario
-(:mod:`ffstwin.sim.scenarios.twin`) - ``twin.npz`` (the lossless log), ``summary.json``,
+(:mod:`ffstwin.sim.scenarios.twin`) - ``twin.h5`` (the state log), ``summary.json``,
 ``twin.mp4`` and ``twin.rrd`` - with a progress display and a summary table."""
 
 from __future__ import annotations
@@ -135,6 +135,8 @@ def _signals(rec, profile) -> dict[str, np.ndarray]:
 # twin.mp4: the external view beside the cab's, real time; kept in the log for the replay
 VIDEO = {"camera": ["replay", "cab"], "slowdown": 1.0, "width": 480, "height": 360,
          "layers": "twin"}  # fmt: skip
+# the samples the state log keeps: the first at or after each frame of a real-time video
+REPLAY_RATE = 30.0  # frames per simulated second
 SERIES = {
     "column angle vs feel model [rad]": ("column_column_position", "column_model_angle"),
     "load cell [N]": ("column_loadcell_force", "column_pilot_force"),
@@ -151,7 +153,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from ffstwin.sim.column_run import ColumnConfig
-    from ffstwin.sim.recording import LoadedLog, StateLog
+    from ffstwin.sim.recording import LogStream, StateLog, load_log, replay_samples
     from ffstwin.sim.twin_run import TwinConfig, TwinSimulation
     from ffstwin.washout.cueing import cueing_profile
 
@@ -186,14 +188,18 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
             force, trim = pilot_functions(scenario, flight, cfg.column.feel.spring_rate,
                                           g.pilot_lever)  # fmt: skip
             profile, trim = inject(profile, trim, scenario.faults)
-            log = StateLog(tw.model, tw.motion.spec.to_xml(),
-                           {"scenario": scenario.name, "ehv_actuators": list(tw.sim.coupling.names),
-                            "video": VIDEO})  # fmt: skip
+            meta = {"scenario": scenario.name, "ehv_actuators": list(tw.sim.coupling.names),
+                    "video": VIDEO}  # fmt: skip
+            xml = tw.motion.spec.to_xml()
+            # the states a replay shows stream to the file as the run goes
+            keep = replay_samples(tw.motion.log_times(profile.duration), REPLAY_RATE)
+            stream = LogStream(out / "twin.h5", tw.model, xml, meta, keep=keep)
+            log = StateLog(tw.model, xml, meta, stream=stream)
             start = time.perf_counter()
             try:
                 rec = tw.run(profile, force, trim, log=log, faults=scenario.faults)
             except SimulationError as err:
-                files["log"] = str(log.save(out / "twin.npz"))
+                files["log"] = str(log.save(stopped=err.as_summary()))
                 (out / "summary.json").write_text(json.dumps(err.as_summary(), indent=2))
                 err.recording = files["log"]
                 raise
@@ -201,11 +207,10 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
             done(t)
             summary = _summary(scenario, rec, flight, profile, wall, cfg.motion.geometry)
             summary["faults"] = [interlock_response(f, rec) for f in scenario.faults]
-            files["log"] = str(log.save(out / "twin.npz"))
+            files["log"] = str(log.save())
             (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
             files["summary"] = str(out / "summary.json")
-            loaded = LoadedLog(model=tw.model, model_xml=log.model_xml, states=log.states.copy(),
-                               meta=log.meta)  # fmt: skip
+            loaded = load_log(files["log"])
             signals = _signals(rec, profile)
         if scenario.rerun:
             from ffstwin.cli.motion import CUEING_SERIES, MOTION_SERIES

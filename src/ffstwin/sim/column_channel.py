@@ -179,25 +179,29 @@ class ColumnChannel:
 
     def record(self, log: StateLog):
         """The column's signals of a run, derived from its state log (``ColumnRecord``, SI)."""
+        return self.record_states(log.states)
+
+    def record_states(self, states: np.ndarray):
+        """The column's signals of state rows ``states`` (``ColumnRecord``, SI; copies)."""
         from ffstwin.sim.column_run import ColumnRecord
 
         m = self.model
-        loaded = LoadedLog(model=m, model_xml="", states=log.states)
+        loaded = LoadedLog(model=m, model_xml="", states=states)
         act, qpos, ctrl = loaded.act, loaded.qpos, loaded.ctrl
         block = actuator_block(m, self.cylinder)
         joint = int(m.actuator_trnid[self.cylinder, 0])
         piston = m.actuator_gear[self.cylinder, 0] * qpos[:, m.jnt_qposadr[joint]]
         adr = block.controller_adr
         return ColumnRecord(
-            t=loaded.time,
-            model_angle=act[:, adr + COLUMN_STATE["feel_angle"]],
-            column_position=qpos[:, self.column_q],
+            t=loaded.time.copy(),
+            model_angle=act[:, adr + COLUMN_STATE["feel_angle"]].copy(),
+            column_position=qpos[:, self.column_q].copy(),
             piston_position=piston,
             pressure_difference=block.hydraulic(act, "pressure_a")
             - block.hydraulic(act, "pressure_b"),
-            loadcell_force=act[:, adr + COLUMN_STATE["loadcell_force"]],
-            pilot_force=ctrl[:, self.pilot],
-            valve_current=act[:, adr + COLUMN_STATE["valve_command"]],
-            tripped=act[:, adr + COLUMN_STATE["tripped"]],
-            trip_cause=act[:, adr + COLUMN_STATE["trip_cause"]],
+            loadcell_force=act[:, adr + COLUMN_STATE["loadcell_force"]].copy(),
+            pilot_force=ctrl[:, self.pilot].copy(),
+            valve_current=act[:, adr + COLUMN_STATE["valve_command"]].copy(),
+            tripped=act[:, adr + COLUMN_STATE["tripped"]].copy(),
+            trip_cause=act[:, adr + COLUMN_STATE["trip_cause"]].copy(),
         )

@@ -313,6 +313,13 @@ class MotionBaseSimulation:
         """The platform pose now: (x, y, z - neutral height, roll, pitch, yaw) [m, rad]."""
         return self.poses(self.sim.data.qpos[None, :])[0]
 
+    def log_times(self, duration: float) -> np.ndarray:
+        """The times [s] of a ``duration`` run's log rows: the start, then every tick's end
+        (as :meth:`run` reaches them)."""
+        n = int(round(duration * self.config.motion_rate))
+        dt = self.model.opt.timestep
+        return reference_times(n * self.steps_per_tick, dt)[:: self.steps_per_tick]
+
     def poses(self, qpos: np.ndarray) -> np.ndarray:
         """Platform cab poses of logged qpos rows, shape (n, 6): x forward, y right, z down,
         +roll right side down, +pitch nose up, +yaw nose right (Z-Y-X Euler angles; see
@@ -343,12 +350,14 @@ class MotionBaseSimulation:
         inputs: dict | None = None,
         schedule=(),
         chunk_ticks: int | None = None,
+        observe: Callable[[np.ndarray], None] | None = None,
     ) -> MotionRecord:
         """Run ``profile`` from its start mode natively; every motion tick is logged.
 
         The cue is sampled at every tick start; the events, the accumulator after a power
         loss, the motion control module, the jack servos and the physics run without Python
-        (:func:`ffstwin.sim.native_loop.run_motion`); the record is derived from the log.
+        (:func:`ffstwin.sim.native_loop.run_motion`); the record is derived from the states,
+        chunk by chunk.
 
         ``inputs``: actuator id -> its ctrl at every tick, (n_ticks,) or a constant, for actuators
         the motion control does not drive (the twin's pilot force and trim torque), set at each
@@ -361,7 +370,9 @@ class MotionBaseSimulation:
         ``chunk_ticks``: ticks per native call (default
         :data:`ffstwin.sim.interrupt.MOTION_CHUNK_TICKS`); between two a Ctrl-C stops the run
         as :class:`~ffstwin.errors.RunInterrupted` with the record so far (``partial``). The
-        chunking changes no bit of the result.
+        chunking changes no bit of the result. After each chunk ``observe`` (if given) sees the
+        chunk's new state rows, and a streaming ``log`` hands them on (:meth:`StateLog.flush`):
+        a run holds no more than a chunk of states.
 
         Raises:
             FfstwinError: a non-finite cue (naming time and DOF), before anything runs.
@@ -420,7 +431,6 @@ class MotionBaseSimulation:
         trip[TRIP["offset_column"]] = servo_col("position_offset")
         trip[TRIP["decay"]] = math.exp(-tick / tt.dump_time)
         trip[TRIP["anti_cavitation_column"]] = parameter_column("ehv", "anti_cavitation")
-        leg_errors = np.zeros((n, 6))
         events = sorted(profile.events)
         event_times = np.array([e[0] for e in events], dtype=float)
         event_codes = np.array([EVENT_CODES[e[1]] for e in events], dtype=np.int64)
@@ -434,33 +444,61 @@ class MotionBaseSimulation:
             acc.volume * acc.precharge_pressure / ps0,
             ps0,
         )
+        chunk = max(1, int(chunk_ticks or interrupt.MOTION_CHUNK_TICKS))
+        size = max(1, min(n, chunk))
         log = log if log is not None else StateLog(m, "", capacity=n + 1)
         if log.count:
             raise FfstwinError("MotionBaseSimulation.run needs an empty state log")
         log.append(d)
-        states = log.reserve(n, with_last=True)  # row 0 holds the start; the loop fills 1..n
+        # the loop's per-tick outputs, one chunk long (reused chunk after chunk)
         out = {
-            "weights": np.zeros(n),
-            "extensions": np.zeros((n, 6)),
-            "modes": np.zeros(n),
-            "supplies": np.zeros(n),
-            "sensors": np.zeros((n, 6)),
-            "gaps": np.zeros(n),
+            "weights": np.zeros(size),
+            "extensions": np.zeros((size, 6)),
+            "modes": np.zeros(size),
+            "supplies": np.zeros(size),
+            "sensors": np.zeros((size, 6)),
+            "gaps": np.zeros(size),
+            "leg_errors": np.zeros((size, 6)),
         }
-        initial_extension = mc.extension.copy()
-        first_sensors = d.sensordata[self._acc_adr].copy()
-        first_gap = self._loop_gap_now()
+        start = {  # the values of row 0, the start state
+            "weights": np.zeros(1),
+            "extensions": mc.extension.copy()[None],
+            "modes": np.array([float(MODE_CODES[self._start_mode])]),
+            "supplies": np.array([ps0]),
+            "sensors": d.sensordata[self._acc_adr].copy()[None],
+            "gaps": np.array([self._loop_gap_now()]),
+            "leg_errors": np.zeros((1, 6)),
+            "cues": np.zeros((1, 6)),
+        }
+        parts: list[dict] = []
+        guess = [np.zeros(6)]  # the forward kinematics' start, carried from row to row
+
+        def take(rows: np.ndarray, k0: int, ticks: int) -> None:
+            """The record's rows of ticks k0 + 1 .. k0 + ticks (and the start row first)."""
+            values = {name: a[:ticks] for name, a in out.items()}
+            values["cues"] = cues[k0 : k0 + ticks]
+            if k0 == 0:
+                values = {k: np.concatenate([start[k], v]) for k, v in values.items()}
+                rows = rows[: ticks + 1]
+            else:
+                rows = rows[1 : ticks + 1]
+            part = self._record_rows(rows, values, guess)
+            parts.append(part)
+            if observe is not None:
+                observe(rows)
+
         fns, maddr, daddr, ctrl, act, status, warnings, fatal = native_arguments(sim)
         mark_first_step()
         # in chunks of ticks (an interrupt is honoured between two; chunked and whole runs are
         # bit-identical: every state the loop carries lives in these arrays, the events and
         # parameter changes already applied are passed on no more, a trip's tick is shifted)
-        done, next_event, next_change, stopped = 0, 0, 0, None
-        chunk = max(1, int(chunk_ticks or interrupt.MOTION_CHUNK_TICKS))
+        next_event, next_change, stopped, failed = 0, 0, None, None
+        trip_time = None
         with interrupt.guard():
             for k0 in range(0, n, chunk):
                 k1 = min(n, k0 + chunk)
                 tripped = trip[TRIP["tick"]] >= 0
+                states = log.reserve(k1 - k0, with_last=True)  # row 0: the chunk's start
                 ticks = run_motion(
                     fns,
                     maddr,
@@ -471,7 +509,7 @@ class MotionBaseSimulation:
                     status,
                     warnings,
                     fatal,
-                    states[k0 : k1 + 1],
+                    states,
                     int(STATE_SPEC),
                     mc.packed,
                     mc.platform_anchors,
@@ -492,12 +530,12 @@ class MotionBaseSimulation:
                     self._acc_adr,
                     d.site_xpos,
                     self._gap_sites,
-                    out["weights"][k0:k1],
-                    out["extensions"][k0:k1],
-                    out["modes"][k0:k1],
-                    out["supplies"][k0:k1],
-                    out["sensors"][k0:k1],
-                    out["gaps"][k0:k1],
+                    out["weights"][: k1 - k0],
+                    out["extensions"][: k1 - k0],
+                    out["modes"][: k1 - k0],
+                    out["supplies"][: k1 - k0],
+                    out["sensors"][: k1 - k0],
+                    out["gaps"][: k1 - k0],
                     self._load_u,
                     self.leg_inertia,
                     np.zeros(6),
@@ -510,96 +548,103 @@ class MotionBaseSimulation:
                     schedule_cells[next_change:],
                     schedule_values[next_change:],
                     trip,
-                    leg_errors[k0:k1],
+                    out["leg_errors"][: k1 - k0],
                 )
                 if not tripped and trip[TRIP["tick"]] >= 0:
+                    trip_time = float(states[int(trip[TRIP["tick"]]) + 1, 0])
                     trip[TRIP["tick"]] += k0
-                done = k0 + ticks
-                if ticks < k1 - k0:
-                    break  # a failure: sim.check() names it
+                log.count += ticks
+                if ticks < k1 - k0:  # a failure: sim.check() names it; the record after
+                    failed = (states, k0)
+                    break
+                take(states, k0, ticks)
                 try:  # (after the last chunk too: a Ctrl-C is never dropped)
-                    interrupt.check(states[k1, 0])
+                    interrupt.check(states[ticks, 0])
                 except RunInterrupted as err:
                     stopped = err
                     break
                 # the events due by the chunk's last tick start, the changes by its last tick
-                next_event += int(np.searchsorted(event_times[next_event:], states[k1 - 1, 0]
+                next_event += int(np.searchsorted(event_times[next_event:], states[ticks - 1, 0]
                                                   + 1e-12, side="right"))  # fmt: skip
                 next_change += int(np.searchsorted(schedule_ticks[next_change:], k1 - 1,
                                                    side="right"))  # fmt: skip
+                log.flush()
         m.actuator_user[:] = user_before
-        out["leg_errors"] = leg_errors
-        out["trip"] = trip
-        log.count = done + 1
+        trip_leg = int(trip[TRIP["leg"]]) if trip[TRIP["tick"]] >= 0 else None
         try:
             sim.check()
             if stopped is not None:
                 raise stopped
         except SimulationError as err:
-            if err.time is not None:
-                log.truncate_after(err.time)
-            err.partial = self._record(
-                log, cues, out, initial_extension, ps0, first_sensors, first_gap
-            )
+            if failed is not None:
+                if err.time is not None:
+                    log.truncate_after(err.time)
+                rows, k0 = failed
+                take(rows, k0, log.count - 1 - k0)  # the ticks up to the failure
+            err.partial = self._record(parts, trip_time, trip_leg)
             raise
-        return self._record(log, cues, out, initial_extension, ps0, first_sensors, first_gap)
+        return self._record(parts, trip_time, trip_leg)
 
-    def _record(
-        self, log: StateLog, cues, out, initial_extension, ps0, first_sensors, first_gap
-    ) -> MotionRecord:
-        """The MotionRecord of a run, derived from its log and the per-tick outputs."""
-        loaded = LoadedLog(model=self.model, model_xml="", states=log.states)
-        rows = loaded.states.shape[0]
-        k = rows - 1  # ticks recorded
+    def _record_rows(self, states: np.ndarray, v: dict, guess: list) -> dict:
+        """The record's arrays for the state rows ``states`` and the loop's outputs ``v`` for
+        them (copies: the rows and outputs are reused chunk after chunk)."""
+        loaded = LoadedLog(model=self.model, model_xml="", states=states)
         neutral = self.config.geometry.neutral_leg_length
         qpos, qvel, act = loaded.qpos, loaded.qvel, loaded.act
         coupling = self.sim.coupling
-        weights = np.concatenate([[0.0], out["weights"][:k]])
-        extensions = np.vstack([initial_extension, out["extensions"][:k]])
-        cue_rows = np.vstack([np.zeros(6), cues[:k]])
-        codes = np.concatenate([[MODE_CODES[self._start_mode]], out["modes"][:k]])
-        trip = out["trip"]
+        codes = v["modes"]
+        part = {
+            "t": loaded.time,
+            "pose_cmd": self._commanded_poses(
+                v["cues"] * v["weights"][:, None], v["extensions"], codes, guess
+            ),  # fmt: skip
+            "pose": self.poses(qpos),
+            "leg_length_cmd": neutral + v["extensions"],
+            "leg_length": neutral + qpos[:, self._jack_q],
+            "pressure_a": act[:, coupling.act_adr[self._jk] + STATE["pressure_a"]],
+            "pressure_b": act[:, coupling.act_adr[self._jk] + STATE["pressure_b"]],
+            "current": act[:, coupling.block_adr[self._jk] + SERVO_STATE["valve_command"]],
+            "loop_gap": v["gaps"],
+            "supply_pressure": v["supplies"],
+            "leg_velocity": qvel[:, self._jack_v],
+            "prp_specific_force": v["sensors"][:, :3],
+            "prp_angular_velocity": v["sensors"][:, 3:],
+            "leg_error": v["leg_errors"],
+        }
+        part = {k: np.array(a, dtype=float) for k, a in part.items()}
+        part["mode"] = [MODES[int(x)] for x in codes]
+        return part
+
+    def _record(self, parts: list[dict], trip_time, trip_leg) -> MotionRecord:
+        """The MotionRecord of a run from its chunks' arrays."""
+        fields = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k != "mode"}
         return MotionRecord(
-            t=loaded.time,
-            pose_cmd=self._commanded_poses(cue_rows * weights[:, None], extensions, codes),
-            pose=self.poses(qpos),
-            leg_length_cmd=neutral + extensions,
-            leg_length=neutral + qpos[:, self._jack_q],
-            pressure_a=act[:, coupling.act_adr[self._jk] + STATE["pressure_a"]],
-            pressure_b=act[:, coupling.act_adr[self._jk] + STATE["pressure_b"]],
-            current=act[:, coupling.block_adr[self._jk] + SERVO_STATE["valve_command"]],
-            loop_gap=np.concatenate([[first_gap], out["gaps"][:k]]),
-            supply_pressure=np.concatenate([[ps0], out["supplies"][:k]]),
-            leg_velocity=qvel[:, self._jack_v],
-            mode=[MODES[int(x)] for x in codes],
-            prp_specific_force=np.vstack([first_sensors, out["sensors"][:k]])[:, :3],
-            prp_angular_velocity=np.vstack([first_sensors, out["sensors"][:k]])[:, 3:],
+            **fields,
+            mode=[x for p in parts for x in p["mode"]],
             leg_velocity_limit=self.control.leg_velocity_limit,
             leg_acceleration_limit=self.control.leg_acceleration_limit,
             leg_pressure=self._leg_pressure,
             pressure_budget=self.capability.pressure_budget,
-            leg_error=np.vstack([np.zeros(6), out["leg_errors"][:k]]),
-            trip_time=(
-                float(loaded.time[int(trip[TRIP["tick"]]) + 1]) if trip[TRIP["tick"]] >= 0 else None
-            ),
-            trip_leg=int(trip[TRIP["leg"]]) if trip[TRIP["tick"]] >= 0 else None,
+            trip_time=trip_time,
+            trip_leg=trip_leg,
         )
 
-    def _commanded_poses(self, cue_poses, extensions, codes) -> np.ndarray:
+    def _commanded_poses(self, cue_poses, extensions, codes, guess: list) -> np.ndarray:
         """The commanded cab pose per tick: the faded cue in neutral; outside it (settling,
-        engaging, parking) the pose of the commanded leg extensions (forward kinematics),
-        so a descent after a power loss shows as the path it commands."""
+        engaging, parking) the pose of the commanded leg extensions (forward kinematics, from
+        ``guess[0]``, which it updates), so a descent after a power loss shows as the path it
+        commands."""
         poses = np.array(cue_poses, dtype=float)
         outside = np.flatnonzero(codes != MODE_CODES["neutral"])
         neutral = self.config.geometry.neutral_leg_length
-        guess = np.zeros(6)
         for i in outside:
             try:
-                guess = forward_kinematics(self.config.geometry, neutral + extensions[i], guess)
+                guess[0] = forward_kinematics(self.config.geometry, neutral + extensions[i],
+                                              guess[0])  # fmt: skip
             except WorkspaceError:  # legs no pose has (cannot happen inside the stroke)
                 poses[i] = np.nan
                 continue
-            poses[i] = cab_pose(guess)
+            poses[i] = cab_pose(guess[0])
         return poses
 
     def _loop_gap_now(self) -> float:

@@ -6,6 +6,7 @@ step."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +39,17 @@ class TwinRecord:
 
     motion: MotionRecord
     column: ColumnRecord
+
+
+def concatenate(records: list):
+    """One record (a dataclass of per-sample arrays) of consecutive ``records``' samples."""
+    first = records[0]
+    values = {}
+    for f in dataclasses.fields(first):
+        v = getattr(first, f.name)
+        values[f.name] = (np.concatenate([getattr(r, f.name) for r in records])
+                          if isinstance(v, np.ndarray) else v)  # fmt: skip
+    return type(first)(**values)
 
 
 class TwinSimulation:
@@ -88,10 +100,16 @@ class TwinSimulation:
         inputs = {self.channel.pilot: sampled(pilot_force),
                   self.channel.cylinder: sampled(trim_torque)}  # fmt: skip
         changes = schedule(tuple(faults), self, profile.duration)
+        columns = []  # the column's record, chunk by chunk, from the same states
+
+        def observe(rows):
+            columns.append(self.channel.record_states(rows))
+
         try:
-            motion = self.motion.run(profile, log=log, inputs=inputs, schedule=changes)
+            motion = self.motion.run(profile, log=log, inputs=inputs, schedule=changes,
+                                     observe=observe)  # fmt: skip
         except SimulationError as err:
             if getattr(err, "partial", None) is not None:
-                err.partial = TwinRecord(err.partial, self.channel.record(log))
+                err.partial = TwinRecord(err.partial, concatenate(columns))
             raise
-        return TwinRecord(motion, self.channel.record(log))
+        return TwinRecord(motion, concatenate(columns))
