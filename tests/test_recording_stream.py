@@ -68,7 +68,7 @@ def test_a_streamed_run_keeps_the_replays_states_bit_for_bit(base, tmp_path, mon
     stream = LogStream(tmp_path / "s.h5", base.model, "<mujoco/>", {"profile": "stream"}, keep)
     log = StateLog(base.model, "<mujoco/>", stream=stream)
     held = []
-    rec = base.run(profile, log=log, observe=lambda rows: held.append(len(log.states)))
+    rec = base.run(profile, log=log, observe=lambda rows, part: held.append(len(log.states)))
     assert max(held) <= 97 + 1  # never more than a chunk of states in memory
     loaded = load_log(log.save())
     assert loaded.complete
@@ -113,3 +113,30 @@ def test_an_unfinished_file_is_named(tmp_path):
         f.attrs["format"] = "something-else"
     with pytest.raises(ScenarioError, match="is not an ffstwin state log: .*format"):
         load_log(tmp_path / "x.h5")
+
+
+def test_a_streamed_table_is_the_whole_record_exactly(base, tmp_path):
+    """The per-tick table an observer streams (the log's /record and the CSV, chunk by chunk)
+    reads back as the record held whole: every array bit for bit, the same CSV bytes."""
+    from ffstwin.sim.motion_run import RECORD_ARRAYS, StoredMotionRecord, record_table
+    from ffstwin.sim.tables import CsvStream, write_csv
+
+    profile = MotionProfile("table", 1.1, _cue, events=((0.0, "fade_in"),))
+    whole = base.run(profile, chunk_ticks=64)
+    stream = LogStream(tmp_path / "t.h5", base.model, "", {}, keep=[0])
+    log = StateLog(base.model, "", stream=stream)
+    csv = CsvStream(tmp_path / "streamed.csv", list(whole.columns()))
+
+    def observe(rows, part):
+        stream.add_record(record_table(part))
+        csv.add(part.columns())
+
+    stub = base.run(profile, log=log, observe=observe, keep_record=False, chunk_ticks=64)
+    assert len(stub.t) == 65  # only the first chunk (and the start row) was held
+    csv.close()
+    stored = StoredMotionRecord(log.save(), stub)
+    for name in RECORD_ARRAYS:
+        assert np.array_equal(getattr(stored, name), getattr(whole, name)), name
+    assert stored.mode == whole.mode and stored.trip_time == whole.trip_time
+    write_csv(tmp_path / "whole.csv", whole.columns())
+    assert (tmp_path / "streamed.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()

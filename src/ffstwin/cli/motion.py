@@ -11,16 +11,23 @@ import numpy as np
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.motion_metrics import profile_metrics
-from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionRecord
+from ffstwin.sim.motion_run import (
+    MotionBaseConfig,
+    MotionBaseSimulation,
+    MotionRecord,
+    StoredMotionRecord,
+    record_table,
+)
 from ffstwin.sim.recording import LogStream, StateLog, load_log, replay_samples
 from ffstwin.sim.scenarios.motion_profiles import make_profile
-from ffstwin.sim.tables import write_csv
+from ffstwin.sim.tables import CsvStream
 from ffstwin.visualization.plot_worker import PlotWorker
 
 __all__ = ["run_motion", "MOTION_SERIES"]
 
 # the samples the state log keeps: the first at or after each frame of a real-time video
 REPLAY_RATE = 30.0  # frames per simulated second
+PLOT_POINTS = 100_000  # samples per curve of the run's plot at most (a long run is decimated)
 MOTION_SERIES = {
     "pose error [m, rad]": tuple(f"{d}_error" for d in DOF_NAMES),
     "leg lengths [m]": tuple(f"leg_length_{k}" for k in range(6)),
@@ -119,11 +126,24 @@ def run_motion(
         keep = replay_samples(mb.log_times(profile.duration), REPLAY_RATE)
         stream = LogStream(out / f"{profile.name}.h5", mb.model, xml, meta, keep=keep)
         log = StateLog(mb.model, xml, meta, stream=stream)
+        tables: list[CsvStream] = []
+
+        def observe(rows, part):  # each chunk's table rows to the log and the CSV, as they come
+            stream.add_record(record_table(part))
+            columns = _csv_columns(profile, part)
+            if not tables:
+                tables.append(CsvStream(out / f"{profile.name}.csv", list(columns)))
+            tables[0].add(columns)
+
         failure = None
         try:
-            rec = mb.run(profile, log=log)
+            stub = mb.run(profile, log=log, observe=observe, keep_record=False)
         except SimulationError as err:
-            failure, rec = err, err.partial
+            failure, stub = err, err.partial
+        for table in tables:
+            files["csv"] = str(table.close())
+        files["log"] = str(log.save(stopped=None if failure is None else failure.as_summary()))
+        rec = StoredMotionRecord(files["log"], stub)  # the signals are read as they are used
         bottom = -mb.config.geometry.jack_stroke / 2  # the end stops the base parks on
         # a record cut short by a failure may lack what the profile's figures need (a sine fit
         # needs whole periods after the fade): then the metrics are the failure, as for the column
@@ -132,20 +152,19 @@ def run_motion(
             if failure is None
             else failure.as_summary()
         )
-        if worker is not None:  # drawn in the worker while the CSV and the log are written here
+        if worker is not None:  # drawn in the worker while the metrics are written here
+            every = max(1, len(rec.t) // PLOT_POINTS)  # (an hour's run: every 18th tick)
             worker.submit(
                 "ffstwin.visualization.motion_plots:plot_motion",
                 profile.name,
                 DOF_NAMES,
-                rec.t,
-                rec.pose,
-                rec.pose_cmd,
-                rec.leg_length,
-                rec.pressure_a - rec.pressure_b,
+                rec.t[::every],
+                rec.pose[::every],
+                rec.pose_cmd[::every],
+                rec.leg_length[::every],
+                (rec.pressure_a - rec.pressure_b)[::every],
                 out / f"{profile.name}.png",
             )
-        files["csv"] = str(write_csv(out / f"{profile.name}.csv", _csv_columns(profile, rec)))
-        files["log"] = str(log.save(stopped=None if failure is None else failure.as_summary()))
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
         if worker is not None:

@@ -13,6 +13,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -37,7 +38,7 @@ from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
 from ffstwin.sim.jack_capability import jack_capability
 from ffstwin.sim.motion_base import build_motion_base, jack_params, preloaded_states
 from ffstwin.sim.native_loop import ACCUMULATOR, TRIP, run_motion
-from ffstwin.sim.recording import STATE_SPEC, LoadedLog, StateLog
+from ffstwin.sim.recording import STATE_SPEC, LoadedLog, StateLog, read_record
 from ffstwin.sim.runner import native_arguments, reference_times
 from ffstwin.sim.simulation import Simulation, mark_first_step
 from ffstwin.validation import check_range
@@ -48,6 +49,9 @@ __all__ = [
     "MotionProfile",
     "MotionRecord",
     "MotionBaseSimulation",
+    "StoredMotionRecord",
+    "record_table",
+    "RECORD_ARRAYS",
     "EVENTS",
 ]
 
@@ -182,6 +186,47 @@ class MotionRecord:
 
 
 _CAB_AXES = np.array([1.0, -1.0, -1.0])  # the PRP site's MuJoCo axes (y left, z up) -> cab
+
+# the record's per-tick arrays (the rest are constants of the run); with ``mode``, as its code,
+# the columns of a log's ``/record`` table
+RECORD_ARRAYS = (
+    "t", "pose_cmd", "pose", "leg_length_cmd", "leg_length", "pressure_a", "pressure_b",
+    "current", "loop_gap", "supply_pressure", "leg_velocity", "prp_specific_force",
+    "prp_angular_velocity", "leg_error",
+)  # fmt: skip
+
+
+def record_table(rec: MotionRecord) -> dict[str, np.ndarray]:
+    """``rec``'s per-tick arrays as a log's ``/record`` table (the mode as its code)."""
+    table = {name: getattr(rec, name) for name in RECORD_ARRAYS}
+    table["mode"] = np.array([MODE_CODES[m] for m in rec.mode], dtype=float)
+    return table
+
+
+class StoredMotionRecord(MotionRecord):
+    """A :class:`MotionRecord` whose per-tick arrays stay in a log's ``/record`` table
+    (:meth:`~ffstwin.sim.recording.LogStream.add_record`), each read from the file when used:
+    metrics over an hour's run hold one signal at a time. ``like``: a record of the same run
+    for the constants (limits, budgets, the trip)."""
+
+    def __init__(self, path: str | Path, like: MotionRecord):
+        self.path = Path(path)
+        for f in dataclasses.fields(MotionRecord):
+            if f.name not in RECORD_ARRAYS and f.name != "mode":
+                setattr(self, f.name, getattr(like, f.name))
+
+
+def _stored(name: str) -> property:
+    return property(lambda self: read_record(self.path, name),
+                    doc=f"``/record/{name}`` of the log, read now")  # fmt: skip
+
+
+for _name in RECORD_ARRAYS:
+    setattr(StoredMotionRecord, _name, _stored(_name))
+StoredMotionRecord.mode = property(
+    lambda self: [MODES[int(c)] for c in read_record(self.path, "mode")],
+    doc="the mode at each tick, from ``/record/mode``",
+)
 
 
 def leg_inertia(model: mujoco.MjModel, geometry: StewartGeometry) -> np.ndarray:
@@ -350,7 +395,8 @@ class MotionBaseSimulation:
         inputs: dict | None = None,
         schedule=(),
         chunk_ticks: int | None = None,
-        observe: Callable[[np.ndarray], None] | None = None,
+        observe: Callable[[np.ndarray, MotionRecord], None] | None = None,
+        keep_record: bool = True,
     ) -> MotionRecord:
         """Run ``profile`` from its start mode natively; every motion tick is logged.
 
@@ -371,8 +417,11 @@ class MotionBaseSimulation:
         :data:`ffstwin.sim.interrupt.MOTION_CHUNK_TICKS`); between two a Ctrl-C stops the run
         as :class:`~ffstwin.errors.RunInterrupted` with the record so far (``partial``). The
         chunking changes no bit of the result. After each chunk ``observe`` (if given) sees the
-        chunk's new state rows, and a streaming ``log`` hands them on (:meth:`StateLog.flush`):
-        a run holds no more than a chunk of states.
+        chunk's new state rows and their record, and a streaming ``log`` hands them on
+        (:meth:`StateLog.flush`): a run holds no more than a chunk of states. Without
+        ``keep_record`` the record is not held either (the observer keeps it: a run's memory
+        then does not grow with its length) and the returned record's arrays are the first
+        chunk's only (:class:`StoredMotionRecord` reads a table the observer stored back).
 
         Raises:
             FfstwinError: a non-finite cue (naming time and DOF), before anything runs.
@@ -483,9 +532,10 @@ class MotionBaseSimulation:
             else:
                 rows = rows[1 : ticks + 1]
             part = self._record_rows(rows, values, guess)
-            parts.append(part)
+            if keep_record or not parts:
+                parts.append(part)  # (not kept: the first only, for the record's shape)
             if observe is not None:
-                observe(rows)
+                observe(rows, self._record([part], trip_time, None))
 
         fns, maddr, daddr, ctrl, act, status, warnings, fatal = native_arguments(sim)
         mark_first_step()

@@ -44,6 +44,7 @@ __all__ = [
     "LOG_SUFFIX",
     "model_to_mjb",
     "model_from_mjb",
+    "read_record",
 ]
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -97,6 +98,25 @@ class LogStream:
                                         chunks=(4096,), compression="gzip")  # fmt: skip
         self._last = None  # (index, row) of the last sample handed in, if not written
         self.received = 0  # samples handed in
+        self._record = None  # the /record group, once a table row came
+
+    def add_record(self, columns: dict[str, np.ndarray]) -> None:
+        """Append rows to the log's per-tick table ``/record`` (one dataset per column, each
+        (n,) or (n, k) float64, lossless; the same columns every call)."""
+        if self._record is None:
+            self._record = self._file.create_group("record")
+            for name, values in columns.items():
+                values = np.asarray(values, dtype=np.float64)
+                self._record.create_dataset(
+                    name, shape=(0, *values.shape[1:]), maxshape=(None, *values.shape[1:]),
+                    dtype=np.float64, chunks=(16384, *values.shape[1:]), compression="gzip",
+                    compression_opts=1, shuffle=True,
+                )  # fmt: skip
+        for name, values in columns.items():
+            ds = self._record[name]
+            n = ds.shape[0]
+            ds.resize(n + len(values), axis=0)
+            ds[n:] = values
 
     def add(self, first: int, rows: np.ndarray) -> None:
         """Samples ``first .. first + len(rows) - 1`` of the run: the kept ones are written."""
@@ -293,6 +313,12 @@ class LoadedLog:
     def restore(self, data: mujoco.MjData, index: int) -> None:
         """Write sample ``index`` into ``data`` (no forward computation)."""
         mujoco.mj_setState(self.model, data, self.states[index], STATE_SPEC)
+
+
+def read_record(path: str | Path, name: str) -> np.ndarray:
+    """One column of a log's per-tick table (``/record/<name>``), read now."""
+    with h5py.File(path, "r") as f:
+        return np.asarray(f["record"][name])
 
 
 def _text(f: h5py.File, name: str) -> str:

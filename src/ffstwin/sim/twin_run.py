@@ -102,7 +102,7 @@ class TwinSimulation:
         changes = schedule(tuple(faults), self, profile.duration)
         columns = []  # the column's record, chunk by chunk, from the same states
 
-        def observe(rows):
+        def observe(rows, motion):
             columns.append(self.channel.record_states(rows))
 
         try:
