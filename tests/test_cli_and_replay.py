@@ -51,7 +51,7 @@ def test_part_a_cli_writes_everything(tmp_path, capsys):
     assert (out / "fig14_position_step.png").exists()
     ents = _rrd_entities(tmp_path / "a.rrd")
     assert "/position_step_pid/world/piston/rod" in ents
-    assert "/step_10mA/signals/pressure_a" in ents
+    assert "/step_10mA/signals/pressures" in ents
     frames = imageio.mimread(tmp_path / "a.mp4", memtest=False)
     assert len(frames) > 50 and np.mean(frames[0]) > 5  # rendered, not black
 

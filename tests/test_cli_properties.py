@@ -231,7 +231,7 @@ def _linkage(out, duration, config):
     }
 
 
-def _rrd(path, runs, pose_rate=2000.0, series_groups=None, spawn=False):
+def _rrd(path, runs, series_groups=None, full_rate=(), view_rate=25.0, spawn=False):
     assert spawn is False  # replay writes files only
     return Path(path)
 

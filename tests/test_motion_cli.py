@@ -49,7 +49,7 @@ def test_motion_cli_engage_writes_everything(tmp_path, capsys):
     ents = {
         str(c.entity_path) for c in RrdReader(str(tmp_path / "m.rrd")).store().stream().to_chunks()
     }
-    assert "/engage/world/platform/cab" in ents and "/engage/signals/pressure_a_0" in ents
+    assert "/engage/world/platform/cab" in ents and "/engage/signals/pressures_a" in ents
     assert (tmp_path / "m.mp4").stat().st_size > 10_000
 
 
@@ -70,5 +70,5 @@ def test_a_flight_profile_run_streams_aircraft_beside_cab(tmp_path):
             str(tmp_path / "o"), "--no-plots", "--rerun", str(rrd)]  # fmt: skip
     assert main(argv) == 0
     ents = {str(c.entity_path) for c in RrdReader(str(rrd)).store().stream().to_chunks()}
-    for name in ("f_x", "f_sim_x", "omega_y", "omega_sim_y", "tilt_pitch", "leg_use"):
-        assert f"/landing/signals/{name}" in ents
+    for plot in ("specific_force_x", "rate_y", "washout_tilt", "legs_use_of_the_usable_stroke"):
+        assert f"/landing/signals/{plot}" in ents

@@ -201,12 +201,15 @@ def _replay(args: argparse.Namespace) -> int:
     if args.rerun is not None:
         from ffstwin.visualization.rerun_stream import write_rrd
 
+        rrd = {}  # a motion or twin log: the poses at the viewing rate (its signals are not in it)
         signals = {}
-        if log.meta.get("ehv_params") is not None and name:
+        if log.meta.get("ehv_params") is not None and name:  # a Part A run: as part-a wrote it
+            from ffstwin.cli.part_a import POSE_RATE_HZ, SERIES_GROUPS
             from ffstwin.sim.scenarios.part_a import experiment_table
 
             signals = experiment_table(log)
-        print(f"rerun: {write_rrd(args.rerun, {name: (log, signals)}).resolve()}")
+            rrd = {"series_groups": SERIES_GROUPS, "full_rate": signals, "view_rate": POSE_RATE_HZ}
+        print(f"rerun: {write_rrd(args.rerun, {name: (log, signals)}, **rrd).resolve()}")
     if args.video is not None:
         from ffstwin.visualization.video import render_mp4
 

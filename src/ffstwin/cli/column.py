@@ -103,7 +103,7 @@ def run_column(
 
         files["rrd"] = str(
             write_rrd(
-                rerun_path, {name: (loaded, cols)}, pose_rate=200.0, series_groups=COLUMN_SERIES
+                rerun_path, {name: (loaded, cols)}, series_groups=COLUMN_SERIES, full_rate=cols
             )
         )
     if video_path is not None:

@@ -17,16 +17,25 @@ from ffstwin.sim.scenarios.motion_profiles import make_profile
 from ffstwin.sim.tables import write_csv
 from ffstwin.visualization.plot_worker import PlotWorker
 
-__all__ = ["run_motion", "MOTION_SERIES"]
+__all__ = ["run_motion", "MOTION_SERIES", "MOTION_FULL_RATE"]
 
 MOTION_SERIES = {
+    "pose command [m, rad]": tuple(f"{d}_cmd" for d in DOF_NAMES),
+    "pose [m, rad]": DOF_NAMES,
     "pose error [m, rad]": tuple(f"{d}_error" for d in DOF_NAMES),
+    "leg length commands [m]": tuple(f"leg_length_cmd_{k}" for k in range(6)),
     "leg lengths [m]": tuple(f"leg_length_{k}" for k in range(6)),
     "pressures A [Pa]": tuple(f"pressure_a_{k}" for k in range(6)),
     "pressures B [Pa]": tuple(f"pressure_b_{k}" for k in range(6)),
     "valve currents [A]": tuple(f"current_{k}" for k in range(6)),
 }
 
+# the rerun signals kept at the 500 Hz motion rate: what a servo engineer zooms into (a jack's
+# pressure ripple or current chatter at 10-40 Hz aliases at the 25 Hz viewing rate)
+MOTION_FULL_RATE = (
+    *(f"pressure_{c}_{k}" for c in "ab" for k in range(6)),
+    *(f"current_{k}" for k in range(6)),
+)
 
 # a flight profile's rerun series: the aircraft beside the cab, the washout's tilt
 CUEING_SERIES = {
@@ -160,10 +169,10 @@ def run_motion(
             write_rrd(
                 rerun_path,
                 {profile.name: (loaded, _signals(rec, profile))},
-                pose_rate=60.0,
                 series_groups={**MOTION_SERIES, **CUEING_SERIES}
                 if "flight" in profile.meta
                 else MOTION_SERIES,
+                full_rate=MOTION_FULL_RATE,
             )
         )
     if video_path is not None:

@@ -24,6 +24,9 @@ SERIES_GROUPS = {
     "current [A]": ("current",),
     "piston [m, m/s]": ("piston_position", "piston_velocity", "reference"),
 }
+# the rerun recording of a 50 ms - 1 s transient at 10 kHz: every signal at every sample, the
+# rig's poses at 2 kHz (100 of a 50 ms step)
+POSE_RATE_HZ = 2000.0
 
 
 def _write_figures(out: Path, tables: dict[str, dict[str, np.ndarray]]) -> dict[str, str]:
@@ -117,7 +120,9 @@ def reproduce_part_a(
             if EXPERIMENTS[n].reference is not None:
                 sig["reference"] = np.array([EXPERIMENTS[n].reference(s) for s in sig["t"]])
             runs[n] = (logs[n], sig)
-        files["rrd"] = str(write_rrd(rerun_path, runs, series_groups=SERIES_GROUPS))
+        files["rrd"] = str(write_rrd(rerun_path, runs, series_groups=SERIES_GROUPS,
+                                     full_rate=CSV_COLUMNS + ("reference",),
+                                     view_rate=POSE_RATE_HZ))  # fmt: skip
     if video_path is not None:
         from ffstwin.visualization.video import render_mp4
 

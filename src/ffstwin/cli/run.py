@@ -138,7 +138,12 @@ VIDEO = {"camera": ["replay", "cab"], "slowdown": 1.0, "width": 480, "height": 3
 SERIES = {
     "column angle vs feel model [rad]": ("column_column_position", "column_model_angle"),
     "load cell [N]": ("column_loadcell_force", "column_pilot_force"),
+    "column actuator p_A - p_B [Pa]": ("column_pressure_difference",),
+    "column valve current [A]": ("column_valve_current",),
 }
+# the rerun signals kept at the 500 Hz motion rate (the rest at the 50 Hz viewing rate): the
+# control-loading channel's, where a 25 Hz chatter or the compliant linkage's 12 Hz ring shows
+FULL_RATE = tuple(s for group in SERIES.values() for s in group)
 
 
 def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = False) -> dict:
@@ -213,9 +218,9 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
 
             t = task("rerun recording" + (" (live)" if spawn else ""))
             try:
-                write_rrd(out / "twin.rrd", {scenario.name: (loaded, signals)}, pose_rate=60.0,
+                write_rrd(out / "twin.rrd", {scenario.name: (loaded, signals)},
                           series_groups={**MOTION_SERIES, **CUEING_SERIES, **SERIES},
-                          spawn=spawn)  # fmt: skip
+                          full_rate=FULL_RATE, spawn=spawn)  # fmt: skip
             except ViewerError as err:
                 warnings.append(str(err))
             files["rrd"] = str(out / "twin.rrd")
