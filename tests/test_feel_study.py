@@ -133,6 +133,14 @@ def test_the_stop_in_the_twins_cab_feels_as_the_column_alone_and_rides_the_platf
     assert moving["stop_contact_impulse_n_s"] == pytest.approx(still["stop_contact_impulse_n_s"],
                                                                rel=0.01)  # fmt: skip
     assert not still["tripped"] and not moving["tripped"]
+    # the contact series of the twin (every physics step of each 2 ms tick) is the run's
+    # contact: its sum is the impulse measured over the whole run (1e-9: the same floats)
+    for r in (still, moving):
+        c = r["contact"]
+        assert sum(c["contact_force_n"]) * c["dt_s"] == pytest.approx(
+            r["stop_contact_impulse_n_s"], rel=1e-9
+        )
+        assert max(c["contact_force_n"]) == r["stop_contact_force_peak_n"]
 
 
 def test_an_unreachable_cluster_is_one_line(tmp_path, capsys):
@@ -159,3 +167,116 @@ def test_a_setting_that_leaves_the_domain_is_named(tmp_path, capsys):
     assert main(argv) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()
     assert "setting position_gain_scale=50, platform moving: actuator 'column/cylinder'" in line
+
+
+def test_without_a_sweep_the_study_runs_the_stop_time_constants_the_readme_quotes():
+    """The default sweep is the contact stop's solref time constant stiff to soft (0.002, 0.01,
+    0.03 s around the column's 0.005 s), and --help says so in the words the parser uses."""
+    import contextlib
+    import io
+
+    from ffstwin.mjcf.column import ColumnGeometry
+    from ffstwin.sim.feel_study import DEFAULT_SWEEP
+
+    assert parse_sweep(DEFAULT_SWEEP) == ("stop_timeconst", [0.002, 0.01, 0.03])
+    assert 0.002 < ColumnGeometry().stop_timeconst < 0.01  # stiffer and softer than the default
+    text = io.StringIO()
+    with contextlib.redirect_stdout(text):
+        assert main(["feel-study", "end-stop", "--help"]) == 0
+    help_text = " ".join(text.getvalue().split())  # argparse wraps lines at the terminal width
+    assert f"(default {DEFAULT_SWEEP}:" in help_text
+    for name, unit in (("stop_timeconst", "[s]"), ("linkage_stiffness", "[N/m]")):
+        assert f"{name} {unit}" in help_text
+    assert "end_stop_contact.png" in help_text and "end_stop_loops.png" in help_text
+
+
+def test_the_default_study_carries_and_plots_the_stop_contact_series(tmp_path, capsys):
+    """No --sweep: the three default settings run, and each result carries the stop's contact
+    per physics step. The series is checked against the run's own scalar measures (computed
+    from the whole run, not from the kept window): its peak, deepest penetration, impulse
+    (sum x dt) and time in contact are theirs exactly (1e-9 relative: the same floats, summed
+    over the window instead of the run), so the window lost no contact step; the contact
+    starts within one 2 ms loop sample of the loop's first angle at the stop. The README's
+    peak forces 6708 / 1286 / 428 N hold to 0.5 N (their rounding)."""
+    import json
+
+    assert main(["feel-study", "end-stop", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "no --sweep: the default stop_timeconst=0.002,0.01,0.03" in out
+    assert (tmp_path / "end_stop_loops.png").stat().st_size > 10_000
+    assert (tmp_path / "end_stop_contact.png").stat().st_size > 10_000
+    study = json.loads((tmp_path / "end_stop_study.json").read_text())
+    rows = study["results"]
+    assert [r["setting"]["stop_timeconst"] for r in rows] == [0.002, 0.01, 0.03]
+    for r, readme in zip(rows, (6708, 1286, 428), strict=True):
+        c = r["contact"]
+        assert c["dt_s"] == 0.0005
+        force, depth = c["contact_force_n"], c["penetration_m"]
+        assert len(force) == len(depth) > 0
+        assert abs(r["stop_contact_force_peak_n"] - readme) <= 0.5
+        assert max(force) == r["stop_contact_force_peak_n"]
+        assert max(depth) == r["stop_penetration_m"]
+        assert sum(force) * c["dt_s"] == pytest.approx(r["stop_contact_impulse_n_s"], rel=1e-9)
+        touching = sum(f > 0.0 for f in force)
+        assert touching * c["dt_s"] == pytest.approx(r["stop_contact_time_s"], rel=1e-9)
+        assert force[0] == 0.0 and force[-1] == 0.0  # the margin either side of the contact
+        first = c["t0_s"] + c["dt_s"] * next(k for k, f in enumerate(force) if f > 0.0)
+        loop = r["loop"]
+        at_stop = next(t for t, a in zip(loop["t"], loop["angle"], strict=True)
+                       if a >= r["stop_angle_rad"])  # fmt: skip
+        assert abs(first - at_stop) <= 0.002
+        assert loop["t"][1] - loop["t"][0] == pytest.approx(0.002)  # the loop at 500 Hz
+        assert len(loop["t"]) == len(loop["angle"]) == len(loop["pilot_force"])
+
+
+def test_a_model_stop_sweep_has_no_contact_to_plot(tmp_path, capsys):
+    """The feel model's hard stop (12 deg) holds the column off the contact stop: its contact
+    series is empty and the study writes the loops only."""
+    import json
+
+    from ffstwin.visualization.feel_plots import plot_end_stop_contact
+
+    argv = ["feel-study", "end-stop", "--sweep", "hard_stop_stiffness=2e4", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "end_stop_loops.png" in out and "end_stop_contact.png" not in out
+    assert not (tmp_path / "end_stop_contact.png").exists()
+    (row,) = json.loads((tmp_path / "end_stop_study.json").read_text())["results"]
+    assert row["contact"] == {"t0_s": None, "dt_s": 0.0005, "contact_force_n": [],
+                              "penetration_m": []}  # fmt: skip
+    with pytest.raises(ValueError, match="no setting touched the contact stop"):
+        plot_end_stop_contact("hard_stop_stiffness", [row], tmp_path / "x.png")
+
+
+def _result(stop_deg: float, peak_deg: float, first_contact_step: int, deepest_step: int):
+    """A hand-made study result (the fields the plots' windows read), 0.5 ms steps from 0.5 s."""
+    force = [0.0] * 200
+    depth = [0.0] * 200
+    for k in range(first_contact_step, 150):
+        force[k] = 100.0
+    depth[deepest_step] = 1e-3
+    return {
+        "stop_angle_rad": math.radians(stop_deg),
+        "peak_angle_rad": math.radians(peak_deg),
+        "contact": {"t0_s": 0.5, "dt_s": 0.0005, "contact_force_n": force, "penetration_m": depth},
+    }
+
+
+def test_the_zoom_and_impact_windows_by_hand():
+    """The loops' zoom: stop 15 deg, deepest peak 15.3 deg -> span 0.3 deg, from 14.85 to
+    15.375 deg; a stop barely entered (0.005 deg) still spans 0.02 deg: 14.99 to 15.025.
+    The impact: first contact at step 20 (0.51 s) -> from 0.507 s; the deepest 60 steps
+    later (30 ms) -> to 0.51 + 0.06 s; a 1 ms reach still spans the 10 ms minimum."""
+    from ffstwin.visualization.feel_plots import impact_window, zoom_window
+
+    lo, hi = zoom_window([_result(15.0, 15.1, 20, 30), _result(15.0, 15.3, 20, 80)])
+    assert (math.degrees(lo), math.degrees(hi)) == pytest.approx((14.85, 15.375), abs=1e-12)
+    lo, hi = zoom_window([_result(15.0, 15.005, 20, 22)])
+    assert (math.degrees(lo), math.degrees(hi)) == pytest.approx((14.99, 15.025), abs=1e-12)
+    window = impact_window([_result(15.0, 15.1, 20, 80), _result(15.0, 15.1, 24, 26)])
+    assert window == pytest.approx((0.507, 0.57), abs=1e-12)
+    assert impact_window([_result(15.0, 15.1, 20, 22)]) == pytest.approx((0.507, 0.52))
+    no_contact = _result(15.0, 14.0, 0, 0)
+    no_contact["contact"] = {"t0_s": None, "dt_s": 0.0005, "contact_force_n": [],
+                             "penetration_m": []}  # fmt: skip
+    assert impact_window([no_contact]) is None

@@ -779,16 +779,18 @@ def _feel_study(args: argparse.Namespace) -> int:
     import math
 
     from ffstwin.cli.feel_study import run_end_stop_study
-    from ffstwin.sim.feel_study import parse_sweep
+    from ffstwin.sim.feel_study import DEFAULT_SWEEP, parse_sweep
 
-    parse_sweep(args.sweep)
+    sweep = DEFAULT_SWEEP if args.sweep is None else args.sweep
+    parse_sweep(sweep)
     if not 1 <= args.workers <= 64:
         raise ArgumentError(f"--workers: must be in [1, 64], got {args.workers}")
     check.output_dir("--out", args.out)
-    r = run_end_stop_study(args.sweep, args.out, scheme=args.scheme, plots=not args.no_plots,
+    r = run_end_stop_study(sweep, args.out, scheme=args.scheme, plots=not args.no_plots,
                            workers=args.workers, cluster=args.cluster,
                            platform=args.platform)  # fmt: skip
-    print(f"end-stop feel study, sweep {r['sweep']} -> {Path(args.out).resolve()}")
+    given = "" if args.sweep is not None else f" (no --sweep: the default {DEFAULT_SWEEP})"
+    print(f"end-stop feel study, sweep {r['sweep']}{given} -> {Path(args.out).resolve()}")
     print(
         f"  {'setting':>14s} {'platform':>8s} {'stop':>8s} {'peak load cell [N]':>19s} "
         f"{'penetration [deg]':>18s} {'rebound [deg]':>14s} {'contact peak [N]':>17s} "
@@ -804,7 +806,7 @@ def _feel_study(args: argparse.Namespace) -> int:
             f"{1e3 * row['stop_contact_time_s']:13.1f} {1e3 * row['stop_penetration_m']:11.3f}"
         )
     for key, path in r["files"].items():
-        print(f"  {key:6s} {Path(path).resolve()}")
+        print(f"  {key:7s} {Path(path).resolve()}")
     return 0
 
 
@@ -1095,14 +1097,27 @@ def build_parser() -> argparse.ArgumentParser:
     es = fssub.add_parser("end-stop", help="push the column into its end stop, per setting")
     es.add_argument(
         "--sweep",
-        required=True,
-        help="NAME=v1,v2,... with NAME a contact-stop (stop_timeconst, stop_dampratio, stop_width) "
-        "or model-stop (hard_stop_stiffness, hard_stop_damping, hard_stop_angle) parameter",
+        help="NAME=v1,v2,... (at most 20 positive values, SI) with NAME a contact-stop "
+        "(stop_timeconst [s], stop_dampratio, stop_width [m]), model-stop (hard_stop_stiffness "
+        "[N m/rad], hard_stop_damping [N m s/rad], hard_stop_angle [rad]) or loop "
+        "(linkage_stiffness [N/m], position_gain_scale) parameter (default "
+        "stop_timeconst=0.002,0.01,0.03: the contact stop's time constant stiff to soft, "
+        "around the column's 0.005 s)",
     )
     es.add_argument(
-        "--scheme", choices=("position", "velocity", "digital", "lqr", "mrac"), default="velocity"
+        "--scheme",
+        choices=("position", "velocity", "digital", "lqr", "mrac"),
+        default="velocity",
+        help="the column's follower (default velocity)",
     )
-    es.add_argument("--out", required=True)
+    es.add_argument(
+        "--out",
+        required=True,
+        help="output directory (created): end_stop_study.json (every setting's measures, "
+        "loops and contact series), end_stop_loops.png (the loops, whole travel and zoomed at "
+        "the stop), end_stop_contact.png (the stop's contact force and penetration against "
+        "time; a contact stop only)",
+    )
     es.add_argument(
         "--workers", type=int, default=1, help="local processes for the settings (default 1)"
     )

@@ -13,9 +13,13 @@ and its block, recomputed from every logged state (``mj_setState`` + ``mj_forwar
 ``mj_contactForce``): the peak normal force, its impulse, the contact time and the deepest
 penetration. The load cell does not see the stop (3353 N for stop time constants of 0.002,
 0.01 and 0.03 s alike: the stop acts on the column, on its side of the cell) while the contact
-force scales with the stop's stiffness (6708/1286/428 N; penetration 0.12/0.77/2.37 mm). Two
-loop parameters sweep with the contact stop too: the ``linkage_stiffness`` [N/m] and the
-follower's ``position_gain_scale``.
+force scales with the stop's stiffness (6708/1286/428 N; penetration 0.12/0.77/2.37 mm). Each
+setting keeps the contact's force and penetration per physics step around the contact (from
+``CONTACT_MARGIN`` before its first step to as long after its last: the impact lasts a few
+ms), for the plots of the stop itself. Two loop parameters sweep with the contact stop too:
+the ``linkage_stiffness`` [N/m] and the follower's ``position_gain_scale``. Without a sweep
+the study runs ``DEFAULT_SWEEP``: the stop's time constants 0.002, 0.01 and 0.03 s (stiffer
+and softer than the column's default 0.005 s), the figures above.
 
 On the composed twin (``platform``): the column in the cab of the motion base
 (:mod:`ffstwin.sim.twin_run`), the base held at neutral ("still") or riding a rough cue
@@ -40,6 +44,7 @@ from ffstwin.sim.recording import StateLog
 
 __all__ = [
     "SWEEPABLE",
+    "DEFAULT_SWEEP",
     "MAX_SETTINGS",
     "PLATFORMS",
     "parse_sweep",
@@ -62,6 +67,10 @@ FORWARD_INERTIA = 1.0  # N m s^2, the forward mass of the model-stop runs
 # sweep runs each setting still and moving)
 PLATFORMS = ("none", "still", "moving")
 TWIN_LEAD = 2.5  # s of a twin run before the push: the cue faded in (2 s) and at full amplitude
+# the sweep run when none is given: the stop's solref time constant [s], stiff / soft around
+# the column's default 0.005 s (the contact peak forces 6708 / 1286 / 428 N)
+DEFAULT_SWEEP = "stop_timeconst=0.002,0.01,0.03"
+CONTACT_MARGIN = 0.02  # s of the contact series kept either side of the contact
 
 
 def parse_sweep(text: str) -> tuple[str, list[float]]:
@@ -155,11 +164,13 @@ def _setting(name: str, value: float) -> tuple[ColumnGeometry, NonlinearForces |
 
 def stop_contact(model, states: np.ndarray, pad: str = "stop_pad", substeps: int = 1) -> dict:
     """The stop pad's contact over a run's logged ``states`` (module doc): peak normal force
-    [N], impulse [N s], time in contact [s], deepest penetration [m].
+    [N], impulse [N s], time in contact [s], deepest penetration [m], and under ``"series"``
+    the contact per physics step around the contact (:func:`contact_series`).
 
     ``substeps`` > 1: the states were logged every ``substeps`` physics steps (the twin's
     motion ticks); each is stepped on through them (``mj_step`` from the logged integration
     state: the run's own steps, the callbacks live) so every physics step's contact counts.
+    Physics step k is at k dt [s] from the first state.
     """
     import mujoco
 
@@ -198,6 +209,34 @@ def stop_contact(model, states: np.ndarray, pad: str = "stop_pad", substeps: int
         "stop_contact_impulse_n_s": float(force.sum() * dt),
         "stop_contact_time_s": float(touching.sum() * dt),
         "stop_penetration_m": float(depth.max()),
+        "series": contact_series(force, depth, dt),
+    }
+
+
+def contact_series(force: np.ndarray, depth: np.ndarray, dt: float,
+                   margin: float = CONTACT_MARGIN) -> dict:  # fmt: skip
+    """The contact per physics step from ``margin`` [s] before its first step in contact to
+    ``margin`` after its last (clipped to the run), as JSON-ready lists.
+
+    Args:
+        force: normal force per physics step [N], shape (n,); step k at k ``dt``.
+        depth: penetration per physics step [m], shape (n,).
+        dt: physics time step [s].
+
+    Returns:
+        {"t0_s": time of the first kept step [s] (None without contact), "dt_s",
+        "contact_force_n": [N], "penetration_m": [m]} (empty lists without contact).
+    """
+    touching = np.flatnonzero(force > 0.0)
+    if touching.size == 0:
+        return {"t0_s": None, "dt_s": dt, "contact_force_n": [], "penetration_m": []}
+    pad = int(round(margin / dt))
+    first, last = max(0, int(touching[0]) - pad), min(len(force), int(touching[-1]) + pad + 1)
+    return {
+        "t0_s": first * dt,
+        "dt_s": dt,
+        "contact_force_n": force[first:last].tolist(),
+        "penetration_m": depth[first:last].tolist(),
     }
 
 
@@ -246,9 +285,15 @@ def _run_twin(cfg: ColumnConfig, feel, push_force: float, moving: bool):
 
 def end_stop_setting(name: str, v: float, scheme: str = "velocity",
                      push_force: float = PUSH_FORCE, platform: str = "none") -> dict:  # fmt: skip
-    """One setting's run and result (with its force-position loop): a pure function of its
-    arguments, so any process - or a Dask worker - computes the same numbers. ``platform``:
-    one of ``PLATFORMS`` (module doc)."""
+    """One setting's run and result: a pure function of its arguments, so any process - or a
+    Dask worker - computes the same numbers. ``platform``: one of ``PLATFORMS`` (module doc).
+
+    Returns:
+        the scalar measures (``peak_*``, ``penetration_rad``, ``stop_contact_*`` ...), the
+        force-position ``"loop"`` at 500 Hz ({"t" [s from the push], "angle" [rad],
+        "pilot_force", "loadcell_force" [N]}) and the stop's ``"contact"`` per physics step
+        (:func:`contact_series`; empty for a model stop).
+    """
     if platform not in PLATFORMS:
         raise FfstwinError(f"platform {platform!r}: one of {', '.join(PLATFORMS)}")
     geometry, forces = _setting(name, v)
@@ -271,6 +316,7 @@ def end_stop_setting(name: str, v: float, scheme: str = "velocity",
     except SimulationError as err:  # name the setting that left the model's domain
         where = "" if platform == "none" else f", platform {platform}"
         raise SimulationError(f"setting {name}={v:g}{where}: {err}", err.time) from None
+    series = contact.pop("series")
     theta = rec.column_position
     k_peak = int(np.argmax(theta))
     release = int(np.flatnonzero(rec.t >= 1.0 - 1e-9)[0])
@@ -295,10 +341,12 @@ def end_stop_setting(name: str, v: float, scheme: str = "velocity",
         "tripped": bool(rec.tripped is not None and rec.tripped.any()),
         **contact,
         "loop": {
+            "t": rec.t.tolist()[::every],
             "angle": theta.tolist()[::every],
             "pilot_force": rec.pilot_force.tolist()[::every],
             "loadcell_force": rec.loadcell_force.tolist()[::every],
         },
+        "contact": series,
     }
 
 
