@@ -280,3 +280,20 @@ def test_the_zoom_and_impact_windows_by_hand():
     no_contact["contact"] = {"t0_s": None, "dt_s": 0.0005, "contact_force_n": [],
                              "penetration_m": []}  # fmt: skip
     assert impact_window([no_contact]) is None
+
+
+def test_a_diverging_setting_is_one_stderr_line_in_a_real_process(tmp_path):
+    """A stop with almost no damping (dampratio 1e-9) diverges at the impact: MuJoCo's own
+    warning is not printed before the error line (in a real process, where Python's logging
+    would print it; pytest's log capture would hide it in-process), exit 2."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    argv = [sys.executable, "-m", "ffstwin.cli", "feel-study", "end-stop", "--sweep",
+            "stop_dampratio=1e-9", "--out", str(tmp_path), "--no-plots"]  # fmt: skip
+    done = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 2, done.stderr
+    (line,) = done.stderr.splitlines()
+    assert line.startswith("ffstwin: error: setting stop_dampratio=1e-09: MuJoCo mjWARN_BADQACC")

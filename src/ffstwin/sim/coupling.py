@@ -157,10 +157,15 @@ _LEASES = 0
 _LOG = logging.getLogger("ffstwin.mujoco")
 
 
+# the text of MuJoCo's fatal warnings (mjWARN_BADQPOS/QVEL/QACC/CTRL): a diverged state
+_DIVERGED = "Nan, Inf or huge value in"
+
+
 def _mujoco_warning(message: str) -> None:
-    """MuJoCo's warnings go to the ``ffstwin.mujoco`` logger, not into ./MUJOCO_LOG.TXT
-    (a Simulation turns the fatal ones into errors with time and actuator)."""
-    _LOG.warning("MuJoCo: %s", message)
+    """MuJoCo's warnings go to the ``ffstwin.mujoco`` logger, not into ./MUJOCO_LOG.TXT; the
+    fatal ones at debug level only, as a Simulation turns them into errors with time and
+    actuator (the CLI's one error line, not a second line before it)."""
+    _LOG.log(logging.DEBUG if _DIVERGED in message else logging.WARNING, "MuJoCo: %s", message)
 
 
 if mujoco.get_mju_user_warning() is None:
