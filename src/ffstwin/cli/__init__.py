@@ -1119,7 +1119,10 @@ def build_parser() -> argparse.ArgumentParser:
         "time; a contact stop only)",
     )
     es.add_argument(
-        "--workers", type=int, default=1, help="local processes for the settings (default 1)"
+        "--workers",
+        type=int,
+        default=1,
+        help="local processes for the settings, 1 to 64 (default 1; the same numbers)",
     )
     es.add_argument(
         "--cluster",

@@ -80,8 +80,11 @@ def _stop_lines(axes, results: list[dict], styles: list[dict], angle_scale: floa
             a.axvline(stop * angle_scale, color="k", ls=":", lw=1.0,
                       label=f"{kind} stop {math.degrees(stop):.2f} deg")  # fmt: skip
             continue
-        for r, st in zip(results, styles, strict=True):
-            a.axvline(r["stop_angle_rad"] * angle_scale, color=st["color"], ls=":", lw=1.0)
+        for stop, color in dict(
+            (r["stop_angle_rad"], st["color"]) for r, st in zip(results, styles, strict=True)
+        ).items():
+            a.axvline(stop * angle_scale, color=color, ls=":", lw=1.0,
+                      label=f"{kind} stop {math.degrees(stop):.2f} deg")  # fmt: skip
 
 
 def plot_end_stop_loops(name: str, results: list[dict], path: Path, unit: str = "") -> Path:
@@ -167,7 +170,8 @@ def plot_end_stop_contact(name: str, results: list[dict], path: Path, unit: str 
     styles = _styles(name, results)
     for r, st in zip(results, styles, strict=True):
         c = r["contact"]
-        if not c["contact_force_n"]:
+        if not c["contact_force_n"]:  # named in the legend all the same
+            ax[0, 0].plot([], [], lw=1.3, label=f"{_label(name, unit, r)}: no contact", **st)
             continue
         t = (c["t0_s"] + c["dt_s"] * np.arange(len(c["contact_force_n"]))) * MS
         force = np.asarray(c["contact_force_n"])
@@ -184,7 +188,7 @@ def plot_end_stop_contact(name: str, results: list[dict], path: Path, unit: str 
         k = int(np.argmax(depth))
         ax[1, 0].plot(t[k], depth[k], "o", color=st["color"], ms=5)
     ax[0, 0].set_xlim(window[0] * MS, window[1] * MS)
-    ax[0, 0].set_title("the impact: the column meets the stop (dot: the peak)")
+    ax[0, 0].set_title("the impact: the column meets the contact stop (dot: the peak)")
     ax[0, 1].set_title("the whole contact: impact, hold, release")
     for a in ax.ravel():
         a.grid(alpha=0.3)
