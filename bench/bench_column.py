@@ -17,7 +17,7 @@ from pathlib import Path
 import mujoco
 
 from ffstwin.mjcf.column import build_column_spec
-from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
+from ffstwin.sim.column.run import ColumnConfig, ColumnSimulation
 from ffstwin.sim.simulation import Simulation
 from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 

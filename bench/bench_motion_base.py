@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from ffstwin.mjcf.stewart import build_stewart_spec
-from ffstwin.sim.motion_run import MotionBaseSimulation, MotionProfile, sine_cue
+from ffstwin.sim.motion.run import MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.simulation import Simulation
 from ffstwin.washout.cueing import cueing_profile
 from report import (

@@ -13,7 +13,7 @@ import os
 import statistics
 import time
 
-from ffstwin.sim.feel_study import end_stop_study
+from ffstwin.sim.studies.feel_study import end_stop_study
 from report import bench_arguments, machine, write_json
 
 VALUES = [0.002, 0.003, 0.005, 0.007, 0.01, 0.015, 0.02, 0.03]

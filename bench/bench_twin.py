@@ -12,9 +12,9 @@ from __future__ import annotations
 from bench_motion_base import physics_against_builtin
 from ffstwin.mjcf.stewart import build_stewart_spec
 from ffstwin.mjcf.twin import attach_column
-from ffstwin.sim.motion_run import MotionProfile, sine_cue
+from ffstwin.sim.motion.run import MotionProfile, sine_cue
 from ffstwin.sim.simulation import Simulation
-from ffstwin.sim.twin_run import TwinSimulation
+from ffstwin.sim.twin.run import TwinSimulation
 from report import bench_arguments, machine, print_rows, real_time, timed_runs, write_json
 
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from ffstwin.controllers.feel import SecondOrderFeel
 from ffstwin.controllers.followers import Biquad
-from ffstwin.sim.column_run import ColumnSimulation, loadcell_filter
+from ffstwin.sim.column.run import ColumnSimulation, loadcell_filter
 from ffstwin.sim.hydraulics import STATE
 
 

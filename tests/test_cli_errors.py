@@ -576,7 +576,7 @@ def test_qtg_motion_exits_1_when_repeatability_fails(capsys, tmp_path, monkeypat
 def test_real_short_runs(capsys, tmp_path, monkeypatch):
     """A real linkage identification at the shortest chirp, and a real motion run that fails:
     its SimulationError is one line naming the state log, which is written."""
-    from ffstwin.sim import motion_run
+    from ffstwin.sim.motion import run as motion_run
 
     real = motion_run.jack_capability
     # the motion control's pressure check off (a budget 1000x the pressure a jack has)

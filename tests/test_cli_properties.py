@@ -27,11 +27,11 @@ from hypothesis import strategies as st
 
 from ffstwin import cli
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.sim.feel_study import SWEEPABLE, parse_sweep
 from ffstwin.sim.recording import StateLog
 from ffstwin.sim.scenarios.linkage import MAX_DURATION, MIN_DURATION
 from ffstwin.sim.scenarios.motion_profiles import PROFILE_NAMES, make_profile
 from ffstwin.sim.scenarios.part_a import EXPERIMENTS
+from ffstwin.sim.studies.feel_study import SWEEPABLE, parse_sweep
 
 SETTINGS = settings(
     max_examples=80,

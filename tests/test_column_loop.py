@@ -9,7 +9,7 @@ from mujoco import rollout
 
 from ffstwin.controllers.feel import FeelParams, ForwardAftFeel, NonlinearForces
 from ffstwin.sim import CallbackLease
-from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation, _input_profile
+from ffstwin.sim.column.run import ColumnConfig, ColumnSimulation, _input_profile
 from reference_column_loop import python_loop
 
 # The native loop does the Python objects' arithmetic operation for operation; what differs

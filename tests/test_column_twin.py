@@ -7,7 +7,7 @@ import math
 import pytest
 
 from ffstwin.qtg.column_metrics import column_metrics
-from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
+from ffstwin.sim.column.run import ColumnConfig, ColumnSimulation
 
 DT = 5e-4
 
@@ -284,7 +284,7 @@ def test_the_part60_reference_is_the_exact_eq24_solution():
     import numpy as np
 
     from ffstwin.qtg.control_dynamics import analyse_free_response
-    from ffstwin.sim.column_run import reference_model_response
+    from ffstwin.sim.column.run import reference_model_response
 
     cfg = ColumnConfig()
     f = cfg.feel
@@ -305,10 +305,10 @@ def test_the_part60_reference_is_the_exact_eq24_solution():
 
 
 def test_the_linearised_twin_has_every_loop_mode_damped():
-    # the followers' design check (ffstwin.sim.column_linear): no mode of any scheme on either
+    # the followers' design check (ffstwin.sim.column.linear): no mode of any scheme on either
     # linkage grows; the rigid linkage's damped >= 0.15 (measured >= 0.166), the compliant
     # linkage's 12 Hz load-cell ring the least damped (>= 0.05, measured 0.053 digital)
-    from ffstwin.sim.column_linear import twin_modes
+    from ffstwin.sim.column.linear import twin_modes
 
     for scheme in SCHEMES:
         for linkage, floor in (("rigid", 0.15), ("compliant", 0.05)):

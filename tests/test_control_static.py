@@ -15,7 +15,7 @@ from ffstwin.qtg.control_static import (
     static_check,
     static_sweep,
 )
-from ffstwin.sim.column_run import ColumnConfig
+from ffstwin.sim.column.run import ColumnConfig
 
 
 def test_the_reference_force_is_the_feel_models_static_law():

@@ -17,7 +17,7 @@ from ffstwin.mjcf.rig import ACTUATOR, build_rig_spec
 from ffstwin.sim import CallbackLease, Simulation
 from ffstwin.sim.coupling import CouplingError, HydraulicCoupling, make_ehv_actuator
 from ffstwin.sim.hydraulics import EhvActuatorParams
-from ffstwin.sim.motion_run import MotionBaseSimulation
+from ffstwin.sim.motion.run import MotionBaseSimulation
 from ffstwin.sim.scenarios.part_a import build_rig_model
 
 FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS

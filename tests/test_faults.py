@@ -11,9 +11,9 @@ from ffstwin.cli import main
 from ffstwin.controllers.motion_interlocks import TrackingTripParams
 from ffstwin.errors import ScenarioError
 from ffstwin.sim.faults import Fault, interlock_response
-from ffstwin.sim.motion_run import MotionProfile
+from ffstwin.sim.motion.run import MotionProfile
 from ffstwin.sim.recording import StateLog
-from ffstwin.sim.twin_run import TwinSimulation
+from ffstwin.sim.twin.run import TwinSimulation
 
 FAULT_TIME = 2.0  # s
 PILOT_FORCE = 150.0  # N on the grip from 1 s on

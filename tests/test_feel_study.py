@@ -7,7 +7,7 @@ import pytest
 
 from ffstwin.cli import main
 from ffstwin.errors import FfstwinError
-from ffstwin.sim.feel_study import end_stop_study, parse_sweep
+from ffstwin.sim.studies.feel_study import end_stop_study, parse_sweep
 
 
 def test_parse_sweep_errors():
@@ -91,7 +91,7 @@ def test_a_sweep_gives_the_same_numbers_on_one_process_many_and_a_dask_cluster()
 
     from distributed import LocalCluster
 
-    from ffstwin.sim.feel_study import end_stop_study
+    from ffstwin.sim.studies.feel_study import end_stop_study
 
     values = [0.002, 0.01, 0.03]
     here = end_stop_study("stop_timeconst", values)

@@ -11,8 +11,8 @@ from ffstwin.controllers.host_functions import (
     StickForcePerG,
     TrimFollower,
 )
-from ffstwin.sim.column_host import FORCE_PER_G, LOAD_FACTOR_PER_RAD, host_scenario
-from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
+from ffstwin.sim.column.host import FORCE_PER_G, LOAD_FACTOR_PER_RAD, host_scenario
+from ffstwin.sim.column.run import ColumnConfig, ColumnSimulation
 
 
 def test_the_trim_moves_at_its_rate_and_stops_on_its_command():

@@ -9,7 +9,7 @@ import pytest
 
 from ffstwin.mjcf.stewart_kinematics import leg_jacobian
 from ffstwin.sim.hydraulics import PARAM
-from ffstwin.sim.motion_run import MotionBaseSimulation
+from ffstwin.sim.motion.run import MotionBaseSimulation
 
 
 @pytest.fixture(scope="module")

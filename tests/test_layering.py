@@ -22,10 +22,10 @@ RUNNERS = (
     "ffstwin.sim.runner",
     "ffstwin.sim.native_loop",
     "ffstwin.sim.coupling",
-    "ffstwin.sim.motion_run",
-    "ffstwin.sim.column_run",
+    "ffstwin.sim.motion.run",
+    "ffstwin.sim.column.run",
     "ffstwin.sim.scenarios",
-    "ffstwin.sim.feel_study",
+    "ffstwin.sim.studies.feel_study",
 )
 
 

@@ -5,7 +5,7 @@ import pytest
 
 from ffstwin.cli import main
 from ffstwin.errors import FfstwinError
-from ffstwin.sim.identification import identify_linkage
+from ffstwin.sim.column.identification import identify_linkage
 
 
 def test_fit_recovers_the_link_from_a_time_domain_record():

@@ -45,7 +45,7 @@ def _motion_base(builtin: bool):
         model = build_stewart_spec(actuator="position").compile()
         jacks = {model.actuator(f"jack{i}").id: NOISE["position"] for i in range(6)}
         return Simulation(model, keyframe="neutral"), lambda sim: np.zeros(model.nu), jacks
-    from ffstwin.sim.motion_run import MotionBaseSimulation
+    from ffstwin.sim.motion.run import MotionBaseSimulation
 
     mb = MotionBaseSimulation()
     jacks = {int(a): NOISE["jack"] for a in mb._jack_u}
@@ -59,7 +59,7 @@ def _motion_base(builtin: bool):
 
 
 def _column(linkage: str):
-    from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
+    from ffstwin.sim.column.run import ColumnConfig, ColumnSimulation
 
     cs = ColumnSimulation(ColumnConfig(linkage=linkage))
     m = cs.model
@@ -71,7 +71,7 @@ def _column(linkage: str):
 
 
 def _twin():
-    from ffstwin.sim.twin_run import TwinSimulation
+    from ffstwin.sim.twin.run import TwinSimulation
 
     tw = TwinSimulation()
     mb = tw.motion

@@ -15,8 +15,8 @@ from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.motion_metrics import profile_metrics, sine_tracking
-from ffstwin.sim.motion_base import jack_params, oil_column_modes, static_leg_forces
-from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
+from ffstwin.sim.motion.base import jack_params, oil_column_modes, static_leg_forces
+from ffstwin.sim.motion.run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.scenarios.motion_profiles import (
     EXCURSIONS,
     make_profile,

@@ -15,7 +15,7 @@ from scipy.signal import freqs, lsim
 from ffstwin.errors import SimulationError
 from ffstwin.qtg import motion_frequency_response as mfr
 from ffstwin.qtg.sine_response import SinePoint
-from ffstwin.sim.motion_run import MotionBaseConfig
+from ffstwin.sim.motion.run import MotionBaseConfig
 
 F_N, ZETA = 2.5, 0.4  # Hz, -: the analytic plant's mode
 NUM, DEN = [(2 * math.pi * F_N) ** 2], [1.0, 2 * ZETA * 2 * math.pi * F_N, (2 * math.pi * F_N) ** 2]

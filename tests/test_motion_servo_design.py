@@ -10,9 +10,9 @@ from scipy.optimize import curve_fit
 
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.motion_frequency_response import frequency_response
-from ffstwin.sim.motion_linear import MotionLinearModel
-from ffstwin.sim.motion_run import MotionBaseSimulation
-from ffstwin.sim.motion_servo_design import OPERATING_POINTS, evaluate
+from ffstwin.sim.motion.linear import MotionLinearModel
+from ffstwin.sim.motion.run import MotionBaseSimulation
+from ffstwin.sim.motion.servo_design import OPERATING_POINTS, evaluate
 
 
 @pytest.fixture(scope="module")

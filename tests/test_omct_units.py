@@ -12,7 +12,7 @@ import pytest
 from scipy.integrate import cumulative_trapezoid
 
 import ffstwin.qtg.motion_frequency_response as mfr
-import ffstwin.sim.motion_run as motion_run
+import ffstwin.sim.motion.run as motion_run
 import ffstwin.sim.scenarios.motion_profiles as profiles
 import ffstwin.washout.engine as engine
 from ffstwin.mjcf.stewart_geometry import StewartGeometry

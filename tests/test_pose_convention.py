@@ -9,7 +9,7 @@ import pytest
 
 from ffstwin.controllers.motion_control import quintic
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES, cab_pose, world_pose
-from ffstwin.sim.motion_run import MotionBaseSimulation, MotionProfile
+from ffstwin.sim.motion.run import MotionBaseSimulation, MotionProfile
 from ffstwin.sim.recording import STATE_SPEC
 
 

@@ -11,7 +11,7 @@ import scipy.signal  # noqa: F401  (ring_frequency imports it on first use: ~1 s
 
 from ffstwin.qtg import column_metrics as cm
 from ffstwin.qtg.column_metrics import column_metrics, limit_cycle, ring_frequency
-from ffstwin.sim.column_run import ColumnConfig, ColumnRecord
+from ffstwin.sim.column.run import ColumnConfig, ColumnRecord
 
 FS = 2000.0
 T = np.arange(0.0, 1.5, 1 / FS)

@@ -20,7 +20,7 @@ from ffstwin.qtg.control_static import (
     static_check,
     static_sweep,
 )
-from ffstwin.sim.column_run import ColumnConfig
+from ffstwin.sim.column.run import ColumnConfig
 
 T, DT = 4.0, 1e-3
 TOL_5LB = 5 * 4.4482216  # 22.24 N: Part 60's +/-5 lb floor
@@ -378,7 +378,7 @@ def fake_simulation(calls, tripped):
 
 @pytest.mark.parametrize("trip_from", [None, -1, 30])
 def test_the_twin_sweep_records_force_angle_rate_and_trip(monkeypatch, trip_from):
-    import ffstwin.sim.column_run as column_run
+    import ffstwin.sim.column.run as column_run
 
     calls = {}
     n = 401

@@ -17,7 +17,7 @@ import pytest
 from ffstwin.errors import SimulationError
 from ffstwin.qtg import motion_frequency_response as mfr
 from ffstwin.qtg.sine_response import SinePoint
-from ffstwin.sim.motion_run import MotionBaseConfig
+from ffstwin.sim.motion.run import MotionBaseConfig
 
 G_RATED = 0.6 * 9.81  # m/s^2, the base's rated linear acceleration
 

@@ -10,7 +10,7 @@ import pytest
 import scipy.signal  # noqa: F401  (the perception model's and Welch's; ~1 s to import, once)
 
 from ffstwin.qtg import motion_metrics as mm
-from ffstwin.sim.motion_run import MotionProfile, MotionRecord
+from ffstwin.sim.motion.run import MotionProfile, MotionRecord
 from ffstwin.washout.flight_profile import FlightProfile
 
 RATE = 500.0  # Hz

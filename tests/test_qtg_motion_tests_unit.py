@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from ffstwin.qtg import motion_tests as mt
-from ffstwin.sim.motion_run import MotionBaseConfig
+from ffstwin.sim.motion.run import MotionBaseConfig
 
 RATE = 500.0  # Hz, the default motion rate
 G_RATED = 0.6 * 9.81  # m/s^2, the base's rated linear acceleration

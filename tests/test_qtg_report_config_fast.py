@@ -161,7 +161,7 @@ def test_the_column_defaults_to_a_forward_release():
 
 
 def test_the_motion_base_scales_only_the_servo_position_gain():
-    from ffstwin.sim.motion_run import MotionBaseConfig
+    from ffstwin.sim.motion.run import MotionBaseConfig
 
     base = MotionBaseConfig()
     m = ReportConfig(servo_gain_scale=3.0).motion()

@@ -93,7 +93,7 @@ def _part60(passed_ring):
 @pytest.fixture
 def fake_column(monkeypatch):
     from ffstwin.qtg import column_metrics
-    from ffstwin.sim import column_run
+    from ffstwin.sim.column import run as column_run
 
     calls = []
 

@@ -10,9 +10,9 @@ import pytest
 
 from ffstwin.mjcf.stewart import build_stewart_spec
 from ffstwin.mjcf.twin import PREFIX, attach_column
-from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
-from ffstwin.sim.motion_run import MotionProfile, sine_cue
-from ffstwin.sim.twin_run import TwinConfig, TwinSimulation
+from ffstwin.sim.column.run import ColumnConfig, ColumnSimulation
+from ffstwin.sim.motion.run import MotionProfile, sine_cue
+from ffstwin.sim.twin.run import TwinConfig, TwinSimulation
 
 PITCH, HZ = 0.05, 1.0  # rad, Hz: a cab pitch sine well inside the base's rating
 
@@ -130,7 +130,7 @@ def test_the_column_in_a_still_cab_is_the_column_alone():
     alone: the step falls on a tick, so the same input): the column in the cab of a base held
     at neutral follows the column on its own to 1e-5 of its deflection and its load cell to
     0.05 % - the composition adds nothing but the cab (which the column moves by < 1e-5 rad)."""
-    from ffstwin.sim.column_run import _input_profile
+    from ffstwin.sim.column.run import _input_profile
 
     cfg = ColumnConfig()
     pilot, trim, duration = _input_profile("pilot-step", cfg)

@@ -597,7 +597,7 @@ def _qtg_control_static(args: argparse.Namespace) -> int:
 
 def _qtg_control_free(args: argparse.Namespace) -> int:
     from ffstwin.cli.qtg_control import run_control_free
-    from ffstwin.sim.column_run import SCHEMES
+    from ffstwin.sim.column.run import SCHEMES
 
     schemes = (
         None if args.schemes is None else check.names("--schemes", args.schemes, SCHEMES, "scheme")
@@ -779,7 +779,7 @@ def _feel_study(args: argparse.Namespace) -> int:
     import math
 
     from ffstwin.cli.feel_study import run_end_stop_study
-    from ffstwin.sim.feel_study import parse_sweep
+    from ffstwin.sim.studies.feel_study import parse_sweep
 
     parse_sweep(args.sweep)
     if not 1 <= args.workers <= 64:

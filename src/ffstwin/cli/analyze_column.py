@@ -53,8 +53,8 @@ def analyze_column(
     files.update(plot_column_analysis(systems, p, out))
     twin = {}
     if twin_modes:
-        from ffstwin.sim.column_linear import twin_modes as linearised
-        from ffstwin.sim.column_run import SCHEMES
+        from ffstwin.sim.column.linear import twin_modes as linearised
+        from ffstwin.sim.column.run import SCHEMES
 
         for scheme in SCHEMES:
             for linkage in ("compliant", "rigid"):

@@ -1,6 +1,6 @@
 """``ffstwin analyze motion``: the motion base linearised at its operating points, the
 closed-loop modes per DOF and the linear frequency response (``--design``: the servo search
-of :mod:`ffstwin.sim.motion_servo_design` first)."""
+of :mod:`ffstwin.sim.motion.servo_design` first)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import json
 import math
 from pathlib import Path
 
-from ffstwin.sim.motion_run import MotionBaseConfig
-from ffstwin.sim.motion_servo_design import DesignTargets, cost, design, evaluate
+from ffstwin.sim.motion.run import MotionBaseConfig
+from ffstwin.sim.motion.servo_design import DesignTargets, cost, design, evaluate
 
 __all__ = ["analyze_motion"]
 

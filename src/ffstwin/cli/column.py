@@ -8,8 +8,8 @@ from pathlib import Path
 
 from ffstwin.errors import SimulationError
 from ffstwin.qtg.column_metrics import column_metrics
-from ffstwin.sim.column_host import HOST_SCENARIOS, host_scenario
-from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
+from ffstwin.sim.column.host import HOST_SCENARIOS, host_scenario
+from ffstwin.sim.column.run import ColumnConfig, ColumnSimulation
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.tables import write_csv
 from ffstwin.visualization.column_plots import plot_column
@@ -60,7 +60,7 @@ def run_column(
         try:
             if feel == "forward-aft":
                 from ffstwin.controllers.feel import forward_aft_default
-                from ffstwin.sim.column_run import _input_profile
+                from ffstwin.sim.column.run import _input_profile
 
                 pilot, trim, duration = _input_profile(input_name, cfg)
                 model = forward_aft_default(cfg.feel)

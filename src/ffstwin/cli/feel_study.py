@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ffstwin.sim.feel_study import end_stop_study, parse_sweep
+from ffstwin.sim.studies.feel_study import end_stop_study, parse_sweep
 from ffstwin.visualization.feel_plots import plot_end_stop_loops
 
 __all__ = ["run_end_stop_study"]
@@ -23,9 +23,9 @@ def run_end_stop_study(
         scheme: the follower.
         plots: write the PNG of the force-position loops (False for sweeps).
         workers, cluster: run the settings on local processes or a Dask cluster
-            (:mod:`ffstwin.sim.sweep`; the same numbers every way).
+            (:mod:`ffstwin.sim.studies.sweep`; the same numbers every way).
         platform: "none" (the column alone), "still", "moving" or "both" (the composed twin:
-            :mod:`ffstwin.sim.feel_study`).
+            :mod:`ffstwin.sim.studies.feel_study`).
 
     Returns:
         {"sweep": name, "summary": per-setting results without the loops, "files"}.

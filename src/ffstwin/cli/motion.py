@@ -11,7 +11,7 @@ import numpy as np
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.motion_metrics import profile_metrics
-from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionRecord
+from ffstwin.sim.motion.run import MotionBaseConfig, MotionBaseSimulation, MotionRecord
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.scenarios.motion_profiles import make_profile
 from ffstwin.sim.tables import write_csv

@@ -23,7 +23,7 @@ def run_control_static(
     ``control_static.json``."""
     from ffstwin.controllers.feel import forward_aft_default
     from ffstwin.qtg.control_static import model_sweep, scaled_feel, static_check, static_sweep
-    from ffstwin.sim.column_run import ColumnConfig
+    from ffstwin.sim.column.run import ColumnConfig
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -57,7 +57,7 @@ def run_control_free(out: str | Path, schemes=None) -> dict:
     """The release of every follower (or of ``schemes``) on both linkages against the exact
     Eq 24 model: the Part 60 free-response table; writes ``control_free.json``."""
     from ffstwin.qtg.column_metrics import column_metrics
-    from ffstwin.sim.column_run import SCHEMES, ColumnConfig, ColumnSimulation
+    from ffstwin.sim.column.run import SCHEMES, ColumnConfig, ColumnSimulation
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

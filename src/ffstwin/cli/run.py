@@ -150,9 +150,9 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
     """
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from ffstwin.sim.column_run import ColumnConfig
+    from ffstwin.sim.column.run import ColumnConfig
     from ffstwin.sim.recording import LoadedLog, StateLog
-    from ffstwin.sim.twin_run import TwinConfig, TwinSimulation
+    from ffstwin.sim.twin.run import TwinConfig, TwinSimulation
     from ffstwin.washout.cueing import cueing_profile
 
     out = Path(out)

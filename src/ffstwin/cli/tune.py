@@ -16,7 +16,7 @@ def _twin_score(params, flight, preset_name: str) -> dict:
     """The profile flown by the twin: the score from its PRP accelerometer and gyro (the
     tuning's measure on the cab as measured) and the legs' measured use."""
     from ffstwin.mjcf.stewart_geometry import StewartGeometry
-    from ffstwin.sim.motion_run import MotionBaseSimulation
+    from ffstwin.sim.motion.run import MotionBaseSimulation
     from ffstwin.washout.cueing import cueing_profile
     from ffstwin.washout.engine import usable_extension
     from ffstwin.washout.perception import MODELS, score

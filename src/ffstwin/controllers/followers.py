@@ -46,7 +46,7 @@ class FollowerGeometry:
 
     gear_ratio: float = _APPENDIX_B.gear_ratio  # alpha
     base_lever: float = _APPENDIX_B.base_lever  # R_b [m]
-    current_limit: float = 0.020  # A (the column valve's I_sat, 20 mA: see ffstwin.sim.column_run)
+    current_limit: float = 0.020  # A (the column valve's I_sat, 20 mA: see ffstwin.sim.column.run)
 
     @property
     def piston_per_angle(self) -> float:

@@ -35,7 +35,7 @@ Per jack, at the servo rate (the physics step), with SI signals:
    of (``noise_seed``, actuator, sample), so a rollout reproduces it from the state.
 
 Defaults, designed on the default motion base (``ffstwin analyze motion --design``; the
-method: :mod:`ffstwin.sim.motion_servo_design`): the jack's velocity gain is 8.4 m/s per A at
+method: :mod:`ffstwin.sim.motion.servo_design`): the jack's velocity gain is 8.4 m/s per A at
 the static load, so KP = 6 A/m is a position-loop gain of 50 1/s against oil-column modes of
 6.5-19 Hz; Fig 29 alone (pressure feedback 1.5e-9 A/Pa, no velocity or acceleration terms)
 left them with damping ratios of 0.01-0.07 and the surge/sway mode at +17 to +25 dB. With

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffstwin.qtg.control_dynamics import analyse_free_response, compare_free_responses
-from ffstwin.sim.column_run import ColumnConfig, ColumnRecord, reference_model_response
+from ffstwin.sim.column.run import ColumnConfig, ColumnRecord, reference_model_response
 
 __all__ = ["ring_frequency", "limit_cycle", "column_metrics", "RELEASE_TIME"]
 
@@ -78,7 +78,7 @@ def column_metrics(
     """The run's figures; ``supply_pressure`` [Pa] (default the column actuator's) scales the
     limit-cycle check."""
     if supply_pressure is None:
-        from ffstwin.sim.column_run import column_actuator_params
+        from ffstwin.sim.column.run import column_actuator_params
 
         supply_pressure = column_actuator_params().supply.supply_pressure
     out = {

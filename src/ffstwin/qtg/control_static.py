@@ -80,7 +80,7 @@ def peak_force(config, fraction: float = 0.9) -> float:
 def static_sweep(config, period: float = 40.0, feel=None) -> StaticSweep:
     """Run the twin of ``config`` through the sweep (module doc); ``feel`` is an optional
     forward/aft model (default the config's Eq 24/25)."""
-    from ffstwin.sim.column_run import ColumnSimulation
+    from ffstwin.sim.column.run import ColumnSimulation
 
     pilot = _triangle(peak_force(config), period)
     with ColumnSimulation(config) as cs:

@@ -28,7 +28,7 @@ import numpy as np
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.sine_response import SinePoint, log_grid, measure, unwrap_deg
-from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
+from ffstwin.sim.motion.run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.scenarios.motion_profiles import rated_amplitude
 
 __all__ = [

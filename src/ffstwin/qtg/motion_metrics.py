@@ -9,7 +9,7 @@ import numpy as np
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.response_metrics import sine_fit
-from ffstwin.sim.motion_run import MotionProfile, MotionRecord
+from ffstwin.sim.motion.run import MotionProfile, MotionRecord
 
 __all__ = ["profile_metrics", "sine_tracking", "IMPACT_ZONE"]
 

@@ -19,7 +19,7 @@ import numpy as np
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.motion_frequency_response import qtg_config
 from ffstwin.qtg.response_metrics import sine_fit
-from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
+from ffstwin.sim.motion.run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.scenarios.motion_profiles import rated_amplitude
 
 __all__ = [

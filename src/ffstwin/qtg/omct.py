@@ -280,7 +280,7 @@ def twin_response(
     accelerometer (cab axes) and platform attitude measured; one twin per input, run in
     ``threads`` threads (default the CPU count; the native loop releases the GIL)."""
     from ffstwin.qtg.motion_frequency_response import qtg_config
-    from ffstwin.sim.motion_run import MotionBaseSimulation, MotionProfile
+    from ffstwin.sim.motion.run import MotionBaseSimulation, MotionProfile
     from ffstwin.washout.engine import Washout
 
     params = params or ClassicalWashoutParams()
@@ -337,7 +337,7 @@ def omct(params=None, adaptive=None, config=None, twin: bool = True,
     response's gain, phase, input amplitude, settled), ``analytic`` (the configured filters'
     linear response; for a classical washout the algorithm's exact answer), ``units``.
     ``inputs``: the tests run (default all six, so all 10 responses); ``analytic`` holds all."""
-    from ffstwin.sim.motion_run import MotionBaseConfig
+    from ffstwin.sim.motion.run import MotionBaseConfig
 
     params = params or ClassicalWashoutParams()
     config = config or MotionBaseConfig()

@@ -66,7 +66,7 @@ class ReportConfig:
         follower_gain_scale: the column follower's position gain times this [-].
         servo_gain_scale: the motion jack servos' position gain KP times this [-].
         sections: which of ``SECTIONS`` run, in that order.
-        scheme: the column follower (``ffstwin.sim.column_run.SCHEMES``).
+        scheme: the column follower (``ffstwin.sim.column.run.SCHEMES``).
         motion_dofs: the DOFs of the frequency response and the transport delay.
         frequencies_hz: the frequency response's grid [Hz] (refined if ``refine``).
         amplitudes: labels of ``AMPLITUDES`` measured (the targets judge ``qtg``).
@@ -87,7 +87,7 @@ class ReportConfig:
     preset: str = "simona"
 
     def __post_init__(self) -> None:
-        from ffstwin.sim.column_run import SCHEMES
+        from ffstwin.sim.column.run import SCHEMES
         from ffstwin.washout.classical import PRESETS
 
         o = type(self).__name__
@@ -120,7 +120,7 @@ class ReportConfig:
     def column(self, linkage: str, direction: float = 1.0):
         """The column twin's ``ColumnConfig`` on ``linkage``; ``direction`` -1 deflects the
         release the other way (aft instead of forward)."""
-        from ffstwin.sim.column_run import ColumnConfig
+        from ffstwin.sim.column.run import ColumnConfig
 
         cfg = ColumnConfig(
             scheme=self.scheme, linkage=linkage, position_gain_scale=self.follower_gain_scale
@@ -129,7 +129,7 @@ class ReportConfig:
 
     def motion(self):
         """The motion base's ``MotionBaseConfig``, its servos' KP times the scale."""
-        from ffstwin.sim.motion_run import MotionBaseConfig
+        from ffstwin.sim.motion.run import MotionBaseConfig
 
         base = MotionBaseConfig()
         servo = dataclasses.replace(

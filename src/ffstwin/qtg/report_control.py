@@ -62,7 +62,7 @@ def _trip(label: str, tripped_at: float | None, cause: str | None = None) -> dic
 def control_dynamics(config: ReportConfig) -> dict:
     """The control-dynamics section (module doc) of ``config``'s column, as JSON."""
     from ffstwin.qtg.column_metrics import RELEASE_TIME, column_metrics
-    from ffstwin.sim.column_run import ColumnSimulation, reference_model_response
+    from ffstwin.sim.column.run import ColumnSimulation, reference_model_response
 
     criteria, runs, errors = [], [], []
     for linkage in LINKAGES:
@@ -121,7 +121,7 @@ def control_dynamics(config: ReportConfig) -> dict:
 def control_statics(config: ReportConfig) -> dict:
     """The control-statics section (module doc) of ``config``'s column, as JSON."""
     from ffstwin.qtg.control_static import model_sweep, static_check, static_sweep
-    from ffstwin.sim.column_run import ColumnConfig
+    from ffstwin.sim.column.run import ColumnConfig
 
     reference = ColumnConfig(scheme=config.scheme)
     model = model_sweep(reference)

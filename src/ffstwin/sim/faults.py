@@ -24,7 +24,7 @@ fault (``kind``)       what fails at ``time``                      the interlock
 The motion faults reach the jack servos (:mod:`ffstwin.controllers.jack_servo`: position scale
 and offset, current scale and null offset) and the load-cell faults the column's loop
 (``loadcell_gain``/``loadcell_offset``) as parameter changes the native loop applies at the
-tick they fall in (:meth:`~ffstwin.sim.motion_run.MotionBaseSimulation.run`'s ``schedule``).
+tick they fall in (:meth:`~ffstwin.sim.motion.run.MotionBaseSimulation.run`'s ``schedule``).
 The interlocks are the twin's own: the tracking-error trip
 (:mod:`ffstwin.controllers.motion_interlocks`), the power-loss park, the host watchdog and the
 control loader's monitors (:mod:`ffstwin.controllers.loadcell_monitor`,
@@ -144,7 +144,7 @@ def inject(profile, trim, faults: tuple[Fault, ...]):
 
 def schedule(faults: tuple[Fault, ...], twin, duration: float) -> list[tuple]:
     """The parameter changes (time [s], actuator id, ``actuator_user`` column, value) of the
-    jack and load-cell ``faults`` in ``twin`` (a :class:`~ffstwin.sim.twin_run.TwinSimulation`)
+    jack and load-cell ``faults`` in ``twin`` (a :class:`~ffstwin.sim.twin.run.TwinSimulation`)
     over a run of ``duration`` [s]."""
     from ffstwin.sim.coupling import parameter_column
 

@@ -10,7 +10,7 @@ import numpy as np
 from ffstwin.visualization.plots import pyplot, save_figure
 
 if TYPE_CHECKING:
-    from ffstwin.sim.column_run import ColumnRecord
+    from ffstwin.sim.column.run import ColumnRecord
 
 __all__ = ["plot_column"]
 

@@ -35,7 +35,7 @@ def cueing_profile(
     flight: FlightProfile, washout: str = "classical", preset: str = "simona",
     motion_rate: float = 500.0, effects: tuple[str, ...] = (), geometry=None, params=None,
 ):  # fmt: skip
-    """The :class:`~ffstwin.sim.motion_run.MotionProfile` of ``flight`` through ``washout``
+    """The :class:`~ffstwin.sim.motion.run.MotionProfile` of ``flight`` through ``washout``
     with ``preset``, plus the special ``effects`` (:mod:`ffstwin.washout.effects`) on the
     washout's output: neutral start, the cue faded in from t = 0, ``TAIL`` s after the end."""
     from ffstwin.washout.effects import EFFECTS, effect_poses
@@ -45,7 +45,7 @@ def cueing_profile(
         raise FfstwinError(
             f"--effects: unknown {', '.join(map(repr, unknown))}; known: {', '.join(EFFECTS)}"
         )
-    from ffstwin.sim.motion_run import MotionProfile
+    from ffstwin.sim.motion.run import MotionProfile
 
     if washout not in WASHOUTS:
         raise FfstwinError(f"--washout: unknown {washout!r}; known: {', '.join(WASHOUTS)}")

@@ -1,6 +1,6 @@
 """Linkage identification scenario (``ffstwin analyze linkage``): a valve chirp on the column
 twin, then k and c of the compliant linkage by spectrum analysis
-(:mod:`ffstwin.sim.identification`), compared with the model's values (thesis 10.4: k and c
+(:mod:`ffstwin.sim.column.identification`), compared with the model's values (thesis 10.4: k and c
 "chosen to fit the experimental result").
 
 The chirp sweeps 2-40 Hz over the record; the spectra are Welch estimates on 2 s segments.
@@ -14,8 +14,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ffstwin.sim.column_run import ColumnConfig, linkage_chirp_run
-from ffstwin.sim.identification import identify_linkage
+from ffstwin.sim.column.identification import identify_linkage
+from ffstwin.sim.column.run import ColumnConfig, linkage_chirp_run
 from ffstwin.sim.tables import write_csv
 from ffstwin.validation import check_range
 

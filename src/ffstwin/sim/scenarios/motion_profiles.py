@@ -32,7 +32,7 @@ import numpy as np
 from ffstwin.controllers.motion_control import quintic
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.sim.motion_run import MotionProfile, sine_cue
+from ffstwin.sim.motion.run import MotionProfile, sine_cue
 from ffstwin.washout.maneuvers import FLIGHT_PROFILES
 
 __all__ = [

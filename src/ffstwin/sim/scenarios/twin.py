@@ -166,7 +166,7 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def _validated(values: dict, name: str, folder: Path) -> Scenario:
-    from ffstwin.sim.column_run import SCHEMES
+    from ffstwin.sim.column.run import SCHEMES
     from ffstwin.washout.classical import PRESETS
     from ffstwin.washout.cueing import WASHOUTS
     from ffstwin.washout.effects import EFFECTS

@@ -12,9 +12,9 @@ import numpy as np
 
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.twin import PREFIX, ColumnMount, attach_column
-from ffstwin.sim.column_channel import ColumnChannel
-from ffstwin.sim.column_run import ColumnConfig, ColumnRecord
-from ffstwin.sim.motion_run import (
+from ffstwin.sim.column.channel import ColumnChannel
+from ffstwin.sim.column.run import ColumnConfig, ColumnRecord
+from ffstwin.sim.motion.run import (
     MotionBaseConfig,
     MotionBaseSimulation,
     MotionProfile,

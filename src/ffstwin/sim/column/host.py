@@ -71,7 +71,7 @@ def run_host(
     log: StateLog | None = None,
 ):
     """Run ``host(t, observation, host_dt) -> (pilot_force, trim_torque)`` once per host tick
-    for ``duration`` [s] on the entered :class:`~ffstwin.sim.column_run.ColumnSimulation`
+    for ``duration`` [s] on the entered :class:`~ffstwin.sim.column.run.ColumnSimulation`
     ``cs``; returns its :class:`ColumnRecord`.
 
     Raises:

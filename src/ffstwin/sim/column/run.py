@@ -292,7 +292,7 @@ class ColumnSimulation:
     """
 
     def __init__(self, config: ColumnConfig | None = None, native_loop: bool = True):
-        from ffstwin.sim.column_channel import ColumnChannel
+        from ffstwin.sim.column.channel import ColumnChannel
 
         self.config = cfg = config or ColumnConfig()
         self.spec = build_column_spec(cfg.geometry, cfg.linkage)
@@ -307,7 +307,7 @@ class ColumnSimulation:
 
     @property
     def loop_feel_params(self) -> FeelParams:
-        """The channel's (:attr:`ffstwin.sim.column_channel.ColumnChannel.loop_feel_params`)."""
+        """The channel's (:attr:`ffstwin.sim.column.channel.ColumnChannel.loop_feel_params`)."""
         return self.channel.loop_feel_params
 
     def loop(self, feel) -> ColumnLoop:
@@ -375,7 +375,7 @@ def linkage_chirp_run(
     f1: float = 40.0,
 ) -> ColumnRecord:
     """Hands-off chirp on the valve (with a weak centring loop) for linkage identification."""
-    from ffstwin.sim.identification import chirp_command
+    from ffstwin.sim.column.identification import chirp_command
 
     cfg = config or ColumnConfig()
     with ColumnSimulation(cfg, native_loop=False) as cs:

@@ -33,8 +33,8 @@ from ffstwin.mjcf.stewart_kinematics import (
 )
 from ffstwin.sim.coupling import parameter_column
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
-from ffstwin.sim.jack_capability import jack_capability
-from ffstwin.sim.motion_base import build_motion_base, jack_params, preloaded_states
+from ffstwin.sim.motion.base import build_motion_base, jack_params, preloaded_states
+from ffstwin.sim.motion.jack_capability import jack_capability
 from ffstwin.sim.native_loop import ACCUMULATOR, TRIP, run_motion
 from ffstwin.sim.recording import STATE_SPEC, LoadedLog, StateLog
 from ffstwin.sim.runner import native_arguments, reference_times
@@ -206,7 +206,7 @@ class MotionBaseSimulation:
 
     def __init__(self, config: MotionBaseConfig | None = None, extend=None):
         """``extend(spec)``: adds to the base before it is compiled (the composed twin's
-        column; see :func:`ffstwin.sim.motion_base.build_motion_base`)."""
+        column; see :func:`ffstwin.sim.motion.base.build_motion_base`)."""
         self.config = config or MotionBaseConfig()
         c = self.config
         dt = TIMESTEP

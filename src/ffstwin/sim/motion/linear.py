@@ -30,7 +30,7 @@ from ffstwin.controllers.jack_servo import SERVO_STATE
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES, leg_jacobian
 from ffstwin.sim.actuators import layout
 from ffstwin.sim.linearization import Mode, input_jacobian, modes, transition_jacobian
-from ffstwin.sim.motion_run import MotionBaseConfig, MotionBaseSimulation
+from ffstwin.sim.motion.run import MotionBaseConfig, MotionBaseSimulation
 
 __all__ = ["MotionLinearModel", "NamedMode"]
 

@@ -11,7 +11,7 @@ The slower direction of the most loaded jack is the capability; the motion contr
 **Acceleration.** Accelerating needs a dynamic pressure difference on top of the static one;
 keeping both chambers at least ``pressure_margin`` of P_S above return (no cavitation), a jack
 can add (P_S - P_R)(1 - 2 margin) - |dp_L| in its adverse direction. The legs' inertia
-(:func:`ffstwin.sim.motion_run.leg_inertia`) turns leg accelerations into leg forces. Two
+(:func:`ffstwin.sim.motion.run.leg_inertia`) turns leg accelerations into leg forces. Two
 bounds follow: ``acceleration``, every leg accelerating alike (a heave: the signed row sums),
 and ``acceleration_any``, any leg pattern at once (the absolute row sums; the legs of a
 rotation push against each other, so this one is about 9x lower). A per-leg limit at

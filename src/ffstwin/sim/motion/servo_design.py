@@ -2,7 +2,7 @@
 
 Method (reproduced by ``ffstwin analyze motion --design``):
 
-1. the twin is linearised (:class:`~ffstwin.sim.motion_linear.MotionLinearModel`) at three
+1. the twin is linearised (:class:`~ffstwin.sim.motion.linear.MotionLinearModel`) at three
    operating points: holding at neutral, and heaving slowly at 0.03 and 0.1 m/s (the valve
    spools open beyond their clearance region, the flow gain a moving jack sees);
 2. per point: the closed-loop modes (every complex pole pair up to a quarter of the physics
@@ -29,8 +29,8 @@ import numpy as np
 
 from ffstwin.controllers.jack_servo import JackServoParams
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.sim.motion_linear import MotionLinearModel, NamedMode
-from ffstwin.sim.motion_run import MotionBaseConfig
+from ffstwin.sim.motion.linear import MotionLinearModel, NamedMode
+from ffstwin.sim.motion.run import MotionBaseConfig
 
 __all__ = ["DesignTargets", "OperatingPoint", "evaluate", "cost", "design", "OPERATING_POINTS"]
 

@@ -1,7 +1,7 @@
 """The control-loading channel inside a model spec: the follower, the column's EHV actuator with
 its native loop (load cell, feel model, follower), and what a run records - for the column on
-its own (:class:`~ffstwin.sim.column_run.ColumnSimulation`) and for the column in the cab of
-the composed twin (:mod:`ffstwin.sim.twin_run`), where its names carry a prefix."""
+its own (:class:`~ffstwin.sim.column.run.ColumnSimulation`) and for the column in the cab of
+the composed twin (:mod:`ffstwin.sim.twin.run`), where its names carry a prefix."""
 
 from __future__ import annotations
 
@@ -27,14 +27,14 @@ class ColumnChannel:
 
     Args:
         spec: a spec holding the column (``build_column_spec``'s bodies, names ``prefix`` +).
-        config: a :class:`~ffstwin.sim.column_run.ColumnConfig`.
+        config: a :class:`~ffstwin.sim.column.run.ColumnConfig`.
         prefix: the column's name prefix ("" alone, "column/" in the twin).
         native_loop: the cylinder's controller is the native loop (else its ctrl is the valve
             current [A]).
     """
 
     def __init__(self, spec: mujoco.MjSpec, config, prefix: str = "", native_loop: bool = True):
-        from ffstwin.sim.column_run import SCHEMES, _scale_position_gain, column_actuator_params
+        from ffstwin.sim.column.run import SCHEMES, _scale_position_gain, column_actuator_params
 
         self.config = cfg = config
         self.prefix = prefix
@@ -127,7 +127,7 @@ class ColumnChannel:
 
     def loop(self, feel) -> ColumnLoop:
         """The native loop's parameters with ``feel`` (a SecondOrderFeel or ForwardAftFeel)."""
-        from ffstwin.sim.column_run import loadcell_filter
+        from ffstwin.sim.column.run import loadcell_filter
 
         cfg, lc = self.config, self._loadcell
         valve = self.params.valve
@@ -179,7 +179,7 @@ class ColumnChannel:
 
     def record(self, log: StateLog):
         """The column's signals of a run, derived from its state log (``ColumnRecord``, SI)."""
-        from ffstwin.sim.column_run import ColumnRecord
+        from ffstwin.sim.column.run import ColumnRecord
 
         m = self.model
         loaded = LoadedLog(model=m, model_xml="", states=log.states)

@@ -25,7 +25,7 @@ def twin_modes(
     scheme: str, linkage: str, hold: float = 0.0, f_max: float = 400.0, config=None
 ) -> list[Mode]:
     """The oscillatory modes (1 Hz .. ``f_max``) of the twin's closed loop, least damped first."""
-    from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation, _input_profile
+    from ffstwin.sim.column.run import ColumnConfig, ColumnSimulation, _input_profile
 
     cfg = config or ColumnConfig(scheme=scheme, linkage=linkage)
     with ColumnSimulation(cfg) as cs:

@@ -18,7 +18,7 @@ loop parameters sweep with the contact stop too: the ``linkage_stiffness`` [N/m]
 follower's ``position_gain_scale``.
 
 On the composed twin (``platform``): the column in the cab of the motion base
-(:mod:`ffstwin.sim.twin_run`), the base held at neutral ("still") or riding a rough cue
+(:mod:`ffstwin.sim.twin.run`), the base held at neutral ("still") or riding a rough cue
 ("moving": heave 0.05 m at 1.5 Hz, 0.45 g, and pitch 0.03 rad at 1 Hz, faded in over the
 run's first ``TWIN_LEAD`` seconds before the pilot pushes); "none" is the column alone (its
 2 kHz log; the twin logs at the motion rate, 500 Hz). The pilot's push and the measures are
@@ -35,7 +35,7 @@ import numpy as np
 from ffstwin.controllers.feel import FeelParams, ForwardAftFeel, NonlinearForces
 from ffstwin.errors import FfstwinError, ParameterError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry
-from ffstwin.sim.column_run import ColumnConfig, ColumnSimulation
+from ffstwin.sim.column.run import ColumnConfig, ColumnSimulation
 from ffstwin.sim.recording import StateLog
 
 __all__ = [
@@ -225,8 +225,8 @@ def _run_alone(cfg: ColumnConfig, feel, push_force: float):
 def _run_twin(cfg: ColumnConfig, feel, push_force: float, moving: bool):
     """The setting in the twin's cab; the record and contact from the push on (t from 0)."""
     from ffstwin.mjcf.twin import PREFIX
-    from ffstwin.sim.motion_run import MotionProfile
-    from ffstwin.sim.twin_run import TwinConfig, TwinSimulation
+    from ffstwin.sim.motion.run import MotionProfile
+    from ffstwin.sim.twin.run import TwinConfig, TwinSimulation
 
     with TwinSimulation(TwinConfig(column=cfg)) as tw:
         if feel is not None:
@@ -310,8 +310,8 @@ def end_stop_study(
     still and moving); returns per-setting results (with the loop arrays), in the values'
     order. ``workers`` > 1: that many local processes; ``cluster``: the address of a running
     Dask distributed scheduler (``tcp://host:8786``), its workers run the settings
-    (:mod:`ffstwin.sim.sweep`). Every way gives the same numbers."""
-    from ffstwin.sim.sweep import sweep
+    (:mod:`ffstwin.sim.studies.sweep`). Every way gives the same numbers."""
+    from ffstwin.sim.studies.sweep import sweep
 
     platforms = ("still", "moving") if platform == "both" else (platform,)
     for p in platforms:

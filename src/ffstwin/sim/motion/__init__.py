@@ -1,0 +1,13 @@
+"""The motion base: its MuJoCo model with six EHV jacks (:mod:`~ffstwin.sim.motion.base`), the
+jacks' capability (:mod:`~ffstwin.sim.motion.jack_capability`), closed-loop runs
+(:mod:`~ffstwin.sim.motion.run`), the twin linearised (:mod:`~ffstwin.sim.motion.linear`) and
+the jack servo designed on it (:mod:`~ffstwin.sim.motion.servo_design`)."""
+
+from ffstwin.sim.motion.run import (
+    MotionBaseConfig,
+    MotionBaseSimulation,
+    MotionProfile,
+    MotionRecord,
+)
+
+__all__ = ["MotionBaseConfig", "MotionBaseSimulation", "MotionProfile", "MotionRecord"]
