@@ -19,9 +19,9 @@ import mujoco
 import numpy as np
 
 from ffstwin.mjcf.stewart import build_stewart_spec
+from ffstwin.sim.motion.cueing import cueing_profile
 from ffstwin.sim.motion.run import MotionBaseSimulation, MotionProfile, sine_cue
 from ffstwin.sim.simulation import Simulation
-from ffstwin.washout.cueing import cueing_profile
 from report import (
     ffstwin_command,
     first_step_seconds,

@@ -15,9 +15,9 @@ from ffstwin.controllers.feel import FeelParams, ForwardAftFeel, NonlinearForces
 from ffstwin.controllers.followers import LowPass2, NotchFilter
 from ffstwin.controllers.jack_servo import JackServo, JackServoParams
 from ffstwin.controllers.pid import TUNED_PID, PidController
+from ffstwin.sim.motion.washout_engine import Washout
 from ffstwin.washout.adaptive import AdaptiveParams
 from ffstwin.washout.classical import ClassicalWashout
-from ffstwin.washout.engine import Washout
 
 SETTINGS = settings(max_examples=25, deadline=None, derandomize=True)
 

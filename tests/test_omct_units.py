@@ -13,8 +13,8 @@ from scipy.integrate import cumulative_trapezoid
 
 import ffstwin.qtg.motion_frequency_response as mfr
 import ffstwin.sim.motion.run as motion_run
+import ffstwin.sim.motion.washout_engine as engine
 import ffstwin.sim.scenarios.motion_profiles as profiles
-import ffstwin.washout.engine as engine
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.qtg import omct as om
 from ffstwin.washout.classical import ClassicalWashoutParams

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-import ffstwin.washout.cueing as cueing
+import ffstwin.sim.motion.cueing as cueing
 from ffstwin.qtg.takeoff_rotation import takeoff_rotation
 from ffstwin.washout.flight_profile import FlightProfile
 

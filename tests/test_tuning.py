@@ -8,12 +8,7 @@ import pytest
 
 from ffstwin.cli import main
 from ffstwin.errors import FfstwinError
-from ffstwin.washout.classical import PRESETS
-from ffstwin.washout.frames import GRAVITY
-from ffstwin.washout.lti import DiscreteLti
-from ffstwin.washout.maneuvers import maneuver
-from ffstwin.washout.perception import MODELS, perceive
-from ffstwin.washout.tuning import (
+from ffstwin.sim.motion.washout_tuning import (
     USE_LIMIT,
     from_params,
     load_preset,
@@ -22,6 +17,11 @@ from ffstwin.washout.tuning import (
     to_params,
     tune,
 )
+from ffstwin.washout.classical import PRESETS
+from ffstwin.washout.frames import GRAVITY
+from ffstwin.washout.lti import DiscreteLti
+from ffstwin.washout.maneuvers import maneuver
+from ffstwin.washout.perception import MODELS, perceive
 
 
 @pytest.mark.parametrize("model", sorted(MODELS))

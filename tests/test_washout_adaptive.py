@@ -8,9 +8,9 @@ import pytest
 from scipy.linalg import expm
 
 from ffstwin.errors import FfstwinError
+from ffstwin.sim.motion.washout_engine import Washout
 from ffstwin.washout.adaptive import AdaptiveParams
 from ffstwin.washout.classical import PRESETS, ClassicalWashout
-from ffstwin.washout.engine import Washout
 from ffstwin.washout.frames import GRAVITY
 
 DT = 2e-3
@@ -125,7 +125,7 @@ def test_the_built_in_profiles_keep_every_leg_off_its_cushion_adaptively(name):
     """The adaptive washout's legs (the motion control's own inverse kinematics of the pose it
     commands) stay under 0.7 of the usable stroke (1 = a leg at its cushion) with both
     presets; the classical SIMONA preset reaches the cushion on take-off and go-around."""
-    from ffstwin.washout.cueing import washout_cues
+    from ffstwin.sim.motion.cueing import washout_cues
     from ffstwin.washout.maneuvers import maneuver
 
     fp = maneuver(name)
@@ -140,7 +140,7 @@ def test_the_built_in_profiles_keep_every_leg_off_its_cushion_adaptively(name):
 def test_takeoff_rotation_pitch_attitude_dominates():
     """Part 60 3.e.1 on the built-in take-off, every preset and washout."""
     from ffstwin.qtg.takeoff_rotation import takeoff_rotation
-    from ffstwin.washout.cueing import washout_cues
+    from ffstwin.sim.motion.cueing import washout_cues
     from ffstwin.washout.maneuvers import maneuver
 
     fp = maneuver("takeoff")

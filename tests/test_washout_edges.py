@@ -11,10 +11,10 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from ffstwin.errors import FfstwinError, ScenarioError
+from ffstwin.sim.motion.cueing import cueing_profile
+from ffstwin.sim.motion.washout_engine import Washout
 from ffstwin.washout.classical import PRESETS, ClassicalWashout, translational_tf
-from ffstwin.washout.cueing import cueing_profile
 from ffstwin.washout.effects import RandomEffect
-from ffstwin.washout.engine import Washout
 from ffstwin.washout.flight_profile import FlightProfile, read_flight_profile
 from ffstwin.washout.frames import (
     GRAVITY,

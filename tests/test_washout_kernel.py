@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete, dlsim, tf2ss
 
+from ffstwin.sim.motion.washout_engine import Washout
 from ffstwin.washout import kernel as wk
 from ffstwin.washout.adaptive import AdaptiveParams
 from ffstwin.washout.classical import PRESETS, ClassicalWashoutParams
-from ffstwin.washout.engine import Washout
 from ffstwin.washout.frames import GRAVITY
 from ffstwin.washout.layout import WO_OUT
 

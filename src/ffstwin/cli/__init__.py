@@ -302,7 +302,7 @@ def _check_preset(preset: str | None) -> None:
             f"--preset: unknown {preset!r}; known: {', '.join(sorted(PRESETS))} or a tuned.json "
             "of ffstwin tune"
         )
-    from ffstwin.washout.tuning import load_preset
+    from ffstwin.sim.motion.washout_tuning import load_preset
 
     load_preset(preset)
 

@@ -15,9 +15,9 @@ def run_omct(out: str | Path, preset: str = "simona", washout: str = "classical"
              twin: bool = True) -> dict:  # fmt: skip
     """Run the OMCT of ``preset`` (and ``washout``) and write ``out/omct.json`` and
     ``out/omct.png``; returns the result with ``files``."""
+    from ffstwin.sim.motion.washout_tuning import load_preset
     from ffstwin.washout.adaptive import ADAPTIVE
     from ffstwin.washout.classical import PRESETS
-    from ffstwin.washout.tuning import load_preset
 
     params = PRESETS[preset] if preset in PRESETS else load_preset(preset)
     out = Path(out)

@@ -151,9 +151,9 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from ffstwin.sim.column.run import ColumnConfig
+    from ffstwin.sim.motion.cueing import cueing_profile
     from ffstwin.sim.recording import LoadedLog, StateLog
     from ffstwin.sim.twin.run import TwinConfig, TwinSimulation
-    from ffstwin.washout.cueing import cueing_profile
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -16,9 +16,9 @@ def _twin_score(params, flight, preset_name: str) -> dict:
     """The profile flown by the twin: the score from its PRP accelerometer and gyro (the
     tuning's measure on the cab as measured) and the legs' measured use."""
     from ffstwin.mjcf.stewart_geometry import StewartGeometry
+    from ffstwin.sim.motion.cueing import cueing_profile
     from ffstwin.sim.motion.run import MotionBaseSimulation
-    from ffstwin.washout.cueing import cueing_profile
-    from ffstwin.washout.engine import usable_extension
+    from ffstwin.sim.motion.washout_engine import usable_extension
     from ffstwin.washout.perception import MODELS, score
 
     profile = cueing_profile(flight, "classical", preset_name, params=params)
@@ -38,9 +38,9 @@ def run_tune(out, profiles, start: str | None = None, iterations: int = 12,
              population: int = 5, workers: int = 1, twin: bool = True) -> dict:  # fmt: skip
     """Tune over the built-in ``profiles`` from the hand preset ``start`` (default: the one
     that scores best) and compare; writes ``out/tuned.json``."""
+    from ffstwin.sim.motion.washout_tuning import USE_LIMIT, from_params, profile_score, score, tune
     from ffstwin.washout.classical import PRESETS
     from ffstwin.washout.maneuvers import maneuver
-    from ffstwin.washout.tuning import USE_LIMIT, from_params, profile_score, score, tune
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -184,7 +184,7 @@ def cueing_metrics(flight, record: MotionRecord, geometry: StewartGeometry) -> d
         out["perception"] = score(MODELS["telban"], record.t, w_ac, f_ac, w_cab, f_cab)
     ext = record.leg_length - geometry.neutral_leg_length
     out["leg_use"] = (np.abs(ext).max(axis=0) / (geometry.jack_stroke / 2)).tolist()
-    from ffstwin.washout.engine import usable_extension
+    from ffstwin.sim.motion.washout_engine import usable_extension
 
     # the same measure the adaptive washout uses: 1 = a leg at its end cushion
     out["leg_use_of_usable_max"] = float(np.abs(ext).max() / usable_extension(geometry))

@@ -251,7 +251,7 @@ def _signals(name, pose, force):
 def mca_response(params=None, adaptive=None, geometry=None, dt: float = 2e-3,
                  inputs=tuple(INPUTS), frequencies=FREQUENCIES) -> list[OmctPoint]:  # fmt: skip
     """(a) The cueing algorithm alone: the washout's commanded cab, moved rigidly."""
-    from ffstwin.washout.engine import Washout
+    from ffstwin.sim.motion.washout_engine import Washout
 
     params = params or ClassicalWashoutParams()
     geometry = geometry or StewartGeometry()
@@ -281,7 +281,7 @@ def twin_response(
     ``threads`` threads (default the CPU count; the native loop releases the GIL)."""
     from ffstwin.qtg.motion_frequency_response import qtg_config
     from ffstwin.sim.motion.run import MotionBaseSimulation, MotionProfile
-    from ffstwin.washout.engine import Washout
+    from ffstwin.sim.motion.washout_engine import Washout
 
     params = params or ClassicalWashoutParams()
     cfg = qtg_config(config)

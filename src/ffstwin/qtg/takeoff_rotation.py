@@ -32,7 +32,7 @@ def takeoff_rotation(
     """The signature of a take-off profile with attitudes (``flight.euler``) from the
     commanded cab pitch ``cab_pitch`` (n,) [rad] at ticks k ``dt``; None if the profile has no
     Euler angles or no rotation."""
-    from ffstwin.washout.cueing import washout_cues
+    from ffstwin.sim.motion.cueing import washout_cues
 
     if flight.euler is None:
         return None

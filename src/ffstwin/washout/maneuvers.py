@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ffstwin.cache import cache_folder
 from ffstwin.washout.aircraft import B747, Aircraft, Controls, derivative, forces
 from ffstwin.washout.flight_profile import FlightProfile
 from ffstwin.washout.frames import GRAVITY, specific_force_at
@@ -375,12 +376,10 @@ FLIGHT_PROFILES = tuple(MANEUVERS)
 
 def _cache_path(name: str) -> Path:
     """Where a flown profile is kept: keyed by this module's and the aircraft's sources."""
-    from ffstwin.sim.native.loader import cache_dir
-
     h = hashlib.sha256(name.encode())
     for module in ("aircraft.py", "maneuvers.py", "frames.py"):
         h.update((Path(__file__).parent / module).read_bytes())
-    return cache_dir().parent / "flights" / f"{name}-{h.hexdigest()[:16]}.npz"
+    return cache_folder("flights") / f"{name}-{h.hexdigest()[:16]}.npz"
 
 
 @functools.cache

@@ -15,13 +15,12 @@ import ctypes
 import hashlib
 import importlib.metadata
 import logging
-import os
-import tempfile
 import threading
 from pathlib import Path
 
 import mujoco
 
+from ffstwin.cache import cache_folder
 from ffstwin.sim.native.entries import ENTRIES, FAILED, pack
 
 __all__ = ["NativeLibrary", "library", "key", "cache_dir"]
@@ -97,19 +96,7 @@ def key() -> str:
 
 def cache_dir() -> Path:
     """Where the object is cached (created); a private temporary folder if not writable."""
-    base = os.environ.get("FFSTWIN_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
-        "ffstwin",
-    )
-    path = Path(base) / "native"
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        probe = path / f".probe-{os.getpid()}"
-        probe.write_text("")
-        probe.unlink()
-        return path
-    except OSError:
-        return Path(tempfile.mkdtemp(prefix="ffstwin-native-"))
+    return cache_folder("native")
 
 
 class NativeLibrary:

@@ -245,7 +245,7 @@ def make_profile(
     """
     check_profile_args(name, amplitude, frequency, duration)
     if is_flight_profile(name):
-        from ffstwin.washout.cueing import cueing_profile
+        from ffstwin.sim.motion.cueing import cueing_profile
         from ffstwin.washout.flight_profile import read_flight_profile
         from ffstwin.washout.maneuvers import maneuver
 

@@ -167,8 +167,8 @@ def load_scenario(path: str | Path) -> Scenario:
 
 def _validated(values: dict, name: str, folder: Path) -> Scenario:
     from ffstwin.sim.column.run import SCHEMES
+    from ffstwin.sim.motion.cueing import WASHOUTS
     from ffstwin.washout.classical import PRESETS
-    from ffstwin.washout.cueing import WASHOUTS
     from ffstwin.washout.effects import EFFECTS
     from ffstwin.washout.maneuvers import FLIGHT_PROFILES
 
@@ -199,7 +199,7 @@ def _validated(values: dict, name: str, folder: Path) -> Scenario:
             raise bad("flight.preset", preset, f"one of {', '.join(PRESETS)} or a tuned.json")
         preset = str(Path(preset) if Path(preset).is_absolute() else folder / preset)
         from ffstwin.errors import FfstwinError
-        from ffstwin.washout.tuning import load_preset
+        from ffstwin.sim.motion.washout_tuning import load_preset
 
         try:
             load_preset(preset)

@@ -1,5 +1,5 @@
 """A flight profile through the washout into a motion-base profile: the washout (classical or
-adaptive, :mod:`ffstwin.washout.engine`) runs over the whole profile first, at the motion
+adaptive, :mod:`ffstwin.sim.motion.washout_engine`) runs over the whole profile first, at the motion
 rate; the adaptive washout watches the legs at the poses it commands (the motion control's
 inverse kinematics, :mod:`ffstwin.washout.adaptive`)."""
 
@@ -8,9 +8,10 @@ from __future__ import annotations
 import numpy as np
 
 from ffstwin.errors import FfstwinError
+from ffstwin.sim.motion.run import MotionProfile
+from ffstwin.sim.motion.washout_engine import Washout, WashoutOutput
 from ffstwin.washout.adaptive import ADAPTIVE
 from ffstwin.washout.classical import PRESETS
-from ffstwin.washout.engine import Washout, WashoutOutput
 from ffstwin.washout.flight_profile import FlightProfile
 
 __all__ = ["WASHOUTS", "cueing_profile", "washout_cues"]
@@ -45,12 +46,10 @@ def cueing_profile(
         raise FfstwinError(
             f"--effects: unknown {', '.join(map(repr, unknown))}; known: {', '.join(EFFECTS)}"
         )
-    from ffstwin.sim.motion.run import MotionProfile
-
     if washout not in WASHOUTS:
         raise FfstwinError(f"--washout: unknown {washout!r}; known: {', '.join(WASHOUTS)}")
     if params is None and preset.lower().endswith(".json"):
-        from ffstwin.washout.tuning import load_preset
+        from ffstwin.sim.motion.washout_tuning import load_preset
 
         params = load_preset(preset)
     elif params is None and preset not in PRESETS:

@@ -129,7 +129,7 @@ def profile_score(params: ClassicalWashoutParams, flight: FlightProfile, geometr
     """One profile's score (module doc): ``score`` (mean perceived-error RMS over threshold),
     ``leg_use`` (the largest), and the per-axis perception scores."""
     from ffstwin.mjcf.stewart_geometry import StewartGeometry
-    from ffstwin.washout.engine import Washout
+    from ffstwin.sim.motion.washout_engine import Washout
     from ffstwin.washout.frames import prp_in_cab, prp_specific_force
     from ffstwin.washout.perception import MODELS
     from ffstwin.washout.perception import score as perception_score

@@ -14,6 +14,7 @@ import numpy as np
 
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
+from ffstwin.sim import native
 from ffstwin.validation import check_range
 from ffstwin.washout.adaptive import AdaptiveParams
 from ffstwin.washout.classical import ClassicalWashoutParams
@@ -121,8 +122,6 @@ class Washout:
         Raises:
             FfstwinError: an input that is not finite (names the tick).
         """
-        from ffstwin.sim import native
-
         f = np.ascontiguousarray(specific_force, dtype=float).reshape(-1, 3)
         w = np.ascontiguousarray(rates, dtype=float).reshape(-1, 3)
         if f.shape != w.shape:
