@@ -7,7 +7,7 @@ import pytest
 
 from ffstwin.cli import main
 from ffstwin.errors import FfstwinError
-from ffstwin.sim.feel_study import end_stop_study, parse_sweep
+from ffstwin.sim.studies.feel_study import end_stop_study, parse_sweep
 
 
 def test_parse_sweep_errors():
@@ -91,7 +91,7 @@ def test_a_sweep_gives_the_same_numbers_on_one_process_many_and_a_dask_cluster()
 
     from distributed import LocalCluster
 
-    from ffstwin.sim.feel_study import end_stop_study
+    from ffstwin.sim.studies.feel_study import end_stop_study
 
     values = [0.002, 0.01, 0.03]
     here = end_stop_study("stop_timeconst", values)
@@ -176,7 +176,7 @@ def test_without_a_sweep_the_study_runs_the_stop_time_constants_the_readme_quote
     import io
 
     from ffstwin.mjcf.column import ColumnGeometry
-    from ffstwin.sim.feel_study import DEFAULT_SWEEP
+    from ffstwin.sim.studies.feel_study import DEFAULT_SWEEP
 
     assert parse_sweep(DEFAULT_SWEEP) == ("stop_timeconst", [0.002, 0.01, 0.03])
     assert 0.002 < ColumnGeometry().stop_timeconst < 0.01  # stiffer and softer than the default

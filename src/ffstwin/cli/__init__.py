@@ -305,7 +305,7 @@ def _check_preset(preset: str | None) -> None:
             f"--preset: unknown {preset!r}; known: {', '.join(sorted(PRESETS))} or a tuned.json "
             "of ffstwin tune"
         )
-    from ffstwin.washout.tuning import load_preset
+    from ffstwin.sim.motion.washout_tuning import load_preset
 
     load_preset(preset)
 
@@ -600,7 +600,7 @@ def _qtg_control_static(args: argparse.Namespace) -> int:
 
 def _qtg_control_free(args: argparse.Namespace) -> int:
     from ffstwin.cli.qtg_control import run_control_free
-    from ffstwin.sim.column_run import SCHEMES
+    from ffstwin.sim.column.run import SCHEMES
 
     schemes = (
         None if args.schemes is None else check.names("--schemes", args.schemes, SCHEMES, "scheme")
@@ -782,7 +782,7 @@ def _feel_study(args: argparse.Namespace) -> int:
     import math
 
     from ffstwin.cli.feel_study import run_end_stop_study
-    from ffstwin.sim.feel_study import DEFAULT_SWEEP, parse_sweep
+    from ffstwin.sim.studies.feel_study import DEFAULT_SWEEP, parse_sweep
 
     sweep = DEFAULT_SWEEP if args.sweep is None else args.sweep
     parse_sweep(sweep)

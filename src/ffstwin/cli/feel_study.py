@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ffstwin.sim.feel_study import DEFAULT_SWEEP, SWEEPABLE, end_stop_study, parse_sweep
+from ffstwin.sim.studies.feel_study import DEFAULT_SWEEP, SWEEPABLE, end_stop_study, parse_sweep
 from ffstwin.visualization.feel_plots import plot_end_stop_contact, plot_end_stop_loops
 
 __all__ = ["run_end_stop_study"]
@@ -27,9 +27,9 @@ def run_end_stop_study(
             travel and zoomed at the stop) and, when a setting touched the contact stop,
             ``end_stop_contact.png`` (its force and penetration against time).
         workers, cluster: run the settings on local processes or a Dask cluster
-            (:mod:`ffstwin.sim.sweep`; the same numbers every way).
+            (:mod:`ffstwin.sim.studies.sweep`; the same numbers every way).
         platform: "none" (the column alone), "still", "moving" or "both" (the composed twin:
-            :mod:`ffstwin.sim.feel_study`).
+            :mod:`ffstwin.sim.studies.feel_study`).
 
     Returns:
         {"sweep": name, "summary": per-setting results without the loop and contact series,

@@ -1,7 +1,7 @@
 """The end-stop feel study plots: the force-position loops per setting, over the whole travel
 and zoomed at the stop, and the stop's contact force and penetration against time.
 
-Each draws the results of :func:`ffstwin.sim.feel_study.end_stop_study` as it is handed them
+Each draws the results of :func:`ffstwin.sim.studies.feel_study.end_stop_study` as it is handed them
 (their ``"loop"`` and ``"contact"`` series); one colour per swept value, the moving cab
 dashed.
 """
@@ -95,7 +95,7 @@ def plot_end_stop_loops(name: str, results: list[dict], path: Path, unit: str = 
 
     Args:
         name: the swept parameter; ``unit`` its unit (for the legends).
-        results: :func:`~ffstwin.sim.feel_study.end_stop_study`'s, loops included.
+        results: :func:`~ffstwin.sim.studies.feel_study.end_stop_study`'s, loops included.
         path: the PNG to write.
     """
     from matplotlib.patches import Rectangle
@@ -157,7 +157,8 @@ def plot_end_stop_contact(name: str, results: list[dict], path: Path, unit: str 
 
     Args:
         name: the swept parameter; ``unit`` its unit (for the legends).
-        results: :func:`~ffstwin.sim.feel_study.end_stop_study`'s; at least one with contact.
+        results: :func:`~ffstwin.sim.studies.feel_study.end_stop_study`'s; one at least with
+            contact.
         path: the PNG to write.
 
     Raises:

@@ -1,5 +1,5 @@
 """A flight profile through the washout into a motion-base profile: the washout (classical or
-adaptive, :mod:`ffstwin.washout.engine`) runs over the whole profile first, at the motion
+adaptive, :mod:`ffstwin.sim.motion.washout_engine`) runs over the whole profile first, at the motion
 rate; the adaptive washout watches the legs at the poses it commands (the motion control's
 inverse kinematics, :mod:`ffstwin.washout.adaptive`)."""
 
@@ -8,9 +8,10 @@ from __future__ import annotations
 import numpy as np
 
 from ffstwin.errors import FfstwinError
+from ffstwin.sim.motion.run import MotionProfile
+from ffstwin.sim.motion.washout_engine import Washout, WashoutOutput
 from ffstwin.washout.adaptive import ADAPTIVE
 from ffstwin.washout.classical import PRESETS
-from ffstwin.washout.engine import Washout, WashoutOutput
 from ffstwin.washout.flight_profile import FlightProfile
 
 __all__ = ["WASHOUTS", "cueing_profile", "washout_cues"]
@@ -35,7 +36,7 @@ def cueing_profile(
     flight: FlightProfile, washout: str = "classical", preset: str = "simona",
     motion_rate: float = 500.0, effects: tuple[str, ...] = (), geometry=None, params=None,
 ):  # fmt: skip
-    """The :class:`~ffstwin.sim.motion_run.MotionProfile` of ``flight`` through ``washout``
+    """The :class:`~ffstwin.sim.motion.run.MotionProfile` of ``flight`` through ``washout``
     with ``preset``, plus the special ``effects`` (:mod:`ffstwin.washout.effects`) on the
     washout's output: neutral start, the cue faded in from t = 0, ``TAIL`` s after the end."""
     from ffstwin.washout.effects import EFFECTS, effect_poses
@@ -45,12 +46,10 @@ def cueing_profile(
         raise FfstwinError(
             f"--effects: unknown {', '.join(map(repr, unknown))}; known: {', '.join(EFFECTS)}"
         )
-    from ffstwin.sim.motion_run import MotionProfile
-
     if washout not in WASHOUTS:
         raise FfstwinError(f"--washout: unknown {washout!r}; known: {', '.join(WASHOUTS)}")
     if params is None and preset.lower().endswith(".json"):
-        from ffstwin.washout.tuning import load_preset
+        from ffstwin.sim.motion.washout_tuning import load_preset
 
         params = load_preset(preset)
     elif params is None and preset not in PRESETS:
