@@ -15,9 +15,9 @@ import pytest
 from ffstwin.errors import RunInterrupted
 from ffstwin.sim import interrupt
 from ffstwin.sim.faults import Fault
-from ffstwin.sim.motion_run import MotionProfile
+from ffstwin.sim.motion.run import MotionProfile
 from ffstwin.sim.recording import StateLog
-from ffstwin.sim.twin_run import TwinSimulation
+from ffstwin.sim.twin.run import TwinSimulation
 
 
 def _cue(t):
@@ -55,7 +55,7 @@ def test_a_chunked_twin_run_is_bit_identical_to_one_call(twin, monkeypatch):
 
 
 def test_a_chunked_column_run_is_bit_identical_to_one_call(monkeypatch):
-    from ffstwin.sim.column_run import ColumnSimulation
+    from ffstwin.sim.column.run import ColumnSimulation
 
     runs = []
     for chunk in (10**9, 333):

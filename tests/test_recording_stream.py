@@ -18,7 +18,7 @@ import pytest
 
 from ffstwin.errors import RunInterrupted, ScenarioError
 from ffstwin.sim import interrupt
-from ffstwin.sim.motion_run import MotionBaseSimulation, MotionProfile
+from ffstwin.sim.motion.run import MotionBaseSimulation, MotionProfile
 from ffstwin.sim.recording import (
     LogStream,
     StateLog,
@@ -118,7 +118,7 @@ def test_an_unfinished_file_is_named(tmp_path):
 def test_a_streamed_table_is_the_whole_record_exactly(base, tmp_path):
     """The per-tick table an observer streams (the log's /record and the CSV, chunk by chunk)
     reads back as the record held whole: every array bit for bit, the same CSV bytes."""
-    from ffstwin.sim.motion_run import RECORD_ARRAYS, StoredMotionRecord, record_table
+    from ffstwin.sim.motion.run import RECORD_ARRAYS, StoredMotionRecord, record_table
     from ffstwin.sim.tables import CsvStream, write_csv
 
     profile = MotionProfile("table", 1.1, _cue, events=((0.0, "fade_in"),))

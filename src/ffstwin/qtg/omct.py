@@ -251,7 +251,7 @@ def _signals(name, pose, force):
 def mca_response(params=None, adaptive=None, geometry=None, dt: float = 2e-3,
                  inputs=tuple(INPUTS), frequencies=FREQUENCIES) -> list[OmctPoint]:  # fmt: skip
     """(a) The cueing algorithm alone: the washout's commanded cab, moved rigidly."""
-    from ffstwin.washout.engine import Washout
+    from ffstwin.sim.motion.washout_engine import Washout
 
     params = params or ClassicalWashoutParams()
     geometry = geometry or StewartGeometry()
@@ -280,8 +280,8 @@ def twin_response(
     accelerometer (cab axes) and platform attitude measured; one twin per input, run in
     ``threads`` threads (default the CPU count; the native loop releases the GIL)."""
     from ffstwin.qtg.motion_frequency_response import qtg_config
-    from ffstwin.sim.motion_run import MotionBaseSimulation, MotionProfile
-    from ffstwin.washout.engine import Washout
+    from ffstwin.sim.motion.run import MotionBaseSimulation, MotionProfile
+    from ffstwin.sim.motion.washout_engine import Washout
 
     params = params or ClassicalWashoutParams()
     cfg = qtg_config(config)
@@ -337,7 +337,7 @@ def omct(params=None, adaptive=None, config=None, twin: bool = True,
     response's gain, phase, input amplitude, settled), ``analytic`` (the configured filters'
     linear response; for a classical washout the algorithm's exact answer), ``units``.
     ``inputs``: the tests run (default all six, so all 10 responses); ``analytic`` holds all."""
-    from ffstwin.sim.motion_run import MotionBaseConfig
+    from ffstwin.sim.motion.run import MotionBaseConfig
 
     params = params or ClassicalWashoutParams()
     config = config or MotionBaseConfig()

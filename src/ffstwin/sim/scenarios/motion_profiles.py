@@ -32,7 +32,7 @@ import numpy as np
 from ffstwin.controllers.motion_control import quintic
 from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.sim.motion_run import MotionProfile, sine_cue
+from ffstwin.sim.motion.run import MotionProfile, sine_cue
 from ffstwin.washout.maneuvers import FLIGHT_PROFILES
 
 __all__ = [
@@ -245,7 +245,7 @@ def make_profile(
     """
     check_profile_args(name, amplitude, frequency, duration)
     if is_flight_profile(name):
-        from ffstwin.washout.cueing import cueing_profile
+        from ffstwin.sim.motion.cueing import cueing_profile
         from ffstwin.washout.flight_profile import read_flight_profile
         from ffstwin.washout.maneuvers import maneuver
 
