@@ -4,10 +4,13 @@ it kept (the log, the record) - in process, and through the real commands, which
 
 from __future__ import annotations
 
-import contextlib
+import json
 import os
 import signal
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -68,16 +71,30 @@ def test_a_chunked_column_run_is_bit_identical_to_one_call(monkeypatch):
     assert np.array_equal(runs[0], runs[1])
 
 
-def test_a_sigint_stops_the_run_at_a_chunk_end_with_the_record_so_far(twin, monkeypatch):
-    armed = interrupt.guard
+@pytest.fixture
+def sigint_in_first_chunk(monkeypatch):
+    """A SIGINT while the first native chunk runs (deterministic: the run stops at its end)."""
+    import ffstwin.sim.motion.run as motion_run
+    import ffstwin.sim.runner as runner
 
-    @contextlib.contextmanager
-    def guard_then_sigint():  # the SIGINT arrives as the loop starts: held to the chunk's end
-        with armed():
-            os.kill(os.getpid(), signal.SIGINT)
-            yield
+    sent = []
 
-    monkeypatch.setattr(interrupt, "guard", guard_then_sigint)
+    def during(native):
+        def call(*args):
+            done = native(*args)
+            if not sent:
+                sent.append(True)
+                os.kill(os.getpid(), signal.SIGINT)  # held by the guard: no exception here
+            return done
+
+        return call
+
+    monkeypatch.setattr(motion_run, "run_motion", during(motion_run.run_motion))
+    monkeypatch.setattr(runner, "run_inputs", during(runner.run_inputs))
+    return sent
+
+
+def test_a_sigint_stops_the_run_at_a_chunk_end_with_the_record_so_far(twin, sigint_in_first_chunk):
     profile = MotionProfile("long", 120.0, _cue, events=((0.0, "fade_in"),))
     log = StateLog(twin.model, "")
     with pytest.raises(RunInterrupted) as caught:
@@ -98,3 +115,90 @@ def test_a_held_interrupt_is_not_dropped_when_the_run_ends_first():
         os.kill(os.getpid(), signal.SIGINT)
         time.sleep(0.05)  # held: no KeyboardInterrupt here
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+@pytest.mark.parametrize(
+    "argv, log, summary",
+    [
+        (["run", "--no-video", "--no-rerun"], "twin.h5", "summary.json"),
+        (["motion", "--profile", "takeoff", "--no-plots"], "takeoff.h5", "metrics.json"),
+        (
+            ["column", "--input", "release", "--no-plots"],
+            "velocity_release_compliant.h5",
+            "metrics.json",
+        ),
+    ],
+)
+def test_each_long_command_keeps_what_it_has_and_exits_130(
+    tmp_path, capsys, sigint_in_first_chunk, argv, log, summary
+):
+    from ffstwin.cli import main
+    from ffstwin.sim.recording import load_log
+
+    assert main([*argv, "--out", str(tmp_path)]) == 130
+    err = capsys.readouterr().err
+    assert err.startswith("ffstwin: interrupted (Ctrl-C) at t = "), err
+    assert f"(the state log up to the interrupt is in {tmp_path / log})" in err
+    stopped = json.loads((tmp_path / summary).read_text())
+    assert stopped["interrupted"] is True
+    written = load_log(tmp_path / log)
+    assert written.time[-1] == pytest.approx(stopped["stopped_at_s"])
+    if argv[0] != "column":  # the streamed logs say how they ended
+        assert not written.complete and written.stopped["interrupted"] is True
+
+
+def _command(tmp_path: Path, argv: list[str], marker: str, after: float):
+    """Run ``ffstwin argv`` in a process; once ``marker`` exists (the run has begun) and
+    ``after`` s more, SIGINT it: (exit code, seconds from the SIGINT to its one stderr line -
+    the run stopped and its outputs written -, seconds to the exit, stderr)."""
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, "-m", "ffstwin.cli", *argv], cwd=tmp_path, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)  # fmt: skip
+    deadline = time.monotonic() + 300
+    while not (tmp_path / marker).exists():
+        assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+        time.sleep(0.02)
+    time.sleep(after)
+    assert proc.poll() is None, proc.stderr.read()
+    proc.send_signal(signal.SIGINT)
+    sent = time.perf_counter()
+    line = proc.stderr.readline()
+    said = time.perf_counter() - sent
+    rest = proc.communicate(timeout=60)[1]
+    return proc.returncode, said, time.perf_counter() - sent, line + rest
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "argv, log, summary",
+    [
+        (
+            ["run", "short.toml", "--no-video", "--no-rerun", "--out", "o"],
+            "o/twin.h5",
+            "o/summary.json",
+        ),
+        (
+            ["motion", "--profile", "takeoff", "--no-plots", "--out", "o"],
+            "o/takeoff.h5",
+            "o/metrics.json",
+        ),
+    ],  # fmt: skip
+)
+def test_a_real_sigint_stops_a_long_command_within_half_a_second(tmp_path, argv, log, summary):
+    from ffstwin.sim.recording import load_log
+
+    # 60 s of the circuit: its inputs sampled in ~0.3 s, then ~3 s of running to stop
+    (tmp_path / "short.toml").write_text('name = "short"\nduration = 60.0\n')
+    code, said, exited, err = _command(tmp_path, argv, log, after=2.0)
+    assert code == 130, err
+    assert err.startswith("ffstwin: interrupted (Ctrl-C) at t = "), err
+    # stopped, its outputs written and said within 0.5 s (measured 0.44-0.97 s with the two
+    # cores shared by six other processes); then the interpreter's own exit
+    assert said < 0.5, said
+    assert exited < said + 2.0, exited
+    written = load_log(tmp_path / log)
+    stopped = json.loads((tmp_path / summary).read_text())
+    assert stopped["interrupted"] is True and written.stopped["interrupted"] is True
+    assert len(written.time), err
+    assert 0.0 < written.time[-1] == pytest.approx(stopped["stopped_at_s"])

@@ -1222,7 +1222,15 @@ def main(argv: list[str] | None = None) -> int:
             args = build_parser().parse_args(argv)
         except SystemExit as exc:  # --help printed the help
             return exc.code if isinstance(exc.code, int) else 0
-        return args.func(args)
+        from ffstwin.sim import interrupt  # (after parsing: --help imports no MuJoCo)
+
+        with interrupt.install():  # a Ctrl-C stops every run at its chunk's end
+            code = args.func(args)
+            if interrupt.requested():  # a run on a worker thread stopped and was judged
+                print("ffstwin: interrupted (Ctrl-C); the outputs are the runs' up to it",
+                      file=sys.stderr)  # fmt: skip
+                return 130
+            return code
     except RunInterrupted as err:
         print(f"ffstwin: {_error_line(err)}", file=sys.stderr)
         return 130

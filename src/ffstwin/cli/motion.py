@@ -11,6 +11,7 @@ import numpy as np
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.motion_metrics import profile_metrics
+from ffstwin.sim import interrupt
 from ffstwin.sim.motion.run import (
     MotionBaseConfig,
     MotionBaseSimulation,
@@ -133,8 +134,6 @@ def run_motion(
         xml = mb.spec.to_xml()
         # the states a replay shows stream to the file as the run goes
         keep = replay_samples(mb.log_times(profile.duration), REPLAY_RATE)
-        stream = LogStream(out / f"{profile.name}.h5", mb.model, xml, meta, keep=keep)
-        log = StateLog(mb.model, xml, meta, stream=stream)
         tables: list[CsvStream] = []
 
         def observe(rows, part):  # each chunk's table rows to the log and the CSV, as they come
@@ -146,13 +145,17 @@ def run_motion(
 
         failure = None
         try:
-            stub = mb.run(profile, log=log, observe=observe, keep_record=False)
-        except SimulationError as err:
-            failure, stub = err, err.partial
+            with interrupt.guard():  # from the log's first byte, a Ctrl-C keeps the log
+                stream = LogStream(out / f"{profile.name}.h5", mb.model, xml, meta, keep=keep)
+                log = StateLog(mb.model, xml, meta, stream=stream)
+                stub = mb.run(profile, log=log, observe=observe, keep_record=False)
+        except SimulationError as err:  # (a Ctrl-C while sampling the cues: no record yet)
+            failure, stub = err, getattr(err, "partial", None)
         for table in tables:
             files["csv"] = str(table.close())
         files["log"] = str(log.save(stopped=None if failure is None else failure.as_summary()))
-        rec = StoredMotionRecord(files["log"], stub)  # the signals are read as they are used
+        # the signals are read from the log as they are used
+        rec = None if stub is None else StoredMotionRecord(files["log"], stub)
         bottom = -mb.config.geometry.jack_stroke / 2  # the end stops the base parks on
         # a record cut short by a failure may lack what the profile's figures need (a sine fit
         # needs whole periods after the fade): then the metrics are the failure, as for the column
@@ -161,7 +164,7 @@ def run_motion(
             if failure is None
             else failure.as_summary()
         )
-        if worker is not None:  # drawn in the worker while the metrics are written here
+        if worker is not None and rec is not None:  # drawn while the metrics are written
             every = max(1, len(rec.t) // PLOT_POINTS)  # (an hour's run: every 18th tick)
             worker.submit(
                 "ffstwin.visualization.motion_plots:plot_motion",
@@ -176,12 +179,12 @@ def run_motion(
             )
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
-        if worker is not None:
+        if worker is not None and rec is not None:
             files["plot"] = str(worker.wait()[0])
-        loaded = load_log(files["log"])
     if failure is not None:
         failure.recording = files["log"]
         raise failure
+    loaded = load_log(files["log"])  # the states a replay shows
     if rerun_path is not None:
         from ffstwin.visualization.rerun_stream import write_rrd
 

@@ -157,6 +157,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
     """
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from ffstwin.sim import interrupt
     from ffstwin.sim.column.run import ColumnConfig
     from ffstwin.sim.motion.cueing import cueing_profile
     from ffstwin.sim.recording import LogStream, StateLog, load_log, replay_samples
@@ -198,11 +199,12 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
             xml = tw.motion.spec.to_xml()
             # the states a replay shows stream to the file as the run goes
             keep = replay_samples(tw.motion.log_times(profile.duration), REPLAY_RATE)
-            stream = LogStream(out / "twin.h5", tw.model, xml, meta, keep=keep)
-            log = StateLog(tw.model, xml, meta, stream=stream)
             start = time.perf_counter()
             try:
-                rec = tw.run(profile, force, trim, log=log, faults=scenario.faults)
+                with interrupt.guard():  # from the log's first byte, a Ctrl-C keeps the log
+                    stream = LogStream(out / "twin.h5", tw.model, xml, meta, keep=keep)
+                    log = StateLog(tw.model, xml, meta, stream=stream)
+                    rec = tw.run(profile, force, trim, log=log, faults=scenario.faults)
             except SimulationError as err:
                 files["log"] = str(log.save(stopped=err.as_summary()))
                 (out / "summary.json").write_text(json.dumps(err.as_summary(), indent=2))

@@ -1,12 +1,17 @@
-"""Ctrl-C during a run: the native loops run in short chunks, and a SIGINT that arrives while
-one runs is held until the chunk ends, then stops the run as a :class:`RunInterrupted` at a
-consistent state (the log and the record complete up to that tick), so the runner can keep
-what it has. Outside a run a SIGINT is Python's usual ``KeyboardInterrupt``; a second SIGINT
-during a run is too (a chunk that never ends cannot hold the user).
+"""Ctrl-C during a run: the native loops run in short chunks and check for a stop between two,
+so a SIGINT stops a run at a consistent state (the log and the record complete up to that tick)
+as a :class:`RunInterrupted`, and the runner keeps what it has.
 
-Chunks are sized so a held interrupt waits well under 0.1 s (``MOTION_CHUNK_TICKS``,
-``STEP_CHUNK``); the signal handler is process-global, so the guard is only armed from the
-main thread (elsewhere, and in worker processes' threads, runs go on unguarded).
+One process-wide stop request: the SIGINT handler (:func:`install`) sets it, and every chunked
+loop in every thread checks it (:func:`check`), so the runs a QTG section or a sweep flies on
+worker threads stop too, within one chunk. While the main thread is inside a run
+(:func:`guard`) the handler only sets the request; elsewhere it also raises Python's usual
+``KeyboardInterrupt`` there at once (nothing is simulating there to finish). A second SIGINT
+raises ``KeyboardInterrupt`` whatever runs (a chunk that never ends cannot hold the user).
+
+Chunks are sized so a stop waits well under 0.1 s (``MOTION_CHUNK_TICKS``, ``STEP_CHUNK``).
+``ffstwin`` installs the handler for a command's whole life; a library caller gets it for the
+duration of each run (:func:`guard` installs it where Python's default handler is in place).
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ import threading
 
 from ffstwin.errors import RunInterrupted
 
-__all__ = ["guard", "check", "MOTION_CHUNK_TICKS", "STEP_CHUNK"]
+__all__ = ["guard", "check", "install", "requested", "MOTION_CHUNK_TICKS", "STEP_CHUNK"]
 
 # motion ticks per native call: 250 ticks = 0.5 s simulated, ~25 ms of wall at the twin's ~20x
 MOTION_CHUNK_TICKS = 250
@@ -25,51 +30,68 @@ MOTION_CHUNK_TICKS = 250
 # 0.1-0.5 ms; the column's steps take ~15 us, so ~30 ms of wall)
 STEP_CHUNK = 2000
 
-_state = {"depth": 0, "requested": False, "previous": None}
-_lock = threading.Lock()
+_stop = threading.Event()
+_depth = [0]  # the main thread's nesting of guard()
+_seen = threading.Event()  # a check raised RunInterrupted for the request
 
 
 def _handler(signum, frame):
-    if _state["requested"]:  # a second Ctrl-C: do not wait
+    if _stop.is_set():  # a second Ctrl-C: do not wait
         raise KeyboardInterrupt
-    _state["requested"] = True
+    _stop.set()
+    if _depth[0] == 0:  # no run in the main thread to end at a chunk: stop it here
+        raise KeyboardInterrupt
+
+
+def requested() -> bool:
+    """Whether a stop was requested (a SIGINT came)."""
+    return _stop.is_set()
+
+
+@contextlib.contextmanager
+def install():
+    """The handler for the block (``ffstwin``'s commands): a SIGINT stops every run, the main
+    thread's at its chunk's end. A no-op off the main thread."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, _handler)
+    _stop.clear()
+    _seen.clear()
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        _stop.clear()
 
 
 @contextlib.contextmanager
 def guard():
-    """Hold SIGINT while the block runs: it is then seen by :func:`check`. Nestable; a no-op
-    off the main thread or where SIGINT is ignored."""
-    armed = False
-    if threading.current_thread() is threading.main_thread():
-        with _lock:
-            if _state["depth"] == 0:
-                current = signal.getsignal(signal.SIGINT)
-                if current is signal.default_int_handler:
-                    _state["previous"] = current
-                    _state["requested"] = False
-                    signal.signal(signal.SIGINT, _handler)
-                    armed = True
-            else:
-                armed = True
-            if armed:
-                _state["depth"] += 1
+    """A run in the block: in the main thread, a SIGINT then waits for :func:`check` (the
+    handler installed for the block if Python's default is in place). Nestable."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    own = _depth[0] == 0 and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    if own:
+        signal.signal(signal.SIGINT, _handler)
+        _stop.clear()
+        _seen.clear()
+    _depth[0] += 1
     try:
         yield
     finally:
-        if armed:
-            with _lock:
-                _state["depth"] -= 1
-                if _state["depth"] == 0:
-                    signal.signal(signal.SIGINT, _state["previous"])
-                    requested, _state["requested"] = _state["requested"], False
-                else:
-                    requested = False
-            if requested:  # held but never checked (the run ended first): honour it now
+        _depth[0] -= 1
+        if own:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            unseen = _stop.is_set() and not _seen.is_set()
+            _stop.clear()
+            if unseen:  # a request no check saw (the block ended first): honour it now
                 raise KeyboardInterrupt
 
 
 def check(time: float) -> None:
-    """Raise :class:`RunInterrupted` at simulation ``time`` [s] if a SIGINT is held."""
-    if _state["requested"]:
-        _state["requested"] = False
+    """Raise :class:`RunInterrupted` at simulation ``time`` [s] if a stop was requested."""
+    if _stop.is_set():
+        _seen.set()
         raise RunInterrupted(f"interrupted (Ctrl-C) at t = {time:.3f} s", time=float(time))

@@ -196,6 +196,17 @@ RECORD_ARRAYS = (
 )  # fmt: skip
 
 
+def sample(fn: Callable[[float], object], times: np.ndarray, width: int) -> np.ndarray:
+    """``fn(t)`` at each of ``times`` [s], rows of ``width`` floats; a Ctrl-C is seen every
+    4096 samples (an hour's cues take seconds to sample)."""
+    out = np.empty((len(times), width))
+    for k, t in enumerate(times):
+        if k % 4096 == 0:
+            interrupt.check(0.0)
+        out[k] = np.asarray(fn(t), dtype=float).reshape(width)
+    return out
+
+
 def record_table(rec: MotionRecord) -> dict[str, np.ndarray]:
     """``rec``'s per-tick arrays as a log's ``/record`` table (the mode as its code)."""
     table = {name: getattr(rec, name) for name in RECORD_ARRAYS}
@@ -429,13 +440,24 @@ class MotionBaseSimulation:
                 record up to then is attached as ``error.partial``); ``RunInterrupted`` on a
                 Ctrl-C.
         """
+        with interrupt.guard():  # a Ctrl-C from here on stops at a check, the record kept
+            return self._run(profile, log, inputs, schedule, chunk_ticks, observe, keep_record)
+
+    def _run(
+        self,
+        profile: MotionProfile,
+        log: StateLog | None = None,
+        inputs: dict | None = None,
+        schedule=(),
+        chunk_ticks: int | None = None,
+        observe: Callable[[np.ndarray, MotionRecord], None] | None = None,
+        keep_record: bool = True,
+    ) -> MotionRecord:
         c = self.config
         dt = self.model.opt.timestep
         n = int(round(profile.duration * c.motion_rate))
         tick_times = reference_times(n * self.steps_per_tick, dt)[:: self.steps_per_tick][:n]
-        cues = np.array(
-            [np.asarray(profile.cue(t), dtype=float).reshape(6) for t in tick_times]
-        ).reshape(n, 6)
+        cues = np.array(sample(profile.cue, tick_times, 6)).reshape(n, 6)
         bad_rows = np.flatnonzero(~np.all(np.isfinite(cues), axis=1))
         if bad_rows.size:
             k = int(bad_rows[0])

@@ -13,6 +13,7 @@ import numpy as np
 
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.twin import PREFIX, ColumnMount, attach_column
+from ffstwin.sim import interrupt
 from ffstwin.sim.column.channel import ColumnChannel
 from ffstwin.sim.column.run import ColumnConfig, ColumnRecord
 from ffstwin.sim.motion.run import (
@@ -20,6 +21,7 @@ from ffstwin.sim.motion.run import (
     MotionBaseSimulation,
     MotionProfile,
     MotionRecord,
+    sample,
 )
 from ffstwin.sim.recording import StateLog
 
@@ -87,14 +89,19 @@ class TwinSimulation:
         trim torque [N m] on the column: each a constant or a function of time [s], sampled
         at every motion tick start. ``faults``: the jack and load-cell faults
         (:class:`~ffstwin.sim.faults.Fault`) to inject (the profile and trim carry the
-        others: :func:`ffstwin.sim.faults.inject`)."""
+        others: :func:`ffstwin.sim.faults.inject`). A Ctrl-C stops it at a check (the
+        sampling, each chunk), as :class:`~ffstwin.errors.RunInterrupted`."""
+        with interrupt.guard():
+            return self._run(profile, pilot_force, trim_torque, log, faults)
+
+    def _run(self, profile, pilot_force, trim_torque, log, faults) -> TwinRecord:
         from ffstwin.sim.faults import schedule
 
         rate = self.config.motion.motion_rate
         t = np.arange(int(round(profile.duration * rate))) / rate
 
         def sampled(u):
-            return np.array([u(tk) for tk in t], dtype=float) if callable(u) else float(u)
+            return sample(u, t, 1)[:, 0] if callable(u) else float(u)
 
         log = log if log is not None else StateLog(self.model, "")
         inputs = {self.channel.pilot: sampled(pilot_force),
