@@ -249,10 +249,11 @@ def _mp4(log, path, camera, fps=30, slowdown=1.0, width=640, height=480, tint=No
     return Path(path)
 
 
-def _tune(out, profiles, start, iterations, population, workers, twin):
+def _tune(out, profiles, start, iterations, population, workers, twin, cluster=None):
     from ffstwin.washout.maneuvers import FLIGHT_PROFILES
 
     _is_out_dir(out)
+    assert cluster is None  # the generated arguments name no cluster
     assert profiles and set(profiles) <= set(FLIGHT_PROFILES)
     assert 1 <= iterations <= 200 and 1 <= population <= 50 and 1 <= workers <= 64
     r = {

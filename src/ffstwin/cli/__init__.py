@@ -326,7 +326,7 @@ def _tune(args: argparse.Namespace) -> int:
             raise ArgumentError(f"{opt}: must be in [1, {high}], got {value}")
     check.output_dir("--out", args.out)
     r = run_tune(args.out, profiles, args.start, args.iterations, args.population,
-                 args.workers, twin=not args.no_twin)  # fmt: skip
+                 args.workers, twin=not args.no_twin, cluster=args.cluster)  # fmt: skip
     print(f"washout tuning over {', '.join(profiles)} -> {Path(args.out).resolve()}")
     print(f"  from {r['started_from']}, {r['evaluations']} evaluations; objective (mean "
           "perceived-error RMS / threshold, + cushion penalty; lower is better):")  # fmt: skip
@@ -651,6 +651,8 @@ def _qtg_report(args: argparse.Namespace) -> int:
         if args.sections is None
         else check.names("--sections", args.sections, SECTIONS, "section")
     )
+    if not 1 <= args.workers <= 64:
+        raise ArgumentError(f"--workers: must be in [1, 64], got {args.workers}")
     check.output_dir("--out", args.out)
     print(f"QTG report (follower gain x{follower:g}, servo KP x{servo:g}) -> "
           f"{Path(args.out).resolve()}", flush=True)  # fmt: skip
@@ -662,7 +664,8 @@ def _qtg_report(args: argparse.Namespace) -> int:
             word = "PASS" if result["passed"] else "FAIL"
             print(f" {word} ({result['wall_s']:.1f} s)", flush=True)
 
-    r = run_qtg_report(args.out, follower, servo, sections, progress)
+    r = run_qtg_report(args.out, follower, servo, sections, progress, workers=args.workers,
+                       cluster=args.cluster)  # fmt: skip
     print_summary(r["report"], r["files"])
     return 0 if r["report"]["passed"] else 1
 
@@ -1029,6 +1032,16 @@ def build_parser() -> argparse.ArgumentParser:
         help="comma-separated sections (default all): control-dynamics, control-statics, "
         "motion-frequency-response, turn-around, repeatability, transport-delay, omct",
     )
+    qr.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="local processes for the sections (default 1; the same report on any number)",
+    )
+    qr.add_argument(
+        "--cluster",
+        help="a Dask distributed scheduler's address (tcp://host:8786) to run the sections on",
+    )
     qr.set_defaults(func=_qtg_report)
     ru = sub.add_parser(
         "run", help="the composed twin on a scenario (default: the built-in circuit)"
@@ -1054,7 +1067,17 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument("--start", help="the hand preset to start from (default: the best scoring)")
     tu.add_argument("--iterations", type=int, default=12, help="generations (default 12)")
     tu.add_argument("--population", type=int, default=5, help="per parameter (default 5)")
-    tu.add_argument("--workers", type=int, default=1, help="parallel processes (default 1)")
+    tu.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="local processes for the evaluations and the twin's flights (default 1; the same "
+        "tuned.json on any number)",
+    )
+    tu.add_argument(
+        "--cluster",
+        help="a Dask distributed scheduler's address (tcp://host:8786) to run them on instead",
+    )
     tu.add_argument(
         "--no-twin", action="store_true", help="skip flying every preset on the twin at the end"
     )

@@ -6,6 +6,7 @@ Wall time of the full default report on this project's 2-core machine, measured 
 job shared the cores (the report got ~1.1 of them): 5.7 and 5.9 min, of which the motion
 frequency response 2.7-2.9 min and the OMCT 2.8 min; the other five sections take 5 s together.
 Run alone on freer cores the two long sections took 106 s and 122 s (about 4 min in all).
+``--workers 2`` (or ``--cluster``) runs the sections side by side: about the longer of the two.
 """
 
 from __future__ import annotations
@@ -23,10 +24,13 @@ def run_qtg_report(
     servo_gain_scale: float = 1.0,
     sections: Sequence[str] | None = None,
     progress: Callable[[str, dict | None], None] | None = None,
+    workers: int = 1,
+    cluster: str | None = None,
 ) -> dict:
     """Run the report (:func:`ffstwin.qtg.report.qtg_report`) with the follower's position gain
-    and the jack servos' KP times the scales, on ``sections`` (default all), and write
-    ``out/report.json`` and ``out/report.html``.
+    and the jack servos' KP times the scales, on ``sections`` (default all), its sections on
+    ``workers`` local processes or the Dask cluster at ``cluster`` (the same report every way),
+    and write ``out/report.json`` and ``out/report.html``.
 
     Returns:
         {"report": the report dict, "files": {"html": path, "json": path}}.
@@ -39,7 +43,7 @@ def run_qtg_report(
         servo_gain_scale=servo_gain_scale,
         sections=tuple(s for s in SECTIONS if sections is None or s in sections),
     )
-    report = qtg_report(config, progress)
+    report = qtg_report(config, progress, workers, cluster)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.json").write_text(json.dumps(report, indent=1, allow_nan=False))

@@ -1,5 +1,10 @@
 """``ffstwin tune``: the washout's parameters chosen by optimisation over flight profiles,
-against the hand presets, written as ``tuned.json`` (usable as ``--preset DIR/tuned.json``)."""
+against the hand presets, written as ``tuned.json`` (usable as ``--preset DIR/tuned.json``).
+
+Every evaluation - the hand presets' scores, each generation's population, the candidates'
+scores and their flights on the twin - runs on one :class:`ffstwin.sim.sweep.SweepPool`: this
+process, ``workers`` local processes or a Dask cluster, with the same ``tuned.json`` every way.
+"""
 
 from __future__ import annotations
 
@@ -34,21 +39,45 @@ def _twin_score(params, flight, preset_name: str) -> dict:
     }
 
 
+def _algorithm_score(params, flight) -> dict:
+    """The profile's score by the washout alone (``profile_score`` without its axes)."""
+    from ffstwin.washout.tuning import profile_score
+
+    s = profile_score(params, flight)
+    s.pop("axes")
+    return s
+
+
 def run_tune(out, profiles, start: str | None = None, iterations: int = 12,
-             population: int = 5, workers: int = 1, twin: bool = True) -> dict:  # fmt: skip
+             population: int = 5, workers: int = 1, twin: bool = True,
+             cluster: str | None = None) -> dict:  # fmt: skip
     """Tune over the built-in ``profiles`` from the hand preset ``start`` (default: the one
-    that scores best) and compare; writes ``out/tuned.json``."""
+    that scores best) and compare, on ``workers`` local processes or the Dask cluster at
+    ``cluster`` (module doc); writes ``out/tuned.json``.
+
+    Raises:
+        FfstwinError: ``cluster`` not reachable (before anything runs).
+    """
+    from ffstwin.sim.sweep import SweepPool
     from ffstwin.washout.classical import PRESETS
     from ffstwin.washout.maneuvers import maneuver
-    from ffstwin.washout.tuning import USE_LIMIT, from_params, profile_score, score, tune
+    from ffstwin.washout.tuning import USE_LIMIT, from_params, score, tune
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     flights = tuple(maneuver(n) for n in profiles)
-    hand = {name: score(from_params(p), p, flights) for name, p in PRESETS.items()}
-    start = start or min(hand, key=hand.get)
-    tuned, objective, evaluations = tune(flights, PRESETS[start], iterations, population, workers)
-    candidates = {**PRESETS, "tuned": tuned}
+    with SweepPool(workers, cluster, preload=("ffstwin.washout.tuning", __name__)) as pool:
+        values = pool.map(score, [(from_params(p), p, flights) for p in PRESETS.values()])
+        hand = dict(zip(PRESETS, values, strict=True))
+        start = start or min(hand, key=hand.get)
+        tuned, objective, evaluations = tune(flights, PRESETS[start], iterations, population,
+                                             workers=pool)  # fmt: skip
+        candidates = {**PRESETS, "tuned": tuned}
+        runs = [(name, p, f) for name, p in candidates.items() for f in flights]
+        algorithm = pool.map(_algorithm_score, [(p, f) for _, p, f in runs])
+        if twin:  # a tuned preset flies on the motion base as its start did
+            flown = pool.map(_twin_score, [(p, f, name if name in PRESETS else start)
+                                           for name, p, f in runs])  # fmt: skip
     result = {
         "profiles": list(profiles),
         "started_from": start,
@@ -58,20 +87,18 @@ def run_tune(out, profiles, start: str | None = None, iterations: int = 12,
         "parameters": {
             k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(tuned).items()
         },  # fmt: skip
-        "algorithm": {
-            name: {f.name: profile_score(p, f) for f in flights} for name, p in candidates.items()
-        },
+        "algorithm": _by_candidate(runs, algorithm),
     }
-    for per_preset in result["algorithm"].values():
-        for s in per_preset.values():
-            s.pop("axes")
     if twin:
-        result["twin"] = {
-            name: {
-                f.name: _twin_score(p, f, name if name in PRESETS else start) for f in flights
-            }  # fmt: skip
-            for name, p in candidates.items()
-        }
+        result["twin"] = _by_candidate(runs, flown)
     result["files"] = {"json": str(out / "tuned.json")}
     (out / "tuned.json").write_text(json.dumps(result, indent=2))
     return result
+
+
+def _by_candidate(runs, values) -> dict:
+    """``{candidate: {profile: value}}`` of the ``(candidate, params, flight)`` runs."""
+    table: dict = {}
+    for (name, _, flight), value in zip(runs, values, strict=True):
+        table.setdefault(name, {})[flight.name] = value
+    return table

@@ -13,6 +13,13 @@ What each section judges, and on what grounds, is in :mod:`ffstwin.qtg.report_co
 the model's domain (a mistuned loop can empty a chamber) fails with the error in its
 ``errors``; the remaining sections still run.
 
+The sections are independent runs of the one configuration: :func:`qtg_report` maps them on a
+:class:`ffstwin.sim.sweep.SweepPool` - this process, ``workers`` local processes or a Dask
+cluster - and every way gives the same report (its wall times and generation time aside;
+tested). The two long sections (the frequency response and the OMCT, about 2 min each) then run
+side by side, so two processes take the report from the sum of its sections to about the longer
+of the two.
+
 On the defaults every section passes. With the follower's position gain x5 both control
 sections fail (on the rigid linkage the oscillation monitor trips, the release reads 0.092 s
 from 0.9 to 0.1 A_d against the model's 0.144 s and the static gradient 10.3 N/deg against
@@ -22,6 +29,7 @@ all six DOFs against +3 dB) and the other motion sections still pass.
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import importlib
 import math
@@ -72,32 +80,53 @@ def _run_section(name: str, config: ReportConfig) -> dict:
         )
 
 
+def _timed_section(name: str, config: ReportConfig) -> dict:
+    """Section ``name``'s JSON with its ``wall_s`` [s] (where it ran: a worker's, for a
+    mapped report)."""
+    t0 = time.perf_counter()
+    result = _jsonable(_run_section(name, config))
+    result["wall_s"] = time.perf_counter() - t0
+    return result
+
+
 def qtg_report(
-    config: ReportConfig | None = None, progress: Callable[[str, dict | None], None] | None = None
+    config: ReportConfig | None = None,
+    progress: Callable[[str, dict | None], None] | None = None,
+    workers: int = 1,
+    cluster: str | None = None,
 ) -> dict:
-    """Run ``config``'s sections (default: all, on the default twin) and judge them.
+    """Run ``config``'s sections (default: all, on the default twin) and judge them, here, on
+    ``workers`` local processes or on the Dask cluster at ``cluster`` (module doc).
 
     Args:
         progress: called with (section, None) before each section and (section, its result)
-            after it.
+            after it; a mapped report calls them in the sections' order as each result is
+            awaited (the sections running meanwhile).
 
     Returns:
         The report (module doc), strict-JSON-able: ``passed``, ``configuration``,
         ``summary`` (one row per section: ``passed``, criteria judged and failed, ``wall_s``),
         ``sections`` (by name), ``wall_s`` [s] and ``generated_utc``.
+
+    Raises:
+        FfstwinError: ``cluster`` not reachable (before any section runs).
     """
+    from ffstwin.sim.sweep import SweepPool
+
     config = config or ReportConfig()
     sections = {}
     start = time.perf_counter()
-    for name in config.sections:
-        if progress is not None:
-            progress(name, None)
-        t0 = time.perf_counter()
-        result = _jsonable(_run_section(name, config))
-        result["wall_s"] = time.perf_counter() - t0
-        sections[name] = result
-        if progress is not None:
-            progress(name, result)
+    names = config.sections
+    with (
+        SweepPool(min(workers, len(names)), cluster, preload=[__name__]) as pool,
+        contextlib.closing(pool.imap(_timed_section, [(n, config) for n in names])) as results,
+    ):
+        for name in names:
+            if progress is not None:
+                progress(name, None)
+            sections[name] = next(results)
+            if progress is not None:
+                progress(name, sections[name])
     summary = []
     for name, s in sections.items():
         judged = [c for c in s["criteria"] if c["judged"]]

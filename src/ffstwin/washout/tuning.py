@@ -12,14 +12,20 @@ profile whose largest use passes ``USE_LIMIT`` (0.95 of the usable stroke, the c
 adds a penalty of 100 per unit beyond it, so the optimum keeps every leg off its cushion.
 
 The optimiser is scipy's differential evolution over the parameters of ``PARAMETERS`` (bounded,
-seeded, one population member per process in parallel with ``workers``), started from the hand
-preset it is given; the result is re-scored with the twin itself by ``ffstwin tune``.
+seeded), started from the hand preset it is given; the result is re-scored with the twin itself
+by ``ffstwin tune``. Its updating is ``deferred``: each generation's trial population is scored
+as one batch and only then compared with the population, so the result depends on the seed
+alone, not on where or in which order the batch's evaluations ran - ``workers`` (scipy's: a
+process count, or a map-like callable such as :class:`ffstwin.sim.sweep.SweepPool`, handed in by
+``ffstwin tune`` so this layer runs no processes of its own) gives the serial run's result,
+bit for bit (tested).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -166,11 +172,16 @@ def tune(
     start: ClassicalWashoutParams,
     iterations: int = 12,
     population: int = 6,
-    workers: int = 1,
+    workers: int | Callable = 1,
     seed: int = 0,
 ):
-    """Differential evolution from ``start`` (module doc): returns (the tuned parameters, its
-    objective, the number of evaluations)."""
+    """Differential evolution from ``start`` (module doc), ``iterations`` generations of
+    ``population`` members per parameter, its evaluations mapped by ``workers`` (scipy's: a
+    process count or a map-like ``workers(fn, iterable)``; the result is the same every way).
+
+    Returns:
+        (the tuned parameters, its objective, the number of evaluations).
+    """
     from scipy.optimize import differential_evolution
 
     bounds = [b for *_, b in PARAMETERS]
@@ -184,7 +195,7 @@ def tune(
         popsize=population,
         seed=seed,
         workers=workers,
-        updating="deferred" if workers != 1 else "immediate",
+        updating="deferred",  # the result independent of where the evaluations ran
         polish=False,
         tol=1e-3,
     )
