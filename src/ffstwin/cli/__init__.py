@@ -1010,7 +1010,8 @@ def build_parser() -> argparse.ArgumentParser:
         "monitor trips, the release is 36 % fast and the static gradient under a third of the "
         "feel's); --servo-gain-scale 3 fails motion-frequency-response (gain peaks of 7-15 dB "
         "on every DOF against the +3 dB target) while turn-around, repeatability, transport "
-        "delay and the OMCT, whose band ends at 2.5 Hz, still pass.",
+        "delay and the OMCT, whose band ends at 2.5 Hz, still pass. --workers N or --cluster "
+        "ADDR runs the sections side by side: the same report.",
     )
     qr.add_argument("--out", required=True, help="output directory (created)")
     qr.add_argument(

@@ -64,6 +64,11 @@ class SweepPool:
     The pool is also a map-like callable, ``pool(fn, iterable) = [fn(x) for x in iterable]``
     (what scipy's ``differential_evolution(workers=...)`` takes).
 
+    "The same values": bit for bit on the local processes and on a cluster of this machine's
+    CPU and build (tested); workers of another CPU may differ in the last digits (numpy picks
+    its vector kernels per CPU). A script that maps on local processes needs multiprocessing's
+    ``if __name__ == "__main__":`` guard (the ``ffstwin`` command has it).
+
     Raises (on entering):
         FfstwinError: ``cluster`` without Dask installed, or a scheduler that cannot be reached.
     """
