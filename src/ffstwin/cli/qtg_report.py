@@ -6,7 +6,7 @@ Wall time of the full default report on this project's 2-core machine, measured 
 job shared the cores (the report got ~1.1 of them): 5.7 and 5.9 min, of which the motion
 frequency response 2.7-2.9 min and the OMCT 2.8 min; the other five sections take 5 s together.
 Run alone on freer cores the two long sections took 106 s and 122 s (about 4 min in all).
-``--workers 2`` (or ``--cluster``) runs the sections side by side: about the longer of the two.
+``--workers 2`` (or ``--cluster``) runs the sections side by side (the same report).
 """
 
 from __future__ import annotations

@@ -16,9 +16,9 @@ the model's domain (a mistuned loop can empty a chamber) fails with the error in
 The sections are independent runs of the one configuration: :func:`qtg_report` maps them on a
 :class:`ffstwin.sim.sweep.SweepPool` - this process, ``workers`` local processes or a Dask
 cluster - and every way gives the same report (its wall times and generation time aside;
-tested). The two long sections (the frequency response and the OMCT, about 2 min each) then run
-side by side, so two processes take the report from the sum of its sections to about the longer
-of the two.
+tested). The two long sections (the frequency response and the OMCT, about 2 min each on the
+full grids) then run side by side on free cores (on this project's saturated 2-core host two
+processes measured no faster than one: the README's sweeps section).
 
 On the defaults every section passes. With the follower's position gain x5 both control
 sections fail (on the rigid linkage the oscillation monitor trips, the release reads 0.092 s
