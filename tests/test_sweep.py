@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 
 import numpy as np
 import pytest
@@ -52,6 +53,12 @@ def _die(code):
     os._exit(code)
 
 
+def _sleep_or_fail(seconds):
+    if seconds < 0:
+        raise ValueError("a failing setting")
+    time.sleep(seconds)
+
+
 def _without_times(report: dict) -> dict:
     """The report less what differs run to run by design: the wall times and the date."""
     r = {k: v for k, v in report.items() if k not in ("wall_s", "generated_utc")}
@@ -83,6 +90,15 @@ def test_the_pool_maps_as_python_does_here_and_on_processes():
 def test_a_dead_worker_process_is_one_error():
     with SweepPool(2) as pool, pytest.raises(FfstwinError, match="worker process of the sweep"):
         pool.map(_die, [(3,), (3,)])
+
+
+def test_a_failing_call_stops_the_calls_still_running():
+    """The first setting fails while the second sleeps 60 s: the error comes at once and the
+    pool's exit stops the sleeper (as on Ctrl-C) instead of waiting for it."""
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match="a failing setting"), SweepPool(2) as pool:
+        pool.map(_sleep_or_fail, [(-1,), (60,)])
+    assert time.perf_counter() - start < 30.0  # s: the sleeper not waited for (60 s)
 
 
 @pytest.mark.parametrize(

@@ -93,11 +93,15 @@ class SweepPool:
             self._executor = ProcessPoolExecutor(max_workers=self.workers, mp_context=context)
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, exc_type, *exc) -> None:
         if self._client is not None:
             self._client.close()
             self._client = None
         if self._executor is not None:
+            if exc_type is not None:  # an error or Ctrl-C: the calls still running not wanted
+                # (concurrent.futures has no public way to stop them before Python 3.14)
+                for process in list(getattr(self._executor, "_processes", {}).values()):
+                    process.terminate()
             self._executor.shutdown(cancel_futures=True)
             self._executor = None
 
