@@ -236,8 +236,14 @@ def _rrd(path, runs, pose_rate=2000.0, series_groups=None, spawn=False):
     return Path(path)
 
 
-def _mp4(log, path, camera, fps=30, slowdown=1.0, width=640, height=480, tint=None,
-         caption=None):  # fmt: skip
+def _mp4(log_path, path, camera, fps=30, slowdown=1.0, width=640, height=480, layers=None,
+         workers=None, progress=None, log=None):  # fmt: skip
+    from ffstwin.sim.recording import load_log
+    from ffstwin.visualization.video_layers import LAYERS
+
+    assert Path(log_path).is_file()  # the workers load the log from its file
+    log = log if log is not None else load_log(log_path)
+    assert layers is None or layers in LAYERS
     cameras = [log.model.cam(i).name for i in range(log.model.ncam)]
     assert all(c in cameras for c in ([camera] if isinstance(camera, str) else camera))
     assert (

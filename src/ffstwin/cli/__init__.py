@@ -189,6 +189,13 @@ def _replay(args: argparse.Namespace) -> int:
                 )
         if args.camera is not None:
             video = {}  # a camera of one's choice: the default frame size
+        from ffstwin.visualization.video_layers import LAYERS
+
+        if video.get("layers") is not None and video["layers"] not in LAYERS:
+            raise ScenarioError(
+                f"state log {args.log!r}: its video layers {video['layers']!r} are none of "
+                f"{', '.join(LAYERS)}"
+            )
         slowdown = _video_slowdown(
             video.get("slowdown") if args.video_slowdown is None else args.video_slowdown,
             float(log.time[-1] - log.time[0]),
@@ -208,15 +215,17 @@ def _replay(args: argparse.Namespace) -> int:
             signals = experiment_table(log)
         print(f"rerun: {write_rrd(args.rerun, {name: (log, signals)}).resolve()}")
     if args.video is not None:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
         from ffstwin.visualization.video import render_mp4
 
-        size = {k: video[k] for k in ("width", "height") if k in video}
-        if video.get("layers") == "twin":  # the composed twin's: jack colours and caption
-            from ffstwin.cli.twin_video import twin_layers
-
-            size["tint"], size["caption"] = twin_layers(log)
-        camera = camera if isinstance(camera, str) else tuple(camera)
-        path = render_mp4(log, args.video, camera=camera, slowdown=slowdown, **size)
+        # the run's own settings (frame size, layers: the twin's jack colours and caption)
+        size = {k: video[k] for k in ("width", "height", "layers") if k in video}
+        with Progress("video", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
+            task = bar.add_task("video", total=None)
+            path = render_mp4(args.log, args.video, camera, slowdown=slowdown, log=log,
+                              progress=lambda n, total: bar.update(task, completed=n, total=total),
+                              **size)  # fmt: skip
         print(f"video: {path.resolve()}")
     return 0
 

@@ -109,5 +109,5 @@ def run_column(
     if video_path is not None:
         from ffstwin.visualization.video import render_mp4
 
-        files["mp4"] = str(render_mp4(loaded, video_path, camera="side", slowdown=2.0))
+        files["mp4"] = str(render_mp4(files["log"], video_path, "side", slowdown=2.0, log=loaded))
     return {"metrics": metrics, "files": files}

@@ -169,5 +169,5 @@ def run_motion(
     if video_path is not None:
         from ffstwin.visualization.video import render_mp4
 
-        files["mp4"] = str(render_mp4(loaded, video_path, camera="replay", slowdown=1.0))
+        files["mp4"] = str(render_mp4(files["log"], video_path, "replay", slowdown=1.0, log=loaded))
     return {"metrics": metrics, "files": files}

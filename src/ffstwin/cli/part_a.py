@@ -123,6 +123,12 @@ def reproduce_part_a(
 
         chosen = video_experiment if video_experiment in logs else names[0]
         files["mp4"] = str(
-            render_mp4(logs[chosen], video_path, camera="side", slowdown=video_slowdown)
+            render_mp4(
+                out / "logs" / f"{chosen}.npz",
+                video_path,
+                "side",
+                slowdown=video_slowdown,
+                log=logs[chosen],
+            )
         )
     return {"metrics": metrics, "files": files}

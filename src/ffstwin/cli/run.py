@@ -115,6 +115,13 @@ def summary_rows(summary: dict) -> list[tuple[str, str]]:
         )
         rows.append((f"fault {f['fault']} at {f['time_s']:g} s",
                      f"{f['interlock']}: {when}; final mode {f['final_mode']}"))  # fmt: skip
+    timing = summary.get("timing_s", {})
+    for part, seconds in timing.items():
+        if part != "total":
+            rows.append((f"wall time: {part.replace('_', ' ')}", f"{seconds:.1f} s"))
+    if "total" in timing:
+        rows.append(("wall time: end to end", f"{timing['total']:.1f} s "
+                     f"({summary['duration_s'] / timing['total']:.2f}x real time)"))  # fmt: skip
     for axis, s in p.items():
         ratio = s["perceived_error_rms"] / s["threshold"]
         rows.append((f"perceived error {axis}",
@@ -161,6 +168,14 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
     warnings: list[str] = []
     columns = (TextColumn("{task.description:28s}"), BarColumn(), TimeElapsedColumn())
     bar = Progress(*columns, transient=False) if progress else contextlib.nullcontext()
+    timing: dict[str, float] = {}  # wall time of each part [s]
+    mark = [time.perf_counter()]
+
+    def lap() -> float:
+        now = time.perf_counter()
+        mark[0], elapsed = now, now - mark[0]
+        return elapsed
+
     with bar as prog:
 
         def task(text: str, total: float | None = None):
@@ -177,6 +192,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
         if scenario.duration > 0:
             profile = dataclasses.replace(profile, duration=scenario.duration)
         done(t)
+        timing["flight_and_washout"] = lap()
         column = ColumnConfig(scheme=scenario.scheme, linkage=scenario.linkage,
                               motion_compensation=scenario.motion_compensation)  # fmt: skip
         cfg = TwinConfig(column=column)
@@ -189,6 +205,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
             log = StateLog(tw.model, tw.motion.spec.to_xml(),
                            {"scenario": scenario.name, "ehv_actuators": list(tw.sim.coupling.names),
                             "video": VIDEO})  # fmt: skip
+            timing["twin_setup"] = lap()
             start = time.perf_counter()
             try:
                 rec = tw.run(profile, force, trim, log=log, faults=scenario.faults)
@@ -199,6 +216,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
                 raise
             wall = time.perf_counter() - start
             done(t)
+            timing["physics"] = lap()
             summary = _summary(scenario, rec, flight, profile, wall, cfg.motion.geometry)
             summary["faults"] = [interlock_response(f, rec) for f in scenario.faults]
             files["log"] = str(log.save(out / "twin.npz"))
@@ -207,6 +225,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
             loaded = LoadedLog(model=tw.model, model_xml=log.model_xml, states=log.states.copy(),
                                meta=log.meta)  # fmt: skip
             signals = _signals(rec, profile)
+        timing["summary_and_log"] = lap()
         if scenario.rerun:
             from ffstwin.cli.motion import CUEING_SERIES, MOTION_SERIES
             from ffstwin.visualization.rerun_stream import ViewerError, write_rrd
@@ -220,16 +239,24 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
                 warnings.append(str(err))
             files["rrd"] = str(out / "twin.rrd")
             done(t)
+            timing["rrd"] = lap()
         if scenario.video:
             from ffstwin.visualization.video import render_mp4
 
-            t = task("video")
-            from ffstwin.cli.twin_video import twin_layers
+            t = task("video", total=None)
 
-            tint, caption = twin_layers(loaded)
-            files["mp4"] = str(render_mp4(loaded, out / "twin.mp4", camera=tuple(VIDEO["camera"]),
+            def frames_done(count: int, total: int) -> None:
+                if progress:
+                    prog.update(t, completed=count, total=total,
+                                description=f"video: {count}/{total} frames")  # fmt: skip
+
+            files["mp4"] = str(render_mp4(files["log"], out / "twin.mp4", VIDEO["camera"],
                                           slowdown=VIDEO["slowdown"], width=VIDEO["width"],
-                                          height=VIDEO["height"], tint=tint,
-                                          caption=caption))  # fmt: skip
+                                          height=VIDEO["height"], layers=VIDEO["layers"],
+                                          progress=frames_done, log=loaded))  # fmt: skip
             done(t)
+            timing["video"] = lap()
+    timing["total"] = sum(timing.values())
+    summary["timing_s"] = timing
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
     return {"summary": summary, "files": files, "warnings": warnings}

@@ -1,21 +1,102 @@
-"""Headless MP4 replay of a recorded run with MuJoCo's offscreen renderer.
+"""Headless MP4 of a recorded run with MuJoCo's offscreen renderer, rendered on processes.
 
 Works without a display: set ``MUJOCO_GL=egl`` (done by ``ffstwin`` on import when no
 display is present; Debian's libegl1, libegl-mesa0, libgl1-mesa-dri and libgbm1 give a
 software llvmpipe context on a CPU-only machine).
+
+The frames are cut into segments of ``FRAMES_PER_SEGMENT`` (a fixed count, whatever the
+number of workers). Each segment is rendered and encoded on its own (H.264, by the ffmpeg that
+imageio-ffmpeg ships) by a worker process that loads the log from its file and computes the
+layers (:data:`ffstwin.visualization.video_layers.LAYERS`) itself; the segments are then
+joined without re-encoding (ffmpeg's concat demuxer). So a video is the same frames, and the
+same bytes, on 1 worker or N, and ``ffstwin replay`` of a log makes its run's video again.
+
+What the renderer leaves out (:func:`render_model`), measured on llvmpipe (2 cores, a 960x360
+frame of two 480x360 views): the 4x multisampling (about 2/3 of a frame's CPU time; what it
+costs the eye is a 1-pixel stair-step along slanted silhouettes), half of the spheres' and
+cylinders' stacks (per-vertex lighting: no visible change at 8), the plane's 0.1 m render grid
+(every light directional: a plane lights uniformly, one quad per plane draws the same
+pixels) and an offscreen buffer larger than the frame. The x264 preset is ``veryfast`` (half
+the encoder time of ``medium``, about the same size at the same CRF).
 """
 
 from __future__ import annotations
 
+import copy
+import multiprocessing
+import os
+import subprocess
+import tempfile
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
 from pathlib import Path
 
-import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
-from ffstwin.sim.recording import LoadedLog
+from ffstwin.errors import FfstwinError
+from ffstwin.sim.recording import LoadedLog, load_log
 
-__all__ = ["render_mp4"]
+__all__ = ["FRAMES_PER_SEGMENT", "frame_samples", "render_model", "render_mp4", "segments"]
+
+FRAMES_PER_SEGMENT = 300  # 10 s of video at 30 frames/s: 21 segments for the 202 s demo
+# CRF 15 = imageio's quality 7; no B-frames: each segment's stream then starts at DTS 0 and the
+# concat demuxer joins them frame for frame (with B-frames it shifts the DTS at every join and a
+# decoder shows a frame twice; 23 % larger at the same CRF)
+X264 = ["-preset", "veryfast", "-crf", "15", "-bf", "0", "-threads", "1"]
+LP_THREADS_PER_WORKER = 1  # llvmpipe's raster threads in a worker (the workers fill the cores)
+STACKS = 8  # of spheres, capsules and cylinders (MuJoCo's default 16)
+CAPTION_BAND = 23  # rows of the caption's dark band [px]
+
+
+def frame_samples(time: np.ndarray, fps: int, slowdown: float) -> np.ndarray:
+    """The logged sample each frame shows: frames every 1 / (fps * slowdown) simulated
+    seconds from the first sample to the last, each the first sample at or after its time.
+
+    Args:
+        time: the log's sample times [s], shape (n,), non-decreasing.
+    Returns:
+        sample indices, shape (frames,).
+    """
+    times = np.arange(time[0], time[-1] + 1e-12, 1.0 / (fps * slowdown))
+    return np.minimum(np.searchsorted(time, times - 1e-12), len(time) - 1)
+
+
+def segments(frames: int, size: int | None = None) -> list[tuple[int, int]]:
+    """(start, stop) frame ranges of ``size`` frames (default ``FRAMES_PER_SEGMENT``; the last
+    one shorter)."""
+    size = FRAMES_PER_SEGMENT if size is None else size
+    return [(s, min(s + size, frames)) for s in range(0, frames, size)]
+
+
+def render_model(model: mujoco.MjModel, width: int, height: int) -> mujoco.MjModel:
+    """A copy of ``model`` for the video's renderer, without what the viewer does not see
+    (module doc): no multisampling, an offscreen buffer of the view's size, ``STACKS`` stacks,
+    and, where every light is directional, one render quad per plane."""
+    m = copy.copy(model)
+    m.vis.global_.offwidth, m.vis.global_.offheight = width, height
+    m.vis.quality.offsamples = 0
+    m.vis.quality.numstacks = min(int(m.vis.quality.numstacks), STACKS)
+    if np.all(m.light_type == mujoco.mjtLightType.mjLIGHT_DIRECTIONAL):
+        planes = m.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+        # size[2] is a plane's render-grid spacing [m]: one cell over the whole plane
+        m.geom_size[planes, 2] = np.maximum(m.geom_size[planes, 0], m.geom_size[planes, 1])
+    return m
+
+
+@dataclass(frozen=True)
+class _Job:
+    """What a worker renders: the log's file, the views, the frame schedule, the layers."""
+
+    log_path: str
+    cameras: tuple[str, ...]
+    fps: int
+    slowdown: float
+    width: int
+    height: int
+    layers: str | None
 
 
 def _font():
@@ -27,65 +108,198 @@ def _font():
         return ImageFont.load_default()
 
 
-def _draw_caption(frame: np.ndarray, text: str, font) -> np.ndarray:
-    """``text`` in white on a dark band across the frame's top."""
-    from PIL import Image, ImageDraw
+class _FrameRenderer:
+    """Renders the frames of one log: its views side by side, tinted and captioned."""
 
-    image = Image.fromarray(frame)
-    draw = ImageDraw.Draw(image)
-    draw.rectangle([0, 0, image.width, 22], fill=(0, 0, 0))
-    draw.text((6, 3), text, fill=(255, 255, 255), font=font)
-    return np.asarray(image)
+    def __init__(self, log: LoadedLog, job: _Job):
+        from ffstwin.visualization.video_layers import LAYERS
+
+        self.log, self.job = log, job
+        self.model = render_model(log.model, job.width, job.height)
+        self.data = mujoco.MjData(self.model)
+        self.samples = frame_samples(log.time, job.fps, job.slowdown)
+        self.tint, self.caption = LAYERS[job.layers](log) if job.layers else (None, None)
+        self.font = _font() if self.caption is not None else None
+        try:
+            self.renderer = mujoco.Renderer(self.model, height=job.height, width=job.width)
+        except (mujoco.FatalError, RuntimeError) as exc:
+            raise FfstwinError(
+                f"no OpenGL context to render the video ({' '.join(str(exc).split())}); "
+                "headless rendering needs MUJOCO_GL=egl and libegl1 libegl-mesa0 "
+                "libgl1-mesa-dri libgbm1"
+            ) from None
+
+    def frame(self, k: int) -> np.ndarray:
+        """Frame ``k``, shape (height, width * cameras, 3), uint8."""
+        m, d, i = self.model, self.data, int(self.samples[k])
+        self.log.restore(d, i)
+        if self.tint is not None:
+            m.geom_rgba[self.tint[0]] = self.tint[1][i]
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_camlight(m, d)
+        views = []
+        for cam in self.job.cameras:
+            self.renderer.update_scene(d, camera=cam)
+            views.append(self.renderer.render())
+        frame = views[0] if len(views) == 1 else np.hstack(views)
+        if self.caption is not None:
+            self._draw_caption(frame, self.caption(i))
+        return frame
+
+    def _draw_caption(self, frame: np.ndarray, text: str) -> None:
+        """``text`` in white on a dark band across the frame's top (drawn on the band only)."""
+        from PIL import Image, ImageDraw
+
+        band = Image.new("RGB", (frame.shape[1], CAPTION_BAND), (0, 0, 0))
+        ImageDraw.Draw(band).text((6, 3), text, fill=(255, 255, 255), font=self.font)
+        frame[:CAPTION_BAND] = np.asarray(band)
+
+    def encode(self, start: int, stop: int, path: Path, tick: Callable[[], None]) -> None:
+        """Frames ``start .. stop`` into the MP4 ``path``; ``tick()`` after each frame."""
+        import imageio_ffmpeg
+
+        size = (self.job.width * len(self.job.cameras), self.job.height)
+        writer = imageio_ffmpeg.write_frames(
+            str(path), size, fps=self.job.fps, codec="libx264", quality=None,
+            macro_block_size=8, ffmpeg_log_level="error", output_params=X264,
+        )  # fmt: skip
+        writer.send(None)
+        try:
+            for k in range(start, stop):
+                writer.send(self.frame(k))
+                tick()
+        finally:
+            writer.close()
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
+# One renderer per worker process, made on its first segment (so that a failure to make it
+# reaches the caller as that segment's error) and kept for the next ones.
+_WORKER: dict = {}
+
+
+def _init_worker(job: _Job, counter) -> None:
+    os.environ.setdefault("LP_NUM_THREADS", str(LP_THREADS_PER_WORKER))
+    _WORKER.update(job=job, counter=counter, renderer=None)
+
+
+def _render_segment(start: int, stop: int, path: str) -> None:
+    if _WORKER["renderer"] is None:
+        job = _WORKER["job"]
+        _WORKER["renderer"] = _FrameRenderer(load_log(job.log_path), job)
+    counter = _WORKER["counter"]
+
+    def tick():
+        with counter.get_lock():
+            counter.value += 1
+
+    _WORKER["renderer"].encode(start, stop, Path(path), tick)
+
+
+def default_workers() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
 
 
 def render_mp4(
-    log: LoadedLog,
+    log_path: str | Path,
     path: str | Path,
-    camera: str | tuple[str, ...],
+    camera: str | Sequence[str],
     fps: int = 30,
     slowdown: float = 1.0,
     width: int = 640,
     height: int = 480,
-    tint=None,
-    caption=None,
+    layers: str | None = None,
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    log: LoadedLog | None = None,
 ) -> Path:
-    """Render the log to ``path``; ``slowdown`` seconds of video per simulated second.
-    ``camera``: one camera, or several side by side (each ``width`` x ``height``).
-    ``tint``: (geom ids (k,), rgba per logged sample (n, k, 4)) - geoms coloured by a signal
-    (the jacks by their pressure); ``caption``: logged sample index -> a line of text drawn
-    at the frame's top left (time and signals). Both come from the log, so a replay makes the
-    same pixels.
+    """Render the state log saved at ``log_path`` to the MP4 ``path``, ``slowdown`` seconds
+    of video per simulated second, on ``workers`` processes (default: the cores; 1 renders in
+    this process), the same frames whatever their number (module doc).
 
+    Args:
+        camera: one camera, or several side by side (each ``width`` x ``height`` [px]).
+        layers: a name of :data:`~ffstwin.visualization.video_layers.LAYERS` (the jacks
+            tinted, a caption), computed from the log; None draws the model alone.
+        progress: called with (frames done, frames in all) as the frames come.
+        log: the log at ``log_path`` if the caller holds it already (spares reading it here).
     Returns:
-        the written path. Raises ``mujoco.FatalError`` / ``RuntimeError`` if no GL context.
+        the written path.
+    Raises:
+        FfstwinError: no OpenGL context, a render worker died, or ffmpeg failed to join.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    m = log.model
-    d = mujoco.MjData(m)
-    t = log.time
-    frame_times = np.arange(t[0], t[-1] + 1e-12, 1.0 / (fps * slowdown))
-    indices = np.minimum(np.searchsorted(t, frame_times - 1e-12), len(t) - 1)
+    log = log if log is not None else load_log(log_path)
     cameras = (camera,) if isinstance(camera, str) else tuple(camera)
-    font = _font() if caption is not None else None
-    base_rgba = m.geom_rgba.copy()
-    with mujoco.Renderer(m, height=height, width=width) as renderer:
-        with imageio.get_writer(
-            path, fps=fps, codec="libx264", quality=7, macro_block_size=8
-        ) as writer:
-            for i in indices:
-                log.restore(d, int(i))
-                if tint is not None:
-                    m.geom_rgba[tint[0]] = tint[1][int(i)]
-                mujoco.mj_kinematics(m, d)
-                mujoco.mj_camlight(m, d)
-                views = []
-                for cam in cameras:
-                    renderer.update_scene(d, camera=cam)
-                    views.append(renderer.render())
-                frame = views[0] if len(views) == 1 else np.hstack(views)
-                if caption is not None:
-                    frame = _draw_caption(frame, caption(int(i)), font)
-                writer.append_data(frame)
-    m.geom_rgba[:] = base_rgba
+    job = _Job(str(log_path), cameras, int(fps), float(slowdown), int(width), int(height), layers)
+    frames = len(frame_samples(log.time, job.fps, job.slowdown))
+    spans = segments(frames)
+    workers = max(1, min(default_workers() if workers is None else int(workers), len(spans)))
+    with tempfile.TemporaryDirectory(prefix=f".{path.stem}-segments-", dir=path.parent) as tmp:
+        parts = [Path(tmp) / f"segment{k:05d}.mp4" for k in range(len(spans))]
+        if workers == 1:
+            _render_here(log, job, spans, parts, frames, progress)
+        else:
+            _render_on_workers(job, spans, parts, workers, frames, progress)
+        _concat(parts, path)
     return path
+
+
+def _render_here(log, job, spans, parts, frames, progress) -> None:
+    done = [0]
+
+    def tick():
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], frames)
+
+    renderer = _FrameRenderer(log, job)
+    try:
+        for (start, stop), part in zip(spans, parts, strict=True):
+            renderer.encode(start, stop, part, tick)
+    finally:
+        renderer.close()
+
+
+def _render_on_workers(job, spans, parts, workers, frames, progress) -> None:
+    # forkserver: workers fork from a clean server that imported this module (no MuJoCo, GL
+    # or threads of this process inherited, no re-import per worker)
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload([__name__])
+    counter = context.Value("q", 0)
+    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_init_worker,
+                               initargs=(job, counter))  # fmt: skip
+    try:
+        pending = {pool.submit(_render_segment, a, b, str(p))
+                   for (a, b), p in zip(spans, parts, strict=True)}  # fmt: skip
+        while pending:
+            done, pending = wait(pending, timeout=0.25, return_when=FIRST_EXCEPTION)
+            for future in done:
+                future.result()  # a worker's error, raised here
+            if progress is not None:
+                progress(counter.value, frames)
+    except BrokenProcessPool as exc:
+        raise FfstwinError(f"a video render worker died ({exc})") from None
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _concat(parts: list[Path], path: Path) -> None:
+    """Join the MP4 ``parts`` into ``path`` without re-encoding (ffmpeg's concat demuxer)."""
+    import imageio_ffmpeg
+
+    listing = parts[0].parent / "segments.txt"
+    listing.write_text("".join(f"file '{p.name}'\n" for p in parts))
+    command = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-v", "error", "-f", "concat", "-safe",
+               "0", "-i", str(listing), "-c", "copy", f"file:{path}"]  # fmt: skip
+    result = subprocess.run(command, capture_output=True, text=True, errors="replace")
+    if result.returncode != 0:
+        reason = " ".join(result.stderr.split()[-30:]) or f"exit status {result.returncode}"
+        raise FfstwinError(f"video {str(path)!r}: ffmpeg could not join the segments: {reason}")
