@@ -80,7 +80,7 @@ def test_any_number_of_workers_makes_the_same_file(twin_run, tmp_path, monkeypat
 def test_the_summary_times_the_run(twin_run):
     """summary.json's timing_s: every part measured, the total their sum (to print rounding)."""
     timing = json.loads((twin_run / "summary.json").read_text())["timing_s"]
-    parts = ("flight_and_washout", "twin_setup", "physics", "summary_and_log", "video")
+    parts = ("flight_and_washout", "twin_setup", "physics", "summary", "log", "video")
     assert set(timing) == {*parts, "total"}  # no rerun part: the scenario writes none
     assert all(timing[k] > 0 for k in parts)
     assert timing["total"] == pytest.approx(sum(timing[k] for k in parts), rel=1e-9)

@@ -219,18 +219,19 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
             timing["physics"] = lap()
             summary = _summary(scenario, rec, flight, profile, wall, cfg.motion.geometry)
             summary["faults"] = [interlock_response(f, rec) for f in scenario.faults]
+            timing["summary"] = lap()
             files["log"] = str(log.save(out / "twin.npz"))
             (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
             files["summary"] = str(out / "summary.json")
             loaded = LoadedLog(model=tw.model, model_xml=log.model_xml, states=log.states.copy(),
                                meta=log.meta)  # fmt: skip
-            signals = _signals(rec, profile)
-        timing["summary_and_log"] = lap()
+            timing["log"] = lap()
         if scenario.rerun:
             from ffstwin.cli.motion import CUEING_SERIES, MOTION_SERIES
             from ffstwin.visualization.rerun_stream import ViewerError, write_rrd
 
             t = task("rerun recording" + (" (live)" if spawn else ""))
+            signals = _signals(rec, profile)
             try:
                 write_rrd(out / "twin.rrd", {scenario.name: (loaded, signals)}, pose_rate=60.0,
                           series_groups={**MOTION_SERIES, **CUEING_SERIES, **SERIES},
