@@ -2,7 +2,7 @@
 layers) on a 20 s twin log. Seconds per frame rendered as the model is logged (4x
 multisampling, 16 stacks, the floor's 0.1 m render grid, a 1280x720 buffer) against
 ``render_model``'s cuts, interleaved, medians, in this process; then the whole 20 s video
-(601 frames, 3 segments) on 1 process against N (the CPU count), the files checked identical.
+(600 frames, 2 segments) on 1 process against N (the CPU count), the files checked identical.
 
     python bench/bench_video.py [--json out/bench/video.json] [--pairs 3]
 """

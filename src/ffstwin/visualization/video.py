@@ -46,7 +46,10 @@ FRAMES_PER_SEGMENT = 300  # 10 s of video at 30 frames/s: 21 segments for the 20
 # concat demuxer joins them frame for frame (with B-frames it shifts the DTS at every join and a
 # decoder shows a frame twice; 23 % larger at the same CRF)
 X264 = ["-preset", "veryfast", "-crf", "15", "-bf", "0", "-threads", "1"]
-LP_THREADS_PER_WORKER = 1  # llvmpipe's raster threads in a worker (the workers fill the cores)
+# llvmpipe's raster threads in a worker: 0 rasterises in the worker's own thread. Its threads
+# buy nothing at this frame size (one process, LP_NUM_THREADS 2: wall = CPU time per frame,
+# 21 ms; 0, 1 and 2 threads cost the same CPU), so the workers fill the cores instead.
+LP_THREADS_PER_WORKER = 0
 STACKS = 8  # of spheres, capsules and cylinders (MuJoCo's default 16)
 CAPTION_BAND = 23  # rows of the caption's dark band [px]
 
