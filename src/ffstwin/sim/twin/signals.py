@@ -12,7 +12,7 @@ __all__ = ["twin_log_signals"]
 
 
 def twin_log_signals(log: LoadedLog) -> dict[str, np.ndarray]:
-    """Per logged sample of a twin log (:mod:`ffstwin.sim.twin_run`):
+    """Per logged sample of a twin log (:mod:`ffstwin.sim.twin.run`):
 
     Returns:
         ``time`` [s] shape (n,); ``load_pressure_ratio`` (p_A - p_B) / P_S of jacks 0-5,
