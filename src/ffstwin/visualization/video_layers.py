@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ffstwin.sim.twin.signals import twin_log_signals
+from ffstwin.sim.twin_signals import twin_log_signals
 
 __all__ = ["LAYERS", "twin_layers"]
 
