@@ -152,7 +152,7 @@ def test_visualization_runs_no_simulation():
         for i in all_imports(SRC)
         if i.importer.startswith("ffstwin.visualization")
         and not i.typing_only
-        and i.imported.startswith(RUNNERS)
+        and any(i.imported == r or i.imported.startswith(r + ".") for r in RUNNERS)
     ]
     assert not bad, "\n".join(bad)
 
