@@ -236,8 +236,14 @@ def _rrd(path, runs, series_groups=None, full_rate=(), view_rate=25.0, spawn=Fal
     return Path(path)
 
 
-def _mp4(log, path, camera, fps=30, slowdown=1.0, width=640, height=480, tint=None,
-         caption=None):  # fmt: skip
+def _mp4(log_path, path, camera, fps=30, slowdown=1.0, width=640, height=480, layers=None,
+         workers=None, progress=None, log=None):  # fmt: skip
+    from ffstwin.sim.recording import load_log
+    from ffstwin.visualization.video_layers import LAYERS
+
+    assert Path(log_path).is_file()  # the workers load the log from its file
+    log = log if log is not None else load_log(log_path)
+    assert layers is None or layers in LAYERS
     cameras = [log.model.cam(i).name for i in range(log.model.ncam)]
     assert all(c in cameras for c in ([camera] if isinstance(camera, str) else camera))
     assert (
@@ -249,10 +255,11 @@ def _mp4(log, path, camera, fps=30, slowdown=1.0, width=640, height=480, tint=No
     return Path(path)
 
 
-def _tune(out, profiles, start, iterations, population, workers, twin):
+def _tune(out, profiles, start, iterations, population, workers, twin, cluster=None):
     from ffstwin.washout.maneuvers import FLIGHT_PROFILES
 
     _is_out_dir(out)
+    assert cluster is None  # the generated arguments name no cluster
     assert profiles and set(profiles) <= set(FLIGHT_PROFILES)
     assert 1 <= iterations <= 200 and 1 <= population <= 50 and 1 <= workers <= 64
     r = {

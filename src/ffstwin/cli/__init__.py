@@ -188,6 +188,13 @@ def _replay(args: argparse.Namespace) -> int:
                 )
         if args.camera is not None:
             video = {}  # a camera of one's choice: the default frame size
+        from ffstwin.visualization.video_layers import LAYERS
+
+        if video.get("layers") is not None and video["layers"] not in LAYERS:
+            raise ScenarioError(
+                f"state log {args.log!r}: its video layers {video['layers']!r} are none of "
+                f"{', '.join(LAYERS)}"
+            )
         slowdown = _video_slowdown(
             video.get("slowdown") if args.video_slowdown is None else args.video_slowdown,
             float(log.time[-1] - log.time[0]),
@@ -210,15 +217,17 @@ def _replay(args: argparse.Namespace) -> int:
             rrd = {"series_groups": SERIES_GROUPS, "full_rate": signals, "view_rate": POSE_RATE_HZ}
         print(f"rerun: {write_rrd(args.rerun, {name: (log, signals)}, **rrd).resolve()}")
     if args.video is not None:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
         from ffstwin.visualization.video import render_mp4
 
-        size = {k: video[k] for k in ("width", "height") if k in video}
-        if video.get("layers") == "twin":  # the composed twin's: jack colours and caption
-            from ffstwin.cli.twin_video import twin_layers
-
-            size["tint"], size["caption"] = twin_layers(log)
-        camera = camera if isinstance(camera, str) else tuple(camera)
-        path = render_mp4(log, args.video, camera=camera, slowdown=slowdown, **size)
+        # the run's own settings (frame size, layers: the twin's jack colours and caption)
+        size = {k: video[k] for k in ("width", "height", "layers") if k in video}
+        with Progress("video", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn()) as bar:
+            task = bar.add_task("video", total=None)
+            path = render_mp4(args.log, args.video, camera, slowdown=slowdown, log=log,
+                              progress=lambda n, total: bar.update(task, completed=n, total=total),
+                              **size)  # fmt: skip
         print(f"video: {path.resolve()}")
     return 0
 
@@ -328,7 +337,7 @@ def _tune(args: argparse.Namespace) -> int:
             raise ArgumentError(f"{opt}: must be in [1, {high}], got {value}")
     check.output_dir("--out", args.out)
     r = run_tune(args.out, profiles, args.start, args.iterations, args.population,
-                 args.workers, twin=not args.no_twin)  # fmt: skip
+                 args.workers, twin=not args.no_twin, cluster=args.cluster)  # fmt: skip
     print(f"washout tuning over {', '.join(profiles)} -> {Path(args.out).resolve()}")
     print(f"  from {r['started_from']}, {r['evaluations']} evaluations; objective (mean "
           "perceived-error RMS / threshold, + cushion penalty; lower is better):")  # fmt: skip
@@ -653,6 +662,8 @@ def _qtg_report(args: argparse.Namespace) -> int:
         if args.sections is None
         else check.names("--sections", args.sections, SECTIONS, "section")
     )
+    if not 1 <= args.workers <= 64:
+        raise ArgumentError(f"--workers: must be in [1, 64], got {args.workers}")
     check.output_dir("--out", args.out)
     print(f"QTG report (follower gain x{follower:g}, servo KP x{servo:g}) -> "
           f"{Path(args.out).resolve()}", flush=True)  # fmt: skip
@@ -664,7 +675,8 @@ def _qtg_report(args: argparse.Namespace) -> int:
             word = "PASS" if result["passed"] else "FAIL"
             print(f" {word} ({result['wall_s']:.1f} s)", flush=True)
 
-    r = run_qtg_report(args.out, follower, servo, sections, progress)
+    r = run_qtg_report(args.out, follower, servo, sections, progress, workers=args.workers,
+                       cluster=args.cluster)  # fmt: skip
     print_summary(r["report"], r["files"])
     return 0 if r["report"]["passed"] else 1
 
@@ -1011,7 +1023,8 @@ def build_parser() -> argparse.ArgumentParser:
         "monitor trips, the release is 36 % fast and the static gradient under a third of the "
         "feel's); --servo-gain-scale 3 fails motion-frequency-response (gain peaks of 7-15 dB "
         "on every DOF against the +3 dB target) while turn-around, repeatability, transport "
-        "delay and the OMCT, whose band ends at 2.5 Hz, still pass.",
+        "delay and the OMCT, whose band ends at 2.5 Hz, still pass. --workers N or --cluster "
+        "ADDR runs the sections side by side: the same report.",
     )
     qr.add_argument("--out", required=True, help="output directory (created)")
     qr.add_argument(
@@ -1032,6 +1045,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--sections",
         help="comma-separated sections (default all): control-dynamics, control-statics, "
         "motion-frequency-response, turn-around, repeatability, transport-delay, omct",
+    )
+    qr.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="local processes for the sections (default 1; the same report on any number)",
+    )
+    qr.add_argument(
+        "--cluster",
+        help="a Dask distributed scheduler's address (tcp://host:8786) to run the sections on",
     )
     qr.set_defaults(func=_qtg_report)
     ru = sub.add_parser(
@@ -1058,7 +1081,17 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument("--start", help="the hand preset to start from (default: the best scoring)")
     tu.add_argument("--iterations", type=int, default=12, help="generations (default 12)")
     tu.add_argument("--population", type=int, default=5, help="per parameter (default 5)")
-    tu.add_argument("--workers", type=int, default=1, help="parallel processes (default 1)")
+    tu.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="local processes for the evaluations and the twin's flights (default 1; the same "
+        "tuned.json on any number)",
+    )
+    tu.add_argument(
+        "--cluster",
+        help="a Dask distributed scheduler's address (tcp://host:8786) to run them on instead",
+    )
     tu.add_argument(
         "--no-twin", action="store_true", help="skip flying every preset on the twin at the end"
     )

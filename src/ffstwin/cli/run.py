@@ -115,6 +115,13 @@ def summary_rows(summary: dict) -> list[tuple[str, str]]:
         )
         rows.append((f"fault {f['fault']} at {f['time_s']:g} s",
                      f"{f['interlock']}: {when}; final mode {f['final_mode']}"))  # fmt: skip
+    timing = summary.get("timing_s", {})
+    for part, seconds in timing.items():
+        if part != "total":
+            rows.append((f"wall time: {part.replace('_', ' ')}", f"{seconds:.1f} s"))
+    if "total" in timing:
+        rows.append(("wall time: end to end", f"{timing['total']:.1f} s "
+                     f"({summary['duration_s'] / timing['total']:.2f}x real time)"))  # fmt: skip
     for axis, s in p.items():
         ratio = s["perceived_error_rms"] / s["threshold"]
         rows.append((f"perceived error {axis}",
@@ -169,6 +176,14 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
     warnings: list[str] = []
     columns = (TextColumn("{task.description:28s}"), BarColumn(), TimeElapsedColumn())
     bar = Progress(*columns, transient=False) if progress else contextlib.nullcontext()
+    timing: dict[str, float] = {}  # wall time of each part [s]
+    mark = [time.perf_counter()]
+
+    def lap() -> float:
+        now = time.perf_counter()
+        mark[0], elapsed = now, now - mark[0]
+        return elapsed
+
     with bar as prog:
 
         def task(text: str, total: float | None = None):
@@ -185,6 +200,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
         if scenario.duration > 0:
             profile = dataclasses.replace(profile, duration=scenario.duration)
         done(t)
+        timing["flight_and_washout"] = lap()
         column = ColumnConfig(scheme=scenario.scheme, linkage=scenario.linkage,
                               motion_compensation=scenario.motion_compensation)  # fmt: skip
         cfg = TwinConfig(column=column)
@@ -199,6 +215,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
             xml = tw.motion.spec.to_xml()
             # the states a replay shows stream to the file as the run goes
             keep = replay_samples(tw.motion.log_times(profile.duration), REPLAY_RATE)
+            timing["twin_setup"] = lap()
             start = time.perf_counter()
             try:
                 with interrupt.guard():  # from the log's first byte, a Ctrl-C keeps the log
@@ -212,18 +229,21 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
                 raise
             wall = time.perf_counter() - start
             done(t)
+            timing["physics"] = lap()
             summary = _summary(scenario, rec, flight, profile, wall, cfg.motion.geometry)
             summary["faults"] = [interlock_response(f, rec) for f in scenario.faults]
+            timing["summary"] = lap()
             files["log"] = str(log.save())
             (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
             files["summary"] = str(out / "summary.json")
-            loaded = load_log(files["log"])
-            signals = _signals(rec, profile)
+            loaded = load_log(files["log"])  # the states a replay shows
+            timing["log"] = lap()
         if scenario.rerun:
             from ffstwin.cli.motion import CUEING_SERIES, MOTION_SERIES
             from ffstwin.visualization.rerun_stream import ViewerError, write_rrd
 
             t = task("rerun recording" + (" (live)" if spawn else ""))
+            signals = _signals(rec, profile)
             try:
                 write_rrd(out / "twin.rrd", {scenario.name: (loaded, signals)},
                           series_groups={**MOTION_SERIES, **CUEING_SERIES, **SERIES},
@@ -232,16 +252,24 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
                 warnings.append(str(err))
             files["rrd"] = str(out / "twin.rrd")
             done(t)
+            timing["rrd"] = lap()
         if scenario.video:
             from ffstwin.visualization.video import render_mp4
 
-            t = task("video")
-            from ffstwin.cli.twin_video import twin_layers
+            t = task("video", total=None)
 
-            tint, caption = twin_layers(loaded)
-            files["mp4"] = str(render_mp4(loaded, out / "twin.mp4", camera=tuple(VIDEO["camera"]),
+            def frames_done(count: int, total: int) -> None:
+                if progress:
+                    prog.update(t, completed=count, total=total,
+                                description=f"video: {count}/{total} frames")  # fmt: skip
+
+            files["mp4"] = str(render_mp4(files["log"], out / "twin.mp4", VIDEO["camera"],
                                           slowdown=VIDEO["slowdown"], width=VIDEO["width"],
-                                          height=VIDEO["height"], tint=tint,
-                                          caption=caption))  # fmt: skip
+                                          height=VIDEO["height"], layers=VIDEO["layers"],
+                                          progress=frames_done, log=loaded))  # fmt: skip
             done(t)
+            timing["video"] = lap()
+    timing["total"] = sum(timing.values())
+    summary["timing_s"] = timing
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
     return {"summary": summary, "files": files, "warnings": warnings}
