@@ -7,7 +7,6 @@ same states from either."""
 
 from __future__ import annotations
 
-import contextlib
 import os
 import signal
 
@@ -84,15 +83,17 @@ def test_a_streamed_run_keeps_the_replays_states_bit_for_bit(base, tmp_path, mon
 
 
 def test_a_stopped_run_streams_to_its_last_state(base, tmp_path, monkeypatch):
-    armed = interrupt.guard
+    import ffstwin.sim.motion.run as motion_run
 
-    @contextlib.contextmanager
-    def guard_then_sigint():  # a Ctrl-C as the loop starts: it stops at the first chunk's end
-        with armed():
-            os.kill(os.getpid(), signal.SIGINT)
-            yield
+    native, sent = motion_run.run_motion, []
 
-    monkeypatch.setattr(interrupt, "guard", guard_then_sigint)
+    def first_chunk_then_sigint(*args):  # a Ctrl-C during the first chunk: it stops at its end
+        done = native(*args)
+        if not sent:
+            sent.append(os.kill(os.getpid(), signal.SIGINT))
+        return done
+
+    monkeypatch.setattr(motion_run, "run_motion", first_chunk_then_sigint)
     monkeypatch.setattr(interrupt, "MOTION_CHUNK_TICKS", 101)  # ends between two frames
     profile = MotionProfile("stopped", 3.0, _cue, events=((0.0, "fade_in"),))
     keep = replay_samples(base.log_times(3.0), RATE)
