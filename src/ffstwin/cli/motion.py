@@ -184,7 +184,8 @@ def run_motion(
     if failure is not None:
         failure.recording = files["log"]
         raise failure
-    loaded = load_log(files["log"])  # the states a replay shows
+    if rerun_path is not None or video_path is not None:
+        loaded = load_log(files["log"])  # the states a replay shows
     if rerun_path is not None:
         from ffstwin.visualization.rerun_stream import write_rrd
 

@@ -38,22 +38,36 @@ def sine_tracking(record: MotionRecord, dof: str, frequency: float, fit_start: f
     }
 
 
+BLOCK = 1 << 16  # ticks per block of the cue-limitation measure
+
+
 def cue_limitation(record: MotionRecord) -> dict:
     """How much the motion control's leg limits cut the cue: the share of the motion ticks in
     neutral (cueing) in which a commanded leg ran at its velocity or acceleration limit, or
     the legs' accelerations were scaled down to a leg's pressure budget (within 0.1 %);
     engaging and parking follow their own profiles."""
-    dt = record.t[1] - record.t[0] if record.t.size > 1 else math.inf
-    rate = np.diff(record.leg_length_cmd, axis=0) / dt
-    acc = np.diff(rate, axis=0) / dt
+    t = record.t
+    dt = t[1] - t[0] if t.size > 1 else math.inf
+    legs = record.leg_length_cmd
     cueing = np.array([m == "neutral" for m in record.mode])
-    vel = np.any(np.abs(rate) >= 0.999 * record.leg_velocity_limit, axis=1)[cueing[1:]]
-    accel = np.any(np.abs(acc) >= 0.999 * record.leg_acceleration_limit, axis=1)[cueing[2:]]
-    if record.leg_pressure is not None and acc.size:
-        need = np.abs(acc @ np.asarray(record.leg_pressure).T)
-        pressure = np.any(need >= 0.999 * record.pressure_budget, axis=1)[cueing[2:]]
-    else:
-        pressure = np.zeros(0, dtype=bool)
+    # in blocks of ticks (two ticks of overlap for the differences): an hour's run holds a
+    # block of rates and accelerations, not the run's
+    vel, accel, pressure = [], [], []
+    for k0 in range(0, max(1, len(legs) - 1), BLOCK):
+        rate = np.diff(legs[k0 : k0 + BLOCK + 2], axis=0) / dt
+        acc = np.diff(rate, axis=0) / dt
+        rate = rate[: min(BLOCK, len(rate))]  # the rates of ticks k0 + 1 .. (once each)
+        vel.append(np.any(np.abs(rate) >= 0.999 * record.leg_velocity_limit, axis=1)
+                   [cueing[k0 + 1 : k0 + 1 + len(rate)]])  # fmt: skip
+        accel.append(np.any(np.abs(acc) >= 0.999 * record.leg_acceleration_limit, axis=1)
+                     [cueing[k0 + 2 : k0 + 2 + len(acc)]])  # fmt: skip
+        if record.leg_pressure is not None and acc.size:
+            need = np.abs(acc @ np.asarray(record.leg_pressure).T)
+            pressure.append(np.any(need >= 0.999 * record.pressure_budget, axis=1)
+                            [cueing[k0 + 2 : k0 + 2 + len(acc)]])  # fmt: skip
+    vel = np.concatenate(vel) if vel else np.zeros(0, dtype=bool)
+    accel = np.concatenate(accel) if accel else np.zeros(0, dtype=bool)
+    pressure = np.concatenate(pressure) if pressure else np.zeros(0, dtype=bool)
     return {
         "leg_velocity_limit": record.leg_velocity_limit,
         "leg_acceleration_limit": record.leg_acceleration_limit,
@@ -66,15 +80,20 @@ def cue_limitation(record: MotionRecord) -> dict:
 def profile_metrics(
     profile: MotionProfile, record: MotionRecord, geometry: StewartGeometry, bottom_extension: float
 ) -> dict:
-    """Metrics for a built-in profile run; common ones for any run."""
-    pa, pb = record.pressure_a, record.pressure_b
+    """Metrics for a built-in profile run; common ones for any run. (Each signal is read once
+    where it is used: a stored record reads it from its log, and an hour's run holds a few.)"""
+    pa = record.pressure_a
+    pressure_min, pressure_max = pa.min(), pa.max()
+    pa = record.pressure_b
+    pressure_min, pressure_max = min(pressure_min, pa.min()), max(pressure_max, pa.max())
+    del pa
     ext = record.leg_length - geometry.neutral_leg_length
     out = {
         "profile": profile.name,
         "duration": float(record.t[-1]),
         "loop_gap_max_m": float(record.loop_gap.max()),
-        "pressure_min_pa": float(min(pa.min(), pb.min())),
-        "pressure_max_pa": float(max(pa.max(), pb.max())),
+        "pressure_min_pa": float(pressure_min),
+        "pressure_max_pa": float(pressure_max),
         "current_max_a": float(np.abs(record.current).max()),
         "leg_velocity_max": float(np.abs(record.leg_velocity).max()),
         "extension_range": [float(ext.min()), float(ext.max())],

@@ -10,6 +10,7 @@ the row (1-based, the header is row 1) or the column.
 
 from __future__ import annotations
 
+import array
 import csv
 import math
 from dataclasses import dataclass
@@ -51,31 +52,9 @@ class FlightProfile:
         return f, w
 
 
-def read_flight_profile(path: str | Path) -> FlightProfile:
-    """Read a profile CSV (module doc).
-
-    Raises:
-        ScenarioError: naming what is wrong, and where.
-    """
-    path = Path(path)
-    name = repr(str(path))
-    if not path.is_file():
-        raise ScenarioError(f"{name} is not a readable file")
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as f:
-            rows = list(csv.reader(f))
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(
-            f"{name} is not UTF-8 text (it holds the byte 0x{exc.object[exc.start]:02x}): "
-            "expected a flight-profile CSV"
-        ) from None
-    except csv.Error as exc:
-        raise ScenarioError(f"{name} is not a readable CSV: {exc}") from None
-    except OSError as exc:
-        raise ScenarioError(f"cannot read {name}: {exc.strerror or exc}") from None
-    if not rows:
-        raise ScenarioError(f"{name} is empty")
-    header = [h.strip() for h in rows[0]]
+def _header(name: str, row: list[str]) -> list[str]:
+    """The profile's header row, checked (module doc)."""
+    header = [h.strip() for h in row]
     allowed = (list(COLUMNS), list(COLUMNS + EULER_COLUMNS))
     if header not in allowed:
         for k, want in enumerate(COLUMNS + EULER_COLUMNS):
@@ -89,34 +68,70 @@ def read_flight_profile(path: str | Path) -> FlightProfile:
             f"{name}: header column {k + 1} must be {want!r}, got {got!r} (the header is "
             f"exactly {','.join(COLUMNS)}, optionally followed by {','.join(EULER_COLUMNS)})"
         )
-    values = []
-    for row_no, row in enumerate(rows[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        if len(row) != len(header):
+    return header
+
+
+def _append_row(name: str, row_no: int, row: list[str], header: list[str], values) -> None:
+    """Row ``row_no`` of the CSV, checked, onto the flat ``values`` (a blank row: nothing)."""
+    if not row or all(not c.strip() for c in row):
+        return
+    if len(row) != len(header):
+        raise ScenarioError(f"{name} row {row_no}: {len(row)} values, the header has {len(header)}")
+    width = len(header)
+    out = []
+    for col, cell in zip(header, row, strict=True):
+        try:
+            v = float(cell)
+        except ValueError:
             raise ScenarioError(
-                f"{name} row {row_no}: {len(row)} values, the header has {len(header)}"
-            )
-        out = []
-        for col, cell in zip(header, row, strict=True):
-            try:
-                v = float(cell)
-            except ValueError:
-                raise ScenarioError(
-                    f"{name} row {row_no}, column {col!r}: not a number: {cell[:40]!r}"
-                ) from None
-            if not math.isfinite(v):
-                raise ScenarioError(f"{name} row {row_no}, column {col!r}: not finite ({v})")
-            out.append(v)
-        if values and out[0] <= values[-1][0]:
-            raise ScenarioError(
-                f"{name} row {row_no}, column 't': time must increase, {out[0]:g} s after "
-                f"{values[-1][0]:g} s"
-            )
-        values.append(out)
-    if len(values) < 2:
-        raise ScenarioError(f"{name} has {len(values)} data rows; a profile needs at least 2")
-    a = np.array(values)
+                f"{name} row {row_no}, column {col!r}: not a number: {cell[:40]!r}"
+            ) from None
+        if not math.isfinite(v):
+            raise ScenarioError(f"{name} row {row_no}, column {col!r}: not finite ({v})")
+        out.append(v)
+    if len(values) >= width and out[0] <= values[-width]:
+        raise ScenarioError(
+            f"{name} row {row_no}, column 't': time must increase, {out[0]:g} s after "
+            f"{values[-width]:g} s"
+        )
+    values.extend(out)
+
+
+def read_flight_profile(path: str | Path) -> FlightProfile:
+    """Read a profile CSV (module doc).
+
+    Raises:
+        ScenarioError: naming what is wrong, and where.
+    """
+    path = Path(path)
+    name = repr(str(path))
+    if not path.is_file():
+        raise ScenarioError(f"{name} is not a readable file")
+    # row by row into one flat float buffer: an hour's profile at 100 Hz (360 000 rows) holds
+    # 8 bytes a value, not the rows' strings and lists (~300 MB)
+    values = array.array("d")
+    header = None
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as f:
+            for row_no, row in enumerate(csv.reader(f), start=1):
+                if header is None:
+                    header = _header(name, row)
+                    continue
+                _append_row(name, row_no, row, header, values)
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(
+            f"{name} is not UTF-8 text (it holds the byte 0x{exc.object[exc.start]:02x}): "
+            "expected a flight-profile CSV"
+        ) from None
+    except csv.Error as exc:
+        raise ScenarioError(f"{name} is not a readable CSV: {exc}") from None
+    except OSError as exc:
+        raise ScenarioError(f"cannot read {name}: {exc.strerror or exc}") from None
+    if header is None:
+        raise ScenarioError(f"{name} is empty")
+    a = np.frombuffer(values, dtype=np.float64).reshape(-1, len(header)).copy()
+    if len(a) < 2:
+        raise ScenarioError(f"{name} has {len(a)} data rows; a profile needs at least 2")
     if a[0, 0] < 0:
         raise ScenarioError(f"{name} row 2, column 't': time starts at {a[0, 0]:g} s, not >= 0")
     return FlightProfile(

@@ -70,24 +70,30 @@ MODELS = {
 }
 
 
-def perceive(model: PerceptionModel, t: np.ndarray, rates, specific_force) -> tuple:
-    """Perceived angular velocity (n, 3) and specific force (n, 3) of signals sampled at ``t``
-    (uniform), each axis through the model's canal / otolith (zero-order-hold discretised, run
-    as a difference equation by ``scipy.signal.lfilter``), started at rest in level flight (no
-    rate, 1 g down)."""
-    from scipy.signal import cont2discrete, lfilter, lfilter_zi
+def _filters(model: PerceptionModel, dt: float) -> list:
+    """The canal's and the otolith's (b, a, zi): zero-order-hold discretised at ``dt`` [s]."""
+    from scipy.signal import cont2discrete, lfilter_zi
 
-    dt = float(t[1] - t[0])
-    rates = np.asarray(rates, dtype=float)
-    force = np.asarray(specific_force, dtype=float)
-    out_w, out_f = np.zeros_like(rates), np.zeros_like(force)
     filters = []
     for num, den in (model.canal, model.otolith):
         b, a, _ = cont2discrete((num, den), dt, method="zoh")
         b = np.atleast_1d(np.squeeze(b))
         b = np.concatenate([np.zeros(len(a) - len(b)), b]) if len(b) < len(a) else b
         filters.append((b, a, lfilter_zi(b, a)))
-    (bc, ac, zc), (bo, ao, zo) = filters
+    return filters
+
+
+def perceive(model: PerceptionModel, t: np.ndarray, rates, specific_force) -> tuple:
+    """Perceived angular velocity (n, 3) and specific force (n, 3) of signals sampled at ``t``
+    (uniform), each axis through the model's canal / otolith (zero-order-hold discretised, run
+    as a difference equation by ``scipy.signal.lfilter``), started at rest in level flight (no
+    rate, 1 g down)."""
+    from scipy.signal import lfilter
+
+    rates = np.asarray(rates, dtype=float)
+    force = np.asarray(specific_force, dtype=float)
+    out_w, out_f = np.zeros_like(rates), np.zeros_like(force)
+    (bc, ac, zc), (bo, ao, zo) = _filters(model, float(t[1] - t[0]))
     for k in range(3):
         out_w[:, k] = lfilter(bc, ac, rates[:, k], zi=zc * 0.0)[0]
         rest = -GRAVITY if k == 2 else 0.0
@@ -121,12 +127,18 @@ def score(
 ) -> dict:
     """Per axis (``roll pitch yaw`` for rates, ``x y z`` for specific force): the perceived
     error RMS, the false-cue and missing-cue shares of a run (module doc)."""
-    wa, fa = perceive(model, t, aircraft_rates, aircraft_force)
-    wc, fc = perceive(model, t, cab_rates, cab_force)
+    # one axis at a time (as perceive() filters them): an hour's run holds two signals, not 12
+    from scipy.signal import lfilter
+
+    (bc, ac, zc), (bo, ao, zo) = _filters(model, float(t[1] - t[0]))
     out = {}
     for k, axis in enumerate(("roll", "pitch", "yaw")):
-        out[axis] = _axis_score(wa[:, k], wc[:, k], model.rate_threshold[k])
+        aircraft = lfilter(bc, ac, np.asarray(aircraft_rates, dtype=float)[:, k], zi=zc * 0.0)[0]
+        cab = lfilter(bc, ac, np.asarray(cab_rates, dtype=float)[:, k], zi=zc * 0.0)[0]
+        out[axis] = _axis_score(aircraft, cab, model.rate_threshold[k])
     for k, axis in enumerate(("x", "y", "z")):
         one_g = -GRAVITY if axis == "z" else 0.0  # the otoliths' steady load is not a cue
-        out[axis] = _axis_score(fa[:, k] - one_g, fc[:, k] - one_g, model.force_threshold[k])
+        aircraft = lfilter(bo, ao, np.asarray(aircraft_force, dtype=float)[:, k], zi=zo * one_g)[0]
+        cab = lfilter(bo, ao, np.asarray(cab_force, dtype=float)[:, k], zi=zo * one_g)[0]
+        out[axis] = _axis_score(aircraft - one_g, cab - one_g, model.force_threshold[k])
     return out

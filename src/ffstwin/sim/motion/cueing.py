@@ -61,7 +61,8 @@ def cueing_profile(
     dt = 1.0 / motion_rate
     n = int(round(duration * motion_rate)) + 1
     output = washout_cues(flight, preset, dt, n, washout, geometry, params)
-    cues = output.pose + effect_poses(effects, n, dt)
+    # (without effects the washout's poses themselves: an hour's cues are not held twice)
+    cues = output.pose + effect_poses(effects, n, dt) if effects else output.pose
 
     def cue(t: float) -> np.ndarray:
         return cues[min(n - 1, max(0, int(round(t / dt))))]

@@ -374,7 +374,8 @@ class MotionBaseSimulation:
         (as :meth:`run` reaches them)."""
         n = int(round(duration * self.config.motion_rate))
         dt = self.model.opt.timestep
-        return reference_times(n * self.steps_per_tick, dt)[:: self.steps_per_tick]
+        # (a copy: the physics steps' times, 4 per tick, are not kept)
+        return reference_times(n * self.steps_per_tick, dt)[:: self.steps_per_tick].copy()
 
     def poses(self, qpos: np.ndarray) -> np.ndarray:
         """Platform cab poses of logged qpos rows, shape (n, 6): x forward, y right, z down,
@@ -454,10 +455,9 @@ class MotionBaseSimulation:
         keep_record: bool = True,
     ) -> MotionRecord:
         c = self.config
-        dt = self.model.opt.timestep
         n = int(round(profile.duration * c.motion_rate))
-        tick_times = reference_times(n * self.steps_per_tick, dt)[:: self.steps_per_tick][:n]
-        cues = np.array(sample(profile.cue, tick_times, 6)).reshape(n, 6)
+        tick_times = self.log_times(profile.duration)[:n]
+        cues = sample(profile.cue, tick_times, 6)
         bad_rows = np.flatnonzero(~np.all(np.isfinite(cues), axis=1))
         if bad_rows.size:
             k = int(bad_rows[0])
