@@ -148,3 +148,27 @@ def test_a_log_naming_unknown_layers_is_refused(twin_run, tmp_path, capsys):
     assert err == [f"ffstwin: error: state log {str(path)!r}: its video layers 'cockpit' are "
                    "none of twin"]  # fmt: skip
     assert not (tmp_path / "r.mp4").exists()
+
+
+def test_a_ctrl_c_stops_the_render_workers_at_once(twin_run, tmp_path, monkeypatch):
+    """A Ctrl-C while segments render: the workers are stopped, not waited for (a segment of
+    300 frames takes seconds), and the interrupt goes on to the caller."""
+    import multiprocessing
+    import time
+
+    calls = []
+
+    def interrupted_wait(*args, **kwargs):
+        calls.append(time.perf_counter())
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(video, "wait", interrupted_wait)
+    start = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):  # 0.2 s at 100x: 600 frames, two segments
+        video.render_mp4(twin_run / "twin.h5", tmp_path / "x.mp4", "replay", slowdown=100.0,
+                         workers=2, **SMALL)  # fmt: skip
+    # stopped within 0.5 s of the interrupt (the workers' own start-up before it)
+    assert time.perf_counter() - calls[0] < 0.5
+    assert not [p for p in multiprocessing.active_children() if p.is_alive()]
+    assert not (tmp_path / "x.mp4").exists()
+    assert time.perf_counter() - start < 30.0

@@ -289,6 +289,11 @@ def _render_on_workers(job, spans, parts, workers, frames, progress) -> None:
                 progress(counter.value, frames)
     except BrokenProcessPool as exc:
         raise FfstwinError(f"a video render worker died ({exc})") from None
+    except BaseException:  # an error or Ctrl-C: the segments still rendering are not wanted
+        # (concurrent.futures has no public way to stop them before Python 3.14)
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
