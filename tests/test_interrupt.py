@@ -202,3 +202,27 @@ def test_a_real_sigint_stops_a_long_command_within_half_a_second(tmp_path, argv,
     assert stopped["interrupted"] is True and written.stopped["interrupted"] is True
     assert len(written.time), err
     assert 0.0 < written.time[-1] == pytest.approx(stopped["stopped_at_s"])
+
+
+def test_a_ctrl_c_after_the_run_keeps_the_runs_summary_and_says_where(
+    tmp_path, capsys, monkeypatch
+):
+    """Ctrl-C while the video renders: the log and the run's summary are complete, the summary
+    says the run was interrupted in the video, and ffstwin exits 130."""
+    from ffstwin.cli import main
+    from ffstwin.sim.recording import load_log
+    from ffstwin.visualization import video
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(video, "render_mp4", interrupted)
+    (tmp_path / "short.toml").write_text(
+        'name = "short"\nduration = 1.0\n[outputs]\nrerun = false\n'
+    )
+    assert main(["run", str(tmp_path / "short.toml"), "--out", str(tmp_path / "o")]) == 130
+    assert capsys.readouterr().err.endswith("ffstwin: interrupted\n")
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["interrupted"] is True and summary["interrupted_in"] == "the video"
+    assert summary["duration_s"] == pytest.approx(1.0)  # the run's own summary, kept
+    assert load_log(tmp_path / "o" / "twin.h5").complete

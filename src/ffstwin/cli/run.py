@@ -184,91 +184,106 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
         mark[0], elapsed = now, now - mark[0]
         return elapsed
 
-    with bar as prog:
+    phase, written = ["the flight profile and washout"], {}
+    try:
+        with bar as prog:
 
-        def task(text: str, total: float | None = None):
-            return prog.add_task(text, total=total) if progress else None
+            def task(text: str, total: float | None = None):
+                return prog.add_task(text, total=total) if progress else None
 
-        def done(t):
-            if progress:
-                prog.update(t, completed=prog.tasks[t].total or 1, total=prog.tasks[t].total or 1)
-
-        t = task("flight profile and washout")
-        flight = _flight(scenario)
-        profile = cueing_profile(flight, scenario.washout, scenario.preset,
-                                 effects=scenario.effects)  # fmt: skip
-        if scenario.duration > 0:
-            profile = dataclasses.replace(profile, duration=scenario.duration)
-        done(t)
-        timing["flight_and_washout"] = lap()
-        column = ColumnConfig(scheme=scenario.scheme, linkage=scenario.linkage,
-                              motion_compensation=scenario.motion_compensation)  # fmt: skip
-        cfg = TwinConfig(column=column)
-        t = task(f"twin: {profile.duration:.0f} s simulated")
-        with TwinSimulation(cfg) as tw:
-            g = cfg.column.geometry
-            force, trim = pilot_functions(scenario, flight, cfg.column.feel.spring_rate,
-                                          g.pilot_lever)  # fmt: skip
-            profile, trim = inject(profile, trim, scenario.faults)
-            meta = {"scenario": scenario.name, "ehv_actuators": list(tw.sim.coupling.names),
-                    "video": VIDEO}  # fmt: skip
-            xml = tw.motion.spec.to_xml()
-            # the states a replay shows stream to the file as the run goes
-            keep = replay_samples(tw.motion.log_times(profile.duration), REPLAY_RATE)
-            timing["twin_setup"] = lap()
-            start = time.perf_counter()
-            try:
-                with interrupt.guard():  # from the log's first byte, a Ctrl-C keeps the log
-                    stream = LogStream(out / "twin.h5", tw.model, xml, meta, keep=keep)
-                    log = StateLog(tw.model, xml, meta, stream=stream)
-                    rec = tw.run(profile, force, trim, log=log, faults=scenario.faults)
-            except SimulationError as err:
-                files["log"] = str(log.save(stopped=err.as_summary()))
-                (out / "summary.json").write_text(json.dumps(err.as_summary(), indent=2))
-                err.recording = files["log"]
-                raise
-            wall = time.perf_counter() - start
-            done(t)
-            timing["physics"] = lap()
-            summary = _summary(scenario, rec, flight, profile, wall, cfg.motion.geometry)
-            summary["faults"] = [interlock_response(f, rec) for f in scenario.faults]
-            timing["summary"] = lap()
-            files["log"] = str(log.save())
-            (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
-            files["summary"] = str(out / "summary.json")
-            loaded = load_log(files["log"])  # the states a replay shows
-            timing["log"] = lap()
-        if scenario.rerun:
-            from ffstwin.cli.motion import CUEING_SERIES, MOTION_SERIES
-            from ffstwin.visualization.rerun_stream import ViewerError, write_rrd
-
-            t = task("rerun recording" + (" (live)" if spawn else ""))
-            signals = _signals(rec, profile)
-            try:
-                write_rrd(out / "twin.rrd", {scenario.name: (loaded, signals)},
-                          series_groups={**MOTION_SERIES, **CUEING_SERIES, **SERIES},
-                          full_rate=FULL_RATE, spawn=spawn)  # fmt: skip
-            except ViewerError as err:
-                warnings.append(str(err))
-            files["rrd"] = str(out / "twin.rrd")
-            done(t)
-            timing["rrd"] = lap()
-        if scenario.video:
-            from ffstwin.visualization.video import render_mp4
-
-            t = task("video", total=None)
-
-            def frames_done(count: int, total: int) -> None:
+            def done(t):
                 if progress:
-                    prog.update(t, completed=count, total=total,
-                                description=f"video: {count}/{total} frames")  # fmt: skip
+                    prog.update(
+                        t, completed=prog.tasks[t].total or 1, total=prog.tasks[t].total or 1
+                    )
 
-            files["mp4"] = str(render_mp4(files["log"], out / "twin.mp4", VIDEO["camera"],
-                                          slowdown=VIDEO["slowdown"], width=VIDEO["width"],
-                                          height=VIDEO["height"], layers=VIDEO["layers"],
-                                          progress=frames_done, log=loaded))  # fmt: skip
+            t = task("flight profile and washout")
+            flight = _flight(scenario)
+            profile = cueing_profile(flight, scenario.washout, scenario.preset,
+                                     effects=scenario.effects)  # fmt: skip
+            if scenario.duration > 0:
+                profile = dataclasses.replace(profile, duration=scenario.duration)
             done(t)
-            timing["video"] = lap()
+            timing["flight_and_washout"] = lap()
+            column = ColumnConfig(scheme=scenario.scheme, linkage=scenario.linkage,
+                                  motion_compensation=scenario.motion_compensation)  # fmt: skip
+            cfg = TwinConfig(column=column)
+            t = task(f"twin: {profile.duration:.0f} s simulated")
+            phase[0] = "the twin's set-up"
+            with TwinSimulation(cfg) as tw:
+                g = cfg.column.geometry
+                force, trim = pilot_functions(scenario, flight, cfg.column.feel.spring_rate,
+                                              g.pilot_lever)  # fmt: skip
+                profile, trim = inject(profile, trim, scenario.faults)
+                meta = {"scenario": scenario.name, "ehv_actuators": list(tw.sim.coupling.names),
+                        "video": VIDEO}  # fmt: skip
+                xml = tw.motion.spec.to_xml()
+                # the states a replay shows stream to the file as the run goes
+                keep = replay_samples(tw.motion.log_times(profile.duration), REPLAY_RATE)
+                timing["twin_setup"] = lap()
+                start = time.perf_counter()
+                phase[0] = "the run"
+                try:
+                    with interrupt.guard():  # from the log's first byte, a Ctrl-C keeps the log
+                        stream = LogStream(out / "twin.h5", tw.model, xml, meta, keep=keep)
+                        log = StateLog(tw.model, xml, meta, stream=stream)
+                        rec = tw.run(profile, force, trim, log=log, faults=scenario.faults)
+                except SimulationError as err:
+                    files["log"] = str(log.save(stopped=err.as_summary()))
+                    (out / "summary.json").write_text(json.dumps(err.as_summary(), indent=2))
+                    err.recording = files["log"]
+                    raise
+                wall = time.perf_counter() - start
+                done(t)
+                timing["physics"] = lap()
+                phase[0] = "the summary"
+                summary = _summary(scenario, rec, flight, profile, wall, cfg.motion.geometry)
+                summary["faults"] = [interlock_response(f, rec) for f in scenario.faults]
+                timing["summary"] = lap()
+                files["log"] = str(log.save())
+                (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
+                files["summary"] = str(out / "summary.json")
+                written.update(summary)  # the run's, complete: what a later Ctrl-C keeps
+                loaded = load_log(files["log"])  # the states a replay shows
+                timing["log"] = lap()
+            if scenario.rerun:
+                from ffstwin.cli.motion import CUEING_SERIES, MOTION_SERIES
+                from ffstwin.visualization.rerun_stream import ViewerError, write_rrd
+
+                t = task("rerun recording" + (" (live)" if spawn else ""))
+                phase[0] = "the rerun recording"
+                signals = _signals(rec, profile)
+                try:
+                    write_rrd(out / "twin.rrd", {scenario.name: (loaded, signals)},
+                              series_groups={**MOTION_SERIES, **CUEING_SERIES, **SERIES},
+                              full_rate=FULL_RATE, spawn=spawn)  # fmt: skip
+                except ViewerError as err:
+                    warnings.append(str(err))
+                files["rrd"] = str(out / "twin.rrd")
+                done(t)
+                timing["rrd"] = lap()
+            if scenario.video:
+                from ffstwin.visualization.video import render_mp4
+
+                t = task("video", total=None)
+                phase[0] = "the video"
+
+                def frames_done(count: int, total: int) -> None:
+                    if progress:
+                        prog.update(t, completed=count, total=total,
+                                    description=f"video: {count}/{total} frames")  # fmt: skip
+
+                files["mp4"] = str(render_mp4(files["log"], out / "twin.mp4", VIDEO["camera"],
+                                              slowdown=VIDEO["slowdown"], width=VIDEO["width"],
+                                              height=VIDEO["height"], layers=VIDEO["layers"],
+                                              progress=frames_done, log=loaded))  # fmt: skip
+                done(t)
+                timing["video"] = lap()
+    except KeyboardInterrupt:  # outside the run (which stops as RunInterrupted): say where
+        stopped = {**written, "interrupted": True, "interrupted_in": phase[0]}
+        (out / "summary.json").write_text(json.dumps(stopped, indent=2, default=float))
+        raise
+
     timing["total"] = sum(timing.values())
     summary["timing_s"] = timing
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
