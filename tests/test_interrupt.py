@@ -226,3 +226,41 @@ def test_a_ctrl_c_after_the_run_keeps_the_runs_summary_and_says_where(
     assert summary["interrupted"] is True and summary["interrupted_in"] == "the video"
     assert summary["duration_s"] == pytest.approx(1.0)  # the run's own summary, kept
     assert load_log(tmp_path / "o" / "twin.h5").complete
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["qtg", "motion", "--out", "o"],
+        ["qtg", "report", "--out", "o"],
+        ["tune", "--out", "o"],
+        ["feel-study", "end-stop", "--platform", "both", "--out", "o"],
+    ],
+    ids=lambda argv: " ".join(argv[:2]),
+)
+def test_every_other_long_command_stops_on_sigint_and_says_so(tmp_path, argv):
+    """Minutes-long sweeps: stopped within 0.5 s of a SIGINT 3 s into their work, exit 130,
+    and ``interrupted.json`` in their folder says so and lists what they wrote."""
+    code, said, exited, err = _command(tmp_path, argv, "o", after=3.0)
+    assert code == 130, err
+    assert err.startswith("ffstwin: ") and "interrupted" in err.splitlines()[0], err
+    assert said < 0.5, said
+    assert exited < said + 2.0, exited
+    record = json.loads((tmp_path / "o" / "interrupted.json").read_text())
+    assert record["interrupted"] is True and record["command"][1:] == argv
+
+
+@pytest.mark.slow
+def test_a_replay_stops_on_sigint(tmp_path):
+    from ffstwin.cli import main
+
+    (tmp_path / "short.toml").write_text('name = "short"\nduration = 20.0\n')
+    assert main(["run", str(tmp_path / "short.toml"), "--no-video", "--no-rerun",
+                 "--out", str(tmp_path / "o")]) == 0  # fmt: skip
+    argv = ["replay", "o/twin.h5", "--video", "r.mp4"]  # 600 frames: ~10 s to render
+    code, said, exited, err = _command(tmp_path, argv, "o/twin.h5", after=3.0)
+    assert code == 130, err
+    assert said < 0.5, said
+    assert exited < said + 2.0, exited
+    assert not (tmp_path / "r.mp4").exists()  # no half-joined video left

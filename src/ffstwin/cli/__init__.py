@@ -1246,31 +1246,54 @@ def _tolerant_output() -> None:
             pass
 
 
+def _interrupted(args, err: BaseException | None) -> None:
+    """Leave ``interrupted.json`` in the command's ``--out`` folder (if it has one): the command,
+    when the run it was in stopped [s] (None: between runs), and the files it holds, so the
+    outputs so far say they are what an interrupted command wrote."""
+    import json
+
+    out = getattr(args, "out", None)
+    if out is None or not Path(out).is_dir():
+        return
+    try:
+        files = sorted(str(p.relative_to(out)) for p in Path(out).rglob("*") if p.is_file())
+        record = {"interrupted": True, "command": args.command_line,
+                  "stopped_at_s": getattr(err, "time", None), "outputs": files}  # fmt: skip
+        (Path(out) / "interrupted.json").write_text(json.dumps(record, indent=2))
+    except OSError:  # nothing more to say than the exit status
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``ffstwin`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status (module
     doc)."""
     _tolerant_output()
+    args = None
     try:
         try:
             args = build_parser().parse_args(argv)
         except SystemExit as exc:  # --help printed the help
             return exc.code if isinstance(exc.code, int) else 0
+        args.command_line = ["ffstwin", *(sys.argv[1:] if argv is None else map(str, argv))]
         from ffstwin.sim import interrupt  # (after parsing: --help imports no MuJoCo)
 
         with interrupt.install():  # a Ctrl-C stops every run at its chunk's end
             code = args.func(args)
             if interrupt.requested():  # a run on a worker thread stopped and was judged
+                _interrupted(args, None)
                 print("ffstwin: interrupted (Ctrl-C); the outputs are the runs' up to it",
                       file=sys.stderr)  # fmt: skip
                 return 130
             return code
     except RunInterrupted as err:
+        _interrupted(args, err)
         print(f"ffstwin: {_error_line(err)}", file=sys.stderr)
         return 130
     except (FfstwinError, OSError) as err:
         print(f"ffstwin: error: {_error_line(err)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        _interrupted(args, None)
         print("ffstwin: interrupted", file=sys.stderr)
         return 130
 

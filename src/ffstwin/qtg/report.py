@@ -38,7 +38,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ffstwin.errors import SimulationError
+from ffstwin.errors import RunInterrupted, SimulationError
 from ffstwin.qtg.report_config import SECTIONS, TITLES, ReportConfig, section_result
 
 __all__ = ["qtg_report", "ReportConfig", "SECTIONS", "RUNNERS"]
@@ -74,6 +74,8 @@ def _run_section(name: str, config: ReportConfig) -> dict:
     module, function = RUNNERS[name]
     try:
         return getattr(importlib.import_module(module), function)(config)
+    except RunInterrupted:  # a Ctrl-C: the report stops, not this section alone
+        raise
     except SimulationError as err:
         return section_result(
             name, [], {}, "the section's run failed", [" ".join(str(err).split())]

@@ -315,7 +315,8 @@ def end_stop_setting(name: str, v: float, scheme: str = "velocity",
             every = 1
     except SimulationError as err:  # name the setting that left the model's domain
         where = "" if platform == "none" else f", platform {platform}"
-        raise SimulationError(f"setting {name}={v:g}{where}: {err}", err.time) from None
+        # (the same kind of stop: a Ctrl-C stays an interrupt)
+        raise type(err)(f"setting {name}={v:g}{where}: {err}", err.time) from None
     series = contact.pop("series")
     theta = rec.column_position
     k_peak = int(np.argmax(theta))
