@@ -109,9 +109,9 @@ def test_a_flight_profile_drives_the_base_through_the_washout(tmp_path, capsys):
 
 
 def test_a_profile_longer_than_a_run_takes_is_refused_before_it_runs(tmp_path, capsys):
-    p = _write(tmp_path / "long.csv", f"{HEADER}\n0,0,0,-9.81,0,0,0\n1000,0,0,-9.81,0,0,0\n")
+    p = _write(tmp_path / "long.csv", f"{HEADER}\n0,0,0,-9.81,0,0,0\n15000,0,0,-9.81,0,0,0\n")
     assert main(["motion", "--profile", str(p), "--out", str(tmp_path / "o")]) == 2
-    assert "1000 s of flight; at most 900 s" in capsys.readouterr().err
+    assert "15000 s of flight; at most 14400 s" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
 
 

@@ -176,8 +176,9 @@ def write_rrd(
     """Write runs to ``path`` (and, with ``spawn``, stream them live to a rerun viewer).
 
     Args:
-        runs: run name -> (log, signals), signals being name -> array aligned with the log
-            samples (SI units; the name says what it is, e.g. ``pressure_a``).
+        runs: run name -> (log, signals), signals being name -> array at the times
+            ``signals["t"]`` (without it: at the log's samples; SI units, the name says what it
+            is, e.g. ``pressure_a``).
         series_groups: plot title -> signal names plotted together in the blueprint (each plot
             one entity ``signals/<entity_name(title)>``); None: one plot per signal.
         full_rate: signal names kept at every logged sample; a plot holding one of them is
@@ -223,15 +224,17 @@ def write_rrd(
     for run in names:
         log, signals = runs[run]
         t = np.asarray(log.time, float)
-        step = decimation_step(t, view_rate)
         _log_geoms(rec, f"/{run}", log.model)
-        _send_poses(rec, f"/{run}/world", log, np.arange(0, len(t), step))
+        _send_poses(rec, f"/{run}/world", log, np.arange(0, len(t), decimation_step(t, view_rate)))
+        # the signals at their own samples (a long run's log keeps fewer states than ticks)
+        ts = np.asarray(signals["t"], float) if "t" in signals else t
+        step = decimation_step(ts, view_rate)
         for _, entity, members in plots[run][1]:
             rows = slice(None) if keep.intersection(members) else slice(None, None, step)
             values = np.column_stack([np.asarray(signals[s], float)[rows] for s in members])
             where = f"/{run}/signals/{entity}"
             rec.log(where, rr.SeriesLines(names=list(members)), static=True)
-            rr.send_columns(where, indexes=[_durations(t[rows])],
+            rr.send_columns(where, indexes=[_durations(ts[rows])],
                             columns=rr.Scalars.columns(scalars=values), recording=rec)  # fmt: skip
     try:
         rec.flush(timeout_sec=60.0)

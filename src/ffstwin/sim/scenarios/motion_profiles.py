@@ -133,7 +133,10 @@ def _envelope_cue(move: float = 3.0, hold: float = 0.5, start: float = 2.5):
 
 
 MAX_SINE_DURATION = 3600.0  # s
-MAX_FLIGHT_DURATION = 900.0  # s of a flight profile
+# s of a flight profile: a run streams its log and tables to disk, so its memory does not
+# grow with it (an hour peaks at ~0.7 GB), but its outputs do (an hour: ~2 GB of CSV, ~0.8 GB
+# of log)
+MAX_FLIGHT_DURATION = 4 * 3600.0
 
 
 def is_flight_profile(name: str) -> bool:
@@ -175,8 +178,8 @@ def check_profile_args(
         if flight.duration > MAX_FLIGHT_DURATION:
             raise FfstwinError(
                 f"--profile {name!r}: {flight.duration:g} s of flight; at most "
-                f"{MAX_FLIGHT_DURATION:g} s a run (its state log keeps every 2 ms tick: "
-                "~1.2 GB at the limit); split the profile"
+                f"{MAX_FLIGHT_DURATION:g} s a run (its CSV table and state log take ~2.8 GB "
+                "a simulated hour); split the profile"
             )
         return
     if name not in PROFILE_NAMES:
