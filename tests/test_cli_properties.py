@@ -3,7 +3,7 @@ exit 2 comes with exactly one ``ffstwin: error:`` line.
 
 Every subcommand is driven in-process (``ffstwin.cli.main``) with generated arguments: numbers
 (nan, inf, negative, huge, not numbers), random names, unwritable and odd paths, files of
-random bytes. The heavy run functions cli.py calls after its checks are replaced by fakes that
+random bytes. The heavy run functions commands call after their checks are replaced by fakes that
 bind their arguments to the real signature, assert what the checks promise (finite, in range,
 an output directory that exists) and return a result of the real shape, so this file tests
 the validation layer in seconds; tests/test_cli_errors.py runs the concrete faults for real.
