@@ -83,6 +83,7 @@ def _interrupted(args, err: BaseException | None) -> None:
     when the run it was in stopped [s] (None: between runs), and the files it holds, so the
     outputs so far say they are what an interrupted command wrote."""
     import json
+    from pathlib import Path
 
     out = getattr(args, "out", None)
     if out is None or not Path(out).is_dir():
