@@ -51,6 +51,7 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 LOG_SUFFIX = ".h5"
 FORMAT, VERSION = "ffstwin-log", 2
 _CHUNK_ROWS = 256  # states per HDF5 chunk (400 doubles each in the twin: 0.8 MB)
+_RECORD_ROWS = 16384  # rows per HDF5 chunk of the per-tick table (33 s at 500 Hz)
 
 
 def frame_indices(times: np.ndarray, rate: float) -> np.ndarray:
@@ -99,17 +100,32 @@ class LogStream:
         self._last = None  # (index, row) of the last sample handed in, if not written
         self.received = 0  # samples handed in
         self._record = None  # the /record group, once a table row came
+        # rows wait here until a block is full and are written at once (an HDF5 dataset grown
+        # and written 250 rows at a time spent 0.12 s a call in h5py: 21 s of a 60 s flight)
+        self._pending_states: list[tuple[np.ndarray, np.ndarray]] = []
+        self._pending_record: list[dict[str, np.ndarray]] = []
 
     def add_record(self, columns: dict[str, np.ndarray]) -> None:
         """Append rows to the log's per-tick table ``/record`` (one dataset per column, each
-        (n,) or (n, k) float64, lossless; the same columns every call)."""
+        (n,) or (n, k) float64, lossless; the same columns every call), written a block of
+        ``_RECORD_ROWS`` at a time."""
+        self._pending_record.append({k: np.array(v, dtype=np.float64) for k, v in columns.items()})
+        if sum(len(next(iter(p.values()))) for p in self._pending_record) >= _RECORD_ROWS:
+            self._flush_record()
+
+    def _flush_record(self) -> None:
+        if not self._pending_record:
+            return
+        parts, self._pending_record = self._pending_record, []
+        columns = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
         if self._record is None:
             self._record = self._file.create_group("record")
             for name, values in columns.items():
                 values = np.asarray(values, dtype=np.float64)
                 self._record.create_dataset(
                     name, shape=(0, *values.shape[1:]), maxshape=(None, *values.shape[1:]),
-                    dtype=np.float64, chunks=(16384, *values.shape[1:]), compression="gzip",
+                    dtype=np.float64, chunks=(_RECORD_ROWS, *values.shape[1:]),
+                    compression="gzip",
                     compression_opts=1, shuffle=True,
                 )  # fmt: skip
         for name, values in columns.items():
@@ -133,8 +149,17 @@ class LogStream:
         self.received = max(self.received, first + len(rows))
 
     def _write(self, index: np.ndarray, rows: np.ndarray) -> None:
-        if not len(rows):
+        if len(rows):
+            self._pending_states.append((index, rows))  # (copies: fancy-indexed)
+        if sum(len(i) for i, _ in self._pending_states) >= _CHUNK_ROWS:
+            self._flush_states()
+
+    def _flush_states(self) -> None:
+        if not self._pending_states:
             return
+        parts, self._pending_states = self._pending_states, []
+        index = np.concatenate([i for i, _ in parts])
+        rows = np.concatenate([r for _, r in parts])
         n = self._states.shape[0]
         self._states.resize(n + len(rows), axis=0)
         self._states[n:] = rows
@@ -149,6 +174,8 @@ class LogStream:
         if self._last is not None:
             self._write(np.array([self._last[0]]), self._last[1][None])
             self._last = None
+        self._flush_states()
+        self._flush_record()
         self._file.attrs["complete"] = stopped is None
         self._file.attrs["stopped"] = json.dumps(stopped) if stopped is not None else ""
         self._file.close()
