@@ -17,12 +17,13 @@ duration of each run (:func:`guard` installs it where Python's default handler i
 from __future__ import annotations
 
 import contextlib
+import functools
 import signal
 import threading
 
 from ffstwin.errors import RunInterrupted
 
-__all__ = ["guard", "check", "install", "requested", "MOTION_CHUNK_TICKS", "STEP_CHUNK"]
+__all__ = ["guard", "guarded", "check", "install", "requested", "MOTION_CHUNK_TICKS", "STEP_CHUNK"]
 
 # motion ticks per native call: 250 ticks = 0.5 s simulated, ~25 ms of wall at the twin's ~20x
 MOTION_CHUNK_TICKS = 250
@@ -88,6 +89,18 @@ def guard():
             _stop.clear()
             if unseen:  # a request no check saw (the block ended first): honour it now
                 raise KeyboardInterrupt
+
+
+def guarded(fn):
+    """``fn`` run inside :func:`guard` (a run's method: a Ctrl-C from its first line on waits
+    for its next :func:`check`)."""
+
+    @functools.wraps(fn)
+    def call(*args, **kwargs):
+        with guard():
+            return fn(*args, **kwargs)
+
+    return call
 
 
 def check(time: float) -> None:

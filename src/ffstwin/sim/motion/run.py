@@ -400,6 +400,7 @@ class MotionBaseSimulation:
         )
         return cab_pose(world)
 
+    @interrupt.guarded
     def run(
         self,
         profile: MotionProfile,
@@ -441,19 +442,6 @@ class MotionBaseSimulation:
                 record up to then is attached as ``error.partial``); ``RunInterrupted`` on a
                 Ctrl-C.
         """
-        with interrupt.guard():  # a Ctrl-C from here on stops at a check, the record kept
-            return self._run(profile, log, inputs, schedule, chunk_ticks, observe, keep_record)
-
-    def _run(
-        self,
-        profile: MotionProfile,
-        log: StateLog | None = None,
-        inputs: dict | None = None,
-        schedule=(),
-        chunk_ticks: int | None = None,
-        observe: Callable[[np.ndarray, MotionRecord], None] | None = None,
-        keep_record: bool = True,
-    ) -> MotionRecord:
         c = self.config
         n = int(round(profile.duration * c.motion_rate))
         tick_times = self.log_times(profile.duration)[:n]

@@ -81,6 +81,7 @@ class TwinSimulation:
     def sim(self):
         return self.motion.sim
 
+    @interrupt.guarded
     def run(
         self, profile: MotionProfile, pilot_force=0.0, trim_torque=0.0,
         log: StateLog | None = None, faults=(),
@@ -91,10 +92,6 @@ class TwinSimulation:
         (:class:`~ffstwin.sim.faults.Fault`) to inject (the profile and trim carry the
         others: :func:`ffstwin.sim.faults.inject`). A Ctrl-C stops it at a check (the
         sampling, each chunk), as :class:`~ffstwin.errors.RunInterrupted`."""
-        with interrupt.guard():
-            return self._run(profile, pilot_force, trim_torque, log, faults)
-
-    def _run(self, profile, pilot_force, trim_torque, log, faults) -> TwinRecord:
         from ffstwin.sim.faults import schedule
 
         rate = self.config.motion.motion_rate
