@@ -85,3 +85,11 @@ def test_the_parser_imports_no_mujoco():
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
     assert out.strip() == "[]"
+
+
+def test_the_jobs_modules_are_not_shadowed_by_the_command_modules():
+    """``from ffstwin.cli import run`` is the job's module (``run_scenario``), as it was."""
+    from ffstwin.cli import motion, run
+
+    assert run.__name__ == "ffstwin.cli.run" and hasattr(run, "run_scenario")
+    assert motion.__name__ == "ffstwin.cli.motion"

@@ -20,26 +20,22 @@ module builds the top-level parser from them and runs ``main``.
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 
 from ffstwin.cli import args as check
-from ffstwin.cli.commands import (
-    analyze,
-    column,
-    feel_study,
-    motion,
-    part_a,
-    qtg,
-    replay,
-    run,
-    tune,
-)
 from ffstwin.errors import FfstwinError, RunInterrupted
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 # the command modules (:mod:`ffstwin.cli.commands`), in the order of ``ffstwin --help``
-COMMANDS = (part_a, motion, qtg, run, tune, column, feel_study, analyze, replay)
+# (the command modules by their package: ``ffstwin.cli.run``, ``.motion``, ... stay the jobs'
+# modules - a name ``run`` here would shadow the submodule ``ffstwin.cli.run``)
+COMMANDS = tuple(
+    importlib.import_module(f"ffstwin.cli.commands.{name}")
+    for name in ("part_a", "motion", "qtg", "run", "tune", "column", "feel_study", "analyze",
+                 "replay")
+)  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:
