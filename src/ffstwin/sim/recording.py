@@ -83,7 +83,11 @@ class LogStream:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.size = mujoco.mj_stateSize(model, STATE_SPEC)
-        self._keep = None if keep is None else np.asarray(keep, dtype=np.int64)
+        self._keep = None  # a mask over the run's samples (beyond it: not kept)
+        if keep is not None:
+            keep = np.asarray(keep, dtype=np.int64)
+            self._keep = np.zeros(int(keep.max(initial=-1)) + 1, dtype=bool)
+            self._keep[keep] = True
         self._file = h5py.File(self.path, "w")
         f = self._file
         f.attrs.update(format=FORMAT, version=VERSION, state_spec=int(STATE_SPEC),
@@ -143,7 +147,9 @@ class LogStream:
         if self._keep is None:
             take = np.ones(len(rows), dtype=bool)
         else:
-            take = np.isin(index, self._keep)
+            take = np.zeros(len(index), dtype=bool)
+            inside = index < len(self._keep)
+            take[inside] = self._keep[index[inside]]
         self._write(index[take], rows[take])
         self._last = None if take[-1] else (int(index[-1]), rows[-1].copy())
         self.received = max(self.received, first + len(rows))

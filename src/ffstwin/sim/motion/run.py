@@ -200,10 +200,10 @@ def sample(fn: Callable[[float], object], times: np.ndarray, width: int) -> np.n
     """``fn(t)`` at each of ``times`` [s], rows of ``width`` floats; a Ctrl-C is seen every
     4096 samples (an hour's cues take seconds to sample)."""
     out = np.empty((len(times), width))
-    for k, t in enumerate(times):
-        if k % 4096 == 0:
-            interrupt.check(0.0)
-        out[k] = np.asarray(fn(t), dtype=float).reshape(width)
+    for k0 in range(0, len(times), 4096):
+        interrupt.check(0.0)
+        block = [fn(t) for t in times[k0 : k0 + 4096]]
+        out[k0 : k0 + len(block)] = np.asarray(block, dtype=float).reshape(len(block), width)
     return out
 
 
