@@ -262,6 +262,10 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
                 files["rrd"] = str(out / "twin.rrd")
                 done(t)
                 timing["rrd"] = lap()
+                del signals
+            # the video reads the log: the run's record, profile and flight are let go (the
+            # render workers hold their own, and the run's ~200 MB would sit beside them)
+            del rec, profile, flight, tw
             if scenario.video:
                 from ffstwin.visualization.video import render_mp4
 
