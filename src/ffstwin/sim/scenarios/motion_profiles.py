@@ -133,9 +133,9 @@ def _envelope_cue(move: float = 3.0, hold: float = 0.5, start: float = 2.5):
 
 
 MAX_SINE_DURATION = 3600.0  # s
-# s of a flight profile: a run streams its log and tables to disk, so its memory does not
-# grow with it (an hour peaks at ~0.7 GB), but its outputs do (an hour: ~2 GB of CSV, ~0.8 GB
-# of log)
+# s of a flight profile: a run streams its log and tables to disk, so its memory hardly grows
+# with it (an hour's flight peaked at 854 MB), but its outputs do (an hour: 2.0 GB of CSV,
+# 0.85 GB of log)
 MAX_FLIGHT_DURATION = 4 * 3600.0
 
 
