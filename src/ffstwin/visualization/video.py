@@ -249,7 +249,7 @@ def render_mp4(
         if workers == 1:
             _render_here(log, job, spans, parts, frames, progress)
         else:
-            _render_on_workers(job, spans, parts, workers, frames, progress)
+            _render_on_workers(log, job, spans, parts, workers, frames, progress)
         _concat(parts, path)
     return path
 
@@ -270,23 +270,44 @@ def _render_here(log, job, spans, parts, frames, progress) -> None:
         renderer.close()
 
 
-def _render_on_workers(job, spans, parts, workers, frames, progress) -> None:
+def _render_on_workers(log, job, spans, parts, workers, frames, progress) -> None:
+    """The segments on ``workers`` renderers: this process (which would otherwise only wait,
+    its memory beside the workers') takes every ``workers``-th segment, ``workers - 1``
+    processes the others; each segment is the same file whoever renders it."""
     # forkserver: workers fork from a clean server that imported this module (no MuJoCo, GL
     # or threads of this process inherited, no re-import per worker)
     context = multiprocessing.get_context("forkserver")
     context.set_forkserver_preload([__name__])
     counter = context.Value("q", 0)
-    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_init_worker,
+    pool = ProcessPoolExecutor(workers - 1, mp_context=context, initializer=_init_worker,
                                initargs=(job, counter))  # fmt: skip
+    mine = [k for k in range(len(spans)) if k % workers == 0]
+    here = [0]
+    renderer = None
+
+    def tick():
+        here[0] += 1
+        if progress is not None and here[0] % 10 == 0:
+            progress(counter.value + here[0], frames)
+
+    def check(pending, timeout):
+        done, pending = wait(pending, timeout=timeout, return_when=FIRST_EXCEPTION)
+        for future in done:
+            future.result()  # a worker's error, raised here
+        if progress is not None:
+            progress(counter.value + here[0], frames)
+        return pending
+
     try:
-        pending = {pool.submit(_render_segment, a, b, str(p))
-                   for (a, b), p in zip(spans, parts, strict=True)}  # fmt: skip
+        pending = {pool.submit(_render_segment, *spans[k], str(parts[k]))
+                   for k in range(len(spans)) if k not in mine}  # fmt: skip
+        os.environ.setdefault("LP_NUM_THREADS", str(LP_THREADS_PER_WORKER))  # (as a worker's)
+        renderer = _FrameRenderer(log, job)
+        for k in mine:
+            renderer.encode(*spans[k], parts[k], tick)
+            pending = check(pending, 0)
         while pending:
-            done, pending = wait(pending, timeout=0.25, return_when=FIRST_EXCEPTION)
-            for future in done:
-                future.result()  # a worker's error, raised here
-            if progress is not None:
-                progress(counter.value, frames)
+            pending = check(pending, 0.25)
     except BrokenProcessPool as exc:
         raise FfstwinError(f"a video render worker died ({exc})") from None
     except BaseException:  # an error or Ctrl-C: the segments still rendering are not wanted
@@ -295,6 +316,8 @@ def _render_on_workers(job, spans, parts, workers, frames, progress) -> None:
             process.terminate()
         raise
     finally:
+        if renderer is not None:
+            renderer.close()
         pool.shutdown(wait=True, cancel_futures=True)
 
 
