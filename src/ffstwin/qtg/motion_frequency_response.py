@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ffstwin.errors import SimulationError
+from ffstwin.errors import RunInterrupted, SimulationError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.sine_response import SinePoint, log_grid, measure, unwrap_deg
 from ffstwin.sim.motion.run import MotionBaseConfig, MotionBaseSimulation, MotionProfile, sine_cue
@@ -227,6 +227,8 @@ class _Sweep:
 
         try:
             point, history = measure(run, f, max_settle=MAX_SETTLE)
+        except RunInterrupted:  # a Ctrl-C: the sweep stops, no frequency failed
+            raise
         except SimulationError as err:
             self.failed.add(f)
             self.failures.append(f"{self.dof} {f:g} Hz, amplitude {amplitude:.4g}: {err}")

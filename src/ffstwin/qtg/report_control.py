@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from ffstwin.errors import SimulationError
+from ffstwin.errors import RunInterrupted, SimulationError
 from ffstwin.qtg.report_config import ReportConfig, criterion, section_result
 
 __all__ = ["control_dynamics", "control_statics", "series", "LINKAGES"]
@@ -74,6 +74,8 @@ def control_dynamics(config: ReportConfig) -> dict:
                     rec = cs.run("release")
                     dt, supply = cs.model.opt.timestep, cs.params.supply.supply_pressure
                 m = column_metrics("release", rec, cfg, dt, supply)
+            except RunInterrupted:  # a Ctrl-C stops the report, it is no failed run
+                raise
             except SimulationError as err:
                 errors.append(f"{label}: {err}")
                 continue
@@ -130,6 +132,8 @@ def control_statics(config: ReportConfig) -> dict:
         cfg = config.column(linkage)
         try:
             sweep = static_sweep(cfg)
+        except RunInterrupted:  # a Ctrl-C stops the report, it is no failed run
+            raise
         except SimulationError as err:
             errors.append(f"{linkage}: {err}")
             continue

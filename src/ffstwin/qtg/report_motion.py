@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ffstwin.errors import SimulationError
+from ffstwin.errors import RunInterrupted, SimulationError
 from ffstwin.qtg.report_config import ReportConfig, criterion, section_result
 from ffstwin.qtg.report_control import series
 
@@ -141,6 +141,8 @@ def turn_around(config: ReportConfig) -> dict:
         trace: dict = {}
         try:
             r = motion_tests.turn_around(dof, config=cfg, trace=trace)
+        except RunInterrupted:  # a Ctrl-C stops the report, it is no failed run
+            raise
         except SimulationError as err:
             errors.append(f"{dof}: {err}")
             continue
@@ -188,6 +190,8 @@ def repeatability(config: ReportConfig) -> dict:
         trace: dict = {}
         try:
             r = motion_tests.repeatability(dof, config=cfg, trace=trace)
+        except RunInterrupted:  # a Ctrl-C stops the report, it is no failed run
+            raise
         except SimulationError as err:
             errors.append(f"{dof}: {err}")
             continue
@@ -224,6 +228,8 @@ def transport_delay(config: ReportConfig) -> dict:
         trace: dict = {}
         try:
             r = motion_tests.transport_delay(dof, config=cfg, trace=trace)
+        except RunInterrupted:  # a Ctrl-C stops the report, it is no failed run
+            raise
         except SimulationError as err:
             errors.append(f"{dof}: {err}")
             continue

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffstwin.controllers.jack_servo import JackServoParams
+from ffstwin.errors import RunInterrupted
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.sim.motion.linear import MotionLinearModel, NamedMode
 from ffstwin.sim.motion.run import MotionBaseConfig
@@ -150,6 +151,8 @@ def design(
         try:
             servo = servo_of(x)
             c = cost(evaluate(dataclasses.replace(cfg, servo=servo)), targets)
+        except RunInterrupted:  # a Ctrl-C: the search stops
+            raise
         except Exception:  # a gain set the twin cannot hold: the worst cost  # noqa: BLE001
             return 10.0
         c = c if math.isfinite(c) else 10.0
