@@ -102,7 +102,6 @@ class LogStream:
         self._sample = f.create_dataset("sample", shape=(0,), maxshape=(None,), dtype=np.int64,
                                         chunks=(4096,), compression="gzip")  # fmt: skip
         self._last = None  # (index, row) of the last sample handed in, if not written
-        self.received = 0  # samples handed in
         self._record = None  # the /record group, once a table row came
         # rows wait here until a block is full and are written at once (an HDF5 dataset grown
         # and written 250 rows at a time spent 0.12 s a call in h5py: 21 s of a 60 s flight)
@@ -152,7 +151,6 @@ class LogStream:
             take[inside] = self._keep[index[inside]]
         self._write(index[take], rows[take])
         self._last = None if take[-1] else (int(index[-1]), rows[-1].copy())
-        self.received = max(self.received, first + len(rows))
 
     def _write(self, index: np.ndarray, rows: np.ndarray) -> None:
         if len(rows):
