@@ -10,6 +10,7 @@ import tempfile
 import textwrap
 from pathlib import Path
 
+import jsbsim
 import numpy as np
 import pytest
 
@@ -135,6 +136,7 @@ def test_step_covers_the_host_frames_at_jsbsims_rate():
 
 def test_jsbsims_messages_go_to_logging_not_stdout(capfd, caplog):
     caplog.set_level("INFO", logger="ffstwin.host.jsbsim")
+    before = jsbsim.get_logger()
     ac = JsbsimAircraft("c172x")
     ac.fdm.set_debug_level(1)  # JSBSim's default (process-wide: another test may have lowered it)
     ac.fdm["position/h-agl-ft"] = 0.5  # dropped onto its gear: JSBSim reports the contacts
@@ -143,6 +145,13 @@ def test_jsbsims_messages_go_to_logging_not_stdout(capfd, caplog):
     out, err = capfd.readouterr()
     assert "GEAR_CONTACT" not in out + err and "JSBSim" not in out + err
     assert any("GEAR_CONTACT" in r.getMessage() for r in caplog.records)
+    # the backend stays in while it flies (a swap a frame cost more than a 737 step) and the
+    # one found goes back after
+    assert jsbsim.get_logger() is ac._log
+    ac.release_log()
+    assert jsbsim.get_logger() is before
+    ac.release_log()  # (twice: nothing)
+    assert jsbsim.get_logger() is before
 
 
 @pytest.mark.parametrize("aircraft", sorted(CRUISE))

@@ -6,6 +6,7 @@ says; the model pilot captures a target pitch attitude."""
 
 import math
 
+import jsbsim
 import numpy as np
 import pytest
 
@@ -43,13 +44,18 @@ class Watched:
     def elevator(self, t, readback):
         return self.host.elevator(t, readback)
 
+    def end(self):
+        self.host.end()
+
 
 def _fly(twin, duration, **kw):
     host = Watched(JsbsimHost("737", column=twin.config.column.geometry, feel=HingeMomentFeel(),
                               **kw))  # fmt: skip
     loop = HostLoop(twin, cueing_washout("adaptive"), duration=duration, keep_washout=True)
     flown = Flown()
+    before = jsbsim.get_logger()
     rec = fly(loop, host, int(round(duration * RATE)), flown)
+    assert jsbsim.get_logger() is before  # JSBSim's logging backend back when the flight ends
     return host, rec, flown.profile()
 
 

@@ -37,10 +37,17 @@ def check_range(
     Raises:
         ParameterError: naming ``owner.field``, the allowed range with ``unit`` and the value.
     """
-    name = f"{owner}.{field}"
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f"{name} must be a real number [{unit}], got {value!r}")
+        raise ParameterError(f"{owner}.{field} must be a real number [{unit}], got {value!r}")
     v = float(value)
+    # the passing value returns before any message is formatted (host frames check per frame)
+    if (
+        math.isfinite(v)
+        and (low is None or (v > low if low_open else v >= low))
+        and (high is None or (v < high if high_open else v <= high))
+    ):
+        return v
+    name = f"{owner}.{field}"
     lo_txt = "" if low is None else f"{'>' if low_open else '>='} {low:g} {unit}"
     hi_txt = "" if high is None else f"{'<' if high_open else '<='} {high:g} {unit}"
     rng = " and ".join(t for t in (lo_txt, hi_txt) if t) or f"finite [{unit}]"

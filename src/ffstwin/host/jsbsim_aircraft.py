@@ -193,6 +193,7 @@ class JsbsimAircraft:
         self.rate = check_range(_OWNER, "rate", rate, "Hz", 10.0, 10_000.0)
         self.dt = 1.0 / self.rate
         self._due = 0.0  # JSBSim steps the host frames have covered, not yet run
+        self._previous_log = None  # the logging backend step() replaced (release_log)
         with routed_log() as log, sandbox() as tmp:
             self._log = log
             self.fdm = fdm = new_fdm(self.aircraft, tmp)
@@ -248,7 +249,7 @@ class JsbsimAircraft:
             if node is None:
                 raise ScenarioError(f"the JSBSim aircraft {self.aircraft!r} has no {prop}")
             self._nodes.append(node)
-        self._scale = np.array([s for _, _, s in _READ])
+        self._scale_list = [float(s) for _, _, s in _READ]
         self.trim_elevator_norm = float(
             fdm["fcs/elevator-cmd-norm"] + fdm["fcs/pitch-trim-cmd-norm"]
         )
@@ -290,15 +291,27 @@ class JsbsimAircraft:
         self._due -= n
         if n == 0:
             return 0
+        if jsbsim.get_logger() is not self._log:  # GEAR_CONTACT, landing reports: not stdout
+            # kept installed while it flies (:meth:`release_log` puts the previous back): a
+            # swap each frame cost ~30 us of the ~20 us a 737 step takes
+            previous = jsbsim.get_logger()
+            jsbsim.set_logger(self._log)
+            if self._previous_log is None:
+                self._previous_log = previous
         run = self.fdm.run
-        with routed_log(self._log):  # GEAR_CONTACT and landing reports: not on stdout
-            for _ in range(n):
-                if not run():
-                    raise SimulationError(
-                        f"JSBSim stopped the {self.aircraft} at t = {self.time:.3f} s",
-                        time=self.time,
-                    )
+        for _ in range(n):
+            if not run():
+                raise SimulationError(
+                    f"JSBSim stopped the {self.aircraft} at t = {self.time:.3f} s",
+                    time=self.time,
+                )
         return n
+
+    def release_log(self) -> None:
+        """Put back the JSBSim logging backend :meth:`step` found (this thread's); idempotent."""
+        if self._previous_log is not None and jsbsim.get_logger() is self._log:
+            jsbsim.set_logger(self._previous_log)
+        self._previous_log = None
 
     def read(self) -> AircraftFrame:
         """The aircraft now, SI (:class:`AircraftFrame`).
@@ -306,18 +319,21 @@ class JsbsimAircraft:
         Raises:
             SimulationError: a value is not finite (the model diverged).
         """
-        v = np.array([n.get_double_value() for n in self._nodes]) * self._scale
-        if not np.all(np.isfinite(v)):
+        v = [n.get_double_value() * s for n, s in zip(self._nodes, self._scale_list, strict=True)]
+        if not math.isfinite(sum(v)):  # (one sum: a host frame reads every frame)
             bad = [name for (name, _, _), x in zip(_READ, v, strict=True) if not math.isfinite(x)]
-            raise SimulationError(
-                f"the {self.aircraft} diverged at t = {v[0]:.3f} s: {', '.join(bad)} not finite",
-                time=float(v[0]),
-            )
+            if bad:
+                raise SimulationError(
+                    f"the {self.aircraft} diverged at t = {v[0]:.3f} s: {', '.join(bad)} not "
+                    "finite",
+                    time=float(v[0]),
+                )
+        vectors = _frozen(v[1:10])  # read-only, and so are its views
         return AircraftFrame(
             time=float(v[0]),
-            specific_force=_frozen(v[1:4]),
-            rates=_frozen(v[4:7]),
-            euler=_frozen(v[7:10]),
+            specific_force=vectors[0:3],
+            rates=vectors[3:6],
+            euler=vectors[6:9],
             dynamic_pressure=float(v[10]),
             true_airspeed=float(v[11]),
             calibrated_airspeed=float(v[12]),

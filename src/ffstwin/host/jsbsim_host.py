@@ -67,11 +67,14 @@ def pitch_response(aircraft: str, altitude, speed, rate: float = 120.0) -> tuple
     ac.set_pitch_trim(0.0)
     ac.set_elevator_cmd(trim + STEP_NORM)
     t, q = [], []
-    for _ in range(int(round(STEP_TIME * rate))):
-        ac.step(1.0 / rate)
-        a = ac.read()
-        t.append(a.time)
-        q.append(float(a.rates[1]))
+    try:
+        for _ in range(int(round(STEP_TIME * rate))):
+            ac.step(1.0 / rate)
+            a = ac.read()
+            t.append(a.time)
+            q.append(float(a.rates[1]))
+    finally:
+        ac.release_log()
     t0 = t[0] - 1.0 / rate
     peak = max(q, key=abs)
     lag = next((tt - t0 for tt, qq in zip(t, q, strict=True) if qq / peak >= 1 - math.exp(-1)),
@@ -168,6 +171,10 @@ class JsbsimHost:
 
     def hands(self, t: float) -> float:
         return 0.0  # (JSBSim always sends a frame)
+
+    def end(self) -> None:
+        """The flight is over (``fly`` calls it): JSBSim's logging backend put back."""
+        self.ac.release_log()
 
     def elevator(self, t: float, readback: HostReadback) -> float:
         """The elevator JSBSim flew at the frame [rad, + trailing edge down]."""

@@ -138,6 +138,9 @@ class HostLoop:
                                      washout=washout, frame_ticks=most)  # fmt: skip
         d = base.sim.data
         self._d = d
+        # the arrays the readback reads, as views held once (each attribute read of MjData
+        # makes a new one)
+        self._qpos, self._qvel, self._act = d.qpos, d.qvel, d.act
         if self.twin is not None:
             ctrl = actuator_block(base.model, self.twin.channel.cylinder).controller_adr
             self._lc = ctrl + COLUMN_STATE["loadcell_force"]
@@ -225,17 +228,17 @@ class HostLoop:
 
     def readback(self) -> HostReadback:
         """What the host reads now (:class:`~ffstwin.host.frames.HostReadback`)."""
-        d = self._d
+        time = self._d.time
         mode = MODES[int(self._mc_state[_MODE])]
         pose = self._pose()
         tripped = bool(self._trip_state[_TRIP_TICK] >= 0.0)
         if self.twin is None:
-            return HostReadback(d.time, 0.0, 0.0, 0.0, 0.0, 0.0, mode, pose, tripped, self._faded)
-        act = d.act
+            return HostReadback(time, 0.0, 0.0, 0.0, 0.0, 0.0, mode, pose, tripped, self._faded)
+        act = self._act
         lc, model, loader_trip = act[self._lc], act[self._model], bool(act[self._trip] != 0.0)
         grip = self._grip = lc * self._grip_per_loadcell
-        return HostReadback(d.time, d.qpos[self._col_q], d.qvel[self._col_v], model, lc, grip,
-                            mode, pose, tripped, self._faded, loader_trip,
+        return HostReadback(time, self._qpos[self._col_q], self._qvel[self._col_v], model, lc,
+                            grip, mode, pose, tripped, self._faded, loader_trip,
                             self._loader.engaged)  # fmt: skip
 
     def washout_output(self):
@@ -257,7 +260,7 @@ class HostLoop:
     def _pose(self) -> tuple:
         """The platform's cab pose now, from its free joint (``MotionBaseSimulation.poses``
         for one row, in scalars)."""
-        x, y, z, w, qx, qy, qz = self._d.qpos[self._free : self._free + 7].tolist()
+        x, y, z, w, qx, qy, qz = self._qpos[self._free : self._free + 7].tolist()
         roll = math.atan2(2 * (qy * qz + w * qx), 1 - 2 * (qx * qx + qy * qy))
         pitch = -math.asin(min(1.0, max(-1.0, 2 * (qx * qz - w * qy))))
         yaw = math.atan2(2 * (qx * qy + w * qz), 1 - 2 * (qy * qy + qz * qz))
