@@ -10,7 +10,7 @@ import numpy as np
 
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.qtg.motion_metrics import profile_metrics
+from ffstwin.qtg.motion_metrics import energy_metrics, profile_metrics
 from ffstwin.sim import interrupt
 from ffstwin.sim.motion.run import (
     MotionBaseConfig,
@@ -164,6 +164,9 @@ def run_motion(
             if failure is None
             else failure.as_summary()
         )
+        if failure is None:  # what the supply took from the mains
+            supply = mb.config.jack_params.supply.supply_pressure
+            metrics.update(energy_metrics(rec, mb.config.power_unit, supply))
         if worker is not None and rec is not None:  # drawn while the metrics are written
             every = max(1, len(rec.t) // PLOT_POINTS)  # (an hour's run: every 18th tick)
             worker.submit(

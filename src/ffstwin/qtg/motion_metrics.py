@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,7 +12,7 @@ from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.response_metrics import sine_fit
 from ffstwin.sim.motion.run import MotionProfile, MotionRecord
 
-__all__ = ["profile_metrics", "sine_tracking", "IMPACT_ZONE"]
+__all__ = ["profile_metrics", "sine_tracking", "energy_metrics", "IMPACT_ZONE"]
 
 IMPACT_ZONE = 0.01  # m above the parked extension in which a jack's speed counts as landing speed
 
@@ -166,6 +167,28 @@ def profile_metrics(
                     )
                     out["takeoff_rotation"] = rotation
     return out
+
+
+def energy_metrics(record: MotionRecord, unit, nominal_supply_pressure: float) -> dict:
+    """What the hydraulic power unit ``unit`` (a
+    :class:`~ffstwin.sim.hydraulics.HydraulicPowerUnit` at ``nominal_supply_pressure`` [Pa])
+    took from the mains over the run, from the record's supply flow and pressure
+    (:func:`ffstwin.sim.hydraulics.supply_energy`; the pump stopped after a power loss); {}
+    for a record without the supply flow."""
+    from ffstwin.sim.hydraulics import supply_energy
+
+    flow = record.supply_flow
+    if flow is None:
+        return {}
+    e = supply_energy(record.t, record.supply_pressure, flow, unit, nominal_supply_pressure)
+    return {
+        "energy_input_j": e.energy_input_j,
+        "hydraulic_energy_j": e.hydraulic_energy_j,
+        "mean_input_power_w": e.mean_input_power_w,
+        "supply_flow_peak_m3_s": e.supply_flow_peak_m3_s,
+        "pump_stopped_s": e.pump_stopped_s,
+        "power_unit": {**dataclasses.asdict(unit), "supply_pressure_pa": nominal_supply_pressure},
+    }
 
 
 def effect_metrics(effects, record: MotionRecord) -> dict:

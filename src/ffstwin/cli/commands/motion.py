@@ -107,6 +107,13 @@ def motion(args: argparse.Namespace) -> int:
             f"phase lag {m['phase_lag_deg']:.2f} deg, "
             f"tracking error {m['tracking_error_percent']:.2f} % of amplitude"
         )
+    if "energy_input_j" in m:
+        print(
+            f"  from the mains {m['energy_input_j'] / 1e3:.1f} kJ (mean "
+            f"{m['mean_input_power_w'] / 1e3:.2f} kW; the pump's P_S Q "
+            f"{m['hydraulic_energy_j'] / 1e3:.1f} kJ, supply flow peak "
+            f"{m['supply_flow_peak_m3_s'] * 6e4:.0f} L/min)"
+        )
     v, a, p = (
         m.get("leg_velocity_limited_fraction", 0.0),
         m.get("leg_acceleration_limited_fraction", 0.0),

@@ -1,11 +1,12 @@
-"""EHV servo valve + double-rod cylinder: parameters and compiled kernels (Eq 1-10).
+"""EHV servo valve + double-rod cylinder: parameters and compiled kernels (Eq 1-10), and
+what their supply takes from the mains (:mod:`ffstwin.sim.hydraulics.supply_energy`).
 
 The compiled kernels (:mod:`ffstwin.sim.hydraulics.kernel`) are imported on first use of
 ``advance``/``advance_actuator``: a simulation runs them from the prebuilt native library
 (:mod:`ffstwin.sim.native`) and never imports numba.
 """
 
-from ffstwin.sim.hydraulics.flows import valve_flows
+from ffstwin.sim.hydraulics.flows import ORIFICES, orifice_flows, valve_flows
 from ffstwin.sim.hydraulics.params import (
     N_PARAM,
     PARAM,
@@ -15,6 +16,17 @@ from ffstwin.sim.hydraulics.params import (
     ServoValveParams,
 )
 from ffstwin.sim.hydraulics.states import N_STATE, STATE, STATUS, status_message
+from ffstwin.sim.hydraulics.supply_energy import (
+    HydraulicPowerUnit,
+    PowerBalance,
+    SupplyEnergy,
+    holding_flow,
+    holding_power,
+    power_balance,
+    pump_flow,
+    supply_energy,
+    supply_flow,
+)
 
 __all__ = [
     "N_STATE",
@@ -24,6 +36,17 @@ __all__ = [
     "advance_actuator",
     "status_message",
     "valve_flows",
+    "orifice_flows",
+    "ORIFICES",
+    "HydraulicPowerUnit",
+    "PowerBalance",
+    "SupplyEnergy",
+    "power_balance",
+    "pump_flow",
+    "holding_flow",
+    "holding_power",
+    "supply_energy",
+    "supply_flow",
     "N_PARAM",
     "PARAM",
     "CylinderParams",

@@ -33,7 +33,7 @@ from numba import njit
 from ffstwin.sim.hydraulics.params import PARAM
 from ffstwin.sim.hydraulics.states import N_STATE, STATE, STATUS  # noqa: F401
 
-__all__ = ["advance_actuator", "advance", "valve_flows_kernel"]
+__all__ = ["advance_actuator", "advance", "valve_flows_kernel", "orifice_flows_kernel"]
 
 _PS = PARAM["supply_pressure"]
 _PR = PARAM["return_pressure"]
@@ -263,3 +263,24 @@ def valve_flows_kernel(spool_position, pressure_a, pressure_b, p, flow_a, flow_b
         flow_b[i] = (
             _orifice(kq * a_a, pb - p[_PR], pcr)[0] - _orifice(kq * a_b, p[_PS] - pb, pcr)[0]
         )
+
+
+@njit
+def orifice_flows_kernel(spool_position, pressure_a, pressure_b, supply_pressure, p, flows):
+    """The four metering flows of Eq 4 over arrays, with the kernel's own orifice law.
+
+    ``flows`` (N, 4) receives P->A, A->T, B->T, P->B [m^3/s] (each positive in that
+    direction) at the sample's ``supply_pressure`` [Pa] (the row's P_S replaced: an
+    accumulator's falling supply); the areas as the step kernel's (Eq 6-7, clearance c).
+    """
+    kq, pcr, w, c, pr = p[_KQ], p[_PCR], p[_W], p[_C], p[_PR]
+    closed = w * c
+    for i in range(spool_position.shape[0]):
+        xs = spool_position[i]
+        opened = w * math.sqrt(xs * xs + c * c)
+        a_a, a_b = (opened, closed) if xs >= 0.0 else (closed, opened)
+        pa, pb, ps = pressure_a[i], pressure_b[i], supply_pressure[i]
+        flows[i, 0] = _orifice(kq * a_a, ps - pa, pcr)[0]
+        flows[i, 1] = _orifice(kq * a_b, pa - pr, pcr)[0]
+        flows[i, 2] = _orifice(kq * a_a, pb - pr, pcr)[0]
+        flows[i, 3] = _orifice(kq * a_b, ps - pb, pcr)[0]

@@ -4,7 +4,8 @@ A :class:`MotionProfile` gives the cue pose over time and mode events (engage, f
 park, power loss). :class:`MotionBaseSimulation` runs it natively: the motion control module
 at the motion rate, the jack servos and hydraulics at the physics rate, the full MuJoCo state
 logged every motion tick; the record (commanded and actual pose, per-jack commands, lengths,
-pressures and currents, the loop-closure gap) is derived from that log.
+pressures and currents, the loop-closure gap, the flow the valves draw from the supply) is
+derived from that log.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from ffstwin.mjcf.stewart_kinematics import (
     leg_jacobian,
 )
 from ffstwin.sim import interrupt
-from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
+from ffstwin.sim.hydraulics import STATE, EhvActuatorParams, HydraulicPowerUnit, supply_flow
 from ffstwin.sim.motion.base import build_motion_base, jack_params, preloaded_states
 from ffstwin.sim.motion.jack_capability import jack_capability
 from ffstwin.sim.recording import LoadedLog, StateLog, read_record
@@ -86,6 +87,7 @@ class MotionBaseConfig:
     servo: JackServoParams = field(default_factory=JackServoParams)
     control: MotionControlParams = field(default_factory=MotionControlParams)
     accumulator: AccumulatorParams = field(default_factory=AccumulatorParams)
+    power_unit: HydraulicPowerUnit = field(default_factory=HydraulicPowerUnit)  # the HPU
     tracking_trip: TrackingTripParams = field(default_factory=TrackingTripParams)
     motion_rate: float = 500.0  # Hz, an integer divisor of the physics rate
     load_feedforward: float = 0.85  # share of the inverse dynamics sent as load pressure [-]
@@ -157,6 +159,9 @@ class MotionRecord:
     leg_error: np.ndarray | None = None
     trip_time: float | None = None
     trip_leg: int | None = None
+    # the flow the six valves draw from the supply, net: sum over the jacks of P->A + P->B
+    # (Eq 4, :func:`ffstwin.sim.hydraulics.supply_flow`), (n,) [m^3/s]
+    supply_flow: np.ndarray | None = None
 
     def cab_specific_force(self) -> np.ndarray | None:
         """The PRP accelerometer in cab axes (x forward, y right, z down) [m/s^2], (n, 3)."""
@@ -190,7 +195,7 @@ _CAB_AXES = np.array([1.0, -1.0, -1.0])  # the PRP site's MuJoCo axes (y left, z
 RECORD_ARRAYS = (
     "t", "pose_cmd", "pose", "leg_length_cmd", "leg_length", "pressure_a", "pressure_b",
     "current", "loop_gap", "supply_pressure", "leg_velocity", "prp_specific_force",
-    "prp_angular_velocity", "leg_error",
+    "prp_angular_velocity", "leg_error", "supply_flow",
 )  # fmt: skip
 
 
@@ -322,6 +327,7 @@ class MotionBaseSimulation:
         # ... and scales the legs' accelerations down together where they would need more
         # dynamic pressure than a leg has (MotionControl's pressure check)
         self._leg_pressure = inertia / c.jack_params.cylinder.piston_area
+        self._jack_row = c.jack_params.packed()  # the jacks' orifice law, for the supply flow
 
     def __enter__(self) -> MotionBaseSimulation:
         self.sim.__enter__()
@@ -492,6 +498,10 @@ class MotionBaseSimulation:
         qpos, qvel, act = loaded.qpos, loaded.qvel, loaded.act
         coupling = self.sim.coupling
         codes = v["modes"]
+        hyd = coupling.act_adr[self._jk]
+        pa, pb = act[:, hyd + STATE["pressure_a"]], act[:, hyd + STATE["pressure_b"]]
+        flows = supply_flow(act[:, hyd + STATE["spool_position"]], pa, pb, self._jack_row,
+                            np.asarray(v["supplies"])[:, None])  # fmt: skip
         part = {
             "t": loaded.time,
             "pose_cmd": self._commanded_poses(
@@ -500,8 +510,8 @@ class MotionBaseSimulation:
             "pose": self.poses(qpos),
             "leg_length_cmd": neutral + v["extensions"],
             "leg_length": neutral + qpos[:, self._jack_q],
-            "pressure_a": act[:, coupling.act_adr[self._jk] + STATE["pressure_a"]],
-            "pressure_b": act[:, coupling.act_adr[self._jk] + STATE["pressure_b"]],
+            "pressure_a": pa,
+            "pressure_b": pb,
             "current": act[:, coupling.block_adr[self._jk] + SERVO_STATE["valve_command"]],
             "loop_gap": v["gaps"],
             "supply_pressure": v["supplies"],
@@ -509,6 +519,7 @@ class MotionBaseSimulation:
             "prp_specific_force": v["sensors"][:, :3],
             "prp_angular_velocity": v["sensors"][:, 3:],
             "leg_error": v["leg_errors"],
+            "supply_flow": flows.sum(axis=1),
         }
         part = {k: np.array(a, dtype=float) for k, a in part.items()}
         part["mode"] = [MODES[int(x)] for x in codes]

@@ -3,7 +3,7 @@
 The actuator callback ``mjcb_act_dyn`` (a pure function of ``mjModel``/``mjData``: it reads an
 ffstwin actuator's row of ``actuator_user`` and its block of ``act`` and writes only
 ``act_dot``, see :mod:`ffstwin.sim.actuators.layout`), the native closed loops
-(:mod:`ffstwin.sim.native.loops`) and the valve-flow kernel are compiled by numba once per key
+(:mod:`ffstwin.sim.native.loops`) and the valve-flow kernels are compiled by numba once per key
 (:mod:`ffstwin.sim.native.build`) and mapped into each process without numba
 (:mod:`ffstwin.sim.native.loader`).
 

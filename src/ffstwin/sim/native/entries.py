@@ -133,6 +133,16 @@ ENTRIES = {
             ),
             returns_count=False,
         ),
+        Entry(
+            "orifice_flows",
+            "ffstwin.sim.hydraulics.kernel",
+            "orifice_flows_kernel",
+            _args(
+                "spool_position:f8[:] pressure_a:f8[:] pressure_b:f8[:] supply_pressure:f8[:] "
+                "p:f8[:] flows:f8[:,:]!"
+            ),
+            returns_count=False,
+        ),
     )
 }
 
