@@ -22,7 +22,7 @@ from ffstwin.sim.actuators.electric import (
     ServoDriveParams,
 )
 from ffstwin.sim.actuators.electric.kernel import POWER_BLEND, advance_electric
-from ffstwin.sim.actuators.electric.sizing import (
+from ffstwin.sim.studies.electric_sizing import (
     SIMPLY_SUPPORTED,
     critical_speed,
     jack_sizing,

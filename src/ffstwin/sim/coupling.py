@@ -33,6 +33,11 @@ import mujoco
 import numpy as np
 
 from ffstwin.controllers.column_loop import COLUMN_PARAM, COLUMN_STATE, ColumnLoop
+from ffstwin.controllers.electric_servo import (
+    ELECTRIC_SERVO_PARAM,
+    ElectricServoParams,
+    electric_servo_initial_state,
+)
 from ffstwin.controllers.jack_servo import (
     SERVO_PARAM,
     SERVO_STATE,
@@ -43,10 +48,16 @@ from ffstwin.controllers.pid import PidGains
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.sim import native, struct_offsets
 from ffstwin.sim.actuators import layout
+from ffstwin.sim.actuators.electric import (
+    ELECTRIC_STATE,
+    ElectricJackParams,
+    electric_status_message,
+)
 from ffstwin.sim.hydraulics import N_STATE, PARAM, STATE, EhvActuatorParams, status_message
 
 __all__ = [
     "make_ehv_actuator",
+    "make_electric_actuator",
     "pack_row",
     "HydraulicCoupling",
     "CouplingError",
@@ -73,14 +84,33 @@ def controller_kind(controller) -> str:
         return "pid"
     if isinstance(controller, ColumnLoop):
         return "column"
-    raise CouplingError(f"unknown controller {controller!r}: use JackServoParams, PidGains or None")
+    if isinstance(controller, ElectricServoParams):
+        return "electric_servo"
+    raise CouplingError(
+        f"unknown controller {controller!r}: use JackServoParams, PidGains, ColumnLoop, "
+        "ElectricServoParams or None"
+    )
 
 
-def pack_row(params: EhvActuatorParams, controller=None, timestep: float = 0.0) -> np.ndarray:
-    """The ``actuator_user`` row of an EHV actuator (``layout.ROW_SIZE`` numbers).
+def _model_kind(params) -> str:
+    """``layout.MODELS`` key of an actuator model's parameters."""
+    if isinstance(params, EhvActuatorParams):
+        return "ehv"
+    if isinstance(params, ElectricJackParams):
+        return "electric"
+    raise CouplingError(f"unknown actuator model {params!r}: EhvActuatorParams or "
+                        "ElectricJackParams")  # fmt: skip
+
+
+_FITS = {"ehv": ("none", "jack_servo", "pid", "column"), "electric": ("none", "electric_servo")}
+
+
+def pack_row(params, controller=None, timestep: float = 0.0) -> np.ndarray:
+    """The ``actuator_user`` row of an ffstwin actuator (``layout.ROW_SIZE`` numbers).
 
     Args:
-        params: the valve, supply and cylinder.
+        params: the model: :class:`EhvActuatorParams` (the valve, supply and cylinder) or
+            :class:`~ffstwin.sim.actuators.electric.ElectricJackParams`.
         controller: None (ctrl is the valve command), :class:`JackServoParams` (ctrl is the
             jack extension command [m]), :class:`PidGains` (ctrl is the piston position
             reference [m]) or :class:`ColumnLoop` (ctrl is the trim torque [N m]); run
@@ -88,15 +118,19 @@ def pack_row(params: EhvActuatorParams, controller=None, timestep: float = 0.0) 
         timestep: the physics step [s] the controller is discretised for.
     """
     kind = controller_kind(controller)
+    model = _model_kind(params)
+    if kind not in _FITS[model]:
+        raise CouplingError(f"a {kind} controller does not drive an {model} actuator (one of "
+                            f"{', '.join(_FITS[model])})")  # fmt: skip
     row = np.zeros(layout.ROW_SIZE)
     h = layout.HEADER
     row[h["magic"]] = layout.MAGIC
     row[h["version"]] = layout.VERSION
-    row[h["model"]] = layout.MODELS["ehv"]
+    row[h["model"]] = layout.MODELS[model]
     row[h["controller"]] = layout.CONTROLLERS[kind]
     row[h["n_controller_state"]] = layout.controller_state_count(kind)
     row[h["timestep"]] = timestep
-    packed = params.packed(timestep)
+    packed = params.packed(timestep) if model == "ehv" else params.packed()
     row[layout.MODEL_OFFSET : layout.MODEL_OFFSET + packed.size] = packed
     if controller is not None:
         if not timestep > 0:
@@ -144,6 +178,32 @@ def make_ehv_actuator(
         actuator.biasprm[2] = -params.implicit_damping
     else:
         actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
+    actuator.actearly = True
+    actuator.actlimited = mujoco.mjtLimited.mjLIMITED_FALSE
+    actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+    actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
+    actuator.userdata = pack_row(params, controller, timestep).tolist()
+
+
+def make_electric_actuator(
+    actuator: mujoco.MjsActuator,
+    params: ElectricJackParams | None = None,
+    controller: ElectricServoParams | None = None,
+    timestep: float = 0.0,
+) -> None:
+    """Turn an ``MjsActuator`` (joint transmission) into an electric jack in place: its row
+    (:func:`pack_row`) in the actuator's ``user`` data, its activations sized for the
+    controller (None: ctrl is the motor current command [A]; an
+    :class:`~ffstwin.controllers.electric_servo.ElectricServoParams`: the extension [m])."""
+    params = params or ElectricJackParams()
+    kind = controller_kind(controller)
+    actuator.dyntype = mujoco.mjtDyn.mjDYN_USER
+    actuator.actdim = layout.block_size(kind, "electric")
+    actuator.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+    actuator.gainprm[:] = 0.0
+    actuator.gainprm[0] = 1.0
+    actuator.biasprm[:] = 0.0
+    actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
     actuator.actearly = True
     actuator.actlimited = mujoco.mjtLimited.mjLIMITED_FALSE
     actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
@@ -239,7 +299,9 @@ class ActuatorBlock:
     Attributes:
         actuator_id: MuJoCo actuator id. controller: ``layout.CONTROLLERS`` key.
         controller_adr: first controller state. status_adr: status code (failure time next).
-        hydraulic_adr: first hydraulic state, kernel ``STATE`` layout (piston force last).
+        hydraulic_adr: first model state: the EHV's kernel ``STATE`` layout (piston force
+            last), or the electric jack's ``ELECTRIC_STATE`` (rod force last).
+        model: ``layout.MODELS`` key.
     """
 
     actuator_id: int
@@ -247,10 +309,21 @@ class ActuatorBlock:
     controller_adr: int
     status_adr: int
     hydraulic_adr: int
+    model: str = "ehv"
+
+    @property
+    def model_adr(self) -> int:
+        """The first model state (``hydraulic_adr``, whichever the model)."""
+        return self.hydraulic_adr
+
+    @property
+    def states(self) -> dict:
+        """The model's state layout (name -> index)."""
+        return STATE if self.model == "ehv" else ELECTRIC_STATE
 
     def hydraulic(self, act: np.ndarray, name: str) -> np.ndarray:
-        """One hydraulic state (``STATE`` name) from act of shape (..., na)."""
-        return act[..., self.hydraulic_adr + STATE[name]]
+        """One model state (``STATE`` or ``ELECTRIC_STATE`` name) from act of shape (..., na)."""
+        return act[..., self.hydraulic_adr + self.states[name]]
 
 
 def actuator_block(model: mujoco.MjModel, actuator: str | int) -> ActuatorBlock:
@@ -269,9 +342,10 @@ def actuator_block(model: mujoco.MjModel, actuator: str | int) -> ActuatorBlock:
     row = model.actuator_user[i]
     h = layout.HEADER
     kind = {v: k for k, v in layout.CONTROLLERS.items()}[int(row[h["controller"]])]
+    model_kind = {v: k for k, v in layout.MODELS.items()}.get(int(row[h["model"]]), "ehv")
     adr = int(model.actuator_actadr[i])
     status = adr + int(row[h["n_controller_state"]])
-    return ActuatorBlock(int(i), kind, adr, status, status + layout.STATUS_COUNT)
+    return ActuatorBlock(int(i), kind, adr, status, status + layout.STATUS_COUNT, model_kind)
 
 
 class HydraulicCoupling:
@@ -309,9 +383,10 @@ class HydraulicCoupling:
         if actuators is not None:
             ids = [self._id(name) for name in actuators]
             for i, (name, par) in zip(ids, actuators.items(), strict=True):
-                if not isinstance(par, EhvActuatorParams):
+                if not isinstance(par, (EhvActuatorParams, ElectricJackParams)):
                     raise CouplingError(
-                        f"actuator {name!r}: parameters must be EhvActuatorParams, got {par!r}"
+                        f"actuator {name!r}: parameters must be EhvActuatorParams or "
+                        f"ElectricJackParams, got {par!r}"
                     )
                 if (
                     model.nuser_actuator < layout.ROW_SIZE
@@ -322,7 +397,11 @@ class HydraulicCoupling:
                         f"or was rounded (use make_ehv_actuator; MuJoCo's XML writer keeps 6 "
                         f"digits, so save compiled models as MJB)"
                     )
-                packed = par.packed(model.opt.timestep)
+                kind = _model_kind(par)
+                if model.actuator_user[i, layout.HEADER["model"]] != layout.MODELS[kind]:
+                    raise CouplingError(f"actuator {name!r} is not laid out as an {kind} "
+                                        "actuator (rebuild the model)")  # fmt: skip
+                packed = par.packed(model.opt.timestep) if kind == "ehv" else par.packed()
                 model.actuator_user[i, layout.MODEL_OFFSET : layout.MODEL_OFFSET + packed.size] = (
                     packed
                 )
@@ -341,6 +420,8 @@ class HydraulicCoupling:
         self.act_adr = np.array(
             [b.hydraulic_adr for b in self.blocks], dtype=np.int64
         )  # kernel STATE layout
+        self.models = tuple(b.model for b in self.blocks)
+        self._ehv = np.array([k for k, m in enumerate(self.models) if m == "ehv"], dtype=np.int64)
         self._ps_col = layout.MODEL_OFFSET + PARAM["supply_pressure"]
 
     def _id(self, name: str) -> int:
@@ -361,28 +442,29 @@ class HydraulicCoupling:
             )
         kinds = {v: k for k, v in layout.CONTROLLERS.items()}
         kind = kinds.get(int(row[h["controller"]]))
-        if kind is None or row[h["model"]] != layout.MODELS["ehv"]:
+        model = {v: k for k, v in layout.MODELS.items()}.get(int(row[h["model"]]))
+        if kind is None or model is None or kind not in _FITS[model]:
             raise CouplingError(
                 f"actuator {name!r}: unknown model/controller code in its parameter row"
             )
         if (
             m.actuator_dyntype[i] != mujoco.mjtDyn.mjDYN_USER
-            or m.actuator_actnum[i] != layout.block_size(kind)
+            or m.actuator_actnum[i] != layout.block_size(kind, model)
             or int(row[h["n_controller_state"]]) != layout.controller_state_count(kind)
             or not m.actuator_actearly[i]
             or m.actuator_gaintype[i] != mujoco.mjtGain.mjGAIN_FIXED
             or m.actuator_gainprm[i, 0] != 1.0
         ):
             raise CouplingError(
-                f"actuator {name!r} is not an EHV actuator laid out for a {kind} controller "
-                f"(user dynamics, actdim {layout.block_size(kind)}, actearly, gain 1: use "
-                f"make_ehv_actuator)"
+                f"actuator {name!r} is not an {model} actuator laid out for a {kind} "
+                f"controller (user dynamics, actdim {layout.block_size(kind, model)}, actearly, "
+                f"gain 1: use make_{model}_actuator)"
             )
         if m.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_JOINT:
             raise CouplingError(
                 f"actuator {name!r} must act on a joint (the cylinder's slide joint)"
             )
-        damping = row[layout.MODEL_OFFSET + PARAM["implicit_damping"]]
+        damping = row[layout.MODEL_OFFSET + PARAM["implicit_damping"]] if model == "ehv" else 0.0
         bias_d = (
             -m.actuator_biasprm[i, 2]
             if m.actuator_biastype[i] == mujoco.mjtBias.mjBIAS_AFFINE
@@ -414,7 +496,8 @@ class HydraulicCoupling:
         p = np.broadcast_to(np.asarray(pressure, dtype=float), (len(self.names),))
         if not np.all(np.isfinite(p)) or np.any(p < 0):
             raise CouplingError(f"supply pressure must be finite and >= 0 Pa, got {p.tolist()}")
-        self.model.actuator_user[self.actuator_ids, self._ps_col] = p
+        # (the EHVs' only: an electric jack's row has no supply pressure)
+        self.model.actuator_user[self.actuator_ids[self._ehv], self._ps_col] = p[self._ehv]
 
     def set_controller(self, name: str, controller) -> None:
         """Replace the parameters of ``name``'s controller by those of ``controller`` (same
@@ -447,31 +530,77 @@ class HydraulicCoupling:
         ].copy()
 
     # -- state -----------------------------------------------------------------------------
+    def _all_ehv(self, what: str) -> None:
+        if len(self._ehv) != len(self.names):
+            raise CouplingError(f"HydraulicCoupling.{what}: the binding has electric actuators "
+                                "(use model_state / set_model_state)")  # fmt: skip
+
+    def model_state(self, k) -> np.ndarray:
+        """The model states of the actuators ``k`` (indices into ``names``, all of one model),
+        shape (len(k), its state count), a copy."""
+        k = np.atleast_1d(np.asarray(k, dtype=np.int64))
+        count = self._count(k)
+        return self.data.act[self.act_adr[k][:, None] + np.arange(count)[None, :]].copy()
+
+    def set_model_state(self, k, states: np.ndarray) -> None:
+        """Write the model states of the actuators ``k`` (of one model), as they are (an EHV's
+        force state is not recomputed: :meth:`set_state` does that)."""
+        k = np.atleast_1d(np.asarray(k, dtype=np.int64))
+        count = self._count(k)
+        s = np.array(states, dtype=float).reshape(len(k), count)
+        self.data.act[self.act_adr[k][:, None] + np.arange(count)[None, :]] = s
+
+    def _count(self, k: np.ndarray) -> int:
+        models = {self.models[j] for j in k}
+        if len(models) != 1:
+            raise CouplingError(f"actuators {[self.names[j] for j in k]} are not of one model")
+        return layout.model_state_count(models.pop())
+
     def state(self) -> np.ndarray:
         """Hydraulic states, shape (n_actuators, 6), a copy (see kernel ``STATE``)."""
+        self._all_ehv("state")
         idx = self.act_adr[:, None] + np.arange(N_STATE)[None, :]
         return self.data.act[idx].copy()
 
     def set_state(self, states: np.ndarray) -> None:
         """Write hydraulic states, shape (n_actuators, 6); the force state is recomputed."""
-        s = np.array(states, dtype=float).reshape(len(self.names), N_STATE)
-        rows = self.model.actuator_user[self.actuator_ids]
+        self._all_ehv("set_state")
+        self._set_ehv(np.arange(len(self.names)), states)
+
+    def _set_ehv(self, k: np.ndarray, states: np.ndarray) -> None:
+        ids = self.actuator_ids[k]
+        s = np.array(states, dtype=float).reshape(len(k), N_STATE)
+        rows = self.model.actuator_user[ids]
         area = rows[:, layout.MODEL_OFFSET + PARAM["piston_area"]]
         damping = rows[:, layout.MODEL_OFFSET + PARAM["implicit_damping"]]
-        velocity = self.data.actuator_velocity[self.actuator_ids]
+        velocity = self.data.actuator_velocity[ids]
         s[:, STATE["piston_force"]] = (
             area * (s[:, STATE["pressure_a"]] - s[:, STATE["pressure_b"]]) + damping * velocity
         )
-        self.data.act[self.act_adr[:, None] + np.arange(N_STATE)[None, :]] = s
+        self.data.act[self.act_adr[k][:, None] + np.arange(N_STATE)[None, :]] = s
 
     def reset_hydraulics(self) -> None:
-        """Put every actuator at rest: null spool, both chambers at P_S/2, status clear."""
-        ps = self.model.actuator_user[self.actuator_ids, self._ps_col]
-        states = np.zeros((len(self.names), N_STATE))
-        states[:, STATE["pressure_a"]] = states[:, STATE["pressure_b"]] = 0.5 * ps
-        self.data.act[self.status_adr] = 0.0
-        self.data.act[self.status_adr + 1] = 0.0
-        self.set_state(states)
+        """Put every actuator at rest, status clear: an EHV's spool at null and both chambers
+        at P_S/2; an electric jack's current 0, its rotor where the rod is (no screw force),
+        its brake released."""
+        d, m = self.data, self.model
+        d.act[self.status_adr] = 0.0
+        d.act[self.status_adr + 1] = 0.0
+        if self._ehv.size:
+            ps = m.actuator_user[self.actuator_ids[self._ehv], self._ps_col]
+            states = np.zeros((self._ehv.size, N_STATE))
+            states[:, STATE["pressure_a"]] = states[:, STATE["pressure_b"]] = 0.5 * ps
+            self._set_ehv(self._ehv, states)
+        for k, model in enumerate(self.models):
+            if model != "electric":
+                continue
+            i = self.actuator_ids[k]
+            joint = int(m.actuator_trnid[i, 0])
+            gear = float(m.actuator_gear[i, 0])
+            s = np.zeros(len(ELECTRIC_STATE))
+            s[ELECTRIC_STATE["rotor_position"]] = gear * d.qpos[m.jnt_qposadr[joint]]
+            s[ELECTRIC_STATE["rotor_velocity"]] = gear * d.qvel[m.jnt_dofadr[joint]]
+            d.act[self.act_adr[k] : self.act_adr[k] + s.size] = s
 
     def reset_controllers(self) -> None:
         """Controllers at rest, holding the present position (needs ``mj_forward`` before:
@@ -495,7 +624,11 @@ class HydraulicCoupling:
                 layout.CONTROLLER_OFFSET : layout.CONTROLLER_OFFSET + layout.CONTROLLER_PARAM_SIZE,
             ]
             length = d.actuator_length[i]
-            if kind == "jack_servo":
+            if kind == "electric_servo":
+                current = d.act[self.act_adr[k] + ELECTRIC_STATE["motor_current"]]
+                s = electric_servo_initial_state(row[: len(ELECTRIC_SERVO_PARAM)], length, current)
+                d.ctrl[i] = length
+            elif kind == "jack_servo":
                 dp = (
                     d.act[self.act_adr[k] + STATE["pressure_a"]]
                     - d.act[self.act_adr[k] + STATE["pressure_b"]]
@@ -526,12 +659,15 @@ class HydraulicCoupling:
         code = int(round(status[k]))
         d = self.data
         when = float(d.act[self.status_adr[k] + 1])
-        s = d.act[self.act_adr[k] : self.act_adr[k] + N_STATE]
-        state = ", ".join(f"{n}={s[j]:.6g}" for n, j in STATE.items())
+        layout_of = self.blocks[k].states
+        s = d.act[self.act_adr[k] : self.act_adr[k] + len(layout_of)]
+        state = ", ".join(f"{n}={s[j]:.6g}" for n, j in layout_of.items())
+        ehv = self.models[k] == "ehv"
+        reason = status_message(code) if ehv else electric_status_message(code)
         raise SimulationError(
-            f"actuator {self.names[k]!r} failed at t={when:.6f} s: {status_message(code)}; now "
-            f"ctrl={d.ctrl[i]:.6g}, piston position={d.actuator_length[i]:.6g} m, "
-            f"velocity={d.actuator_velocity[i]:.6g} m/s; "
-            f"hydraulic state (frozen at the failure): {state}",
+            f"actuator {self.names[k]!r} failed at t={when:.6f} s: {reason}; now "
+            f"ctrl={d.ctrl[i]:.6g}, {'piston' if ehv else 'rod'} position="
+            f"{d.actuator_length[i]:.6g} m, velocity={d.actuator_velocity[i]:.6g} m/s; "
+            f"{'hydraulic' if ehv else 'electric'} state (frozen at the failure): {state}",
             time=when,
         )

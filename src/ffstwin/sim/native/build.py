@@ -63,8 +63,10 @@ import numpy as np
 from numba import carray, njit
 
 from ffstwin.controllers.column_kernel import column_sample
+from ffstwin.controllers.electric_servo_kernel import electric_servo_sample
 from ffstwin.controllers.jack_servo_kernel import servo_sample
 from ffstwin.controllers.pid_kernel import pid_sample
+from ffstwin.sim.actuators.electric.kernel import advance_electric
 from ffstwin.sim.hydraulics.kernel import advance_actuator
 from ffstwin.sim.native.intrinsics import as_voidptr
 {entry_imports}
@@ -85,6 +87,26 @@ def exact_rate(old, new, dt):
 
 
 @njit(error_model="numpy")
+def electric_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt, n):
+    """The electric jack's servo (if any) and model over one step into act_dot (the states
+    after, not yet rates); returns the status code."""
+    command = ctrl[actuator_id]
+    model = act[n + STATUS_COUNT:]
+    if int(row[CONTROLLER]) == CONTROLLER_ELECTRIC_SERVO:
+        cparams = row[CONTROLLER_OFFSET:CONTROLLER_OFFSET + CONTROLLER_PARAM_SIZE]
+        reference = 0.0
+        offset = int(cparams[ELECTRIC_FORCE_REFERENCE_OFFSET])
+        if offset > 0 and actuator_id + offset < ctrl.shape[0]:
+            reference = ctrl[actuator_id + offset]
+        command = electric_servo_sample(cparams, act_dot[:n], command,
+                                        model[ELECTRIC_ROTOR_POSITION],
+                                        model[ELECTRIC_ROTOR_VELOCITY], reference)
+    return advance_electric(model, act_dot[n + STATUS_COUNT:], command, lengths[actuator_id],
+                            velocities[actuator_id],
+                            row[MODEL_OFFSET:MODEL_OFFSET + MODEL_PARAM_SIZE], dt)
+
+
+@njit(error_model="numpy")
 def actuator_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt, now, qpos,
                   qvel, sensordata):
     """Controller + model of one actuator over one step: writes act_dot only."""
@@ -100,6 +122,12 @@ def actuator_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt,
     code = 0
     if controller != CONTROLLER_NONE and row[TIMESTEP] != dt:
         code = STATUS_TIMESTEP
+    if int(row[MODEL]) == MODEL_ELECTRIC:
+        if code == 0:
+            code = electric_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt,
+                                 n)  # fmt: skip
+        _finish(act, act_dot, n, status, code, dt, now)
+        return
     command = ctrl[actuator_id]
     valve = command
     length = lengths[actuator_id]
@@ -133,6 +161,12 @@ def actuator_step(row, act, act_dot, actuator_id, ctrl, lengths, velocities, dt,
         decay = cparams[COLUMN_BYPASS_DECAY]
         new[PRESSURE_A] = mean + (new[PRESSURE_A] - mean) * decay
         new[PRESSURE_B] = mean + (new[PRESSURE_B] - mean) * decay
+    _finish(act, act_dot, n, status, code, dt, now)
+
+
+@njit(inline="always", error_model="numpy")
+def _finish(act, act_dot, n, status, code, dt, now):
+    """act_dot from the states after (or, on a failure, the status and its time; frozen)."""
     if code != 0:
         for j in range(act.shape[0]):
             act_dot[j] = 0.0
@@ -162,11 +196,17 @@ def act_dyn(mp, dp, actuator_id):
         return 0.0
     row = carray(as_voidptr(_field(mp, MODEL_ACTUATOR_USER) + 8 * nuser * actuator_id),
                  (ROW_SIZE,), np.float64)
-    if row[MAGIC_SLOT] != MAGIC or row[VERSION_SLOT] != VERSION or row[MODEL] != MODEL_EHV:
+    if row[MAGIC_SLOT] != MAGIC or row[VERSION_SLOT] != VERSION:
+        return 0.0
+    if row[MODEL] == MODEL_EHV:
+        count = EHV_STATE_COUNT
+    elif row[MODEL] == MODEL_ELECTRIC:
+        count = ELECTRIC_STATE_COUNT
+    else:
         return 0.0
     adr = carray(as_voidptr(_field(mp, MODEL_ACTUATOR_ACTADR)), (nu,), np.int32)[actuator_id]
     num = carray(as_voidptr(_field(mp, MODEL_ACTUATOR_ACTNUM)), (nu,), np.int32)[actuator_id]
-    if num != int(row[N_CONTROLLER_STATE]) + STATUS_COUNT + EHV_STATE_COUNT:
+    if num != int(row[N_CONTROLLER_STATE]) + STATUS_COUNT + count:
         return 0.0  # not laid out as its row says (a bound Simulation refuses such a model)
     dt = carray(as_voidptr(mp + MODEL_OPT_TIMESTEP), (1,), np.float64)[0]
     act = carray(as_voidptr(_field(dp, DATA_ACT) + 8 * adr), (num,), np.float64)
@@ -190,9 +230,11 @@ STATUS_TIMESTEP = 6  # see ffstwin.sim.hydraulics.STATUS
 
 def _constants() -> dict[str, float | int]:
     from ffstwin.controllers.column_loop import COLUMN_PARAM, COLUMN_STATE
+    from ffstwin.controllers.electric_servo import ELECTRIC_SERVO_PARAM
     from ffstwin.controllers.jack_servo import SERVO_PARAM
     from ffstwin.sim import struct_offsets
     from ffstwin.sim.actuators import layout
+    from ffstwin.sim.actuators.electric.states import ELECTRIC_STATE
     from ffstwin.sim.hydraulics import PARAM, STATE
 
     c: dict[str, float | int] = {
@@ -209,6 +251,12 @@ def _constants() -> dict[str, float | int]:
         N_CONTROLLER_STATE=h["n_controller_state"],
         TIMESTEP=h["timestep"],
         MODEL_EHV=layout.MODELS["ehv"],
+        MODEL_ELECTRIC=layout.MODELS["electric"],
+        CONTROLLER_ELECTRIC_SERVO=layout.CONTROLLERS["electric_servo"],
+        ELECTRIC_STATE_COUNT=layout.ELECTRIC_STATE_COUNT,
+        ELECTRIC_ROTOR_POSITION=ELECTRIC_STATE["rotor_position"],
+        ELECTRIC_ROTOR_VELOCITY=ELECTRIC_STATE["rotor_velocity"],
+        ELECTRIC_FORCE_REFERENCE_OFFSET=ELECTRIC_SERVO_PARAM["force_reference_offset"],
         CONTROLLER_NONE=layout.CONTROLLERS["none"],
         CONTROLLER_JACK_SERVO=layout.CONTROLLERS["jack_servo"],
         CONTROLLER_PID=layout.CONTROLLERS["pid"],

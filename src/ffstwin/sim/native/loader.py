@@ -27,6 +27,8 @@ __all__ = ["NativeLibrary", "PreparedCall", "library", "key", "cache_dir"]
 
 # Files whose source the library compiles: a change to any of them is a new key.
 SOURCES = (
+    "controllers/electric_servo.py",
+    "controllers/electric_servo_kernel.py",
     "controllers/jack_servo.py",
     "controllers/jack_servo_kernel.py",
     "controllers/pid.py",
@@ -38,6 +40,9 @@ SOURCES = (
     "sim/hydraulics/kernel.py",
     "sim/hydraulics/params.py",
     "sim/hydraulics/states.py",
+    "sim/actuators/electric/kernel.py",
+    "sim/actuators/electric/params.py",
+    "sim/actuators/electric/states.py",
     "sim/actuators/layout.py",
     "sim/native/build.py",
     "sim/native/entries.py",

@@ -4,7 +4,7 @@ ball screw, end-of-stroke cushions and holding brake.
 Section 11 names the parts (brushless motors, high-power servo drives, ball screws, "special
 cushions" at the ends of stroke, a brake to hold the platform) but gives no numbers; the
 defaults here are sized for the default motion base (10 t payload, 1.2 m stroke; the sizing is
-:mod:`ffstwin.sim.actuators.electric.sizing`, which shows the margins) from catalogue-class
+:mod:`ffstwin.sim.studies.electric_sizing`, which shows the margins) from catalogue-class
 values for 100 kW-class servo axes, each said where it is set. Each class validates itself on
 construction and raises :class:`ffstwin.errors.ParameterError` naming field, value and unit.
 
@@ -194,7 +194,7 @@ class CushionParams:
         stiffness: k [N/m^1.5]: 2.5e7 stores 0.4 k 0.08^2.5 = 18 kJ over the 80 mm, 1.8x the
             10 kJ of one leg's effective mass (9.8 t: the platform a single leg moves with the
             others held) arriving at the 1.43 m/s leg limit, a runaway the cushion must stop
-            (:func:`~ffstwin.sim.actuators.electric.sizing.jack_sizing`); it takes 10 kJ in
+            (:func:`~ffstwin.sim.studies.electric_sizing.jack_sizing`); it takes 10 kJ in
             63 mm at a peak of 0.4 MN.
         damping: alpha [s/m], the Hunt-Crossley coefficient (restitution ~ 1 - 0.67 alpha v).
     """
