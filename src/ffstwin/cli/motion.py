@@ -10,7 +10,7 @@ import numpy as np
 
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.qtg.motion_metrics import energy_metrics, profile_metrics
+from ffstwin.qtg.motion_metrics import electric_energy_metrics, energy_metrics, profile_metrics
 from ffstwin.sim import interrupt
 from ffstwin.sim.motion.run import (
     MotionBaseConfig,
@@ -164,7 +164,9 @@ def run_motion(
             if failure is None
             else failure.as_summary()
         )
-        if failure is None:  # what the supply took from the mains
+        if failure is None and mb.config.electric:  # what the drives took from the mains
+            metrics.update(electric_energy_metrics(rec, mb.config.electric_jack))
+        elif failure is None:  # what the supply took from the mains
             supply = mb.config.jack_params.supply.supply_pressure
             metrics.update(energy_metrics(rec, mb.config.power_unit, supply))
         if worker is not None and rec is not None:  # drawn while the metrics are written
@@ -177,9 +179,11 @@ def run_motion(
                 rec.pose[::every],
                 rec.pose_cmd[::every],
                 rec.leg_length[::every],
-                (rec.pressure_a - rec.pressure_b)[::every],
+                (rec.jack_force if mb.config.electric
+                 else rec.pressure_a - rec.pressure_b)[::every],
                 out / f"{profile.name}.png",
-            )
+                ("jack force [kN]", 1e-3) if mb.config.electric else ("p_A - p_B [MPa]", 1e-6),
+            )  # fmt: skip
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
         files["metrics"] = str(out / "metrics.json")
         if worker is not None and rec is not None:

@@ -84,6 +84,7 @@ def profile_metrics(
     """Metrics for a built-in profile run; common ones for any run. (Each signal is read once
     where it is used: a stored record reads it from its log, and an hour's run holds a few.)"""
     pa = record.pressure_a
+    pressures = not np.all(np.isnan(pa))  # (electric jacks have no chambers: NaN)
     pressure_min, pressure_max = pa.min(), pa.max()
     pa = record.pressure_b
     pressure_min, pressure_max = min(pressure_min, pa.min()), max(pressure_max, pa.max())
@@ -93,9 +94,17 @@ def profile_metrics(
         "profile": profile.name,
         "duration": float(record.t[-1]),
         "loop_gap_max_m": float(record.loop_gap.max()),
-        "pressure_min_pa": float(pressure_min),
-        "pressure_max_pa": float(pressure_max),
+        **(
+            {"pressure_min_pa": float(pressure_min), "pressure_max_pa": float(pressure_max)}
+            if pressures
+            else {}
+        ),  # fmt: skip
         "current_max_a": float(np.abs(record.current).max()),
+        **(
+            {"jack_force_max_n": float(np.abs(record.jack_force).max())}
+            if record.jack_force is not None
+            else {}
+        ),  # fmt: skip
         "leg_velocity_max": float(np.abs(record.leg_velocity).max()),
         "extension_range": [float(ext.min()), float(ext.max())],
         "final_mode": record.mode[-1],
@@ -167,6 +176,23 @@ def profile_metrics(
                     )
                     out["takeoff_rotation"] = rotation
     return out
+
+
+def electric_energy_metrics(record: MotionRecord, jack) -> dict:
+    """What the electric base's drives took from the mains over the run
+    (:func:`~ffstwin.sim.actuators.electric.energy.drive_energy` on the record's
+    ``drive_energy``; ``jack`` the :class:`~ffstwin.sim.actuators.electric.ElectricJackParams`)."""
+    from ffstwin.sim.actuators.electric.energy import RECTIFIER_EFFICIENCY, drive_energy
+
+    e = drive_energy(record.t, record.drive_energy, jack)
+    return {
+        **dataclasses.asdict(e),
+        "drives": {
+            "efficiency": jack.drive.efficiency,
+            "standby_power_w": jack.drive.standby_power,
+            "rectifier_efficiency": RECTIFIER_EFFICIENCY,
+        },  # fmt: skip
+    }
 
 
 def energy_metrics(record: MotionRecord, unit, nominal_supply_pressure: float) -> dict:

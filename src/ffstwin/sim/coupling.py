@@ -49,6 +49,7 @@ from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.sim import native, struct_offsets
 from ffstwin.sim.actuators import layout
 from ffstwin.sim.actuators.electric import (
+    ELECTRIC_PARAM,
     ELECTRIC_STATE,
     ElectricJackParams,
     electric_status_message,
@@ -144,11 +145,15 @@ def pack_row(params, controller=None, timestep: float = 0.0) -> np.ndarray:
 
 def parameter_column(controller: str, name: str) -> int:
     """The column of ``actuator_user`` holding parameter ``name`` of a ``controller`` kind
-    ("jack_servo": ``SERVO_PARAM``, "column": ``COLUMN_PARAM``, "ehv": the hydraulics'
-    ``PARAM``)."""
+    ("jack_servo": ``SERVO_PARAM``, "column": ``COLUMN_PARAM``, "electric_servo":
+    ``ELECTRIC_SERVO_PARAM``) or model ("ehv": the hydraulics' ``PARAM``, "electric":
+    ``ELECTRIC_PARAM``)."""
     if controller == "ehv":
         return layout.MODEL_OFFSET + PARAM[name]
-    names = {"jack_servo": SERVO_PARAM, "column": COLUMN_PARAM}[controller]
+    if controller == "electric":
+        return layout.MODEL_OFFSET + ELECTRIC_PARAM[name]
+    names = {"jack_servo": SERVO_PARAM, "column": COLUMN_PARAM,
+             "electric_servo": ELECTRIC_SERVO_PARAM}[controller]  # fmt: skip
     return layout.CONTROLLER_OFFSET + names[name]
 
 
@@ -166,23 +171,7 @@ def make_ehv_actuator(
     derivative).
     """
     params = params or EhvActuatorParams()
-    kind = controller_kind(controller)
-    actuator.dyntype = mujoco.mjtDyn.mjDYN_USER
-    actuator.actdim = layout.block_size(kind)
-    actuator.gaintype = mujoco.mjtGain.mjGAIN_FIXED
-    actuator.gainprm[:] = 0.0
-    actuator.gainprm[0] = 1.0
-    actuator.biasprm[:] = 0.0
-    if params.implicit_damping > 0.0:
-        actuator.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-        actuator.biasprm[2] = -params.implicit_damping
-    else:
-        actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
-    actuator.actearly = True
-    actuator.actlimited = mujoco.mjtLimited.mjLIMITED_FALSE
-    actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
-    actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
-    actuator.userdata = pack_row(params, controller, timestep).tolist()
+    _user_actuator(actuator, params, controller, timestep, params.implicit_damping)
 
 
 def make_electric_actuator(
@@ -195,20 +184,29 @@ def make_electric_actuator(
     (:func:`pack_row`) in the actuator's ``user`` data, its activations sized for the
     controller (None: ctrl is the motor current command [A]; an
     :class:`~ffstwin.controllers.electric_servo.ElectricServoParams`: the extension [m])."""
-    params = params or ElectricJackParams()
-    kind = controller_kind(controller)
+    _user_actuator(actuator, params or ElectricJackParams(), controller, timestep, 0.0)
+
+
+def _user_actuator(actuator, params, controller, timestep: float, damping: float) -> None:
+    """The ffstwin actuator: user dynamics sized for model and controller, the force its last
+    activation (gain 1, ``actearly``), an affine bias -D v for ``damping`` D > 0, the row."""
+    row = pack_row(params, controller, timestep)
     actuator.dyntype = mujoco.mjtDyn.mjDYN_USER
-    actuator.actdim = layout.block_size(kind, "electric")
+    actuator.actdim = layout.block_size(controller_kind(controller), _model_kind(params))
     actuator.gaintype = mujoco.mjtGain.mjGAIN_FIXED
     actuator.gainprm[:] = 0.0
     actuator.gainprm[0] = 1.0
     actuator.biasprm[:] = 0.0
-    actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
+    if damping > 0.0:
+        actuator.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        actuator.biasprm[2] = -damping
+    else:
+        actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
     actuator.actearly = True
     actuator.actlimited = mujoco.mjtLimited.mjLIMITED_FALSE
     actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
     actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
-    actuator.userdata = pack_row(params, controller, timestep).tolist()
+    actuator.userdata = row.tolist()
 
 
 # -- the process-wide callbacks ------------------------------------------------------------------

@@ -12,14 +12,17 @@ __all__ = ["plot_motion"]
 
 
 def plot_motion(
-    name: str, dof_names, t, pose, pose_cmd, leg_length, pressure_difference, path: Path
-) -> Path:
+    name: str, dof_names, t, pose, pose_cmd, leg_length, pressure_difference, path: Path,
+    load_axis: tuple[str, float] = ("p_A - p_B [MPa]", 1e-6),
+) -> Path:  # fmt: skip
     """Pose (translations, attitudes), leg lengths and pressure differences of a run, as PNG.
 
     Args:
         name: the profile. dof_names: the six DOF labels. t: times [s], shape (n,).
         pose, pose_cmd: actual and commanded poses [m, rad], shape (n, 6).
-        leg_length: [m], shape (n, 6). pressure_difference: p_A - p_B per jack [Pa], (n, 6).
+        leg_length: [m], shape (n, 6). pressure_difference: p_A - p_B per jack [Pa], (n, 6)
+            (or the load ``load_axis`` names).
+        load_axis: the load's label and its scale from SI (electric jacks: their force, kN).
     """
     fig, ax = pyplot().subplots(4, 1, figsize=(10, 11), sharex=True)
     t, pose, cmd, legs, dp = decimate(t, pose, pose_cmd, leg_length, pressure_difference)
@@ -32,11 +35,11 @@ def plot_motion(
         ax[1].plot(t, np.degrees(cmd[:, 3 + k]), "k:", lw=0.8)
     for k in range(6):
         ax[2].plot(t, legs[:, k], label=f"leg {k + 1}")
-        ax[3].plot(t, dp[:, k] * 1e-6, label=f"leg {k + 1}")
+        ax[3].plot(t, dp[:, k] * load_axis[1], label=f"leg {k + 1}")
     ax[0].set_ylabel("position [m]")
     ax[1].set_ylabel("attitude [deg]")
     ax[2].set_ylabel("leg length [m]")
-    ax[3].set_ylabel("p_A - p_B [MPa]")
+    ax[3].set_ylabel(load_axis[0])
     ax[3].set_xlabel("t [s]")
     ax[0].set_title(f"motion base: {name} (dotted: commanded)")
     for a in ax:

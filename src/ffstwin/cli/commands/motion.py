@@ -16,7 +16,7 @@ __all__ = ["add_parser", "motion"]
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Add ``motion`` to ``sub``."""
-    mo = sub.add_parser("motion", help="run the hydraulic motion base on a profile")
+    mo = sub.add_parser("motion", help="run the motion base on a profile")
     mo.add_argument(
         "--profile",
         required=True,
@@ -56,6 +56,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="sine-<dof> only: seconds of sine after the fade-in (default: the ramp and 4 "
         "periods, or 2 s of periods above 2 Hz); the fit is over the last whole periods",
     )
+    mo.add_argument(
+        "--actuators",
+        choices=("hydraulic", "electric"),
+        default="hydraulic",
+        help="the jacks: EHV cylinders (default) or ball-screw electric jacks (thesis section 11; "
+        "no power-loss profile on them yet)",
+    )
     add_output_options(mo)
     mo.set_defaults(func=motion)
 
@@ -81,6 +88,12 @@ def motion(args: argparse.Namespace) -> int:
                 "landing, FILE.csv or jsbsim:SCRIPT)"
             )
     check_outputs(args)
+    if args.actuators == "electric" and args.profile == "power-loss":
+        from ffstwin.sim.motion.electric_base import POWER_LOSS_REFUSED
+
+        raise ArgumentError(f"--profile power-loss --actuators electric: {POWER_LOSS_REFUSED}")
+    from ffstwin.sim.motion.run import MotionBaseConfig
+
     result = run_motion(
         args.profile,
         args.out,
@@ -93,13 +106,19 @@ def motion(args: argparse.Namespace) -> int:
         rerun_path=args.rerun,
         video_path=args.video,
         plots=not args.no_plots,
+        config=MotionBaseConfig(actuators=args.actuators),
     )
     m = result["metrics"]
     print(f"motion base, profile {args.profile} -> {Path(args.out).resolve()}")
+    loads = (
+        f"chamber pressures {m['pressure_min_pa'] / 1e6:.2f}..{m['pressure_max_pa'] / 1e6:.2f} MPa"
+        if "pressure_min_pa" in m
+        else f"jack force max {m['jack_force_max_n'] / 1e3:.1f} kN, motor current max "
+        f"{m['current_max_a']:.0f} A"
+    )
     print(
-        f"  loop-closure gap max {m['loop_gap_max_m'] * 1e3:.3f} mm, chamber pressures "
-        f"{m['pressure_min_pa'] / 1e6:.2f}..{m['pressure_max_pa'] / 1e6:.2f} MPa, "
-        f"final mode {m['final_mode']}"
+        f"  {args.actuators} jacks: loop-closure gap max {m['loop_gap_max_m'] * 1e3:.3f} mm, "
+        f"{loads}, final mode {m['final_mode']}"
     )
     if "gain_db" in m:
         print(
@@ -107,12 +126,19 @@ def motion(args: argparse.Namespace) -> int:
             f"phase lag {m['phase_lag_deg']:.2f} deg, "
             f"tracking error {m['tracking_error_percent']:.2f} % of amplitude"
         )
-    if "energy_input_j" in m:
+    if "hydraulic_energy_j" in m:
         print(
             f"  from the mains {m['energy_input_j'] / 1e3:.1f} kJ (mean "
             f"{m['mean_input_power_w'] / 1e3:.2f} kW; the pump's P_S Q "
             f"{m['hydraulic_energy_j'] / 1e3:.1f} kJ, supply flow peak "
             f"{m['supply_flow_peak_m3_s'] * 6e4:.0f} L/min)"
+        )
+    elif "energy_input_j" in m:
+        print(
+            f"  from the mains {m['energy_input_j'] / 1e3:.1f} kJ (mean "
+            f"{m['mean_input_power_w'] / 1e3:.2f} kW; the windings returned "
+            f"{m['regenerated_j'] / 1e3:.1f} kJ to the bus, the brake chopper burned "
+            f"{m['chopper_j'] / 1e3:.1f} kJ)"
         )
     v, a, p = (
         m.get("leg_velocity_limited_fraction", 0.0),

@@ -86,17 +86,26 @@ def build_motion_base(
     jack: EhvActuatorParams | None = None,
     servo: JackServoParams | None = None,
     extend=None,
+    electric=None,
 ):
     """(spec, model) of the base with its six jacks made EHV actuators under the jack servo.
 
     Each jack's ctrl is its extension command from mid-stroke [m], interpolated by the servo
     over ``servo.interpolation_steps`` physics steps (see :mod:`ffstwin.controllers.jack_servo`).
     ``extend(spec)``, if given, adds to the base's spec before the jacks are made EHVs and it is
-    compiled (the composed twin attaches the column there).
+    compiled (the composed twin attaches the column there). ``electric``: (jack, servo) of
+    electric jacks instead (:mod:`ffstwin.sim.motion.electric_base`; the servo as the jacks
+    take it).
     """
     spec = build_stewart_spec(geometry, timestep=timestep)
     if extend is not None:
         extend(spec)
+    if electric is not None:
+        from ffstwin.sim.coupling import make_electric_actuator
+
+        for name in JACKS:
+            make_electric_actuator(spec.actuator(name), electric[0], electric[1], timestep)
+        return spec, spec.compile()
     params = jack or jack_params(geometry)
     c = params.cylinder
     servo = dataclasses.replace(

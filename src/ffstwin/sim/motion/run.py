@@ -19,6 +19,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from ffstwin.controllers.electric_servo import ElectricServoParams
 from ffstwin.controllers.jack_servo import SERVO_STATE, JackServoParams
 from ffstwin.controllers.motion_control import MODES, MotionControl, MotionControlParams, quintic
 from ffstwin.controllers.motion_interlocks import TrackingTripParams
@@ -34,13 +35,20 @@ from ffstwin.mjcf.stewart_kinematics import (
     leg_jacobian,
 )
 from ffstwin.sim import interrupt
+from ffstwin.sim.actuators.electric import ElectricJackParams
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams, HydraulicPowerUnit, supply_flow
-from ffstwin.sim.motion.base import build_motion_base, jack_params, preloaded_states
+from ffstwin.sim.motion import electric_base
+from ffstwin.sim.motion.base import (
+    build_motion_base,
+    jack_params,
+    preloaded_states,
+    static_leg_forces,
+)
 from ffstwin.sim.motion.jack_capability import jack_capability
 from ffstwin.sim.recording import LoadedLog, StateLog, read_record
 from ffstwin.sim.runner import reference_times
 from ffstwin.sim.simulation import Simulation
-from ffstwin.validation import check_range
+from ffstwin.validation import check_choice, check_range
 
 __all__ = [
     "AccumulatorParams",
@@ -92,11 +100,23 @@ class MotionBaseConfig:
     motion_rate: float = 500.0  # Hz, an integer divisor of the physics rate
     load_feedforward: float = 0.85  # share of the inverse dynamics sent as load pressure [-]
     load_pressure_limit: float = 0.25  # of the supply pressure: the load reference's bound
+    # the jacks' technology: "hydraulic" (EHV cylinders, ``jack``/``servo``) or "electric"
+    # (ball-screw jacks, ``electric_jack``/``electric_servo``;
+    # :mod:`ffstwin.sim.motion.electric_base`)
+    actuators: str = "hydraulic"
+    electric_jack: ElectricJackParams = field(default_factory=ElectricJackParams)
+    electric_servo: ElectricServoParams = field(default_factory=ElectricServoParams)
 
     def __post_init__(self) -> None:
         o = type(self).__name__
         check_range(o, "load_feedforward", self.load_feedforward, "-", 0.0, 2.0)
         check_range(o, "load_pressure_limit", self.load_pressure_limit, "-", 0.0, 1.0)
+        check_choice(o, "actuators", self.actuators, electric_base.ACTUATORS)
+
+    @property
+    def electric(self) -> bool:
+        """Whether the jacks are electric."""
+        return self.actuators == "electric"
 
     @property
     def jack_params(self) -> EhvActuatorParams:
@@ -160,8 +180,14 @@ class MotionRecord:
     trip_time: float | None = None
     trip_leg: int | None = None
     # the flow the six valves draw from the supply, net: sum over the jacks of P->A + P->B
-    # (Eq 4, :func:`ffstwin.sim.hydraulics.supply_flow`), (n,) [m^3/s]
+    # (Eq 4, :func:`ffstwin.sim.hydraulics.supply_flow`), (n,) [m^3/s] (0 on electric jacks)
     supply_flow: np.ndarray | None = None
+    # each jack's force on its rod (n, 6) [N]: the piston force A (p_A - p_B), or the ball
+    # screw's; on electric jacks (``pressure_a``/``pressure_b`` NaN, ``current`` the motor's
+    # current command, ``supply_pressure`` the DC bus [V]) the energy each drive's winding has
+    # drawn so far (n, 6) [J] (0 on hydraulic jacks: their supply is ``supply_flow``)
+    jack_force: np.ndarray | None = None
+    drive_energy: np.ndarray | None = None
 
     def cab_specific_force(self) -> np.ndarray | None:
         """The PRP accelerometer in cab axes (x forward, y right, z down) [m/s^2], (n, 3)."""
@@ -173,17 +199,22 @@ class MotionRecord:
         return None if w is None else w * _CAB_AXES
 
     def columns(self) -> dict[str, np.ndarray]:
-        """The CSV columns of ``ffstwin motion``."""
+        """The CSV columns of ``ffstwin motion`` (electric jacks: their force for the chamber
+        pressures)."""
         cols = {"t": self.t}
         for k, name in enumerate(DOF_NAMES):
             cols[f"{name}_cmd"] = self.pose_cmd[:, k]
         for k, name in enumerate(DOF_NAMES):
             cols[name] = self.pose[:, k]
+        electric = bool(np.all(np.isnan(self.pressure_a)))  # (no chambers: their force)
         for k in range(6):
             cols[f"leg_length_cmd_{k}"] = self.leg_length_cmd[:, k]
             cols[f"leg_length_{k}"] = self.leg_length[:, k]
-            cols[f"pressure_a_{k}"] = self.pressure_a[:, k]
-            cols[f"pressure_b_{k}"] = self.pressure_b[:, k]
+            if electric:
+                cols[f"force_{k}"] = self.jack_force[:, k]
+            else:
+                cols[f"pressure_a_{k}"] = self.pressure_a[:, k]
+                cols[f"pressure_b_{k}"] = self.pressure_b[:, k]
             cols[f"current_{k}"] = self.current[:, k]
         return cols
 
@@ -195,7 +226,7 @@ _CAB_AXES = np.array([1.0, -1.0, -1.0])  # the PRP site's MuJoCo axes (y left, z
 RECORD_ARRAYS = (
     "t", "pose_cmd", "pose", "leg_length_cmd", "leg_length", "pressure_a", "pressure_b",
     "current", "loop_gap", "supply_pressure", "leg_velocity", "prp_specific_force",
-    "prp_angular_velocity", "leg_error", "supply_flow",
+    "prp_angular_velocity", "leg_error", "supply_flow", "jack_force", "drive_energy",
 )  # fmt: skip
 
 
@@ -278,8 +309,13 @@ class MotionBaseSimulation:
             )
         # the servo interpolates each motion tick's command over the tick
         servo = dataclasses.replace(c.servo, interpolation_steps=self.steps_per_tick)
+        area = c.jack_params.cylinder.piston_area  # (the load reference's Pa, either way)
+        electric = None
+        if c.electric:
+            electric = (c.electric_jack, electric_base.electric_servo(
+                c.electric_jack, c.electric_servo, area, self.steps_per_tick))  # fmt: skip
         self.spec, self.model = build_motion_base(
-            c.geometry, dt, jack=c.jack_params, servo=servo, extend=extend
+            c.geometry, dt, jack=c.jack_params, servo=servo, extend=extend, electric=electric
         )
         self.sim = Simulation(self.model)
         m = self.model
@@ -306,13 +342,18 @@ class MotionBaseSimulation:
         )
         self._load_u = np.array([m.actuator(f"{n}_load").id for n in JACKS], dtype=np.int64)
         inertia = leg_inertia(self.model, c.geometry)
-        self.leg_inertia = c.load_feedforward * inertia / c.jack_params.cylinder.piston_area
-        preload = preloaded_states(c.geometry, c.jack_params)
-        self.capability = jack_capability(
-            c.jack_params,
-            preload[:, STATE["pressure_a"]] - preload[:, STATE["pressure_b"]],
-            inertia,
-        )
+        self.leg_inertia = c.load_feedforward * inertia / area
+        if c.electric:
+            forces = static_leg_forces(c.geometry)
+            self.capability = electric_base.electric_capability(c.electric_jack, forces,
+                                                                inertia, area)  # fmt: skip
+        else:
+            preload = preloaded_states(c.geometry, c.jack_params)
+            self.capability = jack_capability(
+                c.jack_params,
+                preload[:, STATE["pressure_a"]] - preload[:, STATE["pressure_b"]],
+                inertia,
+            )
         # the motion control commands no leg faster than its valve can move it under the load
         # and plans a lagging leg's catch-up no harder than its pressure budget allows for
         # any leg pattern (else the braking curve promises more than the pressure check gives)
@@ -325,8 +366,10 @@ class MotionBaseSimulation:
             ),
         )
         # ... and scales the legs' accelerations down together where they would need more
-        # dynamic pressure than a leg has (MotionControl's pressure check)
-        self._leg_pressure = inertia / c.jack_params.cylinder.piston_area
+        # dynamic pressure than a leg has (MotionControl's pressure check; an electric jack
+        # spends force on its rotor too)
+        rotor = c.electric_jack.rotor_mass * np.eye(6) if c.electric else 0.0
+        self._leg_pressure = (inertia + rotor) / area
         self._jack_row = c.jack_params.packed()  # the jacks' orifice law, for the supply flow
 
     def __enter__(self) -> MotionBaseSimulation:
@@ -347,11 +390,22 @@ class MotionBaseSimulation:
         sim.keyframe = "neutral" if mode == "neutral" else "settled"
         self._start_mode = mode
         coupling = sim.coupling
-        supply = self.model.actuator_user[coupling.actuator_ids, coupling.supply_column].copy()
-        supply[self._jk] = c.jack_params.supply.supply_pressure  # after a power loss
-        coupling.set_supply_pressure(supply)
+        if c.electric:  # after a trip: the bus back up, the brakes released
+            user = self.model.actuator_user
+            user[self._jack_u, electric_base.BUS_COLUMN] = c.electric_jack.nominal_bus_voltage
+            user[self._jack_u, electric_base.BRAKE_COLUMN] = 0.0
+        else:
+            supply = self.model.actuator_user[coupling.actuator_ids, coupling.supply_column].copy()
+            supply[self._jk] = c.jack_params.supply.supply_pressure  # after a power loss
+            coupling.set_supply_pressure(supply)
         sim.reset()
-        if mode == "neutral":
+        if mode == "neutral" and c.electric:
+            mujoco.mj_forward(self.model, sim.data)
+            ext = sim.data.actuator_length[self._jack_u]
+            coupling.set_model_state(self._jk, electric_base.electric_preloaded_states(
+                c.electric_jack, static_leg_forces(c.geometry), ext))  # fmt: skip
+            coupling.reset_controllers()  # the velocity integrals seeded with the holding current
+        elif mode == "neutral":
             states = coupling.state()
             states[self._jk] = preloaded_states(c.geometry, c.jack_params)
             coupling.set_state(states)
@@ -499,9 +553,19 @@ class MotionBaseSimulation:
         coupling = self.sim.coupling
         codes = v["modes"]
         hyd = coupling.act_adr[self._jk]
-        pa, pb = act[:, hyd + STATE["pressure_a"]], act[:, hyd + STATE["pressure_b"]]
-        flows = supply_flow(act[:, hyd + STATE["spool_position"]], pa, pb, self._jack_row,
-                            np.asarray(v["supplies"])[:, None])  # fmt: skip
+        if self.config.electric:
+            electric = electric_base.electric_record_rows(act, hyd, coupling.block_adr[self._jk])
+            pa = pb = np.full(electric["current"].shape, np.nan)  # (no chambers)
+            flows = np.zeros_like(pa)
+        else:
+            pa, pb = act[:, hyd + STATE["pressure_a"]], act[:, hyd + STATE["pressure_b"]]
+            flows = supply_flow(act[:, hyd + STATE["spool_position"]], pa, pb, self._jack_row,
+                                np.asarray(v["supplies"])[:, None])  # fmt: skip
+            electric = {
+                "current": act[:, coupling.block_adr[self._jk] + SERVO_STATE["valve_command"]],
+                "jack_force": act[:, hyd + STATE["piston_force"]],
+                "drive_energy": np.zeros_like(pa),
+            }
         part = {
             "t": loaded.time,
             "pose_cmd": self._commanded_poses(
@@ -512,7 +576,9 @@ class MotionBaseSimulation:
             "leg_length": neutral + qpos[:, self._jack_q],
             "pressure_a": pa,
             "pressure_b": pb,
-            "current": act[:, coupling.block_adr[self._jk] + SERVO_STATE["valve_command"]],
+            "current": electric["current"],
+            "jack_force": electric["jack_force"],
+            "drive_energy": electric["drive_energy"],
             "loop_gap": v["gaps"],
             "supply_pressure": v["supplies"],
             "leg_velocity": qvel[:, self._jack_v],

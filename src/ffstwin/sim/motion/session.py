@@ -23,6 +23,7 @@ from ffstwin.controllers.motion_layout import EVENT_CODES, MODE_CODES
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.sim import interrupt, native
 from ffstwin.sim.coupling import parameter_column
+from ffstwin.sim.motion import electric_base
 from ffstwin.sim.native_loop import ACCUMULATOR, TRIP
 from ffstwin.sim.recording import STATE_SPEC, StateLog
 from ffstwin.sim.runner import native_arguments
@@ -90,13 +91,20 @@ class MotionSession:
         trip[TRIP["persistence"]] = tt.ticks(tick)
         trip[TRIP["tick"]] = -1.0
         trip[TRIP["leg"]] = -1.0
-        trip[TRIP["scale_column"]] = parameter_column("jack_servo", "position_scale")
-        trip[TRIP["offset_column"]] = parameter_column("jack_servo", "position_offset")
+        servo = "electric_servo" if c.electric else "jack_servo"
+        trip[TRIP["scale_column"]] = parameter_column(servo, "position_scale")
+        trip[TRIP["offset_column"]] = parameter_column(servo, "position_offset")
         trip[TRIP["decay"]] = math.exp(-tick / tt.dump_time)
-        trip[TRIP["anti_cavitation_column"]] = parameter_column("ehv", "anti_cavitation")
+        # tripped, the hydraulic jacks' anti-cavitation check valves go in, the electric ones'
+        # brakes are applied (and either supply decays: the accumulator dumped, the bus off)
+        trip[TRIP["anti_cavitation_column"]] = (
+            electric_base.BRAKE_COLUMN if c.electric
+            else parameter_column("ehv", "anti_cavitation")
+        )  # fmt: skip
         self.trip_time: float | None = None
         acc = c.accumulator
-        ps0 = c.jack_params.supply.supply_pressure
+        ps0 = (c.electric_jack.nominal_bus_voltage if c.electric
+               else c.jack_params.supply.supply_pressure)  # fmt: skip
         self.accumulator = np.array([acc.precharge_pressure, acc.volume, acc.leakage_flow,
                                      acc.volume * acc.precharge_pressure / ps0, ps0])  # fmt: skip
         assert len(self.accumulator) == len(ACCUMULATOR)
@@ -140,7 +148,8 @@ class MotionSession:
             mc.base_anchors, mc.neutral, mc.state, self._cues, self._event_times,
             self._event_codes, base.steps_per_tick, d.qvel, base._jack_v,
             c.jack_params.cylinder.piston_area, self.accumulator, m.actuator_user,
-            sim.coupling.supply_column, d.sensordata, base._acc_adr, d.site_xpos,
+            electric_base.BUS_COLUMN if c.electric else sim.coupling.supply_column,
+            d.sensordata, base._acc_adr, d.site_xpos,
             base._gap_sites, self._out["weights"], self._out["extensions"], self._out["modes"],
             self._out["supplies"], self._out["sensors"], self._out["gaps"], base._load_u,
             base.leg_inertia, np.zeros(6),
@@ -183,7 +192,13 @@ class MotionSession:
 
     def add_event(self, time: float, action: str) -> None:
         """A mode event (``EVENTS``) due at ``time`` [s] (at the first tick starting then or
-        later; one already past is due at the next tick)."""
+        later; one already past is due at the next tick).
+
+        Raises:
+            FfstwinError: a power loss on the electric base (not built yet).
+        """
+        if action == "power_loss" and self.base.config.electric:
+            raise FfstwinError(electric_base.POWER_LOSS_REFUSED)
         self._events.append((float(time), EVENT_CODES[action]))
         pending = sorted(self._events[self._next_event :], key=lambda e: e[0])
         self._events[self._next_event :] = pending
