@@ -1,4 +1,5 @@
 import pathlib
+import signal
 import sys
 
 import pytest
@@ -15,7 +16,15 @@ KERNEL_MODULES = (
     "ffstwin.controllers.column_kernel",
     "ffstwin.controllers.motion_kernels",
     "ffstwin.washout.kernel",
+    "ffstwin.sim.actuators.electric.kernel",
+    "ffstwin.controllers.electric_servo_kernel",
 )
+
+# A shell that starts a background job without job control (``make test &`` in a script,
+# ``nohup ... &``) starts it with SIGINT ignored, and Python then installs no handler of its
+# own: the tests of Ctrl-C need Python's default, as an interactive run has it.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def swap_in_python_kernels(monkeypatch) -> int:

@@ -108,11 +108,11 @@ def test_a_1_hz_sine_is_tracked_within_a_tenth_of_a_db_and_a_degree():
     assert abs(math.degrees(px - pc)) < 1.0
     # in the steady sine the drive is nowhere near its limit (the sine starts at full speed:
     # its first instant saturates)
-    assert np.max(np.abs(s[w, ELECTRIC_STATE["motor_current"]])) < 0.5 * 350.0
+    assert np.max(np.abs(s[w, ELECTRIC_STATE["motor_current"]])) < 0.5 * 420.0
 
 
 def test_a_saturating_step_drives_the_current_to_its_limit_not_short_of_it():
-    # a 0.4 m step asks more than the drive's 350 A: the output sits at the limit (the
+    # a 0.4 m step asks more than a 120 A drive has: the output sits at the limit (the
     # integral grows only up to where the output meets it) and the jack still arrives
     limit = 120.0
     servo = ElectricServoParams(current_limit=limit)

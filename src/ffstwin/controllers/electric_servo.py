@@ -107,7 +107,7 @@ class ElectricServoParams:
     force_per_current: float = 345.575  # N/A (2.2 N m/A through a 40 mm lead)
     force_reference_offset: int = 0  # 0: none
     force_reference_area: float = 0.0  # m^2 (the Pa of the reference to N)
-    current_limit: float = 350.0  # A
+    current_limit: float = 420.0  # A (the default jack's drive)
     interpolation_steps: int = 4
     computation_delay: int = 1
     position_resolution: float = 0.04 / 2**20  # m: a 20-bit encoder on the 40 mm lead

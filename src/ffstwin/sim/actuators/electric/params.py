@@ -96,7 +96,10 @@ class ServoDriveParams:
         current_bandwidth: the closed current loop's bandwidth [Hz], a first-order lag
             (industrial drives: 1-3 kHz at 8-16 kHz PWM): 1 kHz. Integrated exactly, so a
             bandwidth above the physics rate is no stability problem.
-        current_limit: the drive's peak current [A] (its torque limit).
+        current_limit: the drive's peak current [A] (its torque limit): 420 A, 924 N m. The
+            rated envelope's hardest corner (pitch at its rated acceleration) peaks at 335 A
+            in the run, where the quasi-static sizing says 278 A (the servo's transients and
+            the screw's 1/eta_f at the peak): 20 % to spare.
         voltage_limit: the most the drive can put across the winding [V] (DC equivalent,
             600 V bus less the drive's drop): 560 V. With back-EMF K_e omega it bounds
             di/dt, so a fast rotor cannot be given its current (the speed-torque corner).
@@ -105,7 +108,7 @@ class ServoDriveParams:
     """
 
     current_bandwidth: float = 1000.0  # Hz
-    current_limit: float = 350.0  # A
+    current_limit: float = 420.0  # A
     voltage_limit: float = 560.0  # V
     efficiency: float = 0.97
     standby_power: float = 40.0  # W
