@@ -100,3 +100,44 @@ def test_the_capability_is_the_drives_voltage_and_current(electric):
     area = electric.config.jack_params.cylinder.piston_area
     assert np.all(cap.pressure_available * area < most)
     assert math.isfinite(cap.acceleration) and cap.acceleration > 0.6 * 9.81
+
+
+def test_ffstwin_motion_flies_the_electric_base_and_reports_its_energy(tmp_path, capsys):
+    import csv
+    import json
+
+    from ffstwin.cli import main
+
+    out = tmp_path / "e"
+    args = ["motion", "--profile", "sine-heave", "--frequency", "1", "--amplitude", "0.1",
+            "--duration", "5", "--actuators", "electric", "--out", str(out),
+            "--no-plots"]  # fmt: skip
+    assert main(args) == 0
+    said = capsys.readouterr().out
+    assert "electric jacks:" in said and "the brake chopper burned" in said
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["energy_input_j"] > 0.0 and "pressure_min_pa" not in m
+    assert abs(m["gain_db"]) < 0.1 and m["jack_force_max_n"] > 20e3
+    with open(out / "sine-heave.csv") as f:
+        header = next(csv.reader(f))
+    assert {"heave", "heave_cmd", "force_0", "current_5"} <= set(header)
+    assert not any(h.startswith("pressure_") for h in header)
+    # what is not built yet is refused by name, nothing run
+    assert main(["motion", "--profile", "power-loss", "--actuators", "electric",
+                 "--out", str(tmp_path / "p")]) == 2  # fmt: skip
+    assert "not built yet" in capsys.readouterr().err
+
+
+def test_the_composed_twin_runs_on_electric_jacks_with_the_hydraulic_loader():
+    import dataclasses
+
+    from ffstwin.sim.twin.run import TwinConfig, TwinSimulation
+
+    cfg = dataclasses.replace(TwinConfig(), motion=MotionBaseConfig(actuators="electric"))
+    with TwinSimulation(cfg) as twin:
+        assert set(twin.sim.coupling.models) == {"ehv", "electric"}  # the column's, the legs'
+        profile = make_profile("sine-pitch", 0.05, 0.5)
+        rec = twin.run(profile, pilot_force=20.0)
+    m = sine_tracking(rec.motion, "pitch", 0.5, profile.meta["fit_start"])
+    assert abs(m["gain_db"]) < 0.1
+    assert rec.column.t[-1] == pytest.approx(profile.duration)
