@@ -140,3 +140,18 @@ def test_a_state_gone_non_finite_stops_the_run_naming_the_electric_jack():
                            "non-finite electric-jack state.*rod position.*electric state "
                            r"\(frozen at the failure\): motor_current="):  # fmt: skip
             sim.step(2)
+
+
+def test_a_non_finite_command_is_not_taken_for_the_last_one():
+    # the servo takes a NaN command as a new one (not as "the same as before"): its current
+    # goes NaN, which the jack's kernel reports as a non-finite input (status 1)
+    from ffstwin.controllers.electric_servo import (
+        electric_servo_initial_state,
+    )
+    from ffstwin.controllers.electric_servo_kernel import electric_servo_sample
+
+    p = ElectricServoParams().packed(DT)
+    s = electric_servo_initial_state(p, 0.0, 60.0)
+    assert math.isfinite(electric_servo_sample(p, s, 0.0, 0.0, 0.0, 0.0))
+    electric_servo_sample(p, s, math.nan, 0.0, 0.0, 0.0)
+    assert math.isnan(electric_servo_sample(p, s, math.nan, 0.0, 0.0, 0.0))

@@ -45,7 +45,7 @@ def electric_servo_sample(p, s, target, encoder_position, encoder_velocity, forc
     # back from MuJoCo's act += act_dot dt, which cannot always return a value next to zero
     # exactly - a command of 1e-17 m after 1e-3 m came back 1 ulp off and restarted the
     # interpolation mid-tick, a 78 m/s^2 feed-forward kick)
-    if abs(target - s[_T]) > TARGET_TOLERANCE:
+    if not abs(target - s[_T]) <= TARGET_TOLERANCE:  # (a NaN is new: it propagates)
         s[_T] = target
         s[_N] = p[_NINT]
         s[_DX] = (target - s[_X]) / p[_NINT]
