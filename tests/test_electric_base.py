@@ -30,7 +30,7 @@ def _sine(mb, dof, amplitude, frequency):
 
 
 def test_a_1_hz_heave_is_tracked_within_a_tenth_of_a_db_and_two_degrees(electric):
-    # the bar: +/-1 dB and < 10 deg at 1 Hz; measured +0.01 dB, 1.79 deg
+    # the bar: +/-1 dB and < 10 deg at 1 Hz; measured +0.01 dB, 1.80 deg
     profile, rec = _sine(electric, "heave", 0.1, 1.0)
     m = sine_tracking(rec, "heave", 1.0, profile.meta["fit_start"])
     assert abs(m["gain_db"]) < 0.1
@@ -141,3 +141,22 @@ def test_the_composed_twin_runs_on_electric_jacks_with_the_hydraulic_loader():
     m = sine_tracking(rec.motion, "pitch", 0.5, profile.meta["fit_start"])
     assert abs(m["gain_db"]) < 0.1
     assert rec.column.t[-1] == pytest.approx(profile.duration)
+
+
+def test_the_surge_mode_stays_within_the_qtgs_3_db_with_the_whole_feed_forward():
+    # the QTG's measurement at the surge mode's frequencies (the full sweep, 200 s here, peaks
+    # +1.72 dB at 4.04 Hz); with the hydraulic share of the feed-forward, 0.85, it peaked
+    # +4.10 dB at 4.6 Hz
+    import dataclasses
+
+    from ffstwin.qtg.motion_frequency_response import frequency_response
+
+    cfg = MotionBaseConfig(actuators="electric")
+    fr = frequency_response(dofs=("surge",), frequencies=(4.0, 4.6), config=cfg,
+                            amplitudes={"qtg": 1.0}, refine=False)  # fmt: skip
+    gains = [p.gain_db for p in fr.points["surge"]["qtg"]]
+    assert max(gains) < 3.0 and not fr.failures
+    short = dataclasses.replace(cfg, electric_load_feedforward=0.85)
+    fr = frequency_response(dofs=("surge",), frequencies=(4.6,), config=short,
+                            amplitudes={"qtg": 1.0}, refine=False)  # fmt: skip
+    assert fr.points["surge"]["qtg"][0].gain_db > 3.0

@@ -106,12 +106,19 @@ class MotionBaseConfig:
     actuators: str = "hydraulic"
     electric_jack: ElectricJackParams = field(default_factory=ElectricJackParams)
     electric_servo: ElectricServoParams = field(default_factory=ElectricServoParams)
+    # the share of the inverse dynamics the electric servos take as force feed-forward: all of
+    # it (their current is the force; the hydraulic servo's 0.85 leaves its pressure feedback
+    # room). With 0.85 the electric base's surge peaked +4.1 dB at 4.6 Hz, with 0 +14.7 dB at
+    # 5.2 Hz (the platform's lightly damped surge mode on servo-stiff legs), with 1.0 +1.7 dB
+    electric_load_feedforward: float = 1.0
 
     def __post_init__(self) -> None:
         o = type(self).__name__
         check_range(o, "load_feedforward", self.load_feedforward, "-", 0.0, 2.0)
         check_range(o, "load_pressure_limit", self.load_pressure_limit, "-", 0.0, 1.0)
         check_choice(o, "actuators", self.actuators, electric_base.ACTUATORS)
+        check_range(o, "electric_load_feedforward", self.electric_load_feedforward, "-", 0.0,
+                    2.0)  # fmt: skip
 
     @property
     def electric(self) -> bool:
@@ -342,7 +349,8 @@ class MotionBaseSimulation:
         )
         self._load_u = np.array([m.actuator(f"{n}_load").id for n in JACKS], dtype=np.int64)
         inertia = leg_inertia(self.model, c.geometry)
-        self.leg_inertia = c.load_feedforward * inertia / area
+        share = c.electric_load_feedforward if c.electric else c.load_feedforward
+        self.leg_inertia = share * inertia / area
         if c.electric:
             forces = static_leg_forces(c.geometry)
             self.capability = electric_base.electric_capability(c.electric_jack, forces,

@@ -97,7 +97,7 @@ class ServoDriveParams:
             (industrial drives: 1-3 kHz at 8-16 kHz PWM): 1 kHz. Integrated exactly, so a
             bandwidth above the physics rate is no stability problem.
         current_limit: the drive's peak current [A] (its torque limit): 420 A, 924 N m. The
-            rated envelope's hardest corner (pitch at its rated acceleration) peaks at 335 A
+            rated envelope's hardest corner (pitch at its rated acceleration) peaks at 332 A
             in the run, where the quasi-static sizing says 278 A (the servo's transients and
             the screw's 1/eta_f at the peak): 20 % to spare.
         voltage_limit: the most the drive can put across the winding [V] (DC equivalent,
