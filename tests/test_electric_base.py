@@ -90,6 +90,19 @@ def test_a_power_loss_on_the_electric_base_is_refused_by_name(electric):
         electric.run(profile)
 
 
+def test_a_park_or_a_settled_start_on_the_electric_base_is_refused_by_name(electric):
+    # (the motion control parks on the hydraulic stroke's stops, inside the electric cushions)
+    profile = MotionProfile("park", 2.0, lambda t: np.zeros(6),
+                            events=((0.0, "fade_in"), (1.0, "park")))  # fmt: skip
+    with pytest.raises(FfstwinError, match="parking the electric base .* not built yet"):
+        electric.run(profile)
+    with pytest.raises(FfstwinError, match="starting it settled"):
+        electric.run(make_profile("engage"))
+    # the base is still usable at neutral after the refusals
+    profile, rec = _sine(electric, "heave", 0.05, 1.0)
+    assert abs(sine_tracking(rec, "heave", 1.0, profile.meta["fit_start"])["gain_db"]) < 0.1
+
+
 def test_the_capability_is_the_drives_voltage_and_current(electric):
     cap = electric.capability
     jack = ElectricJackParams()
@@ -123,9 +136,10 @@ def test_ffstwin_motion_flies_the_electric_base_and_reports_its_energy(tmp_path,
     assert {"heave", "heave_cmd", "force_0", "current_5"} <= set(header)
     assert not any(h.startswith("pressure_") for h in header)
     # what is not built yet is refused by name, nothing run
-    assert main(["motion", "--profile", "power-loss", "--actuators", "electric",
-                 "--out", str(tmp_path / "p")]) == 2  # fmt: skip
-    assert "not built yet" in capsys.readouterr().err
+    for refused in ("power-loss", "engage"):
+        assert main(["motion", "--profile", refused, "--actuators", "electric",
+                     "--out", str(tmp_path / refused)]) == 2  # fmt: skip
+        assert "not built yet" in capsys.readouterr().err
 
 
 def test_the_composed_twin_runs_on_electric_jacks_with_the_hydraulic_loader():

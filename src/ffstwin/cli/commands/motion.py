@@ -88,10 +88,11 @@ def motion(args: argparse.Namespace) -> int:
                 "landing, FILE.csv or jsbsim:SCRIPT)"
             )
     check_outputs(args)
-    if args.actuators == "electric" and args.profile == "power-loss":
-        from ffstwin.sim.motion.electric_base import POWER_LOSS_REFUSED
+    if args.actuators == "electric" and args.profile in ("power-loss", "engage"):
+        from ffstwin.sim.motion.electric_base import PARK_REFUSED, POWER_LOSS_REFUSED
 
-        raise ArgumentError(f"--profile power-loss --actuators electric: {POWER_LOSS_REFUSED}")
+        why = POWER_LOSS_REFUSED if args.profile == "power-loss" else PARK_REFUSED
+        raise ArgumentError(f"--profile {args.profile} --actuators electric: {why}")
     from ffstwin.sim.motion.run import MotionBaseConfig
 
     result = run_motion(

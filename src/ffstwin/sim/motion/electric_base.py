@@ -18,7 +18,8 @@ What changes with the technology, and how the motion base sees it:
   rotor's inertia added on the legs' diagonal);
 * **interlocks**: the tracking-error trip applies the holding brakes and lets the DC bus
   decay (the drives lose power); a power loss (the DC bus, the brake chopper, the park on what
-  the bus holds) is not built yet and is refused by name.
+  the bus holds), a park and a settled start (a parking position above the electric jacks'
+  cushions) are not built yet and are refused by name.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ __all__ = [
     "BUS_COLUMN",
     "BRAKE_COLUMN",
     "POWER_LOSS_REFUSED",
+    "PARK_REFUSED",
 ]
 
 ACTUATORS = ("hydraulic", "electric")
@@ -52,6 +54,15 @@ BRAKE_COLUMN = MODEL_OFFSET + ELECTRIC_PARAM["brake_command"]  # the switch the 
 POWER_LOSS_REFUSED = (
     "a power loss on the electric base (its DC bus and brake chopper, the park on what the bus "
     "holds) is not built yet: fly it on the hydraulic base"
+)
+# the motion control parks (and a settled base rests) on the jacks' bottom end stops, 20 mm
+# inside the hydraulic stroke; an electric jack's cushions start 80 mm before its stops, so a
+# park there would drive the legs into them against their servos (and the stops' keyframe
+# starts them 80 mm deep: 0.57 MN under each leg): a parking position above the cushions, with
+# the brakes, is not built yet
+PARK_REFUSED = (
+    "parking the electric base (and starting it settled: engage) is not built yet - its "
+    "cushions start above the hydraulic stroke's stops; start it at neutral"
 )
 
 

@@ -392,8 +392,14 @@ class MotionBaseSimulation:
         return self.sim.data
 
     def start(self, mode: str) -> MotionControl:
-        """Reset to ``mode`` ("neutral": engaged and preloaded, or "settled" on the cushions)."""
+        """Reset to ``mode`` ("neutral": engaged and preloaded, or "settled" on the cushions).
+
+        Raises:
+            FfstwinError: "settled" on electric jacks (not built yet).
+        """
         c = self.config
+        if c.electric and mode != "neutral":
+            raise FfstwinError(electric_base.PARK_REFUSED)
         sim = self.sim
         sim.keyframe = "neutral" if mode == "neutral" else "settled"
         self._start_mode = mode

@@ -195,10 +195,12 @@ class MotionSession:
         later; one already past is due at the next tick).
 
         Raises:
-            FfstwinError: a power loss on the electric base (not built yet).
+            FfstwinError: a power loss or a park on the electric base (not built yet).
         """
         if action == "power_loss" and self.base.config.electric:
             raise FfstwinError(electric_base.POWER_LOSS_REFUSED)
+        if action == "park" and self.base.config.electric:
+            raise FfstwinError(electric_base.PARK_REFUSED)
         self._events.append((float(time), EVENT_CODES[action]))
         pending = sorted(self._events[self._next_event :], key=lambda e: e[0])
         self._events[self._next_event :] = pending
