@@ -48,6 +48,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_column.py --json $(OUT)/bench/column.json
 	$(BIN)/python bench/bench_twin.py --json $(OUT)/bench/twin.json
 	$(BIN)/python bench/bench_host.py --json $(OUT)/bench/host.json
+	$(BIN)/python bench/bench_live.py --json $(OUT)/bench/live.json
 	$(BIN)/python bench/bench_sweep.py --json $(OUT)/bench/sweep.json
 	$(BIN)/python bench/bench_video.py --json $(OUT)/bench/video.json
 

@@ -126,7 +126,7 @@ def test_install_and_close_in_one_thread_while_another_steps():
     for t in threads:
         t.start()
     try:
-        for _ in range(10_000):
+        for _ in range(2_000):  # (10 000 took 37 s of the suite; 2 000 still interleave)
             sim = Simulation(other, keyframe="mid_stroke")
             with sim:
                 pass

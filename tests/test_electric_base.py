@@ -8,13 +8,14 @@ import math
 import numpy as np
 import pytest
 
-from ffstwin.errors import FfstwinError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
 from ffstwin.qtg.motion_metrics import cue_limitation, sine_tracking
 from ffstwin.sim.actuators.electric import ElectricJackParams
+from ffstwin.sim.actuators.electric.bus import BUS, DRIVE_STATES
 from ffstwin.sim.actuators.electric.energy import drive_energy, holding_power
 from ffstwin.sim.motion.base import static_leg_forces
 from ffstwin.sim.motion.run import MotionBaseConfig, MotionBaseSimulation, MotionProfile
+from ffstwin.sim.motion.session import MotionSession
 from ffstwin.sim.scenarios.motion_profiles import make_profile, rated_corners
 
 
@@ -83,24 +84,102 @@ def test_a_1_hz_heave_takes_under_half_the_hydraulic_bases_energy(electric):
     assert e.chopper_j > 0.5 * e.regenerated_j
 
 
-def test_a_power_loss_on_the_electric_base_is_refused_by_name(electric):
-    profile = MotionProfile("loss", 2.0, lambda t: np.zeros(6),
-                            events=((0.0, "fade_in"), (1.0, "power_loss")))  # fmt: skip
-    with pytest.raises(FfstwinError, match="power loss on the electric base .* not built yet"):
-        electric.run(profile)
+def _session(mb, start, events, cue, seconds):
+    """A session of ``seconds`` on ``mb`` from ``start`` with ``events``, the cab pose ``cue``
+    held; returns (record, bus state names per chunk end [(t, state, voltage)], bus)."""
+    states = {v: k for k, v in DRIVE_STATES.items()}
+    s = MotionSession(mb, start, events)
+    chunk = 250
+    seen = []
+    for _ in range(int(seconds * mb.config.motion_rate) // chunk):
+        s.advance(np.tile(cue, (chunk, 1)))
+        seen.append((s.time, states[int(s.bus[BUS["drive_state"]])], s.bus[BUS["voltage"]]))
+    return s.finish(), seen, s.bus.copy()
 
 
-def test_a_park_or_a_settled_start_on_the_electric_base_is_refused_by_name(electric):
-    # (the motion control parks on the hydraulic stroke's stops, inside the electric cushions)
-    profile = MotionProfile("park", 2.0, lambda t: np.zeros(6),
-                            events=((0.0, "fade_in"), (1.0, "park")))  # fmt: skip
-    with pytest.raises(FfstwinError, match="parking the electric base .* not built yet"):
-        electric.run(profile)
-    with pytest.raises(FfstwinError, match="starting it settled"):
-        electric.run(make_profile("engage"))
-    # the base is still usable at neutral after the refusals
-    profile, rec = _sine(electric, "heave", 0.05, 1.0)
-    assert abs(sine_tracking(rec, "heave", 1.0, profile.meta["fit_start"])["gain_db"]) < 0.1
+def _platform_acceleration(mb, rec, cutoff=10.0, commanded=False):
+    """|d^2 x / dt^2| of the platform origin [m/s^2] per tick (of its ``commanded`` pose),
+    low-passed at ``cutoff`` Hz (a zero-phase 2nd-order Butterworth: what a seated pilot
+    feels, not the 60 Hz ring of the screws)."""
+    from scipy.signal import butter, filtfilt
+
+    rate = mb.config.motion_rate
+    b, a = butter(2, cutoff / (rate / 2))
+    x = filtfilt(b, a, (rec.pose_cmd if commanded else rec.pose)[:, :3], axis=0)
+    return np.gradient(np.gradient(x, 1 / rate, axis=0), 1 / rate, axis=0)
+
+
+@pytest.mark.slow
+def test_it_engages_off_its_brakes_and_parks_back_on_them_above_its_cushions(electric):
+    g = electric.config.geometry
+    parked = -g.jack_stroke / 2 + electric.control.park_margin
+    # the commands end 10 mm before the cushions (0.55 m), the soft limit begins where the
+    # hydraulic one does (0.48 m), and the base parks 60 mm above its stops
+    assert electric.control.stop_margin == pytest.approx(0.06)
+    assert electric.control.cushion_length == pytest.approx(0.06)
+    assert parked == pytest.approx(-0.54)
+    rec, seen, _ = _session(electric, "settled", ((0.0, "engage"), (6.0, "park")), np.zeros(6),
+                            15.0)  # fmt: skip
+    ext = rec.leg_length - g.neutral_leg_length
+    np.testing.assert_allclose(ext[0], parked, atol=1e-5)  # (3 um: the screws under the load)
+    # the drives take up the load while the brakes hold, then release: the rise is the
+    # engage's quintic, the servo following it (peak rate 15/8 of the travel over 5 s)
+    travel = ext[np.searchsorted(rec.t, 5.5)] - ext[0]
+    peak = np.abs(rec.leg_velocity[rec.t < 5.5]).max(axis=0)
+    np.testing.assert_allclose(peak, 15 / 8 * np.abs(travel) / 5.0, rtol=5e-3)
+    # ... and the brakes open without a jolt: the cab's acceleration within 0.05 m/s^2 of the
+    # lift's own (measured 0.035; the drives' torque held against the brakes until they
+    # opened - without it the servos' integrals had wound 23 % off: 0.21 m/s^2)
+    jolt = _platform_acceleration(electric, rec) - _platform_acceleration(
+        electric, rec, commanded=True
+    )
+    assert np.linalg.norm(jolt, axis=1)[rec.t < 0.5].max() < 0.05
+    # the park: each leg turned to the descent at 2 m/s^2, down at 0.15 m/s, onto the brakes
+    modes = np.array(rec.mode)
+    assert modes[-1] == "settled" and np.abs(ext[-1] - parked).max() < 2e-4
+    assert ext.min() > -electric.config.electric_jack.cushion.start  # never in a cushion
+    landed = rec.t[np.flatnonzero((modes == "settled") & (rec.t > 6.0))[0]]
+    after = [state for t, state, _ in seen if t > landed + 0.5]
+    assert after and set(after) == {"parked"}  # the brakes on, the drives off after 0.1 s
+    # ... and the brakes hold the payload where it landed, with no current
+    k = np.searchsorted(rec.t, landed + 0.5)
+    assert np.abs(ext[-1] - ext[k]).max() < 1e-5
+    acc = np.linalg.norm(_platform_acceleration(electric, rec), axis=1)
+    assert acc[(rec.t > 6.0) & (rec.t < 14.5)].max() < 0.3 * 9.81  # (2.4 m/s^2: the turn)
+
+
+WORST_POSES = {  # of the single-DOF rated excursions, the longest descents (leg travel)
+    "heave-top": ("heave", -0.5),  # all six legs at +0.449 m: 0.99 m to park
+    "roll-20": ("roll", math.radians(20.0)),  # one leg at +0.418 m, another at -0.366 m
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", WORST_POSES)
+def test_a_power_loss_at_the_worst_rated_pose_parks_on_what_the_bus_holds(electric, name):
+    dof, value = WORST_POSES[name]
+    pose = np.zeros(6)
+    pose[DOF_NAMES.index(dof)] = 0.999 * value
+    rec, seen, bus = _session(electric, "neutral", ((0.0, "fade_in"), (4.0, "power_loss")),
+                              pose, 16.0)  # fmt: skip
+    g, jack = electric.config.geometry, electric.config.electric_jack
+    ext = rec.leg_length - g.neutral_leg_length
+    assert ext[np.searchsorted(rec.t, 3.9)].max() > 0.4  # (the pose it lost power at)
+    modes = np.array(rec.mode)
+    settled = rec.t[np.flatnonzero(modes == "settled")[0]]
+    assert settled - 4.0 < 10.0  # parked within 10 s
+    # on its own bus: the payload's descent regenerates, the chopper holds the bus at 760 V;
+    # the drives keep control all the way down (never under the 400 V trip before it settled)
+    v = rec.supply_pressure  # (the bus voltage on electric jacks)
+    assert np.all(v[rec.t < 4.0] == jack.nominal_bus_voltage)
+    descent = (rec.t > 4.1) & (rec.t < settled)
+    assert v[descent].min() > jack.bus.undervoltage and v.max() <= jack.bus.chopper_voltage
+    assert bus[BUS["chopper_energy"]] > 10e3
+    # no cushion met, nothing to the end stops, no more than 0.5 g at the cab
+    assert -ext.min() < jack.cushion.start and ext.max() < jack.cushion.start
+    acc = np.linalg.norm(_platform_acceleration(electric, rec), axis=1)[rec.t > 4.0]
+    assert acc.max() < 0.5 * 9.81  # (measured 2.3-2.5 m/s^2: each leg turned at 2 m/s^2)
+    assert [s for t, s, _ in seen if t > settled + 0.5][-1] in ("parked", "off")
 
 
 def test_the_capability_is_the_drives_voltage_and_current(electric):
@@ -135,11 +214,15 @@ def test_ffstwin_motion_flies_the_electric_base_and_reports_its_energy(tmp_path,
         header = next(csv.reader(f))
     assert {"heave", "heave_cmd", "force_0", "current_5"} <= set(header)
     assert not any(h.startswith("pressure_") for h in header)
-    # what is not built yet is refused by name, nothing run
-    for refused in ("power-loss", "engage"):
-        assert main(["motion", "--profile", refused, "--actuators", "electric",
-                     "--out", str(tmp_path / refused)]) == 2  # fmt: skip
-        assert "not built yet" in capsys.readouterr().err
+    # the engage off the brakes and the power-loss park, with their figures
+    for profile in ("power-loss", "engage"):
+        assert main(["motion", "--profile", profile, "--actuators", "electric", "--no-plots",
+                     "--out", str(tmp_path / profile)]) == 0  # fmt: skip
+    m = json.loads((tmp_path / "power-loss" / "metrics.json").read_text())
+    assert m["final_mode"] == "settled" and m["park_time"] < 10.0
+    assert m["cushion_clearance_min_m"] > 0.0 and m["bus_voltage_max_v"] == 760.0
+    assert m["mains_time_s"] == pytest.approx(4.0, abs=0.01) and "supply_pressure_min_pa" not in m
+    assert abs(m["hard_stop_clearance_min_m"] - 0.06) < 1e-3  # parked 60 mm above the stops
 
 
 def test_the_composed_twin_runs_on_electric_jacks_with_the_hydraulic_loader():

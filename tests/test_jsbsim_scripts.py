@@ -1,5 +1,7 @@
 """Every bundled JSBSim script of the 737, the B747 and the C172 (its first 120 s at most) flown
-open loop (``jsbsim:SCRIPT``) through both washouts on the hydraulic motion base: no run
+open loop (``jsbsim:SCRIPT``) on the hydraulic motion base, through the classical and the
+adaptive washout in turn (script by script: the suite's time; the 737's steady turn through
+both): no run
 fails, every beyond-rating cue is limited by the motion control and reported, no leg reaches
 its end cushion's stop; in the 737's coordinated steady turn the cab gives no lateral cue."""
 
@@ -23,8 +25,15 @@ LATERAL_THRESHOLD = 0.17  # m/s^2, Telban & Cardullo's sway threshold (REFERENCE
 FADE_IN = MotionControlParams().fade_time  # s the cue takes to fade in from the start
 
 
+def _washouts(script: str) -> tuple[str, ...]:
+    """The washouts ``script`` flies through: the two in turn, both for the 737's turn."""
+    if script == "737_cruise_steady_turn":
+        return ("classical", "adaptive")
+    return (("classical", "adaptive")[SCRIPTS.index(script) % 2],)
+
+
 def _fly(script: str) -> dict:
-    """``script``'s first 120 s through the classical and the adaptive washout on the base."""
+    """``script``'s first 120 s through its washouts (:func:`_washouts`) on the base."""
     from ffstwin.qtg.motion_metrics import cue_limitation
     from ffstwin.sim.motion.cueing import cueing_profile
     from ffstwin.sim.motion.run import MotionBaseSimulation
@@ -32,7 +41,7 @@ def _fly(script: str) -> dict:
     flight = script_flight(script, duration=120.0)
     out = {"duration": float(flight.duration)}
     with MotionBaseSimulation() as base:
-        for washout in ("classical", "adaptive"):
+        for washout in _washouts(script):
             rec = base.run(cueing_profile(flight, washout, "simona"))
             ext = rec.leg_length - base.config.geometry.neutral_leg_length
             out[washout] = {
@@ -53,10 +62,11 @@ def flown():
 
 
 @pytest.mark.slow
-def test_every_bundled_script_flies_through_both_washouts_limited_and_reported(flown):
+def test_every_bundled_script_flies_through_a_washout_limited_and_reported(flown):
     assert {"737_cruise_steady_turn", "B747_script1", "c172_elevator_doublet"} <= set(flown)
+    assert {w for s in SCRIPTS for w in _washouts(s)} == {"classical", "adaptive"}
     for script, runs in flown.items():
-        for washout in ("classical", "adaptive"):
+        for washout in _washouts(script):
             r = runs[washout]
             assert r["finite"] and r["final_mode"] == "neutral", (script, washout)
             assert r["leg_use"] < 1.0, (script, washout, r["leg_use"])  # never on a stop

@@ -175,9 +175,10 @@ def test_fade_weight_and_lowpass_reach_the_cue(motion_kernel):
 
 
 def test_park_descends_at_park_speed_and_slows_on_the_cushion(motion_kernel):
-    """Parking from neutral at 0.5 m/s: well above the cushion the legs descend at
-    ``park_speed``; within ``cushion_length`` of the stop at height/cushion_length of it, at
-    least 5 %; they settle on the end stop (-stroke/2), past the 0.02 m stop margin."""
+    """Parking from neutral at 0.5 m/s: each leg's rate turned to it at ``park_acceleration``,
+    well above the cushion the legs descend at ``park_speed``; within ``cushion_length`` of
+    the stop at height/cushion_length of it, at least 5 %; they settle on the end stop
+    (-stroke/2), past the 0.02 m stop margin."""
     dt = 2e-3
     p = MotionControlParams(park_speed=0.5, cushion_length=0.1)
     mc = MotionControl(G, p, dt=dt, start_mode="neutral")
@@ -194,10 +195,12 @@ def test_park_descends_at_park_speed_and_slows_on_the_cushion(motion_kernel):
     rates, ext = np.array(rates), np.array(ext)
     floor = -G.jack_stroke / 2
     np.testing.assert_allclose(mc.extension, floor, atol=1e-6)  # the settle test's 1 um
-    high = ext - floor > 0.2  # well above the cushion, after the first 0.05 s
-    cruise = rates[25:][high[25:]]
+    high = ext - floor > 0.2  # well above the cushion, after the first 0.25 s
+    cruise = rates[125:][high[125:]]
     assert cruise.size > 100
-    # the 10 m/s^2 leg limit reaches 0.5 m/s in 25 ticks, then the rate is the park speed
+    # the rate turns at park_acceleration (2 m/s^2: 0.5 m/s in 125 ticks), then it is the
+    # park speed
+    assert np.abs(np.diff(np.concatenate([[0.0], rates[:300]]))).max() <= 2.0 * dt + 1e-12
     np.testing.assert_allclose(cruise, -0.5, rtol=1e-9)
     assert np.all(rates >= -0.5 - 1e-12)  # never faster than park_speed (round-off)
     low = (ext - floor < 0.004) & (ext - floor > 1e-4)
@@ -215,11 +218,13 @@ def test_power_loss_while_engaging_parks_from_where_it_is(motion_kernel):
     top = mc.extension.copy()
     mc.emergency_stop()
     assert mc.mode == "parking" and mc.power_lost and mc.fade == 0.0
-    for _ in range(400):
+    for _ in range(1600):  # (3.2 s: the turn, and the way back down at 0.1 m/s)
         e, _ = mc.update(np.zeros(6))
         # stopping from 1.0 m/s (the quintic's rate at 0.4 of the ramp, 30 0.4^2 0.6^2 x
-        # 0.58 m/s) at the 10 m/s^2 limit carries it up v^2 / 2a = 0.05 m; 0.06 leaves a tick
-        assert np.all(e <= top + 0.06)
+        # 0.58 m/s) at the 2 m/s^2 park_acceleration carries it up v^2 / 2a = 0.25 m; 0.26
+        # leaves a tick (a park turns the legs gently: 0.2 g, where the 10 m/s^2 leg limit
+        # stopped it in 0.05 m at a g)
+        assert np.all(e <= top + 0.26)
     assert np.all(mc.extension < top) and np.all(mc.rate < 0.0)
 
 

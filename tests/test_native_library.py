@@ -138,15 +138,18 @@ def test_a_damaged_cache_file_is_refused_before_llvm_sees_it():
 
 @pytest.mark.slow
 def test_a_damaged_cache_file_is_rebuilt(tmp_path):
-    # build into an empty cache, damage the object, load again: rebuilt, and it steps
+    # the process's own object copied into an empty cache (one build less: 40 s), damaged,
+    # loaded again: rebuilt, and it steps
     code = """
         from ffstwin.sim.native import library
         print(library().path)
         """
-    path = _python(code, FFSTWIN_CACHE_DIR=str(tmp_path)).strip()
-    data = open(path, "rb").read()
-    with open(path, "wb") as f:
-        f.write(data[: len(data) // 2])
+    good = native_library.library().path
+    path = tmp_path / "native" / good.name
+    path.parent.mkdir()
+    data = good.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    path = str(path)
     again = _python(
         code
         + """

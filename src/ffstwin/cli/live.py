@@ -179,7 +179,8 @@ def run_live(
                 hosts.append(LiveHost(receiver, rate, sender=sender,
                                       column_throw=cfg.column.geometry.stop_angle,
                                       column_gearing=ELEVATOR_PER_COLUMN, ticks_of=loop.ticks_of,
-                                      watch=None if viewer is None else viewer.log))  # fmt: skip
+                                      watch=None if viewer is None else viewer.log,
+                                      idle=loop.idle))  # fmt: skip
                 if announce is not None:
                     until = f"for {duration:g} s" if duration is not None else "until Ctrl-C"
                     announce(f"ffstwin live: listening on {_text(receiver.address)} for FGNetFDM"
@@ -200,7 +201,7 @@ def run_live(
                                   duration=duration or 0.0, name="live", interrupted_ok=True,
                                   failure=lambda: {"host": host_summary()},
                                   frame_block=WRITE_FRAMES,
-                                  state_block=WRITE_STATES)  # fmt: skip
+                                  state_block=WRITE_STATES, defer_chunks=True)  # fmt: skip
             finally:
                 gc.unfreeze()
                 if realtime:

@@ -10,7 +10,12 @@ import numpy as np
 
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
-from ffstwin.qtg.motion_metrics import electric_energy_metrics, energy_metrics, profile_metrics
+from ffstwin.qtg.motion_metrics import (
+    electric_bus_metrics,
+    electric_energy_metrics,
+    energy_metrics,
+    profile_metrics,
+)
 from ffstwin.sim import interrupt
 from ffstwin.sim.motion.run import (
     MotionBaseConfig,
@@ -156,7 +161,8 @@ def run_motion(
         files["log"] = str(log.save(stopped=None if failure is None else failure.as_summary()))
         # the signals are read from the log as they are used
         rec = None if stub is None else StoredMotionRecord(files["log"], stub)
-        bottom = -mb.config.geometry.jack_stroke / 2  # the end stops the base parks on
+        # where the base parks: on the end stops (hydraulic), above its cushions (electric)
+        bottom = -mb.config.geometry.jack_stroke / 2 + mb.control.park_margin
         # a record cut short by a failure may lack what the profile's figures need (a sine fit
         # needs whole periods after the fade): then the metrics are the failure, as for the column
         metrics = (
@@ -165,7 +171,10 @@ def run_motion(
             else failure.as_summary()
         )
         if failure is None and mb.config.electric:  # what the drives took from the mains
+            metrics.pop("supply_pressure_min_pa", None)  # (the bus voltage: below)
             metrics.update(electric_energy_metrics(rec, mb.config.electric_jack))
+            metrics.update(electric_bus_metrics(rec, mb.config.electric_jack,
+                                                mb.config.geometry.neutral_leg_length))  # fmt: skip
         elif failure is None:  # what the supply took from the mains
             supply = mb.config.jack_params.supply.supply_pressure
             metrics.update(energy_metrics(rec, mb.config.power_unit, supply))

@@ -228,14 +228,15 @@ def fly_logged(
     tw, washout, host_of, frames: int, out: Path, *, rate: float, meta: dict, keep, duration: float,
     name: str, events=((0.0, "fade_in"),), schedule=(), progress=None,
     interrupted_ok: bool = False, failure=None, frame_block: int | None = None,
-    state_block: int | None = None,
+    state_block: int | None = None, defer_chunks: bool = False,
 ) -> Flew:  # fmt: skip
     """Fly ``host_of(loop)`` (the host, handed the :class:`~ffstwin.sim.twin.host_loop.HostLoop`
     it flies) for ``frames`` frames on the entered twin ``tw`` with ``washout``: the state log
     streamed to ``out/twin.h5`` (the samples ``keep``, in blocks of ``state_block``), the
     frames to ``out/frames.h5`` and the flight as flown to ``out/flight.csv`` (in blocks of
     ``frame_block`` frames; None: the files' defaults). ``events``, ``schedule``,
-    ``duration``: the loop's; ``progress(n)``: :func:`~ffstwin.sim.twin.fly.fly`'s.
+    ``duration``, ``defer_chunks``: the loop's; ``progress(n)``:
+    :func:`~ffstwin.sim.twin.fly.fly`'s.
 
     Raises:
         SimulationError: the twin's failure or the host's, or a Ctrl-C (unless
@@ -259,7 +260,7 @@ def fly_logged(
             flown = Flown(out / "flight.csv", name=name, block=frame_block)
             loop = HostLoop(tw, washout, frame_rate=rate, events=events, schedule=schedule,
                             log=log, frame_log=frame_log, duration=duration,
-                            keep_washout=True)  # fmt: skip
+                            keep_washout=True, defer_chunks=defer_chunks)  # fmt: skip
             try:
                 rec = fly(loop, host_of(loop), frames, flown, progress=progress)
             finally:

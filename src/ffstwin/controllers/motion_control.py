@@ -4,11 +4,13 @@ Runs at the motion rate (an integer multiple of the physics step). Each tick:
 
 1. **mode logic**: ``settled`` (on the bottom cushions) -> ``engaging`` (a smooth
    quintic lift to neutral over ``engage_time``) -> ``neutral`` -> cueing inputs faded in
-   over ``fade_time`` -> ... ``parking`` (a controlled descent at ``park_speed`` onto the
-   end-stop cushions, past the stop margin neutral keeps, slowing to 5 % of it in the last
-   ``cushion_length``: 0.005 m/s at the stop by default) -> ``settled``.
-   :meth:`power_loss` / :meth:`emergency_stop` fade the cue out at once and park on the
-   accumulator's pressure;
+   over ``fade_time`` -> ... ``parking`` (a controlled descent at ``park_speed``, each leg's
+   rate turned to it at ``park_acceleration``, onto the end-stop cushions - or
+   ``park_margin`` above the stops: the electric base's brakes - past the stop margin
+   neutral keeps, slowing to 5 % of it in the last ``cushion_length``: 0.005 m/s at the
+   stop by default; a park in the air stops at its floor at ``park_acceleration``) ->
+   ``settled``. :meth:`power_loss` / :meth:`emergency_stop` fade the cue
+   out at once and park on the accumulator's pressure (the electric base: on its DC bus);
 2. **low-pass** of the faded cue (2nd order, ``lowpass_frequency``), against stepping from a
    host running slower than the motion rate;
 3. **geometric transformation**: inverse kinematics to six jack extensions;
@@ -54,6 +56,12 @@ class MotionControlParams:
     # (at most leg_acceleration_limit: the tick uses the smaller)
     cushion_length: float = 0.10  # m
     stop_margin: float = 0.02  # m from the end stop the command never passes
+    # m above the bottom end stop where a park ends (0: on the stops' cushions, the hydraulic
+    # base; the electric base parks above its cushions on its brakes), at most stop_margin
+    park_margin: float = 0.0
+    # m/s^2: a park turns each leg's rate to its descent no harder (a power loss mid-cue
+    # included: 0.2 g, where the legs' own limit would stop a 1 m/s leg in a tick or two)
+    park_acceleration: float = 2.0
 
     def __post_init__(self) -> None:
         o = type(self).__name__
@@ -87,6 +95,9 @@ class MotionControlParams:
         )
         check_range(o, "cushion_length", self.cushion_length, "m", 0.0, 1.0, low_open=True)
         check_range(o, "stop_margin", self.stop_margin, "m", 0.0, 1.0)
+        check_range(o, "park_margin", self.park_margin, "m", 0.0, self.stop_margin)
+        check_range(o, "park_acceleration", self.park_acceleration, "m/s^2", 0.0, 1000.0,
+                    low_open=True)  # fmt: skip
 
 
 def quintic(s: float) -> float:

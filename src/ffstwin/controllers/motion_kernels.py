@@ -122,7 +122,7 @@ _LX, _LV, _EXT, _RATE, _FROM, _TGT, _PREV, _ACC = (
 _MODE, _MT, _FADE, _FT, _PL = (
     MC_STATE[n] for n in ("mode", "mode_time", "fade", "fade_target", "power_lost")
 )
-_ET, _FT_P, _PS, _WN, _Z, _VL, _AL, _CL, _SM, _DT, _HALF, _H0, _BR = range(13)
+_ET, _FT_P, _PS, _WN, _Z, _VL, _AL, _CL, _SM, _DT, _HALF, _H0, _BR, _PM, _PA = range(15)
 _LP = MC_PARAM["leg_pressure00"]
 
 
@@ -199,13 +199,18 @@ def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
         if state[_MT] >= p[_ET]:
             state[_MODE] = 2.0
             state[_MT] = 0.0
-    elif mode == 3.0:  # parking: down onto the end-stop cushions, slowing near them
+    elif mode == 3.0:  # parking: down to park_margin above the stops, slowing near there
         settled = True
-        floor = -p[_HALF]
+        floor = -p[_HALF] + p[_PM]
+        turn = p[_PA] * dt  # each leg's rate turns to the descent at park_acceleration
         for i in range(6):
             height = ext[i] - floor
-            speed = p[_PS] * min(max(height / p[_CL], 0.05), 1.0)
-            target[i] = max(ext[i] - speed * dt, floor)
+            if p[_PM] > 0.0:  # in the air, on brakes: stop at the floor at park_acceleration
+                speed = min(p[_PS], math.sqrt(2.0 * p[_PA] * max(height, 0.0)))
+            else:  # onto the cushions: slowing to 5 % of the speed in their length
+                speed = p[_PS] * min(max(height / p[_CL], 0.05), 1.0)
+            r = min(max(-speed, rate[i] - turn), rate[i] + turn)
+            target[i] = max(ext[i] + r * dt, floor)
             if not ext[i] <= floor + 1e-6:
                 settled = False
         if settled:
@@ -213,7 +218,7 @@ def motion_tick(p, platform_anchors, base_anchors, neutral_length, state, cue):
             state[_MT] = 0.0
     if state[_MODE] == 2.0:
         cushion(target, p[_HALF] - p[_SM], p[_CL])
-    low = -p[_HALF] if mode == 3.0 else bottom  # parking may pass the stop margin
+    low = -p[_HALF] + p[_PM] if mode == 3.0 else bottom  # parking may pass the stop margin
     for i in range(6):
         low = min(low, ext[i])  # a start below it is kept
     limits = (p[_AL], p[_VL], p[_BR])

@@ -42,6 +42,8 @@ MC_PARAM = {
             "half_stroke",
             "neutral_height",
             "leg_braking_acceleration",
+            "park_margin",
+            "park_acceleration",
         )
         # the legs' inertia over the piston area [Pa per m/s^2], row-major, and each leg's
         # dynamic pressure available [Pa] (0: no pressure check)

@@ -80,6 +80,8 @@ class LiveHost:
         ctrls_base: the rest of the FGNetCtrls packet the elevator is sent in (best what
             FlightGear itself sends; see :mod:`ffstwin.host.fgnet.ctrls`).
         watch: called with each readback before the wait (a live viewer), or None.
+        idle: called after each step is timed, before the wait: the twin's work left for the
+            frame's slack (``HostLoop.idle``), or None.
         wait: ``wait(timeout) -> bool``: block up to ``timeout`` [s] or until a datagram is
             waiting (default: ``select`` on the receiver's socket); a test's fake clock
             advances in it.
@@ -101,6 +103,7 @@ class LiveHost:
         ctrls_base: CtrlsPacket | None = None,
         watch: Callable[[HostReadback], None] | None = None,
         wait: Callable[[float], bool] | None = None,
+        idle: Callable[[], None] | None = None,
     ):
         self.receiver, self.sender, self.clock = receiver, sender, clock
         self.rate = check_range(_OWNER, "rate", rate, "Hz", 0.0, 10_000.0, low_open=True)
@@ -109,7 +112,7 @@ class LiveHost:
         self.column_gearing = check_range(_OWNER, "column_gearing", column_gearing, "rad/rad",
                                           0.0, 10.0, low_open=True)  # fmt: skip
         self.ticks_of = ticks_of if ticks_of is not None else (lambda n: 1)
-        self.ctrls_base, self.watch = ctrls_base, watch
+        self.ctrls_base, self.watch, self.idle = ctrls_base, watch, idle
         self._fd = receiver.fileno()
         self._wait = wait if wait is not None else self._select
         self.t0: float | None = None  # the wall time frame 0 was due [s]
@@ -141,6 +144,8 @@ class LiveHost:
                 self.sender.send_controls(self.elevator_norm(readback), base=self.ctrls_base)
             if self.watch is not None:
                 self.watch(readback)
+        if self.idle is not None:
+            self.idle()
         due = self.t0 + n / self.rate
         while True:
             left = due - self.clock()

@@ -182,9 +182,10 @@ def electric_energy_metrics(record: MotionRecord, jack) -> dict:
     """What the electric base's drives took from the mains over the run
     (:func:`~ffstwin.sim.actuators.electric.energy.drive_energy` on the record's
     ``drive_energy``; ``jack`` the :class:`~ffstwin.sim.actuators.electric.ElectricJackParams`)."""
-    from ffstwin.sim.actuators.electric.energy import RECTIFIER_EFFICIENCY, drive_energy
+    from ffstwin.sim.actuators.electric.energy import RECTIFIER_EFFICIENCY, drive_energy, mains_on
 
-    e = drive_energy(record.t, record.drive_energy, jack)
+    e = drive_energy(record.t, record.drive_energy, jack,
+                     mains=mains_on(record.supply_pressure, jack))  # fmt: skip
     return {
         **dataclasses.asdict(e),
         "drives": {
@@ -192,6 +193,23 @@ def electric_energy_metrics(record: MotionRecord, jack) -> dict:
             "standby_power_w": jack.drive.standby_power,
             "rectifier_efficiency": RECTIFIER_EFFICIENCY,
         },  # fmt: skip
+    }
+
+
+def electric_bus_metrics(record: MotionRecord, jack, neutral_leg_length) -> dict:
+    """The electric base's DC bus and cushions over the run: the bus voltage's range (the
+    record's supply column on electric jacks), the time its mains fed it, and the legs' least
+    clearance to their cushions [m] (negative: in them)."""
+    from ffstwin.sim.actuators.electric.energy import mains_on
+
+    v = np.asarray(record.supply_pressure, dtype=float)
+    on = mains_on(v, jack)
+    ext = np.abs(np.asarray(record.leg_length) - np.asarray(neutral_leg_length))
+    return {
+        "bus_voltage_min_v": float(v.min()),
+        "bus_voltage_max_v": float(v.max()),
+        "mains_time_s": float(np.diff(record.t)[on].sum()),
+        "cushion_clearance_min_m": float(jack.cushion.start - ext.max()),
     }
 
 

@@ -88,11 +88,6 @@ def motion(args: argparse.Namespace) -> int:
                 "landing, FILE.csv or jsbsim:SCRIPT)"
             )
     check_outputs(args)
-    if args.actuators == "electric" and args.profile in ("power-loss", "engage"):
-        from ffstwin.sim.motion.electric_base import PARK_REFUSED, POWER_LOSS_REFUSED
-
-        why = POWER_LOSS_REFUSED if args.profile == "power-loss" else PARK_REFUSED
-        raise ArgumentError(f"--profile {args.profile} --actuators electric: {why}")
     from ffstwin.sim.motion.run import MotionBaseConfig
 
     result = run_motion(
@@ -153,12 +148,14 @@ def motion(args: argparse.Namespace) -> int:
             f"limit {m['leg_acceleration_limit']:.1f} m/s^2 in {a:.0%}, at a jack's pressure "
             f"budget in {p:.0%} (beyond what the jacks can do; see metrics.json)"
         )
-    if "park_time" in m:
-        print(
-            f"  parked {m['park_time']:.2f} s after the power loss, "
-            f"landing speed {m['landing_speed_max']:.3f} m/s, "
-            f"supply >= {m['supply_pressure_min_pa'] / 1e6:.2f} MPa"
-        )
+    if "park_time" in m and m["park_time"] is not None:
+        landing = (f"landing speed {m['landing_speed_max']:.3f} m/s, supply >= "
+                   f"{m['supply_pressure_min_pa'] / 1e6:.2f} MPa"
+                   if "supply_pressure_min_pa" in m  # (the electric base lands on its servos)
+                   else f"stopped on its servos {m['cushion_clearance_min_m'] * 1e3:.0f} mm "
+                   f"above its cushions, DC bus {m['bus_voltage_min_v']:.0f}-"
+                   f"{m['bus_voltage_max_v']:.0f} V")  # fmt: skip
+        print(f"  parked {m['park_time']:.2f} s after the power loss, {landing}")
     for key, path in result["files"].items():
         print(f"  {key:8s} {Path(path).resolve()}")
     return 0

@@ -26,9 +26,9 @@ import math
 import numpy as np
 
 from ffstwin.controllers.jack_servo import JackServoParams
-from ffstwin.mjcf.stewart import JACKS, TIMESTEP, build_stewart_spec
+from ffstwin.mjcf.stewart import JACKS, TIMESTEP, build_stewart_spec, pose_qpos
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
-from ffstwin.mjcf.stewart_kinematics import leg_jacobian
+from ffstwin.mjcf.stewart_kinematics import forward_kinematics, leg_jacobian
 from ffstwin.sim.coupling import make_ehv_actuator
 from ffstwin.sim.hydraulics import (
     STATE,
@@ -87,6 +87,7 @@ def build_motion_base(
     servo: JackServoParams | None = None,
     extend=None,
     electric=None,
+    parked=None,
 ):
     """(spec, model) of the base with its six jacks made EHV actuators under the jack servo.
 
@@ -95,9 +96,15 @@ def build_motion_base(
     ``extend(spec)``, if given, adds to the base's spec before the jacks are made EHVs and it is
     compiled (the composed twin attaches the column there). ``electric``: (jack, servo) of
     electric jacks instead (:mod:`ffstwin.sim.motion.electric_base`; the servo as the jacks
-    take it).
+    take it). ``parked``: the legs' extension from mid-stroke [m] of the ``settled`` keyframe
+    (default: on the bottom end stops, -stroke / 2; the electric base parks above its
+    cushions).
     """
     spec = build_stewart_spec(geometry, timestep=timestep)
+    if parked is not None:
+        g = geometry or StewartGeometry()
+        key = spec.key("settled")
+        key.qpos = pose_qpos(g, forward_kinematics(g, g.neutral_leg_length + parked))
     if extend is not None:
         extend(spec)
     if electric is not None:

@@ -16,10 +16,15 @@ What changes with the technology, and how the motion base sees it:
   the breakaway and the static load - handed to the motion control's pressure check as
   "pressure" over the piston area, so the check is the same code for either technology (the
   rotor's inertia added on the legs' diagonal);
-* **interlocks**: the tracking-error trip applies the holding brakes and lets the DC bus
-  decay (the drives lose power); a power loss (the DC bus, the brake chopper, the park on what
-  the bus holds), a park and a settled start (a parking position above the electric jacks'
-  cushions) are not built yet and are refused by name.
+* **stroke**: the commands end ``CUSHION_CLEARANCE`` before the jacks' cushions (where the
+  hydraulic ones end 20 mm before the end stops), and the base parks there, on its brakes
+  (:func:`electric_control`): a settled electric base rests 60 mm above its bottom stops,
+  its drives off;
+* **power** (:mod:`ffstwin.sim.actuators.electric.bus`): the six drives on one DC bus; the
+  drives and brakes sequenced through a park and an engage; on a power loss the bus is its
+  capacitors alone, fed by what the descending payload regenerates, the chopper burning the
+  excess; below its undervoltage, or on a tracking-error trip, the drives switch off with
+  their windings shorted and the brakes applied.
 """
 
 from __future__ import annotations
@@ -29,6 +34,8 @@ import dataclasses
 import numpy as np
 
 from ffstwin.controllers.electric_servo import ELECTRIC_SERVO_STATE, ElectricServoParams
+from ffstwin.controllers.motion_control import MotionControlParams
+from ffstwin.errors import ParameterError
 from ffstwin.sim.actuators.electric import ELECTRIC_PARAM, ELECTRIC_STATE, ElectricJackParams
 from ffstwin.sim.actuators.layout import MODEL_OFFSET
 from ffstwin.sim.motion.jack_capability import JackCapability
@@ -37,33 +44,56 @@ __all__ = [
     "ACTUATORS",
     "electric_servo",
     "electric_preloaded_states",
+    "holding_current",
     "electric_capability",
     "ELECTRIC_OVERSHOOT_ALLOWANCE",
     "BUS_COLUMN",
     "BRAKE_COLUMN",
-    "POWER_LOSS_REFUSED",
-    "PARK_REFUSED",
+    "ENABLE_COLUMN",
+    "CUSHION_CLEARANCE",
+    "ELECTRIC_PARK_SPEED",
+    "electric_control",
 ]
 
 ACTUATORS = ("hydraulic", "electric")
 # the electric servo's closed loop peaks little (+0.01 dB at 1 Hz on a leg): the budget keeps
 # 15 % of the force for its overshoot where the hydraulic keeps 70 %
 ELECTRIC_OVERSHOOT_ALLOWANCE = 1.15
-BUS_COLUMN = MODEL_OFFSET + ELECTRIC_PARAM["bus_voltage"]  # the supply the trip decays
+BUS_COLUMN = MODEL_OFFSET + ELECTRIC_PARAM["bus_voltage"]  # the supply (the bus voltage)
 BRAKE_COLUMN = MODEL_OFFSET + ELECTRIC_PARAM["brake_command"]  # the switch the trip throws
-POWER_LOSS_REFUSED = (
-    "a power loss on the electric base (its DC bus and brake chopper, the park on what the bus "
-    "holds) is not built yet: fly it on the hydraulic base"
-)
-# the motion control parks (and a settled base rests) on the jacks' bottom end stops, 20 mm
-# inside the hydraulic stroke; an electric jack's cushions start 80 mm before its stops, so a
-# park there would drive the legs into them against their servos (and the stops' keyframe
-# starts them 80 mm deep: 0.57 MN under each leg): a parking position above the cushions, with
-# the brakes, is not built yet
-PARK_REFUSED = (
-    "parking the electric base (and starting it settled: engage) is not built yet - its "
-    "cushions start above the hydraulic stroke's stops; start it at neutral"
-)
+ENABLE_COLUMN = MODEL_OFFSET + ELECTRIC_PARAM["drive_enabled"]
+# the electric jacks' commands end this far before their cushions (the hydraulic ones' end
+# stop_margin before the end stops), and the base parks there, on its brakes
+CUSHION_CLEARANCE = 0.01  # m
+# a power loss parks the electric base on what its bus holds, within 10 s from the top of its
+# rated heave (0.99 m of leg travel): a descent at 0.15 m/s (the hydraulic base's 0.10 m/s
+# took 11.7 s)
+ELECTRIC_PARK_SPEED = 0.15  # m/s
+
+
+def electric_control(control: MotionControlParams, jack: ElectricJackParams,
+                     half_stroke: float) -> MotionControlParams:  # fmt: skip
+    """The motion control's stroke on electric jacks: its commands never pass
+    ``CUSHION_CLEARANCE`` before the cushions (the stop margin raised to there: 0.06 m of the
+    0.6 m half stroke by default), its soft limit begins where ``control``'s does (0.48 m: the
+    cushion length shortened by what the margin grew) and a park ends at that margin, above
+    the bottom cushions, on the brakes, descending at ``ELECTRIC_PARK_SPEED`` at least.
+
+    Raises:
+        ParameterError: cushions that leave the soft limit under 10 mm.
+    """
+    margin = max(control.stop_margin, half_stroke - jack.cushion.start + CUSHION_CLEARANCE)
+    soft = half_stroke - control.stop_margin - control.cushion_length  # where it begins
+    length = half_stroke - margin - soft
+    if length < 0.01:
+        raise ParameterError(
+            f"ElectricJackParams.cushion.start {jack.cushion.start:g} m: the motion control's "
+            f"commands end {CUSHION_CLEARANCE:g} m before it, {length * 1e3:.0f} mm above the "
+            f"soft limit's start ({soft:g} m; at least 10 mm)"
+        )
+    return dataclasses.replace(control, stop_margin=margin, cushion_length=length,
+                               park_margin=margin,
+                               park_speed=max(control.park_speed, ELECTRIC_PARK_SPEED))  # fmt: skip
 
 
 def electric_servo(jack: ElectricJackParams, servo: ElectricServoParams, area: float,
@@ -88,12 +118,23 @@ def _rest_efficiency(jack: ElectricJackParams) -> float:
     return 0.5 * (1.0 / s.forward_efficiency + s.backdrive_efficiency)
 
 
-def electric_preloaded_states(jack: ElectricJackParams, forces: np.ndarray,
-                              extensions: np.ndarray) -> np.ndarray:  # fmt: skip
+def holding_current(jack: ElectricJackParams, forces: np.ndarray) -> np.ndarray:
+    """The motor current [A] that holds each static force ``forces`` [N] at rest:
+    K_t' i = F (1/eta_f + eta_b) / 2."""
+    return np.asarray(forces, dtype=float) * _rest_efficiency(jack) / jack.force_per_current
+
+
+def electric_preloaded_states(
+    jack: ElectricJackParams, forces: np.ndarray, extensions: np.ndarray, parked: bool = False
+) -> np.ndarray:
     """States (6, ``ELECTRIC_STATE``) holding the static ``forces`` (6,) [N] with the rods at
-    ``extensions`` (6,) [m]: the rotor wound F / k_s onto the screw, the current K_t' i = F e."""
+    ``extensions`` (6,) [m]: the rotor wound F / k_s onto the screw, the current K_t' i = F e
+    (``parked``: no current, the brake applied holds it)."""
     s = np.zeros((len(forces), len(ELECTRIC_STATE)))
-    s[:, ELECTRIC_STATE["motor_current"]] = forces * _rest_efficiency(jack) / jack.force_per_current
+    if parked:
+        s[:, ELECTRIC_STATE["brake"]] = 1.0
+    else:
+        s[:, ELECTRIC_STATE["motor_current"]] = holding_current(jack, forces)
     s[:, ELECTRIC_STATE["rotor_position"]] = extensions + forces / jack.screw.axial_stiffness
     s[:, ELECTRIC_STATE["rod_force"]] = forces
     return s

@@ -35,7 +35,7 @@ from ffstwin.mjcf.stewart_kinematics import (
     leg_jacobian,
 )
 from ffstwin.sim import interrupt
-from ffstwin.sim.actuators.electric import ElectricJackParams
+from ffstwin.sim.actuators.electric import ELECTRIC_STATE, ElectricJackParams
 from ffstwin.sim.hydraulics import STATE, EhvActuatorParams, HydraulicPowerUnit, supply_flow
 from ffstwin.sim.motion import electric_base
 from ffstwin.sim.motion.base import (
@@ -317,12 +317,28 @@ class MotionBaseSimulation:
         # the servo interpolates each motion tick's command over the tick
         servo = dataclasses.replace(c.servo, interpolation_steps=self.steps_per_tick)
         area = c.jack_params.cylinder.piston_area  # (the load reference's Pa, either way)
-        electric = None
+        electric = parked = None
+        control = c.control
         if c.electric:
             electric = (c.electric_jack, electric_base.electric_servo(
                 c.electric_jack, c.electric_servo, area, self.steps_per_tick))  # fmt: skip
+            half = c.geometry.jack_stroke / 2
+            control = electric_base.electric_control(control, c.electric_jack, half)
+            parked = -half + control.park_margin
+            # the settled pose (an engage starts from it) and what holds it
+            self.parked_pose = forward_kinematics(c.geometry, c.geometry.neutral_leg_length
+                                                  + parked)  # fmt: skip
+            self.hold_current = electric_base.holding_current(
+                c.electric_jack, static_leg_forces(c.geometry, self.parked_pose)
+            )
         self.spec, self.model = build_motion_base(
-            c.geometry, dt, jack=c.jack_params, servo=servo, extend=extend, electric=electric
+            c.geometry,
+            dt,
+            jack=c.jack_params,
+            servo=servo,
+            extend=extend,
+            electric=electric,
+            parked=parked,
         )
         self.sim = Simulation(self.model)
         m = self.model
@@ -333,6 +349,7 @@ class MotionBaseSimulation:
         self._jack_v = np.array([m.jnt_dofadr[m.joint(n).id] for n in JACKS])
         j = m.joint("platform")
         self._free_q = m.jnt_qposadr[j.id]
+        self._free_v = int(m.jnt_dofadr[j.id])
         self._tops = np.array([m.site(f"leg{i}_top").id for i in range(6)])
         self._joints = np.array([m.site(f"platform_joint{i}").id for i in range(6)])
         acc = m.sensor("prp_accelerometer")
@@ -367,10 +384,10 @@ class MotionBaseSimulation:
         # any leg pattern (else the braking curve promises more than the pressure check gives)
         cap = self.capability
         self.control = dataclasses.replace(
-            c.control,
-            leg_velocity_limit=min(c.control.leg_velocity_limit, cap.velocity_limit()),
+            control,
+            leg_velocity_limit=min(control.leg_velocity_limit, cap.velocity_limit()),
             leg_braking_acceleration=min(
-                c.control.leg_braking_acceleration, cap.acceleration_any / cap.overshoot_allowance
+                control.leg_braking_acceleration, cap.acceleration_any / cap.overshoot_allowance
             ),
         )
         # ... and scales the legs' accelerations down together where they would need more
@@ -392,33 +409,35 @@ class MotionBaseSimulation:
         return self.sim.data
 
     def start(self, mode: str) -> MotionControl:
-        """Reset to ``mode`` ("neutral": engaged and preloaded, or "settled" on the cushions).
-
-        Raises:
-            FfstwinError: "settled" on electric jacks (not built yet).
-        """
+        """Reset to ``mode`` ("neutral": engaged and preloaded, or "settled": on the cushions;
+        electric jacks: parked above them on their brakes, the drives off)."""
         c = self.config
-        if c.electric and mode != "neutral":
-            raise FfstwinError(electric_base.PARK_REFUSED)
         sim = self.sim
         sim.keyframe = "neutral" if mode == "neutral" else "settled"
         self._start_mode = mode
         coupling = sim.coupling
-        if c.electric:  # after a trip: the bus back up, the brakes released
+        if c.electric:  # after a trip: the bus back up; the brakes as the mode has them
             user = self.model.actuator_user
             user[self._jack_u, electric_base.BUS_COLUMN] = c.electric_jack.nominal_bus_voltage
-            user[self._jack_u, electric_base.BRAKE_COLUMN] = 0.0
+            user[self._jack_u, electric_base.BRAKE_COLUMN] = float(mode != "neutral")
+            user[self._jack_u, electric_base.ENABLE_COLUMN] = float(mode == "neutral")
         else:
             supply = self.model.actuator_user[coupling.actuator_ids, coupling.supply_column].copy()
             supply[self._jk] = c.jack_params.supply.supply_pressure  # after a power loss
             coupling.set_supply_pressure(supply)
         sim.reset()
-        if mode == "neutral" and c.electric:
+        if c.electric:
             mujoco.mj_forward(self.model, sim.data)
             ext = sim.data.actuator_length[self._jack_u]
+            forces = static_leg_forces(c.geometry, None if mode == "neutral" else self.parked_pose)
             coupling.set_model_state(self._jk, electric_base.electric_preloaded_states(
-                c.electric_jack, static_leg_forces(c.geometry), ext))  # fmt: skip
-            coupling.reset_controllers()  # the velocity integrals seeded with the holding current
+                c.electric_jack, forces, ext, parked=mode != "neutral"))  # fmt: skip
+            if mode != "neutral":
+                self._rest()  # ... and the drives remember the torque its legs need
+                rod = coupling.act_adr[self._jk] + ELECTRIC_STATE["rod_force"]
+                self.hold_current = electric_base.holding_current(c.electric_jack,
+                                                                  sim.data.act[rod])  # fmt: skip
+            coupling.reset_controllers()  # the velocity integrals seeded with the current
         elif mode == "neutral":
             states = coupling.state()
             states[self._jk] = preloaded_states(c.geometry, c.jack_params)
@@ -436,6 +455,21 @@ class MotionBaseSimulation:
         sim.data.ctrl[self._jack_u] = mc.extension
         mujoco.mj_forward(self.model, sim.data)
         return mc
+
+    def _rest(self, seconds: float = 0.4) -> None:
+        """Let the parked base sit ``seconds`` on its brakes, then call that the start (time 0,
+        at rest): the forces :func:`static_leg_forces` gives leave out the legs' mass and the
+        loop closures' give, and with the rotors held by the brakes nothing else would take
+        the difference out (the base would start with a 60 Hz ring of 20 um on its screws)."""
+        m, d = self.model, self.sim.data
+        for _ in range(int(round(seconds / m.opt.timestep))):
+            mujoco.mj_step(m, d)
+        self.sim.check()
+        d.time = 0.0
+        d.qvel[:] = 0.0
+        rotor = self.sim.coupling.act_adr[self._jk] + ELECTRIC_STATE["rotor_velocity"]
+        d.act[rotor] = 0.0
+        mujoco.mj_forward(m, d)
 
     def actual_pose(self) -> np.ndarray:
         """The platform pose now: (x, y, z - neutral height, roll, pitch, yaw) [m, rad]."""

@@ -22,6 +22,7 @@ import numpy as np
 from ffstwin.controllers.motion_layout import EVENT_CODES, MODE_CODES
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.sim import interrupt, native
+from ffstwin.sim.actuators.electric.bus import BUS_SIZE, bus_vector
 from ffstwin.sim.coupling import parameter_column
 from ffstwin.sim.motion import electric_base
 from ffstwin.sim.native_loop import ACCUMULATOR, TRIP
@@ -108,6 +109,12 @@ class MotionSession:
         self.accumulator = np.array([acc.precharge_pressure, acc.volume, acc.leakage_flow,
                                      acc.volume * acc.precharge_pressure / ps0, ps0])  # fmt: skip
         assert len(self.accumulator) == len(ACCUMULATOR)
+        self.bus = np.zeros(BUS_SIZE)  # an electric base's DC bus and drive sequence
+        if c.electric:
+            cp = sim.coupling
+            self.bus = bus_vector(c.electric_jack, cp.act_adr[base._jk], cp.block_adr[base._jk],
+                                  base.hold_current, d.act,
+                                  "running" if start_mode == "neutral" else "parked")  # fmt: skip
         self._events: list[tuple[float, int]] = []
         self._event_times = np.zeros(0)
         self._event_codes = np.zeros(0, dtype=np.int64)
@@ -139,6 +146,9 @@ class MotionSession:
         self._k0 = 0  # the first tick of the chunk in progress
         self._j = 0  # its ticks done
         self._rows: np.ndarray | None = None  # its state rows (row 0: its start)
+        # a full chunk left open for settle() (a live host's slack) rather than closed at once
+        self.defer_chunks = False
+        self._full = False
         self._failed = False
         self._finished = False
         fns, maddr, daddr, ctrl, act, status, warnings, fatal = native_arguments(sim)
@@ -156,7 +166,7 @@ class MotionSession:
             c.load_pressure_limit * c.jack_params.supply.supply_pressure, self.input_ids,
             self._inputs, d.qpos, np.ascontiguousarray(base._jack_q, dtype=np.int64),
             self._change_rel, self._change_cells, self._change_values, trip,
-            self._out["leg_errors"],
+            self._out["leg_errors"], self.bus,
         )  # fmt: skip
         from ffstwin.washout.layout import WO_OUT
 
@@ -192,15 +202,7 @@ class MotionSession:
 
     def add_event(self, time: float, action: str) -> None:
         """A mode event (``EVENTS``) due at ``time`` [s] (at the first tick starting then or
-        later; one already past is due at the next tick).
-
-        Raises:
-            FfstwinError: a power loss or a park on the electric base (not built yet).
-        """
-        if action == "power_loss" and self.base.config.electric:
-            raise FfstwinError(electric_base.POWER_LOSS_REFUSED)
-        if action == "park" and self.base.config.electric:
-            raise FfstwinError(electric_base.PARK_REFUSED)
+        later; one already past is due at the next tick)."""
         self._events.append((float(time), EVENT_CODES[action]))
         pending = sorted(self._events[self._next_event :], key=lambda e: e[0])
         self._events[self._next_event :] = pending
@@ -229,7 +231,9 @@ class MotionSession:
 
     def _begin(self) -> None:
         """The chunk's state rows, reserved in the log if the chunk is new (both calls see
-        them)."""
+        them); a full chunk still open (``defer_chunks``) is closed first."""
+        if self._full:
+            self._close_chunk()
         if self._rows is not None:
             return
         self._rows = self.log.reserve(self.chunk + self._frame_room, with_last=True)
@@ -325,9 +329,25 @@ class MotionSession:
             self._next_change += int(np.searchsorted(self._change_ticks[self._next_change :],
                                                      self.ticks - 1, side="right"))  # fmt: skip
         if self._j >= self.chunk:
-            self._take(self._j)
-            self.log.flush()
-            self._rows, self._k0, self._j = None, self.ticks, 0
+            if self.defer_chunks:
+                self._full = True  # (closed by settle(), or by the next call's _begin)
+            else:
+                self._close_chunk()
+
+    def _close_chunk(self) -> None:
+        """The full chunk's record taken, its states flushed, the next chunk's rows due."""
+        self._take(self._j)
+        self.log.flush()
+        self._rows, self._k0, self._j = None, self.ticks, 0
+        self._full = False
+
+    def settle(self) -> None:
+        """Close a full chunk now (its record and the log's flush, ~3 ms of Python on this
+        host for 250 ticks): a live host calls this in a frame's slack, after the frame's step
+        and before the wait for the next, so the chunk's work does not lengthen a step
+        (``defer_chunks``). A no-op if no chunk is full."""
+        if self._full:
+            self._close_chunk()
 
     def _take(self, ticks: int) -> None:
         """The record's rows of the chunk's first ``ticks`` ticks (the start row first)."""
@@ -364,6 +384,7 @@ class MotionSession:
         """
         if self._finished:
             raise FfstwinError("MotionSession.finish: the run has ended")
+        self.settle()
         self._finished = True
         base = self.base
         base.model.actuator_user[:] = self._user_before

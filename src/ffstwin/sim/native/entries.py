@@ -81,7 +81,7 @@ def _args(spec: str) -> tuple[Arg, ...]:
 
 _LOOP = "fns:i8[:] m:int d:int ctrl:f8[:]! "
 _MOTION = (
-    "jack_ids:i8[:] act:f8[:] status_adr:i8[:] warnings:i4[::] fatal:i8[:] states:f8[:,:]! "
+    "jack_ids:i8[:] act:f8[:]! status_adr:i8[:] warnings:i4[::] fatal:i8[:] states:f8[:,:]! "
     "spec:int mc_params:f8[:] platform_anchors:f8[:,:] base_anchors:f8[:,:] "
     "neutral_length:f8[:] mc_state:f8[:]! cues:f8[:,:]! event_times:f8[:] "
     "event_codes:i8[:] steps_per_tick:int qvel:f8[:] jack_dofs:i8[:] "
@@ -91,7 +91,7 @@ _MOTION = (
     "supplies:f8[:]! sensors:f8[:,:]! gaps:f8[:]! load_ids:i8[:] leg_inertia:f8[:,:] "
     "rates:f8[:]! load_limit:float input_ids:i8[:] inputs:f8[:,:] qpos:f8[:] "
     "jack_qpos:i8[:] schedule_ticks:i8[:] schedule_cells:i8[:,:] "
-    "schedule_values:f8[:] trip:f8[:]! leg_errors:f8[:,:]!"
+    "schedule_values:f8[:] trip:f8[:]! leg_errors:f8[:,:]! bus:f8[:]!"
 )
 _HEALTH = "act:f8[:] status_adr:i8[:] warnings:i4[::] fatal:i8[:] states:f8[:,:]! spec:int "
 ENTRIES = {

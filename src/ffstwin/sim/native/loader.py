@@ -40,6 +40,8 @@ SOURCES = (
     "sim/hydraulics/kernel.py",
     "sim/hydraulics/params.py",
     "sim/hydraulics/states.py",
+    "sim/actuators/electric/bus.py",
+    "sim/actuators/electric/bus_kernel.py",
     "sim/actuators/electric/kernel.py",
     "sim/actuators/electric/params.py",
     "sim/actuators/electric/states.py",

@@ -16,6 +16,8 @@ from numba import njit
 
 from ffstwin.controllers.motion_kernels import motion_event, motion_tick
 from ffstwin.controllers.motion_layout import MC_PARAM, MC_STATE
+from ffstwin.sim.actuators.electric.bus import BUS
+from ffstwin.sim.actuators.electric.bus_kernel import bus_tick
 from ffstwin.sim.native.intrinsics import mj_get_state, mj_step
 from ffstwin.washout.kernel import washout_run
 
@@ -28,6 +30,8 @@ _EXT0, _MODE, _POWER_LOST, _DT = (
     MC_STATE["power_lost"],
     MC_PARAM["dt"],
 )
+_MT = MC_STATE["mode_time"]
+_BUS_V = BUS["voltage"]
 # the accumulator vector of run_motion (ffstwin.sim.native_loop.ACCUMULATOR)
 _PRE, _VOL, _LEAK, _GAS, _SUP = range(5)
 # the tracking-error trip's vector (ffstwin.sim.native_loop.TRIP)
@@ -114,6 +118,7 @@ def run_motion(
     schedule_values,
     trip,
     leg_errors,
+    bus,
     online,
     wo_params,
     wo_state,
@@ -167,6 +172,11 @@ def run_motion(
             check valves in (the column of ``actuator_user`` set to 1); the tick and leg are
             written.
         leg_errors: (n, 6) per tick output, those errors [m].
+        bus: an electric base's DC bus and drive sequence
+            (:data:`~ffstwin.sim.actuators.electric.bus.BUS`: its first entry 1; then it
+            replaces the accumulator, whose supply it writes as the bus voltage; 0: a
+            hydraulic base, unread), each tick's start
+            (:func:`~ffstwin.sim.actuators.electric.bus_kernel.bus_tick`).
 
     Returns:
         the number of ticks completed before a failure, or -(k + 1) if the online washout's
@@ -194,7 +204,13 @@ def run_motion(
                 schedule_values[next_change]
             )
             next_change += 1
-        if trip[_T_TICK] >= 0.0:  # tripped: the accumulator dumped, the supply decays
+        if bus[0] != 0.0:  # electric: the DC bus, the drives and their brakes
+            held = bus_tick(bus, act, actuator_user, jack_ids, mc_state[_MODE] == 0.0,
+                            mc_state[_POWER_LOST] == 0.0, trip[_T_TICK] >= 0.0, dt)  # fmt: skip
+            accumulator[_SUP] = bus[_BUS_V]
+            if held and mc_state[_MODE] == 1.0:  # the lift waits for the brakes to open
+                mc_state[_MT] = 0.0
+        elif trip[_T_TICK] >= 0.0:  # tripped: the accumulator dumped, the supply decays
             accumulator[_SUP] *= trip[_T_DECAY]
             for i in range(jack_ids.shape[0]):
                 actuator_user[jack_ids[i], supply_column] = accumulator[_SUP]

@@ -80,6 +80,9 @@ class HostLoop:
         frame_log: a :class:`~ffstwin.host.frames.FrameLog` the frames are written to.
         duration: the run's expected length [s] (room for its states in an in-memory log).
         keep_washout: keep the washout's output of every tick (:meth:`washout_output`).
+        defer_chunks: a full chunk's record (250 ticks' Python, ~3 ms here) waits for
+            :meth:`idle` (or the next step) rather than lengthen the step that filled it: a
+            live host calls :meth:`idle` in the frame's slack. The results are the same.
     """
 
     def __init__(
@@ -87,7 +90,7 @@ class HostLoop:
         watchdog: float = HOST_TIMEOUT, start_mode: str = "neutral",
         events=((0.0, "fade_in"),), schedule=(), log=None, observe=None,
         keep_record: bool = True, frame_log=None, duration: float = 0.0,
-        keep_washout: bool = False,
+        keep_washout: bool = False, defer_chunks: bool = False,
     ):  # fmt: skip
         self.twin = target if hasattr(target, "channel") else None
         base = self.base = target.motion if self.twin is not None else target
@@ -136,6 +139,7 @@ class HostLoop:
         self.session = MotionSession(base, start_mode, events, schedule, input_ids, log, seen,
                                      keep_record, capacity=int(duration * rate),
                                      washout=washout, frame_ticks=most)  # fmt: skip
+        self.session.defer_chunks = bool(defer_chunks)
         d = base.sim.data
         self._d = d
         # the arrays the readback reads, as views held once (each attribute read of MjData
@@ -225,6 +229,10 @@ class HostLoop:
             self._washout_rows.append(out.copy())
         self.frames = n + 1
         return self.readback()
+
+    def idle(self) -> None:
+        """The work a step left for the frame's slack (``defer_chunks``): done now."""
+        self.session.settle()
 
     def readback(self) -> HostReadback:
         """What the host reads now (:class:`~ffstwin.host.frames.HostReadback`)."""

@@ -22,7 +22,7 @@ import numpy as np
 from ffstwin.sim.actuators.electric.params import ElectricJackParams
 from ffstwin.validation import check_range
 
-__all__ = ["DriveEnergy", "drive_energy", "RECTIFIER_EFFICIENCY", "holding_power"]
+__all__ = ["DriveEnergy", "drive_energy", "mains_on", "RECTIFIER_EFFICIENCY", "holding_power"]
 
 RECTIFIER_EFFICIENCY = 0.98  # a six-pulse diode rectifier with its line choke (typical)
 
@@ -40,10 +40,25 @@ class DriveEnergy:
     peak_input_power_w: float
 
 
+def mains_on(bus_voltage: np.ndarray, jack: ElectricJackParams) -> np.ndarray:
+    """Per record interval (n - 1,), whether the mains fed the bus: up to the first sample off
+    the nominal voltage (a power loss or a trip: the bus on its own from then on, the run
+    never gets its supply back)."""
+    v = np.asarray(bus_voltage, dtype=float)
+    off = np.flatnonzero(np.abs(v - jack.nominal_bus_voltage) > 1e-9)
+    on = np.ones(max(len(v) - 1, 0), dtype=bool)
+    if off.size:
+        on[max(off[0] - 1, 0) :] = False
+    return on
+
+
 def drive_energy(t: np.ndarray, energy: np.ndarray, jack: ElectricJackParams,
-                 rectifier_efficiency: float = RECTIFIER_EFFICIENCY) -> DriveEnergy:  # fmt: skip
+                 rectifier_efficiency: float = RECTIFIER_EFFICIENCY,
+                 mains: np.ndarray | None = None) -> DriveEnergy:  # fmt: skip
     """The account of a run from its record: times ``t`` (n,) [s] and each drive's winding
-    energy so far ``energy`` (n, drives) [J] (the record's ``drive_energy``)."""
+    energy so far ``energy`` (n, drives) [J] (the record's ``drive_energy``); ``mains`` (n - 1,)
+    whether the mains fed each interval (:func:`mains_on`; None: all of them): the rest is
+    the bus's own (nothing from the mains, the chopper as the loop counted it, not here)."""
     check_range("drive_energy", "rectifier_efficiency", rectifier_efficiency, "-", 0.0, 1.0,
                 low_open=True)  # fmt: skip
     t = np.asarray(t, dtype=float)
@@ -54,6 +69,10 @@ def drive_energy(t: np.ndarray, energy: np.ndarray, jack: ElectricJackParams,
     de = np.diff(e, axis=0)  # (n - 1, drives)
     eta = jack.drive.efficiency
     bus = np.where(de > 0.0, de / eta, de * eta) + jack.drive.standby_power * dt[:, None]
+    if mains is not None:
+        bus = bus[np.asarray(mains, dtype=bool)]
+        de = de[np.asarray(mains, dtype=bool)]
+        dt = dt[np.asarray(mains, dtype=bool)]
     net = bus.sum(axis=1)
     drawn = np.maximum(net, 0.0)
     mains = drawn / rectifier_efficiency
@@ -61,11 +80,11 @@ def drive_energy(t: np.ndarray, energy: np.ndarray, jack: ElectricJackParams,
     return DriveEnergy(
         energy_input_j=float(mains.sum()),
         winding_energy_j=float(de.sum()),
-        regenerated_j=float(-de[de < 0.0].sum()),
-        chopper_j=float(-np.minimum(net, 0.0).sum()),
+        regenerated_j=max(0.0, float(-de[de < 0.0].sum())),  # (no -0.0)
+        chopper_j=max(0.0, float(-np.minimum(net, 0.0).sum())),
         drive_loss_j=float((bus - de).sum()),
         mean_input_power_w=float(mains.sum() / duration) if duration > 0 else 0.0,
-        peak_input_power_w=float(np.max(mains / dt)),
+        peak_input_power_w=float(np.max(mains / dt)) if dt.size else 0.0,
     )
 
 

@@ -19,7 +19,8 @@ State of one jack (``ELECTRIC_STATE``, SI), the layout MuJoCo keeps in ``mjData.
 The equations, all at the rod (see :mod:`~ffstwin.sim.actuators.electric.params`):
 
 * drive: a closed current loop, di/dt = w_c (i_ref - i), i_ref the command clipped to the
-  current limit (0 with the drive disabled), and the winding voltage
+  current limit (0 with the drive disabled; a disabled drive that shorts its winding gives
+  L di/dt = -R i - K_e' v_m instead: dynamic braking), and the winding voltage
   v = R i + L di/dt + K_e' v_m held within the voltage limit (scaled by the bus voltage over
   its nominal): the achievable current bounds what the loop asks;
 * rotor: m_r v_m' = K_t' i - F_cog sin(k x_m + phi) - e(F_s v_m) F_s - (f_v + b') v_m - F_d,
@@ -66,6 +67,7 @@ _CSTART, _CK, _CA = P["cushion_start"], P["cushion_stiffness"], P["cushion_dampi
 _FB, _BRATE, _BCMD = P["brake_force"], P["brake_rate"], P["brake_command"]
 _ON, _NSUB, _BUS, _BUS0 = P["drive_enabled"], P["substeps"], P["bus_voltage"], P[
     "nominal_bus_voltage"]  # fmt: skip
+_SHORT = P["short_circuit"]
 _I, _XM, _VM, _B, _EE, _ECU, _F = (S["motor_current"], S["rotor_position"],
                                    S["rotor_velocity"], S["brake"], S["electrical_energy"],
                                    S["copper_energy"], S["rod_force"])  # fmt: skip
@@ -115,8 +117,10 @@ def advance_electric(state, new, command, length, velocity, p, dt):
     ee, ecu = state[_EE], state[_ECU]
     kf, ke, res, ind = p[_KF], p[_KE], p[_R], p[_L]
     enabled = p[_ON] > 0.5
+    shorted = not enabled and p[_SHORT] > 0.5
     i_ref = min(max(command, -p[_ILIM]), p[_ILIM]) if enabled else 0.0
     decay = math.exp(-p[_WC] * h)
+    short_decay = math.exp(-res / ind * h) if shorted else 0.0
     vlim = p[_VLIM] * min(1.0, max(0.0, p[_BUS] / p[_BUS0]))
     brake_to = 1.0 if p[_BCMD] > 0.5 else 0.0
     brake_decay = math.exp(-p[_BRATE] * h)
@@ -127,7 +131,9 @@ def advance_electric(state, new, command, length, velocity, p, dt):
         # drive and winding
         emf = ke * vm
         i_new = i_ref + (i - i_ref) * decay
-        if enabled:
+        if shorted:  # v = 0: L i' = -R i - e, exact for the sub-step's back-EMF
+            i_new = -emf / res + (i + emf / res) * short_decay
+        elif enabled:
             g = res + ind / h
             hi = (vlim - emf + ind * i / h) / g
             lo = (-vlim - emf + ind * i / h) / g

@@ -30,6 +30,7 @@ __all__ = [
     "BallScrewParams",
     "CushionParams",
     "HoldingBrakeParams",
+    "DcBusParams",
     "ElectricJackParams",
     "ELECTRIC_PARAM",
 ]
@@ -105,6 +106,9 @@ class ServoDriveParams:
             di/dt, so a fast rotor cannot be given its current (the speed-torque corner).
         efficiency: the drive's conversion efficiency [-] for power either way (0.97).
         standby_power: what a powered drive draws doing nothing [W] (fans, logic): 40 W.
+        short_circuit_braking: a disabled drive shorts the winding (dynamic braking: the
+            back-EMF drives a current against the motion, K_t' K_e' / R = 1.2 MN s/m at the
+            rod, ~25 mm/s under a leg's static load) rather than leaving it open.
     """
 
     current_bandwidth: float = 1000.0  # Hz
@@ -112,6 +116,7 @@ class ServoDriveParams:
     voltage_limit: float = 560.0  # V
     efficiency: float = 0.97
     standby_power: float = 40.0  # W
+    short_circuit_braking: bool = True
 
     def __post_init__(self) -> None:
         o = type(self).__name__
@@ -121,6 +126,9 @@ class ServoDriveParams:
         check_range(o, "voltage_limit", self.voltage_limit, "V", 0.0, 1e4, low_open=True)
         check_range(o, "efficiency", self.efficiency, "-", 0.0, 1.0, low_open=True)
         check_range(o, "standby_power", self.standby_power, "W", 0.0, 1e5)
+        if not isinstance(self.short_circuit_braking, bool):
+            raise ParameterError(f"{o}.short_circuit_braking must be True or False, got "
+                                 f"{self.short_circuit_braking!r}")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -192,18 +200,21 @@ class CushionParams:
 
     Attributes:
         start: extension from mid-stroke where each cushion is met [m]: the jack's stops are
-            at +/- half the stroke (0.6 m), the rated envelope uses 0.46 m, so 80 mm of buffer
-            from 0.52 m.
-        stiffness: k [N/m^1.5]: 2.5e7 stores 0.4 k 0.08^2.5 = 18 kJ over the 80 mm, 1.8x the
+            at +/- half the stroke (0.6 m), the rated envelope uses 0.46 m and the motion
+            control's soft limit begins at 0.48 m, so 50 mm of buffer from 0.55 m (the motion
+            control's commands end 10 mm before it:
+            :func:`~ffstwin.sim.motion.electric_base.electric_control`).
+        stiffness: k [N/m^1.5]: 8e7 stores 0.4 k 0.05^2.5 = 17.9 kJ over the 50 mm, 1.8x the
             10 kJ of one leg's effective mass (9.8 t: the platform a single leg moves with the
             others held) arriving at the 1.43 m/s leg limit, a runaway the cushion must stop
             (:func:`~ffstwin.sim.studies.electric_sizing.jack_sizing`); it takes 10 kJ in
-            63 mm at a peak of 0.4 MN.
+            40 mm at a peak of 0.63 MN (6.4 g on that mass: a runaway's last resort, not a
+            cue).
         damping: alpha [s/m], the Hunt-Crossley coefficient (restitution ~ 1 - 0.67 alpha v).
     """
 
-    start: float = 0.52  # m
-    stiffness: float = 2.5e7  # N/m^1.5
+    start: float = 0.55  # m
+    stiffness: float = 8.0e7  # N/m^1.5
     damping: float = 0.5  # s/m
 
     def __post_init__(self) -> None:
@@ -231,6 +242,40 @@ class HoldingBrakeParams:
         o = type(self).__name__
         check_range(o, "holding_torque", self.holding_torque, "N m", 0.0, 1e5)
         check_range(o, "time_constant", self.time_constant, "s", 0.0, 10.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class DcBusParams:
+    """The DC bus the six drives share (section 11: no accumulator to park on), its brake
+    chopper and the drives' undervoltage trip.
+
+    Attributes:
+        capacitance: the bus capacitors, all six drives' DC links together [F]: 12 mF, 2 mF
+            a drive (400 V-class drives of this power carry 25-40 uF/kW): 2.2 kJ at 600 V, of
+            which 1.2 kJ above the undervoltage trip. No other energy store: a power-loss
+            park runs on that and on what the descending payload regenerates.
+        chopper_voltage: the brake chopper switches the braking resistor in above it and holds
+            the bus there [V] (760 V; 400 V-class drives brake at 760-800 V): an ideal chopper,
+            what it burns is counted.
+        undervoltage: below it the drives trip off [V] (400 V): their windings shorted
+            (``ServoDriveParams.short_circuit_braking``) and the brakes applied.
+        brake_delay: the drive holds its torque this long after the brake is commanded on
+            before it switches off, and builds its holding torque this long before the brake
+            is released on an engage [s] (0.1 s: 3.3 brake time constants, 96 % engaged).
+    """
+
+    capacitance: float = 0.012  # F
+    chopper_voltage: float = 760.0  # V
+    undervoltage: float = 400.0  # V
+    brake_delay: float = 0.1  # s
+
+    def __post_init__(self) -> None:
+        o = type(self).__name__
+        check_range(o, "capacitance", self.capacitance, "F", 0.0, 100.0, low_open=True)
+        check_range(o, "chopper_voltage", self.chopper_voltage, "V", 0.0, 1e4, low_open=True)
+        check_range(o, "undervoltage", self.undervoltage, "V", 0.0, self.chopper_voltage,
+                    high_open=True)  # fmt: skip
+        check_range(o, "brake_delay", self.brake_delay, "s", 0.0, 10.0)
 
 
 # Layout of the packed parameter vector the compiled kernel reads (the model-parameter slots
@@ -266,6 +311,7 @@ ELECTRIC_PARAM = {
             "brake_rate",  # 1 / time constant [1/s]
             "brake_command",  # 1: apply (written by the motion control), 0: release
             "drive_enabled",  # 1: the drive powers the winding, 0: off (no current)
+            "short_circuit",  # 1: a disabled drive shorts the winding, 0: leaves it open
             "substeps",
             "bus_voltage",  # the DC bus now [V] (the voltage limit scales with it)
             "nominal_bus_voltage",
@@ -280,6 +326,7 @@ class ElectricJackParams:
 
     Attributes:
         motor, drive, screw, cushion, brake: see their classes.
+        bus: the DC bus the drive shares with the base's other five (:class:`DcBusParams`).
         substeps: kernel sub-steps per physics step (the rotor against the 270 N/um screw
             rings at ~100 Hz; 4 sub-steps of 0.125 ms resolve it 80 times a period).
         nominal_bus_voltage: the DC bus the drives run from [V] (600 V: a 400 V AC supply
@@ -291,6 +338,7 @@ class ElectricJackParams:
     screw: BallScrewParams = field(default_factory=BallScrewParams)
     cushion: CushionParams = field(default_factory=CushionParams)
     brake: HoldingBrakeParams = field(default_factory=HoldingBrakeParams)
+    bus: DcBusParams = field(default_factory=DcBusParams)
     substeps: int = 4
     nominal_bus_voltage: float = 600.0  # V
 
@@ -298,7 +346,7 @@ class ElectricJackParams:
         o = type(self).__name__
         for name, cls in (("motor", BrushlessMotorParams), ("drive", ServoDriveParams),
                           ("screw", BallScrewParams), ("cushion", CushionParams),
-                          ("brake", HoldingBrakeParams)):  # fmt: skip
+                          ("brake", HoldingBrakeParams), ("bus", DcBusParams)):  # fmt: skip
             if not isinstance(getattr(self, name), cls):
                 raise ParameterError(
                     f"{o}.{name} must be a {cls.__name__}, got {getattr(self, name)!r}"
@@ -306,6 +354,10 @@ class ElectricJackParams:
         check_int_range(o, "substeps", self.substeps, 1, 1000)
         check_range(o, "nominal_bus_voltage", self.nominal_bus_voltage, "V",
                     self.drive.voltage_limit, 1e4)  # fmt: skip
+        check_range(o, "bus.chopper_voltage", self.bus.chopper_voltage, "V",
+                    self.nominal_bus_voltage, 1e4, low_open=True)  # fmt: skip
+        check_range(o, "bus.undervoltage", self.bus.undervoltage, "V", 0.0,
+                    self.nominal_bus_voltage, high_open=True)  # fmt: skip
 
     @property
     def rotor_mass(self) -> float:
@@ -349,6 +401,7 @@ class ElectricJackParams:
             "brake_rate": 1.0 / b.time_constant,
             "brake_command": 0.0,
             "drive_enabled": 1.0,
+            "short_circuit": float(d.short_circuit_braking),
             "substeps": float(self.substeps),
             "bus_voltage": self.nominal_bus_voltage,
             "nominal_bus_voltage": self.nominal_bus_voltage,
