@@ -45,6 +45,7 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/bench_rig.py --json $(OUT)/bench/rig.json
 	$(BIN)/python bench/bench_motion_base.py --json $(OUT)/bench/motion_base.json
+	$(BIN)/python bench/bench_electric.py --json $(OUT)/bench/electric.json
 	$(BIN)/python bench/bench_column.py --json $(OUT)/bench/column.json
 	$(BIN)/python bench/bench_twin.py --json $(OUT)/bench/twin.json
 	$(BIN)/python bench/bench_host.py --json $(OUT)/bench/host.json
