@@ -257,3 +257,27 @@ def test_the_surge_mode_stays_within_the_qtgs_3_db_with_the_whole_feed_forward()
     fr = frequency_response(dofs=("surge",), frequencies=(4.6,), config=short,
                             amplitudes={"qtg": 1.0}, refine=False)  # fmt: skip
     assert fr.points["surge"]["qtg"][0].gain_db > 3.0
+
+
+@pytest.mark.slow
+def test_the_motion_qtg_and_the_report_run_on_the_electric_base(tmp_path, capsys):
+    import json
+
+    from ffstwin.cli import main
+
+    args = ["qtg", "motion", "--actuators", "electric", "--dofs", "heave",
+            "--frequencies", "0.5,2", "--out", str(tmp_path / "m")]  # fmt: skip
+    assert main(args) == 0
+    assert "no chambers (electric jacks)" in capsys.readouterr().out
+    r = json.loads((tmp_path / "m" / "motion_qtg.json").read_text())
+    assert r["actuators"] == "electric"
+    assert r["frequency_response"]["summary"]["heave"]["qtg"]["min_chamber_pressure_pa"] is None
+    # a symmetric heave loads the six screws alike (to 0.01 %), the jack force for p_A - p_B
+    assert r["leg_balance"]["jack_force_amplitude_spread_percent"] < 0.01
+    assert "pressure_difference_amplitude_spread_percent" not in r["leg_balance"]
+    args = ["qtg", "report", "--actuators", "electric", "--sections",
+            "turn-around,transport-delay", "--out", str(tmp_path / "r")]  # fmt: skip
+    assert main(args) == 0
+    report = json.loads((tmp_path / "r" / "report.json").read_text())
+    assert report["configuration"]["actuators"] == "electric" and report["passed"]
+    assert "electric jacks" in report["sections"]["transport-delay"]["basis"]

@@ -182,6 +182,21 @@ def test_the_configuration_json_is_plain_and_names_the_servo_gain():
     assert j["amplitudes"] == ["qtg", "third"]
 
 
+def test_the_electric_base_scales_its_own_servos_position_loop():
+    from ffstwin.sim.motion.run import MotionBaseConfig
+
+    c = ReportConfig(servo_gain_scale=2.0, actuators="electric")
+    m = c.motion()
+    base = MotionBaseConfig(actuators="electric")
+    assert m.electric and m.servo == base.servo  # (the hydraulic servo untouched)
+    assert m.electric_servo.position_gain == pytest.approx(2 * base.electric_servo.position_gain)
+    j = c.to_json()
+    assert j["actuators"] == "electric" and "servo_position_gain_a_per_m" not in j
+    assert j["electric_servo_position_gain_1_per_s"] == pytest.approx(60.0)
+    with pytest.raises(ParameterError, match="actuators must be one of hydraulic, electric"):
+        ReportConfig(actuators="pneumatic")
+
+
 # --- criterion and section_result -------------------------------------------------------------
 
 

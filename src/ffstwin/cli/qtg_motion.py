@@ -15,20 +15,25 @@ from ffstwin.visualization.qtg_plots import plot_bode
 __all__ = ["run_motion_qtg"]
 
 
-def run_motion_qtg(out: str | Path, dofs=None, frequencies=None) -> dict:
+def run_motion_qtg(out: str | Path, dofs=None, frequencies=None,
+                   actuators: str = "hydraulic") -> dict:  # fmt: skip
+    """The motion QTG of the base on ``actuators`` into ``out`` (module doc)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     from ffstwin.mjcf.stewart_kinematics import DOF_NAMES
+    from ffstwin.sim.motion.run import MotionBaseConfig
 
+    config = MotionBaseConfig(actuators=actuators)
     histories: dict = {}
-    fr = frequency_response(dofs or DOF_NAMES, frequencies or GRID, histories=histories)
+    fr = frequency_response(dofs or DOF_NAMES, frequencies or GRID, config, histories=histories)
     result = {
+        "actuators": actuators,
         "frequency_response": fr.to_json(),
         "targets": design_targets(fr),
-        "transport_delay": {d: transport_delay(d) for d in (dofs or DOF_NAMES)},
-        "leg_balance": leg_balance(),
-        "turn_around": turn_around(),
-        "repeatability": repeatability(),
+        "transport_delay": {d: transport_delay(d, config=config) for d in (dofs or DOF_NAMES)},
+        "leg_balance": leg_balance(config=config),
+        "turn_around": turn_around(config=config),
+        "repeatability": repeatability(config=config),
         "files": {
             "json": str(out / "motion_qtg.json"),
             "plot": str(out / "motion_frequency_response.png"),

@@ -26,11 +26,12 @@ def run_qtg_report(
     progress: Callable[[str, dict | None], None] | None = None,
     workers: int = 1,
     cluster: str | None = None,
+    actuators: str = "hydraulic",
 ) -> dict:
     """Run the report (:func:`ffstwin.qtg.report.qtg_report`) with the follower's position gain
     and the jack servos' KP times the scales, on ``sections`` (default all), its sections on
     ``workers`` local processes or the Dask cluster at ``cluster`` (the same report every way),
-    and write ``out/report.json`` and ``out/report.html``.
+    the motion base on ``actuators``, and write ``out/report.json`` and ``out/report.html``.
 
     Returns:
         {"report": the report dict, "files": {"html": path, "json": path}}.
@@ -42,6 +43,7 @@ def run_qtg_report(
         follower_gain_scale=follower_gain_scale,
         servo_gain_scale=servo_gain_scale,
         sections=tuple(s for s in SECTIONS if sections is None or s in sections),
+        actuators=actuators,
     )
     report = qtg_report(config, progress, workers, cluster)
     out = Path(out)

@@ -66,6 +66,12 @@ def qtg_config(base: MotionBaseConfig | None = None) -> MotionBaseConfig:
     )
 
 
+def _least(values):
+    """The least of ``values``, None if there is none (electric jacks have no chambers)."""
+    known = [v for v in values if v is not None]
+    return min(known) if known else None
+
+
 def qtg_amplitude(dof: str, frequency: float, fraction: float = 0.10) -> float:
     """The QTG amplitude of ``dof`` at ``frequency`` [m or rad]."""
     scale = 1.0 if frequency <= 2.0 else HIGH_FREQUENCY_SCALE
@@ -113,7 +119,7 @@ class FrequencyResponse:
                     "phase_90_frequency_hz": self.phase_90_frequency(dof, label),
                     "all_settled": all(p.settled for p in by_label[label]),
                     "max_distortion": max(p.distortion for p in by_label[label]),
-                    "min_chamber_pressure_pa": min(self.pressure_min[dof][label]),
+                    "min_chamber_pressure_pa": _least(self.pressure_min[dof][label]),
                 }
             labels = [lb for lb in by_label if by_label[lb]]
             if len(labels) > 1:  # the nonlinearity: gain spread between the amplitudes
@@ -222,7 +228,11 @@ class _Sweep:
                 events=((0.0, "fade_in"),),
             )
             rec = mb.run(profile)
-            lowest[0] = float(min(rec.pressure_a.min(), rec.pressure_b.min()))
+            lowest[0] = (
+                None
+                if self.cfg.electric  # (no chambers on electric jacks)
+                else float(min(rec.pressure_a.min(), rec.pressure_b.min()))
+            )
             return rec.t, rec.pose_cmd[:, self.k], rec.pose[:, self.k], t_fit
 
         try:

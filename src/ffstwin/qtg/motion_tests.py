@@ -220,9 +220,10 @@ def leg_balance(
     dof: str = "heave", frequency: float = 0.5, config: MotionBaseConfig | None = None
 ) -> dict:
     """Leg balance: a symmetric motion (heave by default) at the QTG amplitude should move
-    and load every jack alike. Per jack the steady-state extension and p_A - p_B sines
-    (whole periods after 1.5 periods in); reported: each one's largest deviation from the six
-    jacks' mean amplitude [%], and the spread of their phases [deg]."""
+    and load every jack alike. Per jack the steady-state extension and p_A - p_B (electric
+    jacks: the jack force) sines (whole periods after 1.5 periods in); reported: each one's
+    largest deviation from the six jacks' mean amplitude [%], and the spread of their phases
+    [deg]."""
     from ffstwin.qtg.motion_frequency_response import qtg_amplitude
 
     cfg = qtg_config(config)
@@ -231,10 +232,11 @@ def leg_balance(
     with MotionBaseSimulation(cfg) as mb:
         rec = mb.run(profile)
     out = {"dof": dof, "frequency_hz": frequency, "amplitude": a}
-    signals = {
-        "extension": rec.leg_length,
-        "pressure_difference": rec.pressure_a - rec.pressure_b,
-    }
+    signals = {"extension": rec.leg_length}
+    if cfg.electric:  # the jack's force where it has no chambers
+        signals["jack_force"] = rec.jack_force
+    else:
+        signals["pressure_difference"] = rec.pressure_a - rec.pressure_b
     for name, x in signals.items():
         fits = [sine_fit(rec.t, x[:, k], frequency, fit_start) for k in range(6)]
         amp = np.array([f[0] for f in fits])

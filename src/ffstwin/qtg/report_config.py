@@ -72,6 +72,8 @@ class ReportConfig:
         amplitudes: labels of ``AMPLITUDES`` measured (the targets judge ``qtg``).
         omct_inputs: the OMCT's tests (``INPUTS``); omct_frequencies_rad_s [rad/s].
         preset: the classical washout preset the OMCT runs.
+        actuators: the motion base's jacks, "hydraulic" or "electric" (the motion sections and
+            the OMCT run on them; the control sections on the column's hydraulic loader).
     """
 
     follower_gain_scale: float = 1.0
@@ -85,6 +87,7 @@ class ReportConfig:
     omct_inputs: tuple[str, ...] = tuple(INPUTS)
     omct_frequencies_rad_s: tuple[float, ...] = FREQUENCIES
     preset: str = "simona"
+    actuators: str = "hydraulic"
 
     def __post_init__(self) -> None:
         from ffstwin.sim.column.run import SCHEMES
@@ -112,6 +115,12 @@ class ReportConfig:
             raise ParameterError(
                 f"{o}.scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}"
             )
+        from ffstwin.sim.motion.electric_base import ACTUATORS
+
+        if self.actuators not in ACTUATORS:
+            raise ParameterError(
+                f"{o}.actuators must be one of {', '.join(ACTUATORS)}, got {self.actuators!r}"
+            )
         if self.preset not in PRESETS:
             raise ParameterError(
                 f"{o}.preset must be one of {', '.join(PRESETS)}, got {self.preset!r}"
@@ -128,21 +137,24 @@ class ReportConfig:
         return dataclasses.replace(cfg, deflection_fraction=direction * cfg.deflection_fraction)
 
     def motion(self):
-        """The motion base's ``MotionBaseConfig``, its servos' KP times the scale."""
+        """The motion base's ``MotionBaseConfig`` on ``actuators``, its jack servos' position
+        gain times the scale (the hydraulic servo's KP, or the electric one's position loop)."""
         from ffstwin.sim.motion.run import MotionBaseConfig
 
-        base = MotionBaseConfig()
+        base = MotionBaseConfig(actuators=self.actuators)
+        name = "electric_servo" if base.electric else "servo"
+        servo = getattr(base, name)
         servo = dataclasses.replace(
-            base.servo, position_gain=base.servo.position_gain * self.servo_gain_scale
+            servo, position_gain=servo.position_gain * self.servo_gain_scale
         )
-        return dataclasses.replace(base, servo=servo)
+        return dataclasses.replace(base, **{name: servo})
 
     def to_json(self) -> dict:
         motion = self.motion()
-        return {
-            **{k: _plain(v) for k, v in dataclasses.asdict(self).items()},
-            "servo_position_gain_a_per_m": motion.servo.position_gain,
-        }
+        gain = ({"electric_servo_position_gain_1_per_s": motion.electric_servo.position_gain}
+                if motion.electric
+                else {"servo_position_gain_a_per_m": motion.servo.position_gain})  # fmt: skip
+        return {**{k: _plain(v) for k, v in dataclasses.asdict(self).items()}, **gain}
 
 
 def _subset(owner: str, field: str, values, known) -> None:

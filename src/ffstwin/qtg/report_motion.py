@@ -40,6 +40,8 @@ TARGET_WHY = (
 
 
 def _scale_text(config: ReportConfig) -> str:
+    if config.actuators == "electric":
+        return f"electric jacks, their servos' position gain x{config.servo_gain_scale:g}"
     return f"jack servo position gain KP x{config.servo_gain_scale:g}"
 
 

@@ -32,6 +32,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="comma-separated frequencies in [0.05, 50] Hz (default 30 log-spaced 0.1-20 Hz; "
         "refined around peaks and the -90 deg crossing)",
     )
+    qm.add_argument(
+        "--actuators",
+        choices=("hydraulic", "electric"),
+        default="hydraulic",
+        help="the motion base's jacks (default hydraulic)",
+    )
     qm.set_defaults(func=qtg_motion)
     qo = qsub.add_parser(
         "omct",
@@ -88,6 +94,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "motion-frequency-response, turn-around, repeatability, transport-delay, omct",
     )
     qr.add_argument(
+        "--actuators",
+        choices=("hydraulic", "electric"),
+        default="hydraulic",
+        help="the motion base's jacks for the motion sections and the OMCT (default "
+        "hydraulic; the control sections run on the column's hydraulic loader)",
+    )
+    qr.add_argument(
         "--workers",
         type=int,
         default=1,
@@ -120,7 +133,7 @@ def qtg_motion(args: argparse.Namespace) -> int:
             f"{4 / MIN_FREQUENCY + 1:g} s or more at {MIN_FREQUENCY:g} Hz",
         )
     check.output_dir("--out", args.out)
-    r = run_motion_qtg(args.out, dofs, freqs)
+    r = run_motion_qtg(args.out, dofs, freqs, args.actuators)
     fr, targets = r["frequency_response"], r["targets"]
     print(f"motion QTG -> {Path(args.out).resolve()}")
     print(
@@ -142,7 +155,11 @@ def qtg_motion(args: argparse.Namespace) -> int:
             f"  {dof:6s} peak {q['peak_gain_db']:+.1f} dB at {q['peak_frequency_hz']:.2f} Hz, "
             + (f"-90 deg at {f90:.2f} Hz, " if f90 else "no -90 deg, ")
             + (f"amplitude spread {spread:.1f} dB, " if spread is not None else "")
-            + f"min chamber pressure {q['min_chamber_pressure_pa'] / 1e6:.1f} MPa"
+            + (
+                f"min chamber pressure {q['min_chamber_pressure_pa'] / 1e6:.1f} MPa"
+                if q["min_chamber_pressure_pa"] is not None
+                else "no chambers (electric jacks)"
+            )
             + ("" if q["all_settled"] else ", some points never settled")
             + f": targets {verdict}"
         )
@@ -167,11 +184,13 @@ def qtg_motion(args: argparse.Namespace) -> int:
         )
     lb = r.get("leg_balance")
     if lb:
+        load, key = (("jack force", "jack_force") if "jack_force_amplitude_spread_percent" in lb
+                     else ("p_A - p_B", "pressure_difference"))  # fmt: skip
         print(
             f"  leg balance ({lb['dof']} {lb['frequency_hz']:g} Hz): extensions within "
             f"{lb['extension_amplitude_spread_percent']:.3f} % and "
-            f"{lb['extension_phase_spread_deg']:.3f} deg, p_A - p_B within "
-            f"{lb['pressure_difference_amplitude_spread_percent']:.3f} % of the mean"
+            f"{lb['extension_phase_spread_deg']:.3f} deg, {load} within "
+            f"{lb[f'{key}_amplitude_spread_percent']:.3f} % of the mean"
         )
     ta, rp = r["turn_around"], r["repeatability"]
     print(
@@ -222,8 +241,8 @@ def qtg_report(args: argparse.Namespace) -> int:
     if not 1 <= args.workers <= 64:
         raise ArgumentError(f"--workers: must be in [1, 64], got {args.workers}")
     check.output_dir("--out", args.out)
-    print(f"QTG report (follower gain x{follower:g}, servo KP x{servo:g}) -> "
-          f"{Path(args.out).resolve()}", flush=True)  # fmt: skip
+    print(f"QTG report (follower gain x{follower:g}, servo KP x{servo:g}, {args.actuators} "
+          f"jacks) -> {Path(args.out).resolve()}", flush=True)  # fmt: skip
 
     def progress(name: str, result: dict | None) -> None:
         if result is None:
@@ -233,6 +252,6 @@ def qtg_report(args: argparse.Namespace) -> int:
             print(f" {word} ({result['wall_s']:.1f} s)", flush=True)
 
     r = run_qtg_report(args.out, follower, servo, sections, progress, workers=args.workers,
-                       cluster=args.cluster)  # fmt: skip
+                       cluster=args.cluster, actuators=args.actuators)  # fmt: skip
     print_summary(r["report"], r["files"])
     return 0 if r["report"]["passed"] else 1
