@@ -155,3 +155,32 @@ def test_a_non_finite_command_is_not_taken_for_the_last_one():
     assert math.isfinite(electric_servo_sample(p, s, 0.0, 0.0, 0.0, 0.0))
     electric_servo_sample(p, s, math.nan, 0.0, 0.0, 0.0)
     assert math.isnan(electric_servo_sample(p, s, math.nan, 0.0, 0.0, 0.0))
+
+
+def test_the_drives_anti_cogging_feeds_the_motors_cogging_forward():
+    """The servo's current with its cogging map minus the one without, at the same state and
+    encoder reading: F_cog sin(k x + phi) / K_t' times the compensation (after the one
+    sample's computation delay), the motor's own cogging term with its sign."""
+    from ffstwin.controllers.electric_servo import ELECTRIC_SERVO_STATE
+    from ffstwin.controllers.electric_servo_kernel import electric_servo_sample
+
+    sample = getattr(electric_servo_sample, "py_func", electric_servo_sample)
+    jack = ElectricJackParams()
+    lead = jack.screw.force_per_torque
+    cog = dict(cogging_force=jack.motor.cogging_torque * lead,
+               cogging_wavenumber=jack.motor.cogging_cycles * lead, cogging_phase=0.3)  # fmt: skip
+    x = 0.123456
+    out = {}
+    for share in (0.0, 0.5, 1.0):
+        p = ElectricServoParams(force_per_current=jack.force_per_current,
+                                position_resolution=0.0, cogging_compensation=share,
+                                **cog).packed(5e-4)  # fmt: skip
+        s = np.zeros(len(ELECTRIC_SERVO_STATE))
+        s[ELECTRIC_SERVO_STATE["interpolated_command"]] = s[ELECTRIC_SERVO_STATE["last_target"]] = x
+        sample(p, s, x, x, 0.0, 0.0)
+        out[share] = sample(p, s, x, x, 0.0, 0.0)  # (the first sample's, delayed by one)
+    expected = cog["cogging_force"] * math.sin(cog["cogging_wavenumber"] * x + 0.3)
+    expected /= jack.force_per_current
+    assert abs(expected) > 0.5  # (a real share of the 1.36 A amplitude at this x)
+    assert out[1.0] - out[0.0] == pytest.approx(expected, rel=1e-9)
+    assert out[0.5] - out[0.0] == pytest.approx(0.5 * expected, rel=1e-9)

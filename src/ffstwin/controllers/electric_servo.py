@@ -84,6 +84,10 @@ ELECTRIC_SERVO_PARAM = {
             "position_resolution",
             "position_scale",  # the rod's transducer (the tracking trip's reading), as the
             "position_offset",  # hydraulic servo's
+            "cogging_force",  # the drive's cogging map: amplitude at the rod [N],
+            "cogging_wavenumber",  # [rad/m] and phase [rad] of the motor's
+            "cogging_phase",
+            "cogging_compensation",  # the share of it fed forward [-]
         )
     )
 }
@@ -97,6 +101,11 @@ class ElectricServoParams:
         force_per_current: the motor's force at the rod per ampere, K_t 2 pi / L [N/A] (the
             jack's ``ElectricJackParams.force_per_current``).
         current_limit: the drive's peak current [A].
+        cogging_force, cogging_wavenumber, cogging_phase: the drive's map of its motor's
+            cogging, F sin(k x + phi) at the encoder's position x [N, rad/m, rad] (the jack's:
+            :func:`~ffstwin.sim.motion.electric_base.electric_servo` copies them; 0: none).
+        cogging_compensation: the share of the map fed forward as current (1: all of it, the
+            anti-cogging of servo drives; 0: off) [-].
     """
 
     position_gain: float = 30.0  # 1/s
@@ -113,6 +122,10 @@ class ElectricServoParams:
     position_resolution: float = 0.04 / 2**20  # m: a 20-bit encoder on the 40 mm lead
     position_scale: float = 1.0
     position_offset: float = 0.0
+    cogging_force: float = 0.0  # N
+    cogging_wavenumber: float = 0.0  # rad/m
+    cogging_phase: float = 0.0  # rad
+    cogging_compensation: float = 1.0  # -
 
     def __post_init__(self) -> None:
         o = type(self).__name__
@@ -132,6 +145,10 @@ class ElectricServoParams:
         check_range(o, "position_resolution", self.position_resolution, "m", 0.0, 0.01)
         check_range(o, "position_scale", self.position_scale, "-", 0.0, 1e9, low_open=True)
         check_range(o, "position_offset", self.position_offset, "m", -1.0, 1.0)
+        check_range(o, "cogging_force", self.cogging_force, "N", 0.0, 1e6)
+        check_range(o, "cogging_wavenumber", self.cogging_wavenumber, "rad/m", 0.0, 1e7)
+        check_range(o, "cogging_phase", self.cogging_phase, "rad", -10.0, 10.0)
+        check_range(o, "cogging_compensation", self.cogging_compensation, "-", 0.0, 2.0)
 
     def packed(self, dt: float) -> np.ndarray:
         """Parameter row (``ELECTRIC_SERVO_PARAM``) for the sample period ``dt`` [s]."""
@@ -152,6 +169,10 @@ class ElectricServoParams:
             position_resolution=self.position_resolution,
             position_scale=self.position_scale,
             position_offset=self.position_offset,
+            cogging_force=self.cogging_force,
+            cogging_wavenumber=self.cogging_wavenumber,
+            cogging_phase=self.cogging_phase,
+            cogging_compensation=self.cogging_compensation,
         )
         row = np.zeros(len(ELECTRIC_SERVO_PARAM))
         for name, v in values.items():

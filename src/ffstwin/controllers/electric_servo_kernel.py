@@ -22,6 +22,8 @@ _NINT, _DT, _DELAY, _QRES = (P["interpolation_steps"], P["timestep"], P["computa
                              P["position_resolution"])  # fmt: skip
 _U, _X, _DX, _N, _T = (S["current_command"], S["interpolated_command"], S["command_increment"],
                        S["remaining_steps"], S["last_target"])  # fmt: skip
+_CF, _CK, _CP, _CC = (P["cogging_force"], P["cogging_wavenumber"], P["cogging_phase"],
+                      P["cogging_compensation"])  # fmt: skip
 _R, _AC, _AN, _INT, _DC = (S["command_rate"], S["command_acceleration"],
                            S["acceleration_steps"], S["velocity_integral"],
                            S["delayed_command"])  # fmt: skip
@@ -68,6 +70,8 @@ def electric_servo_sample(p, s, target, encoder_position, encoder_velocity, forc
     v_ref = p[_KFF] * rate + p[_KP] * (s[_X] - x)
     error = v_ref - encoder_velocity
     feedforward = (p[_MFF] * acceleration + p[_AREA] * force_reference) / p[_KF]
+    if p[_CC] != 0.0 and p[_CF] != 0.0:  # anti-cogging: the motor's cogging fed forward
+        feedforward += p[_CC] * p[_CF] * math.sin(p[_CK] * x + p[_CP]) / p[_KF]
     lim = p[_LIM]
     proportional = p[_KV] * error + feedforward
     integral = s[_INT] + p[_KI] * error

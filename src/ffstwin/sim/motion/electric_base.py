@@ -98,12 +98,17 @@ def electric_control(control: MotionControlParams, jack: ElectricJackParams,
 
 def electric_servo(jack: ElectricJackParams, servo: ElectricServoParams, area: float,
                    steps_per_tick: int) -> ElectricServoParams:  # fmt: skip
-    """The servo of each jack of the base: ``servo``'s gains with the jack's own constants,
-    the load reference's scale (``area`` [m^2]) and the tick's interpolation."""
+    """The servo of each jack of the base: ``servo``'s gains with the jack's own constants
+    (its cogging map too: the drive's anti-cogging, ``cogging_compensation`` of it), the load
+    reference's scale (``area`` [m^2]) and the tick's interpolation."""
+    m, lead = jack.motor, jack.screw.force_per_torque
     return dataclasses.replace(
         servo,
         force_per_current=jack.force_per_current,
         current_limit=jack.drive.current_limit,
+        cogging_force=m.cogging_torque * lead,
+        cogging_wavenumber=m.cogging_cycles * lead,
+        cogging_phase=m.cogging_phase,
         acceleration_feedforward=jack.rotor_mass,
         force_reference_offset=1,
         force_reference_area=area,
