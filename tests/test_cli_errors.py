@@ -538,7 +538,7 @@ def test_os_errors_interrupts_and_failed_runs(capsys, tmp_path, monkeypatch):
 def test_qtg_motion_exits_1_when_repeatability_fails(capsys, tmp_path, monkeypatch):
     import ffstwin.cli.qtg_motion as qtg_report
 
-    def run(out, dofs=None, frequencies=None):
+    def run(out, dofs=None, frequencies=None, actuators="hydraulic"):
         return {
             "frequency_response": {
                 "summary": {

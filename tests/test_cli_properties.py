@@ -106,7 +106,7 @@ def _motion(
     }
 
 
-def _qtg(out, dofs, frequencies):
+def _qtg(out, dofs, frequencies, actuators="hydraulic"):
     _is_out_dir(out)
     dofs = dofs or DOF_NAMES
     freqs = frequencies or [1.0]

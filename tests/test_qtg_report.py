@@ -219,7 +219,16 @@ def test_any_scale_is_run_exactly_or_refused_in_one_line(follower, servo):
 
     calls = []
 
-    def fake(out, follower_gain_scale, servo_gain_scale, sections, progress, workers, cluster):
+    def fake(
+        out,
+        follower_gain_scale,
+        servo_gain_scale,
+        sections,
+        progress,
+        workers,
+        cluster,
+        actuators="hydraulic",
+    ):
         assert workers == 1 and cluster is None  # the defaults: here
         calls.append((follower_gain_scale, servo_gain_scale))
         return {"report": {"passed": True, "summary": [], "sections": {}, "wall_s": 0.0},

@@ -53,6 +53,12 @@ def _write(tmp_path, text: str, name: str = "s.toml"):
         ("[[faults]]\nkind = 'host-freeze'\n", "faults[0] needs both kind and time"),
         ("[[faults]]\nkind = 'host-freeze'\ntime = -1\n", "time must be a number >= 0 s"),
         ("[[faults]]\nkind = 'host-freeze'\ntime = 1\nwhere = 2\n", "unknown key 'where'"),
+        ("[motion]\nactuators = 'pneumatic'\n", "motion.actuators = 'pneumatic': one of"),
+        ("[motion]\nactuators = 1\n", "motion.actuators must be a str"),
+        (
+            "[motion]\nactuators = 'electric'\n[[faults]]\nkind = 'valve-stuck'\ntime = 1\n",
+            "faults[0].kind = 'valve-stuck': a servo valve's fault: the electric jacks have none",
+        ),
     ],
 )
 def test_bad_scenarios_are_one_line(tmp_path, capsys, text, message):
@@ -150,3 +156,24 @@ def test_a_supply_loss_parks_the_base(tmp_path):
     f = _run_fault(tmp_path, "supply-loss", 14.0)
     assert f["interlock"] == "power-loss park" and f["final_mode"] == "settled"
     assert 5.0 < f["parked_after_s"] < 12.0
+
+
+@pytest.mark.slow
+def test_a_scenario_flies_the_twin_on_electric_jacks_and_a_leg_sensor_fault_trips_it(tmp_path):
+    """``[motion] actuators = "electric"``: the composed twin on the electric base, its
+    tracking-error trip on a failed leg transducer as on the hydraulic base (the brakes on, the
+    drives off), the log intact to the end."""
+    text = ('name = "e"\nduration = 6.0\n[flight]\nprofile = "takeoff"\n[motion]\n'
+            'actuators = "electric"\n[[faults]]\nkind = "leg-sensor-failure"\ntime = 3.0\n'
+            "jack = 2\n")  # fmt: skip
+    p = _write(tmp_path, text)
+    out = tmp_path / "e"
+    assert main(["run", str(p), "--out", str(out), "--no-video", "--no-rerun"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    (fault,) = s["faults"]
+    assert fault["trip_leg"] == 2 and fault["tripped_after_s"] < 0.1
+    assert s["scenario"]["actuators"] == "electric" and "pressure_min_pa" not in s["motion"]
+    assert s["motion"]["jack_force_max_n"] > 20e3  # (no chambers: the screws' force)
+    from ffstwin.sim.recording import load_log
+
+    assert load_log(out / "twin.h5").time[-1] == pytest.approx(6.0)

@@ -132,6 +132,7 @@ def run_live(
     from ffstwin.host.live import LiveHost
     from ffstwin.sim.column.run import ColumnConfig
     from ffstwin.sim.motion.cueing import cueing_washout
+    from ffstwin.sim.motion.run import MotionBaseConfig
     from ffstwin.sim.recording import load_log
     from ffstwin.sim.scenarios.twin import DEFAULT, ELEVATOR_PER_COLUMN
     from ffstwin.sim.twin.run import TwinConfig, TwinSimulation
@@ -160,7 +161,7 @@ def run_live(
     try:
         column = ColumnConfig(scheme=scenario.scheme, linkage=scenario.linkage,
                               motion_compensation=scenario.motion_compensation)  # fmt: skip
-        cfg = TwinConfig(column=column)
+        cfg = TwinConfig(column=column, motion=MotionBaseConfig(actuators=scenario.actuators))
         with TwinSimulation(cfg) as tw:
             cueing = cueing_washout(washout, preset, cfg.motion.motion_rate, cfg.motion.geometry)
             horizon = duration if duration is not None else UNTIMED_HORIZON

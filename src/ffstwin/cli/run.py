@@ -92,8 +92,7 @@ def _summary(scenario, rec, flight, profile, wall: float, geometry) -> dict:
                 "translation_m": float(track[:, :3].max()),
                 "rotation_rad": float(track[:, 3:].max()),
             },
-            "pressure_min_pa": float(min(m.pressure_a.min(), m.pressure_b.min())),
-            "pressure_max_pa": float(max(m.pressure_a.max(), m.pressure_b.max())),
+            **_jack_load(m),
             "leg_use_of_usable_max": cue["leg_use_of_usable_max"],
             "loop_gap_max_m": float(m.loop_gap.max()),
             "leg_tracking_error_max_m": float(np.abs(m.leg_error).max()),
@@ -115,6 +114,17 @@ def _summary(scenario, rec, flight, profile, wall: float, geometry) -> dict:
     }
 
 
+def _jack_load(m) -> dict:
+    """The jacks' chamber pressure range [Pa], or on electric jacks (no chambers) their largest
+    force [N] and the DC bus's range [V]."""
+    if np.all(np.isnan(m.pressure_a)):
+        return {"jack_force_max_n": float(np.abs(m.jack_force).max()),
+                "bus_voltage_range_v": [float(m.supply_pressure.min()),
+                                        float(m.supply_pressure.max())]}  # fmt: skip
+    return {"pressure_min_pa": float(min(m.pressure_a.min(), m.pressure_b.min())),
+            "pressure_max_pa": float(max(m.pressure_a.max(), m.pressure_b.max()))}  # fmt: skip
+
+
 def summary_rows(summary: dict) -> list[tuple[str, str]]:
     """The summary table's (quantity, value) rows."""
     m, c = summary["motion"], summary["column"]
@@ -131,9 +141,17 @@ def summary_rows(summary: dict) -> list[tuple[str, str]]:
             f"{np.degrees(m['tracking_error_max']['rotation_rad']):.3f} deg",
         ),  # fmt: skip
         (
-            "chamber pressures",
-            f"{m['pressure_min_pa'] / 1e6:.2f} .. {m['pressure_max_pa'] / 1e6:.2f} MPa",
-        ),
+            (
+                "chamber pressures",
+                f"{m['pressure_min_pa'] / 1e6:.2f} .. {m['pressure_max_pa'] / 1e6:.2f} MPa",
+            )
+            if "pressure_min_pa" in m
+            else (
+                "electric jacks",
+                f"force max {m['jack_force_max_n'] / 1e3:.1f} kN, DC bus "
+                f"{m['bus_voltage_range_v'][0]:.0f}-{m['bus_voltage_range_v'][1]:.0f} V",
+            )
+        ),  # fmt: skip
         ("legs' use of usable stroke", f"{m['leg_use_of_usable_max']:.2f} (1 = cushion)"),
         (
             "leg tracking error max",
@@ -314,6 +332,7 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
     from ffstwin.sim.column.run import ColumnConfig
     from ffstwin.sim.faults import schedule
     from ffstwin.sim.motion.cueing import TAIL, cueing_washout
+    from ffstwin.sim.motion.run import MotionBaseConfig
     from ffstwin.sim.recording import load_log, replay_samples
     from ffstwin.sim.scenarios.twin import AIRCRAFT_DURATION
     from ffstwin.sim.twin.run import TwinConfig, TwinSimulation
@@ -358,7 +377,8 @@ def run_scenario(scenario: Scenario, out, progress: bool = True, spawn: bool = F
             timing["flight_and_washout"] = lap()
             column = ColumnConfig(scheme=scenario.scheme, linkage=scenario.linkage,
                                   motion_compensation=scenario.motion_compensation)  # fmt: skip
-            cfg = TwinConfig(column=column)
+            cfg = TwinConfig(column=column,
+                             motion=MotionBaseConfig(actuators=scenario.actuators))  # fmt: skip
             t = task(f"twin: {duration:.0f} s simulated")
             phase[0] = "the twin's set-up"
             with TwinSimulation(cfg) as tw:

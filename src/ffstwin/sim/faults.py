@@ -156,9 +156,11 @@ def schedule(faults: tuple[Fault, ...], twin, duration: float) -> list[tuple]:
         if f.kind in JACK_FAULTS:
             a = int(twin.motion._jack_u[f.jack])
             user = m.actuator_user[a]
+            if mc.electric and f.kind != "leg-sensor-failure":
+                raise ScenarioError(f"fault {f.kind}: the electric jacks have no servo valve")
 
-            def col(name):
-                return parameter_column("jack_servo", name)
+            def col(name, servo="electric_servo" if mc.electric else "jack_servo"):
+                return parameter_column(servo, name)
 
             rated = mc.jack_params.valve.saturation_current
             if f.kind == "valve-null-bias":

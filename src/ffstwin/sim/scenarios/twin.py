@@ -26,6 +26,10 @@ grip follows the elevator the flight was flown with):
     preset = "simona"           # "jaxa", or a tuned.json of ffstwin tune
     effects = []                # "rumble", "buffet", "turbulence", "touchdown"
 
+    [motion]
+    actuators = "hydraulic"     # or "electric": the base's jacks (ball screws, drives, a DC
+                                # bus; the valve faults are the hydraulic jacks' only)
+
     [column]
     scheme = "velocity"         # "position", "digital", "lqr", "mrac"
     linkage = "compliant"       # or "rigid"
@@ -89,6 +93,7 @@ class Scenario:
     washout: str = "adaptive"
     preset: str = "simona"
     effects: tuple[str, ...] = ()
+    actuators: str = "hydraulic"  # the motion base's jacks
     scheme: str = "velocity"
     linkage: str = "compliant"
     motion_compensation: bool = True
@@ -117,6 +122,7 @@ _KEYS = {
         "preset": str,
         "effects": list,
     },
+    "motion": {"actuators": str},
     "column": {"scheme": str, "linkage": str, "motion_compensation": bool},
     "pilot": {"fly_column": bool, "force": list, "trim": list, "pitch": list},
     "outputs": {"video": bool, "rerun": bool},
@@ -292,6 +298,16 @@ def _validated(values: dict, name: str, folder: Path) -> Scenario:
     linkage = values.get("linkage", DEFAULT.linkage)
     if linkage not in ("compliant", "rigid"):
         raise bad("column.linkage", linkage, "one of compliant, rigid")
+    from ffstwin.sim.motion.electric_base import ACTUATORS
+
+    actuators = values.get("actuators", DEFAULT.actuators)
+    if actuators not in ACTUATORS:
+        raise bad("motion.actuators", actuators, f"one of {', '.join(ACTUATORS)}")
+    faults = _faults(name, values.get("faults", []))
+    for i, f in enumerate(faults):
+        if actuators == "electric" and f.kind.startswith("valve-"):
+            raise bad(f"faults[{i}].kind", f.kind, "a servo valve's fault: the electric "
+                      "jacks have none (motion.actuators = \"electric\")")  # fmt: skip
     return Scenario(
         name=values.get("name", DEFAULT.name) or "scenario",
         duration=duration,
@@ -303,6 +319,7 @@ def _validated(values: dict, name: str, folder: Path) -> Scenario:
         washout=washout,
         preset=preset,
         effects=tuple(effects),
+        actuators=actuators,
         scheme=scheme,
         linkage=linkage,
         motion_compensation=values.get("motion_compensation", True),
@@ -321,7 +338,7 @@ def _validated(values: dict, name: str, folder: Path) -> Scenario:
         ),  # fmt: skip
         video=values.get("video", True),
         rerun=values.get("rerun", True),
-        faults=_faults(name, values.get("faults", [])),
+        faults=faults,
         source=name,
     )
 
