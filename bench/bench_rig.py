@@ -19,7 +19,7 @@ import mujoco
 
 from ffstwin.mjcf.rig import build_rig_spec
 from ffstwin.sim import Simulation
-from ffstwin.sim.hydraulics import EhvActuatorParams
+from ffstwin.sim.actuators.hydraulic import EhvActuatorParams
 from ffstwin.sim.scenarios.part_a import EXPERIMENTS, build_rig_model, run_experiment
 from report import ffstwin_command, first_step_seconds, interleave, machine, print_rows, write_json
 

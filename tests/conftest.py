@@ -10,7 +10,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).parent))
 
 # every module that holds a compiled kernel (imported here so python_kernels can swap them all)
 KERNEL_MODULES = (
-    "ffstwin.sim.hydraulics.kernel",
+    "ffstwin.sim.actuators.hydraulic.kernel",
     "ffstwin.controllers.pid_kernel",
     "ffstwin.controllers.jack_servo_kernel",
     "ffstwin.controllers.column_kernel",

@@ -16,8 +16,8 @@ import numpy as np
 
 from ffstwin.controllers.feel import SecondOrderFeel
 from ffstwin.controllers.followers import Biquad
+from ffstwin.sim.actuators.hydraulic import STATE
 from ffstwin.sim.column.run import ColumnSimulation, loadcell_filter
-from ffstwin.sim.hydraulics import STATE
 
 
 def python_loop(config, pilot, trim, duration, feel=None):

@@ -22,7 +22,7 @@ def _plant():
     """The Part A loop by hand: X_lim / I_sat [m/A] x C_d w sqrt(P_S / rho) [m^2/s per m of
     spool] / A [m^2] = the valve-cylinder's velocity per ampere [1/s per A/m of gain], and the
     spool's second order (534 rad/s, zeta 0.48)."""
-    from ffstwin.sim.hydraulics import EhvActuatorParams
+    from ffstwin.sim.actuators.hydraulic import EhvActuatorParams
 
     p = EhvActuatorParams()
     v, sup = p.valve, p.supply

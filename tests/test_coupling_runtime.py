@@ -15,8 +15,8 @@ from ffstwin.controllers.pid import TUNED_PID
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.rig import ACTUATOR, build_rig_spec
 from ffstwin.sim import CallbackLease, Simulation
+from ffstwin.sim.actuators.hydraulic import EhvActuatorParams
 from ffstwin.sim.coupling import CouplingError, HydraulicCoupling, make_ehv_actuator
-from ffstwin.sim.hydraulics import EhvActuatorParams
 from ffstwin.sim.motion.run import MotionBaseSimulation
 from ffstwin.sim.scenarios.part_a import build_rig_model
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from ffstwin.sim.hydraulics import (
+from ffstwin.sim.actuators.hydraulic import (
     N_STATE,
     STATE,
     CylinderParams,
@@ -21,7 +21,7 @@ from ffstwin.sim.hydraulics import (
     ServoValveParams,
     initial_state,
 )
-from ffstwin.sim.hydraulics import kernel as ehv_kernel
+from ffstwin.sim.actuators.hydraulic import kernel as ehv_kernel
 
 P = EhvActuatorParams()
 PS, BETA, AP, VC = 2e7, 1.5e9, 645e-6, 32.25e-6

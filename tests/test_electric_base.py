@@ -79,8 +79,8 @@ def test_holding_at_neutral_costs_the_copper_loss_by_hand_within_5_percent(elect
 
 
 def test_a_1_hz_heave_takes_under_half_the_hydraulic_bases_energy(electric):
-    from ffstwin.sim.hydraulics import HydraulicPowerUnit
-    from ffstwin.sim.hydraulics.supply_energy import supply_energy
+    from ffstwin.sim.actuators.hydraulic import HydraulicPowerUnit
+    from ffstwin.sim.actuators.hydraulic.supply_energy import supply_energy
 
     _, rec = _sine(electric, "heave", 0.1, 1.0)
     e = drive_energy(rec.t, rec.drive_energy, electric.config.electric_jack)

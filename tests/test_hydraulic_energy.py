@@ -1,4 +1,5 @@
-"""What the hydraulic supply takes from the mains (:mod:`ffstwin.sim.hydraulics.supply_energy`):
+"""What the hydraulic supply takes from the mains
+(:mod:`ffstwin.sim.actuators.hydraulic.supply_energy`):
 the supply flow against Eq 3 by hand, the energy balance of a steady sine, the cost of holding
 at neutral by hand and measured, the power unit's validation, and ``ffstwin motion``'s
 metrics.json."""
@@ -10,7 +11,7 @@ import numpy as np
 import pytest
 
 from ffstwin.errors import ParameterError
-from ffstwin.sim.hydraulics import (
+from ffstwin.sim.actuators.hydraulic import (
     STATE,
     HydraulicPowerUnit,
     holding_flow,

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from ffstwin.sim.hydraulics import (
+from ffstwin.sim.actuators.hydraulic import (
     N_STATE,
     STATE,
     EhvActuatorParams,
@@ -15,7 +15,7 @@ from ffstwin.sim.hydraulics import (
     advance_actuator,
     initial_state,
 )
-from ffstwin.sim.hydraulics import kernel as ehv_kernel
+from ffstwin.sim.actuators.hydraulic import kernel as ehv_kernel
 
 P = EhvActuatorParams()
 ROW = P.packed()

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ffstwin.mjcf.stewart_kinematics import leg_jacobian
-from ffstwin.sim.hydraulics import PARAM
+from ffstwin.sim.actuators.hydraulic import PARAM
 from ffstwin.sim.motion.run import MotionBaseSimulation
 
 

@@ -5,7 +5,7 @@ import numpy as np
 
 from ffstwin.controllers.pid import TUNED_PID, PidController
 from ffstwin.sim import Simulation
-from ffstwin.sim.hydraulics import N_STATE, advance_actuator
+from ffstwin.sim.actuators.hydraulic import N_STATE, advance_actuator
 from ffstwin.sim.scenarios.part_a import build_rig_model
 
 

@@ -35,7 +35,7 @@ def test_a_simulation_process_never_imports_numba():
         import sys
         import numpy as np
         from ffstwin.sim import Simulation, StateLog
-        from ffstwin.sim.hydraulics import EhvActuatorParams, valve_flows
+        from ffstwin.sim.actuators.hydraulic import EhvActuatorParams, valve_flows
         from ffstwin.sim.runner import run_steps
         from ffstwin.sim.scenarios.part_a import build_rig_model
         spec, model = build_rig_model()
@@ -89,7 +89,7 @@ def test_a_strided_view_travels_with_its_step():
 def test_the_valve_flow_entry_gives_the_orifice_law():
     # hand calculation: spool at +x, p_A = p_B = P_S/2 -> Q_A = K_q w sqrt(x^2 + c^2) dp / (dp^2
     # + p_cr^2)^(1/4) - K_q w c (same dp), with dp = P_S/2 - P_R on both orifices
-    from ffstwin.sim.hydraulics import PARAM, EhvActuatorParams, valve_flows
+    from ffstwin.sim.actuators.hydraulic import PARAM, EhvActuatorParams, valve_flows
 
     row = EhvActuatorParams().packed(1e-4)
     ps, pr = row[PARAM["supply_pressure"]], row[PARAM["return_pressure"]]
@@ -154,7 +154,7 @@ def test_a_damaged_cache_file_is_rebuilt(tmp_path):
         code
         + """
         from ffstwin.sim import Simulation
-        from ffstwin.sim.hydraulics import EhvActuatorParams
+        from ffstwin.sim.actuators.hydraulic import EhvActuatorParams
         from ffstwin.sim.scenarios.part_a import build_rig_model
         spec, model = build_rig_model()
         with Simulation(model, {"cylinder": EhvActuatorParams()}, keyframe="mid_stroke") as s:

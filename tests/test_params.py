@@ -7,7 +7,7 @@ import pytest
 from ffstwin.controllers.pid import PidController, PidGains
 from ffstwin.errors import ParameterError
 from ffstwin.mjcf.rig import RigParams
-from ffstwin.sim.hydraulics import (
+from ffstwin.sim.actuators.hydraulic import (
     CylinderParams,
     EhvActuatorParams,
     HydraulicSupplyParams,

@@ -71,7 +71,7 @@ def test_the_pid_presets_have_their_documented_loop_gains_and_margins():
     spool's frequency with 49 deg of phase margin (+/-1 deg), the P loop with 86 deg."""
     import control as ct
 
-    from ffstwin.sim.hydraulics import EhvActuatorParams
+    from ffstwin.sim.actuators.hydraulic import EhvActuatorParams
 
     p = EhvActuatorParams()
     v, sup, cyl = p.valve, p.supply, p.cylinder

@@ -9,8 +9,8 @@ import pytest
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.rig import ACTUATOR, RigParams, build_rig_spec
 from ffstwin.sim import HydraulicCoupling, Simulation
+from ffstwin.sim.actuators.hydraulic import STATE, EhvActuatorParams
 from ffstwin.sim.coupling import CouplingError
-from ffstwin.sim.hydraulics import STATE, EhvActuatorParams
 from ffstwin.sim.recording import StateLog, load_log
 from ffstwin.sim.scenarios.part_a import EXPERIMENTS, build_rig_model, run_experiment
 

@@ -19,7 +19,7 @@ import coverage
 
 GROUPS = {
     "sim/actuators": "*/ffstwin/sim/actuators/*",
-    "sim/hydraulics": "*/ffstwin/sim/hydraulics/*",
+    "sim/actuators/hydraulic": "*/ffstwin/sim/actuators/hydraulic/*",
     "sim/native": "*/ffstwin/sim/native/*",
     "sim (the rest)": "*/ffstwin/sim/*",
     "controllers": "*/ffstwin/controllers/*",
@@ -40,7 +40,11 @@ def summary(data_file: str = ".coverage") -> dict[str, float]:
     for name, pattern in GROUPS.items():
         omit = None
         if name == "sim (the rest)":
-            omit = [GROUPS["sim/actuators"], GROUPS["sim/hydraulics"], GROUPS["sim/native"]]
+            omit = [
+                GROUPS["sim/actuators"],
+                GROUPS["sim/actuators/hydraulic"],
+                GROUPS["sim/native"],
+            ]
         out[name] = cov.report(include=[pattern], omit=omit, file=io.StringIO())
     return out
 

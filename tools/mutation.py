@@ -55,7 +55,7 @@ class Group:
 GROUPS = {
     "kernels": Group(
         paths=(
-            "src/ffstwin/sim/hydraulics/kernel.py",
+            "src/ffstwin/sim/actuators/hydraulic/kernel.py",
             "src/ffstwin/controllers/jack_servo_kernel.py",
             "src/ffstwin/controllers/pid_kernel.py",
         ),

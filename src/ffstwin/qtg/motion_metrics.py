@@ -215,11 +215,12 @@ def electric_bus_metrics(record: MotionRecord, jack, neutral_leg_length) -> dict
 
 def energy_metrics(record: MotionRecord, unit, nominal_supply_pressure: float) -> dict:
     """What the hydraulic power unit ``unit`` (a
-    :class:`~ffstwin.sim.hydraulics.HydraulicPowerUnit` at ``nominal_supply_pressure`` [Pa])
-    took from the mains over the run, from the record's supply flow and pressure
-    (:func:`ffstwin.sim.hydraulics.supply_energy`; the pump stopped after a power loss); {}
+    :class:`~ffstwin.sim.actuators.hydraulic.HydraulicPowerUnit` at
+    ``nominal_supply_pressure`` [Pa]) took from the mains over the run, from the record's
+    supply flow and pressure (:func:`ffstwin.sim.actuators.hydraulic.supply_energy`; the pump
+    stopped after a power loss); {}
     for a record without the supply flow."""
-    from ffstwin.sim.hydraulics import supply_energy
+    from ffstwin.sim.actuators.hydraulic import supply_energy
 
     flow = record.supply_flow
     if flow is None:

@@ -54,7 +54,7 @@ from ffstwin.sim.actuators.electric import (
     ElectricJackParams,
     electric_status_message,
 )
-from ffstwin.sim.hydraulics import N_STATE, PARAM, STATE, EhvActuatorParams, status_message
+from ffstwin.sim.actuators.hydraulic import N_STATE, PARAM, STATE, EhvActuatorParams, status_message
 
 __all__ = [
     "make_ehv_actuator",

@@ -9,8 +9,8 @@ from collections.abc import Mapping
 import mujoco
 
 from ffstwin.errors import SimulationError
+from ffstwin.sim.actuators.hydraulic import EhvActuatorParams
 from ffstwin.sim.coupling import CallbackLease, HydraulicCoupling, ffstwin_actuators
-from ffstwin.sim.hydraulics import EhvActuatorParams
 
 __all__ = ["Simulation", "FATAL_WARNINGS", "mark_first_step", "FIRST_STEP_ENV"]
 

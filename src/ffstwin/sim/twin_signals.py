@@ -22,7 +22,7 @@ def twin_log_signals(log: LoadedLog) -> dict[str, np.ndarray]:
     from ffstwin.controllers.column_loop import COLUMN_STATE
     from ffstwin.mjcf.twin import PREFIX
     from ffstwin.sim.actuators import layout
-    from ffstwin.sim.hydraulics.params import PARAM
+    from ffstwin.sim.actuators.hydraulic.params import PARAM
 
     m, act = log.model, log.act
     ratio = np.empty((act.shape[0], 6))

@@ -17,7 +17,7 @@ so the model needs ``nuser_actuator >= ROW_SIZE``; the row is written into the M
                        (``CONTROLLERS``), ``n_controller_state``, ``timestep`` [s] the
                        controller coefficients were discretised for
  model parameters      ``MODEL_PARAM_SIZE`` slots: the model's packed parameters, the EHV's
-                       (:data:`ffstwin.sim.hydraulics.PARAM`) or the electric jack's
+                       (:data:`ffstwin.sim.actuators.hydraulic.PARAM`) or the electric jack's
                        (:data:`ffstwin.sim.actuators.electric.ELECTRIC_PARAM`)
  controller params     ``CONTROLLER_PARAM_SIZE`` slots, the controller's packed row
 =====================  =====================================================================
@@ -26,7 +26,7 @@ so the model needs ``nuser_actuator >= ROW_SIZE``; the row is written into the M
 
 ``[controller states (n_controller_state)] [status] [failure time] [model states]``
 
-The model states of an EHV are the 6 of :data:`ffstwin.sim.hydraulics.STATE`, piston force
+The model states of an EHV are the 6 of :data:`ffstwin.sim.actuators.hydraulic.STATE`, piston force
 last (MuJoCo takes the force from the last activation); an electric jack's the 7 of
 :data:`ffstwin.sim.actuators.electric.ELECTRIC_STATE`, rod force last. ``status`` is 0 while
 the actuator is healthy; at the first failure the callback sets it to the kernel's status code and
@@ -83,7 +83,7 @@ MODEL_OFFSET = len(HEADER)
 CONTROLLER_OFFSET = MODEL_OFFSET + MODEL_PARAM_SIZE
 ROW_SIZE = CONTROLLER_OFFSET + CONTROLLER_PARAM_SIZE
 
-EHV_STATE_COUNT = 6  # ffstwin.sim.hydraulics.N_STATE
+EHV_STATE_COUNT = 6  # ffstwin.sim.actuators.hydraulic.N_STATE
 ELECTRIC_STATE_COUNT = 7  # ffstwin.sim.actuators.electric.N_ELECTRIC_STATE
 STATUS_COUNT = 2  # status code, failure time
 

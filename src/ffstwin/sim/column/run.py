@@ -37,7 +37,7 @@ from ffstwin.controllers.loadcell_monitor import LoadCellMonitorParams
 from ffstwin.controllers.oscillation_monitor import OscillationMonitorParams
 from ffstwin.errors import FfstwinError, SimulationError
 from ffstwin.mjcf.column import ColumnGeometry, build_column_spec
-from ffstwin.sim.hydraulics import (
+from ffstwin.sim.actuators.hydraulic import (
     STATE,
     CylinderParams,
     EhvActuatorParams,

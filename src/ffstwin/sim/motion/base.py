@@ -29,8 +29,7 @@ from ffstwin.controllers.jack_servo import JackServoParams
 from ffstwin.mjcf.stewart import JACKS, TIMESTEP, build_stewart_spec, pose_qpos
 from ffstwin.mjcf.stewart_geometry import StewartGeometry
 from ffstwin.mjcf.stewart_kinematics import forward_kinematics, leg_jacobian
-from ffstwin.sim.coupling import make_ehv_actuator
-from ffstwin.sim.hydraulics import (
+from ffstwin.sim.actuators.hydraulic import (
     STATE,
     CylinderParams,
     EhvActuatorParams,
@@ -38,6 +37,7 @@ from ffstwin.sim.hydraulics import (
     ServoValveParams,
     initial_state,
 )
+from ffstwin.sim.coupling import make_ehv_actuator
 
 __all__ = [
     "jack_params",

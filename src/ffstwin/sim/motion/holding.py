@@ -2,7 +2,7 @@
 
 Held still at neutral, the jacks' valves sit just off null (each spool offset enough to hold
 its static load pressure) and the pressure-compensated pump delivers what the four metering
-edges leak through the radial clearance (:func:`ffstwin.sim.hydraulics.holding_flow`).
+edges leak through the radial clearance (:func:`ffstwin.sim.actuators.hydraulic.holding_flow`).
 
 * **By hand** (:func:`holding_power_by_hand`): that closed form at each jack's static load
   pressure p_L = F / A_p (:func:`~ffstwin.sim.motion.base.static_leg_forces`, the platform
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ffstwin.sim.hydraulics import holding_power, supply_energy
+from ffstwin.sim.actuators.hydraulic import holding_power, supply_energy
 from ffstwin.sim.motion.base import static_leg_forces
 from ffstwin.sim.motion.run import MotionBaseConfig, MotionBaseSimulation, MotionProfile
 
@@ -31,7 +31,7 @@ __all__ = ["holding_power_by_hand", "measured_holding_power", "hold_profile"]
 
 def holding_power_by_hand(config: MotionBaseConfig | None = None) -> float:
     """Mains power to hold the payload still at neutral [W], from the closed form
-    (:func:`ffstwin.sim.hydraulics.holding_power` at the static load pressures)."""
+    (:func:`ffstwin.sim.actuators.hydraulic.holding_power` at the static load pressures)."""
     c = config or MotionBaseConfig()
     params = c.jack_params
     load = static_leg_forces(c.geometry) / params.cylinder.piston_area

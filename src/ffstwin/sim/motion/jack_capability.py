@@ -4,7 +4,7 @@
 the same flow, so with the static load pressure difference dp_L the chambers sit at
 p_A = (P_S + P_R + dp_L) / 2 and p_B = (P_S + P_R - dp_L) / 2 (extending; mirrored
 retracting), and the leg velocity is the valve flow there over the piston area, Q / A: the
-kernel's own orifice law (:func:`ffstwin.sim.hydraulics.valve_flows`) at the travel limit.
+kernel's own orifice law (:func:`ffstwin.sim.actuators.hydraulic.valve_flows`) at the travel limit.
 The slower direction of the most loaded jack is the capability; the motion control keeps
 ``velocity_margin`` of it for the servo to correct with.
 
@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffstwin.sim.hydraulics import PARAM, EhvActuatorParams, valve_flows
+from ffstwin.sim.actuators.hydraulic import PARAM, EhvActuatorParams, valve_flows
 
 __all__ = ["JackCapability", "jack_capability"]
 

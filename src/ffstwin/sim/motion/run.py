@@ -36,7 +36,12 @@ from ffstwin.mjcf.stewart_kinematics import (
 )
 from ffstwin.sim import interrupt
 from ffstwin.sim.actuators.electric import ELECTRIC_STATE, ElectricJackParams
-from ffstwin.sim.hydraulics import STATE, EhvActuatorParams, HydraulicPowerUnit, supply_flow
+from ffstwin.sim.actuators.hydraulic import (
+    STATE,
+    EhvActuatorParams,
+    HydraulicPowerUnit,
+    supply_flow,
+)
 from ffstwin.sim.motion import electric_base
 from ffstwin.sim.motion.base import (
     build_motion_base,
@@ -187,7 +192,8 @@ class MotionRecord:
     trip_time: float | None = None
     trip_leg: int | None = None
     # the flow the six valves draw from the supply, net: sum over the jacks of P->A + P->B
-    # (Eq 4, :func:`ffstwin.sim.hydraulics.supply_flow`), (n,) [m^3/s] (0 on electric jacks)
+    # (Eq 4, :func:`ffstwin.sim.actuators.hydraulic.supply_flow`), (n,) [m^3/s] (0 on
+    # electric jacks)
     supply_flow: np.ndarray | None = None
     # each jack's force on its rod (n, 6) [N]: the piston force A (p_A - p_B), or the ball
     # screw's; on electric jacks (``pressure_a``/``pressure_b`` NaN, ``current`` the motor's

@@ -67,7 +67,7 @@ from ffstwin.controllers.electric_servo_kernel import electric_servo_sample
 from ffstwin.controllers.jack_servo_kernel import servo_sample
 from ffstwin.controllers.pid_kernel import pid_sample
 from ffstwin.sim.actuators.electric.kernel import advance_electric
-from ffstwin.sim.hydraulics.kernel import advance_actuator
+from ffstwin.sim.actuators.hydraulic.kernel import advance_actuator
 from ffstwin.sim.native.intrinsics import as_voidptr
 {entry_imports}
 
@@ -225,7 +225,7 @@ def act_dyn(mp, dp, actuator_id):
 {entries}
 '''
 
-STATUS_TIMESTEP = 6  # see ffstwin.sim.hydraulics.STATUS
+STATUS_TIMESTEP = 6  # see ffstwin.sim.actuators.hydraulic.STATUS
 
 
 def _constants() -> dict[str, float | int]:
@@ -235,7 +235,7 @@ def _constants() -> dict[str, float | int]:
     from ffstwin.sim import struct_offsets
     from ffstwin.sim.actuators import layout
     from ffstwin.sim.actuators.electric.states import ELECTRIC_STATE
-    from ffstwin.sim.hydraulics import PARAM, STATE
+    from ffstwin.sim.actuators.hydraulic import PARAM, STATE
 
     c: dict[str, float | int] = {
         name.upper().replace(".", "_"): value for name, value in struct_offsets.offsets().items()

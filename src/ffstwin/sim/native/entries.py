@@ -125,7 +125,7 @@ ENTRIES = {
         ),
         Entry(
             "valve_flows",
-            "ffstwin.sim.hydraulics.kernel",
+            "ffstwin.sim.actuators.hydraulic.kernel",
             "valve_flows_kernel",
             _args(
                 "spool_position:f8[:] pressure_a:f8[:] pressure_b:f8[:] p:f8[:] "
@@ -135,7 +135,7 @@ ENTRIES = {
         ),
         Entry(
             "orifice_flows",
-            "ffstwin.sim.hydraulics.kernel",
+            "ffstwin.sim.actuators.hydraulic.kernel",
             "orifice_flows_kernel",
             _args(
                 "spool_position:f8[:] pressure_a:f8[:] pressure_b:f8[:] supply_pressure:f8[:] "

@@ -20,8 +20,8 @@ import numpy as np
 from ffstwin.controllers.pid import SIMPLE_FEEDBACK, TUNED_PID, PidGains
 from ffstwin.errors import SimulationError
 from ffstwin.mjcf.rig import ACTUATOR, RigParams, build_rig_spec
+from ffstwin.sim.actuators.hydraulic import EhvActuatorParams, valve_flows
 from ffstwin.sim.coupling import actuator_block, make_ehv_actuator
-from ffstwin.sim.hydraulics import EhvActuatorParams, valve_flows
 from ffstwin.sim.recording import LoadedLog, StateLog
 from ffstwin.sim.runner import reference_times, run_steps
 from ffstwin.sim.simulation import Simulation

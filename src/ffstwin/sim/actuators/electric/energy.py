@@ -1,5 +1,5 @@
 """What the electric jacks' drives take from the mains over a run (thesis section 11's energy
-claim; the hydraulic side is :mod:`ffstwin.sim.hydraulics.supply_energy`).
+claim; the hydraulic side is :mod:`ffstwin.sim.actuators.hydraulic.supply_energy`).
 
 The kernel integrates each winding's v i exactly (its ``electrical_energy`` state: copper loss,
 the inductance's store and the back-EMF's work, the last negative while the load drives the

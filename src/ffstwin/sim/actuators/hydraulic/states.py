@@ -1,5 +1,5 @@
 """The EHV actuator's state vector and status codes (the layout of
-:mod:`ffstwin.sim.hydraulics.kernel`, without numba)."""
+:mod:`ffstwin.sim.actuators.hydraulic.kernel`, without numba)."""
 
 from __future__ import annotations
 

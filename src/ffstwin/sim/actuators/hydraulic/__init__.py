@@ -1,13 +1,13 @@
 """EHV servo valve + double-rod cylinder: parameters and compiled kernels (Eq 1-10), and
-what their supply takes from the mains (:mod:`ffstwin.sim.hydraulics.supply_energy`).
+what their supply takes from the mains (:mod:`ffstwin.sim.actuators.hydraulic.supply_energy`).
 
-The compiled kernels (:mod:`ffstwin.sim.hydraulics.kernel`) are imported on first use of
+The compiled kernels (:mod:`ffstwin.sim.actuators.hydraulic.kernel`) are imported on first use of
 ``advance``/``advance_actuator``: a simulation runs them from the prebuilt native library
 (:mod:`ffstwin.sim.native`) and never imports numba.
 """
 
-from ffstwin.sim.hydraulics.flows import ORIFICES, orifice_flows, valve_flows
-from ffstwin.sim.hydraulics.params import (
+from ffstwin.sim.actuators.hydraulic.flows import ORIFICES, orifice_flows, valve_flows
+from ffstwin.sim.actuators.hydraulic.params import (
     N_PARAM,
     PARAM,
     CylinderParams,
@@ -15,8 +15,8 @@ from ffstwin.sim.hydraulics.params import (
     HydraulicSupplyParams,
     ServoValveParams,
 )
-from ffstwin.sim.hydraulics.states import N_STATE, STATE, STATUS, status_message
-from ffstwin.sim.hydraulics.supply_energy import (
+from ffstwin.sim.actuators.hydraulic.states import N_STATE, STATE, STATUS, status_message
+from ffstwin.sim.actuators.hydraulic.supply_energy import (
     HydraulicPowerUnit,
     PowerBalance,
     SupplyEnergy,
@@ -59,7 +59,7 @@ __all__ = [
 
 def __getattr__(name: str):
     if name in ("advance", "advance_actuator"):
-        from ffstwin.sim.hydraulics import kernel
+        from ffstwin.sim.actuators.hydraulic import kernel
 
         return getattr(kernel, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

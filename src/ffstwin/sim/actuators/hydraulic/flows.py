@@ -14,7 +14,7 @@ def valve_flows(spool_position, pressure_a, pressure_b, params_row):
     """Valve port flows QA (into chamber A) and QB (out of chamber B), Eq 4-7 [m^3/s].
 
     Broadcasts over arrays; computed by the compiled
-    :func:`~ffstwin.sim.hydraulics.kernel.valve_flows_kernel` (the same orifice law as the
+    :func:`~ffstwin.sim.actuators.hydraulic.kernel.valve_flows_kernel` (the same orifice law as the
     step kernel) from the native library.
     """
     from ffstwin.sim import native
@@ -37,8 +37,8 @@ def orifice_flows(spool_position, pressure_a, pressure_b, params_row, supply_pre
     radial clearance c passes flow through all four edges (area w sqrt(x^2 + c^2) opened,
     w c closed), so at null the supply still feeds the leakage to return. Broadcasts over
     arrays; computed by the compiled
-    :func:`~ffstwin.sim.hydraulics.kernel.orifice_flows_kernel` (the step kernel's regularised
-    orifice law) from the native library.
+    :func:`~ffstwin.sim.actuators.hydraulic.kernel.orifice_flows_kernel` (the step kernel's
+    regularised orifice law) from the native library.
 
     Args:
         spool_position [m], pressure_a [Pa], pressure_b [Pa]: any broadcastable shapes.
@@ -46,7 +46,7 @@ def orifice_flows(spool_position, pressure_a, pressure_b, params_row, supply_pre
         supply_pressure: P_S [Pa] per sample (broadcast); None: the row's.
     """
     from ffstwin.sim import native
-    from ffstwin.sim.hydraulics.params import PARAM
+    from ffstwin.sim.actuators.hydraulic.params import PARAM
 
     ps = params_row[PARAM["supply_pressure"]] if supply_pressure is None else supply_pressure
     xs, pa, pb, ps = np.broadcast_arrays(

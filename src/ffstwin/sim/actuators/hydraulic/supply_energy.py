@@ -5,7 +5,7 @@ holds the supply at P_S and delivers the flow the valves draw, no more.
 
 **Supply flow.** Per valve, the flows through its two supply-side metering edges, P->A and
 P->B (Eq 3-4 with the kernel's regularised orifice law and the areas of Eq 6-7,
-:func:`~ffstwin.sim.hydraulics.flows.orifice_flows`). A critical-centre valve with radial
+:func:`~ffstwin.sim.actuators.hydraulic.flows.orifice_flows`). A critical-centre valve with radial
 clearance c passes flow through all four edges, so at null the supply still feeds the
 leakage to return. The cylinder's leakages (R_i across the piston, R_e from each chamber to
 drain, Eq 8-9) are fed by the chambers, so they reach the supply through these two edges and
@@ -41,8 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffstwin.sim.hydraulics.flows import ORIFICES, orifice_flows
-from ffstwin.sim.hydraulics.params import EhvActuatorParams
+from ffstwin.sim.actuators.hydraulic.flows import ORIFICES, orifice_flows
+from ffstwin.sim.actuators.hydraulic.params import EhvActuatorParams
 from ffstwin.validation import check_range
 
 __all__ = [

@@ -30,8 +30,8 @@ import math
 
 from numba import njit
 
-from ffstwin.sim.hydraulics.params import PARAM
-from ffstwin.sim.hydraulics.states import N_STATE, STATE, STATUS  # noqa: F401
+from ffstwin.sim.actuators.hydraulic.params import PARAM
+from ffstwin.sim.actuators.hydraulic.states import N_STATE, STATE, STATUS  # noqa: F401
 
 __all__ = ["advance_actuator", "advance", "valve_flows_kernel", "orifice_flows_kernel"]
 
