@@ -11,9 +11,6 @@ jacks: real-time factors.
 
 from __future__ import annotations
 
-import math
-import time
-
 import mujoco
 import numpy as np
 
@@ -28,11 +25,11 @@ from report import (
     machine,
     print_rows,
     real_time,
+    sine_stepper,
     timed_runs,
     write_json,
 )
 
-CHUNK = 4  # a new command every 2 ms, as the motion control sends them
 POS_INPUT = 1  # dcmotor's input signature "pos" (ctrlspec bit 0)
 
 
@@ -66,23 +63,6 @@ def dcmotor_base(jack: ElectricJackParams | None = None) -> mujoco.MjModel:
     return spec.compile()
 
 
-def _stepper(sim_seconds, reset, model, data, ids, scale, check):
-    dt = model.opt.timestep
-    n = int(round(sim_seconds / dt)) // CHUNK
-
-    def run() -> float:
-        reset()
-        start = time.perf_counter()
-        for k in range(n):
-            data.ctrl[ids] = scale * 0.02 * math.sin(2 * math.pi * 0.5 * k * CHUNK * dt)
-            mujoco.mj_step(model, data, CHUNK)
-        elapsed = time.perf_counter() - start
-        check()
-        return elapsed / (n * CHUNK)
-
-    return run
-
-
 def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
     builtin = dcmotor_base()
     gear = ElectricJackParams().screw.force_per_torque
@@ -99,11 +79,11 @@ def run(sim_seconds: float = 5.0, pairs: int = 5) -> dict:
 
         physics = interleave(
             {
-                "builtin_dcmotor": _stepper(sim_seconds, sim.reset, sim.model, sim.data, ids,
-                                            gear, dcmotor_check),
-                "electric_jacks_native_servo": _stepper(
+                "builtin_dcmotor": sine_stepper(sim_seconds, sim.reset, sim.model, sim.data,
+                                                ids, dcmotor_check, scale=gear),
+                "electric_jacks_native_servo": sine_stepper(
                     sim_seconds, lambda: mb.start("neutral"), mb.model, mb.data,
-                    mb.sim.coupling.actuator_ids, 1.0, mb.sim.check),
+                    mb.sim.coupling.actuator_ids, mb.sim.check),
             },
             pairs,
         )  # fmt: skip

@@ -10,12 +10,10 @@ first physics step.
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from ffstwin.mjcf.stewart import build_stewart_spec
@@ -29,28 +27,10 @@ from report import (
     machine,
     print_rows,
     real_time,
+    sine_stepper,
     timed_runs,
     write_json,
 )
-
-CHUNK = 4  # a new command every 2 ms, as the motion control sends them
-
-
-def _stepper(sim_seconds, reset, model, data, actuators, check):
-    dt = model.opt.timestep
-    n = int(round(sim_seconds / dt)) // CHUNK
-
-    def run() -> float:
-        reset()
-        start = time.perf_counter()
-        for k in range(n):
-            data.ctrl[actuators] = 0.02 * math.sin(2 * math.pi * 0.5 * k * CHUNK * dt)
-            mujoco.mj_step(model, data, CHUNK)
-        elapsed = time.perf_counter() - start
-        check()
-        return elapsed / (n * CHUNK)
-
-    return run
 
 
 def physics_against_builtin(sim_seconds, pairs, sim, builtin_ids, mb, ehv_ids, name) -> dict:
@@ -58,10 +38,10 @@ def physics_against_builtin(sim_seconds, pairs, sim, builtin_ids, mb, ehv_ids, n
     MotionBaseSimulation), physics only, interleaved: :func:`report.interleave`'s result."""
     return interleave(
         {
-            "builtin_position": _stepper(
+            "builtin_position": sine_stepper(
                 sim_seconds, sim.reset, sim.model, sim.data, builtin_ids, sim.check
             ),
-            name: _stepper(
+            name: sine_stepper(
                 sim_seconds, lambda: mb.start("neutral"), mb.model, mb.data, ehv_ids, mb.sim.check
             ),
         },

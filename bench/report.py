@@ -8,6 +8,7 @@ spread instead of hiding in a best-of.
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 import statistics
@@ -24,6 +25,7 @@ import numpy as np
 __all__ = [
     "machine",
     "interleave",
+    "sine_stepper",
     "first_step_seconds",
     "ffstwin_command",
     "print_rows",
@@ -70,6 +72,27 @@ def interleave(variants: dict[str, Callable[[], float]], pairs: int = 5) -> dict
             "max": max(ratios),
         }
     return out
+
+
+def sine_stepper(sim_seconds, reset, model, data, ids, check, scale: float = 1.0,
+                 chunk: int = 4):  # fmt: skip
+    """A timed run for :func:`interleave`: ``reset()``, then ``sim_seconds`` of a 0.5 Hz sine of
+    ``scale`` x 0.02 into ``data.ctrl[ids]``, a new command every ``chunk`` physics steps (4: every
+    2 ms, as the motion control sends them), then ``check()``; returns seconds per step."""
+    dt = model.opt.timestep
+    n = int(round(sim_seconds / dt)) // chunk
+
+    def run() -> float:
+        reset()
+        start = time.perf_counter()
+        for k in range(n):
+            data.ctrl[ids] = scale * 0.02 * math.sin(2 * math.pi * 0.5 * k * chunk * dt)
+            mujoco.mj_step(model, data, chunk)
+        elapsed = time.perf_counter() - start
+        check()
+        return elapsed / (n * chunk)
+
+    return run
 
 
 def first_step_seconds(argv: list[str], repeats: int = 3) -> dict:
