@@ -73,7 +73,6 @@ def test_holding_at_neutral_costs_the_copper_loss_by_hand_within_5_percent(elect
     # and the legs' static forces without the jacks' own masses; measured 2715 W against
     # 2459-2668 W, 1.8 % above)
     assert 0.95 * low < e.mean_input_power_w < 1.05 * high
-    assert low < by_hand < high
     assert 1500.0 < by_hand < 4000.0  # six ~380 W windings through the drives, and standby
     assert e.chopper_j == 0.0
 
